@@ -1,0 +1,79 @@
+"""The ``rdkbook`` command (also ``python -m rdkbook``).
+
+Subcommands print human-readable tables by default and exactly one JSON object with ``--json``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+
+def _cmd_gaits(args: argparse.Namespace) -> int:
+    from .calibration import gaits_report
+    from .gait import PAPER_TABLE_I
+
+    report = gaits_report(seed=args.seed)
+    if args.json:
+        print(json.dumps(report, indent=2))
+        return 0
+    print("Gaits measured afresh in the simulator (carpet unless said) beside the paper (Table I, Fig. 3)")
+    print(f"{'gait':<6} {'quantity':<24} {'simulated':>10} {'paper':>8}")
+    paper_rocky = {"slow": 0.356, "fast": 0.591}
+    for gait in ("slow", "fast"):
+        r = report[gait]
+        print(f"{gait:<6} {'speed v [m/s]':<24} {r['speed']:>10.3f} {PAPER_TABLE_I[gait]['speed']:>8.3f}")
+        print(f"{'':<6} {'eta [rad/s per s]':<24} {r['eta']:>10.2f} {PAPER_TABLE_I[gait]['eta']:>8.2f}")
+        print(f"{'':<6} {'min turn radius [m]':<24} {r['min_turn_radius']:>10.2f} {'~1':>8}")
+        print(f"{'':<6} {'speed on rocky [m/s]':<24} {r['speed_rocky']:>10.3f} {paper_rocky[gait]:>8.3f}")
+    tip = report["turn_in_place"]
+    print(f"turn in place: yaw rate {tip['yaw_rate']:.3f} rad/s (a full turn in {tip['turn_time']:.1f} s), "
+          f"centre drift {100 * tip['drift_per_turn']:.1f} cm per turn")
+    return 0
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    from .reproduce import format_rows, reproduce, to_json
+
+    result = reproduce(args.out, seed=args.seed, progress=not args.json and not args.quiet)
+    if args.json:
+        print(to_json(result))
+    else:
+        print(format_rows(result["rows"]))
+        print(f"\n{len(result['figures'])} figures written to {args.out}/:")
+        for path in result["figures"]:
+            print(f"  {path}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="rdkbook", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("gaits", help="measure speed, η, turning radius and turn-in-place afresh (Table I, Fig. 3)")
+    p.add_argument("--seed", type=int, default=0, help="base seed of the simulations (default 0)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=_cmd_gaits)
+
+    p = sub.add_parser("reproduce", help="regenerate every figure into figures/ and compare with the paper")
+    p.add_argument("--out", default="figures", help="output folder (default figures/)")
+    p.add_argument("--seed", type=int, default=0, help="base seed (default 0)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_cmd_reproduce)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except (ValueError, FileNotFoundError) as exc:
+        print(f"rdkbook {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,16 @@
+"""Figure helpers.  Every function draws on an ``ax=`` it is given and returns the artists it made;
+only this package imports matplotlib (computation never does)."""
+
+from .gait import plot_leg_angles, plot_leg_trajectory
+from .motion import plot_achievable_motion, plot_path
+from .robot import draw_robot
+from .structure import plot_control_structure
+
+__all__ = [
+    "plot_control_structure",
+    "plot_leg_angles",
+    "plot_leg_trajectory",
+    "plot_achievable_motion",
+    "plot_path",
+    "draw_robot",
+]

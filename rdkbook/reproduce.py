@@ -1,0 +1,136 @@
+"""``rdkbook reproduce``: regenerate every figure into ``figures/`` and compare numbers with the paper.
+
+Each *step* computes what one part of the paper shows (a figure, a table), saves its figures and
+returns rows ``(quantity, reproduced, paper, unit)``.  The steps grow with the course; all run from
+the shipped data and fresh simulations with fixed seeds, so the output is the same every time.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+__all__ = ["Row", "STEPS", "reproduce", "format_rows"]
+
+
+@dataclass(frozen=True)
+class Row:
+    """One reproduced number beside the paper's (``paper`` is ``None`` where the paper gives none)."""
+
+    quantity: str
+    reproduced: float
+    paper: float | None
+    unit: str
+
+    def as_dict(self) -> dict:
+        return {"quantity": self.quantity, "reproduced": self.reproduced, "paper": self.paper, "unit": self.unit}
+
+
+def _figure(fig, outdir: Path, name: str) -> Path:
+    path = outdir / name
+    fig.savefig(path, dpi=120, bbox_inches="tight", metadata={"Software": None})
+    return path
+
+
+def step_structure(outdir: Path, seed: int) -> tuple[list[Row], list[Path]]:
+    """Fig. 1: the hierarchical planning and control structure."""
+    import matplotlib.pyplot as plt
+
+    from .plots import plot_control_structure
+
+    fig, ax = plt.subplots(figsize=(7, 5))
+    plot_control_structure(ax)
+    path = _figure(fig, outdir, "fig1_control_structure.png")
+    plt.close(fig)
+    return [], [path]
+
+
+def step_gaits(outdir: Path, seed: int) -> tuple[list[Row], list[Path]]:
+    """Fig. 2, Fig. 3 (left), Table I and the rocky speeds of Table II from fresh simulations."""
+    import matplotlib.pyplot as plt
+
+    from .calibration import gaits_report, sweep_gait_sets
+    from .gait import PAPER_TABLE_I, SLOW
+    from .plots import plot_achievable_motion, plot_leg_angles, plot_leg_trajectory
+
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4), gridspec_kw={"width_ratios": [2, 1]})
+    plot_leg_angles(a1, SLOW)
+    plot_leg_trajectory(a2, SLOW)
+    paths = [_figure(fig, outdir, "fig2_gait.png")]
+    plt.close(fig)
+
+    sweep = sweep_gait_sets(seed=seed)
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    plot_achievable_motion(ax, sweep)
+    paths.append(_figure(fig, outdir, "fig3_left_achievable_motion.png"))
+    plt.close(fig)
+
+    report = gaits_report(seed=seed)
+    paper_rocky = {"slow": 0.356, "fast": 0.591}
+    rows = []
+    for gait in ("slow", "fast"):
+        r = report[gait]
+        rows += [
+            Row(f"Table I  {gait} speed v (carpet)", r["speed"], PAPER_TABLE_I[gait]["speed"], "m/s"),
+            Row(f"Table I  {gait} turning gain η", r["eta"], PAPER_TABLE_I[gait]["eta"], "rad/s per s"),
+            Row(f"Table II {gait} speed on rocky terrain", r["speed_rocky"], paper_rocky[gait], "m/s"),
+            Row(f"Fig. 3   {gait} smallest turning radius", r["min_turn_radius"], 1.0, "m"),
+        ]
+    rows.append(Row("Fig. 3   smallest radius over the whole sweep",
+                    min(m.turn_radius for m in sweep if m.speed > 0), 1.0, "m"))
+    tip = report["turn_in_place"]
+    rows += [
+        Row("turn in place yaw rate", tip["yaw_rate"], None, "rad/s"),
+        Row("turn in place centre drift per turn", tip["drift_per_turn"], None, "m"),
+    ]
+    return rows, paths
+
+
+STEPS: list[tuple[str, Callable[[Path, int], tuple[list[Row], list[Path]]]]] = [
+    ("Fig. 1 control structure", step_structure),
+    ("Figs. 2-3, Tables I-II gaits", step_gaits),
+]
+
+
+def reproduce(outdir: str | Path = "figures", seed: int = 0, progress: bool = True) -> dict:
+    """Run every step; return ``{"rows": [...], "figures": [...]}``.
+
+    Parameters
+    ----------
+    outdir : path
+        Where the figures go (created if missing).
+    seed : int
+        Base seed of every simulation.
+    progress : bool
+        Show a progress bar on stderr.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from tqdm.auto import tqdm
+
+    out = Path(outdir)
+    out.mkdir(parents=True, exist_ok=True)
+    rows: list[Row] = []
+    figures: list[Path] = []
+    for name, step in tqdm(STEPS, desc="reproduce", disable=not progress, unit="step"):
+        r, f = step(out, seed)
+        rows += r
+        figures += f
+    return {"rows": [r.as_dict() for r in rows], "figures": [str(p) for p in figures]}
+
+
+def format_rows(rows: list[dict]) -> str:
+    """A plain-text table of reproduced numbers beside the paper's."""
+    width = max(len(r["quantity"]) for r in rows) if rows else 10
+    lines = [f"{'quantity':<{width}}  {'reproduced':>10}  {'paper':>8}  unit", "-" * (width + 32)]
+    for r in rows:
+        paper = "—" if r["paper"] is None else f"{r['paper']:.3g}"
+        lines.append(f"{r['quantity']:<{width}}  {r['reproduced']:>10.3f}  {paper:>8}  {r['unit']}")
+    return "\n".join(lines)
+
+
+def to_json(result: dict) -> str:
+    return json.dumps(result, indent=2)
