@@ -61,7 +61,7 @@ class SuccessModel:
         if delta.ndim != 1 or delta.size < 1 or not np.all(np.isfinite(delta)) or delta[0] <= 0 or np.any(np.diff(delta) <= 0):
             raise ValueError("δ grid must be a non-empty, strictly increasing array of positive clearances")
         object.__setattr__(self, "delta", delta)
-        keys = sorted(self.p)
+        keys = list(self.p)
         controllers = tuple(dict.fromkeys(k[0] for k in keys))
         terrains = tuple(dict.fromkeys(k[1] for k in keys))
         tables = {}
