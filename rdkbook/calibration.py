@@ -172,6 +172,7 @@ def min_turn_radius(
     fractions=np.linspace(0.1, 0.9, 9),
     steps: int = 25,
     seed: int = 0,
+    runs: int = 3,
     params: VehicleParams = RDK,
     noise: bool = True,
 ) -> tuple[float, list[GaitMeasurement]]:
@@ -179,9 +180,11 @@ def min_turn_radius(
 
     ``Δts`` runs over ``fractions`` of the largest value the clock accepts (both sides keep a
     stance and a flight phase), well beyond the linear range, as the paper's Fig. 3 sweep did.
+    Each point averages ``runs`` noisy runs (seeds ``seed + 10 i``, ``+ 1``, …).
     """
     ms = [
-        measure_gait(gait, float(f * gait.delta_ts_limit), steps=steps, seed=seed + 10 * i, params=params, noise=noise)
+        measure_gait(gait, float(f * gait.delta_ts_limit), steps=steps, seed=seed + 10 * i, runs=runs,
+                     params=params, noise=noise)
         for i, f in enumerate(fractions)
     ]
     return min(m.turn_radius for m in ms), ms
@@ -203,12 +206,14 @@ def sweep_gait_sets(
     directions=(1, -1),
     steps: int = 25,
     seed: int = 0,
+    runs: int = 3,
     params: VehicleParams = RDK,
 ) -> list[GaitMeasurement]:
     """The Fig. 3 (left) experiment: (v, ω) for many gait sets, forward and backward.
 
     Every point is a fresh run of ``steps`` half cycles (≈ 25 steps, as in the paper) with one base
-    gait, one ``Δts`` (a fraction of that gait's largest accepted ``|Δts|``) and one direction.
+    gait, one ``Δts`` (a fraction of that gait's largest accepted ``|Δts|``) and one direction,
+    averaged over ``runs`` seeds (the footfall noise makes single short runs scatter by ±15 %).
     """
     out = []
     i = 0
@@ -217,7 +222,7 @@ def sweep_gait_sets(
             for f in fractions:
                 out.append(
                     measure_gait(gait, float(f * gait.delta_ts_limit), direction=direction, steps=steps,
-                                 seed=seed + i, params=params)
+                                 seed=seed + 10 * i, runs=runs, params=params)
                 )
                 i += 1
     return out

@@ -2,8 +2,9 @@
 
 A terrain changes how the simulated legs meet the ground: ``traction`` scales the stiffness and the
 friction limit of every stance contact, ``resistance`` scales the rolling resistance of the body
-(energy lost in rough ground), and ``noise`` sets the spread of the random impulse each footfall
-gives the body, per unit foot speed (so a still leg perturbs nothing, the paper's ``v(κ, ρ, 0) = 0``).
+(energy lost in rough ground), and ``noise`` sets the spread of the random slide each footfall
+knocks the foot into: its standard deviation is ``noise × s²`` for a foot speed ``s`` [m/s], so a
+still leg perturbs nothing (the paper's ``v(κ, ρ, 0) = 0``) and fast legs perturb much more.
 """
 
 from __future__ import annotations
@@ -41,10 +42,14 @@ class Terrain:
     resistance : float
         Factor ``≥ 1`` on the body's rolling resistance.
     noise : float
-        Standard deviation [N·s per m/s of foot speed] of each component (fore-aft, lateral) of
-        the impulse a footfall applies at the foot.
+        Footfall slip spread [1/(m/s)]: each component (fore-aft, lateral) of a foot's random slip
+        velocity has standard deviation ``noise × s²`` for foot speed ``s`` [m/s].
     colour : str
         Colour of this terrain in maps and figures (paper Figs. 7–9 legend).
+    drift : float
+        Spread [1/(m/s)] of the sideways ground drift shared by all feet (uneven ground that
+        keeps pushing the robot the same way for a while): a unit-variance AR(1) process over
+        footfalls, scaled by ``drift × s²``, added to each foot's sideways slip.
     """
 
     name: str
@@ -52,6 +57,7 @@ class Terrain:
     resistance: float
     noise: float
     colour: str
+    drift: float = 0.0
 
     def __post_init__(self) -> None:
         if not (0 < self.traction <= 1):
@@ -60,16 +66,18 @@ class Terrain:
             raise ValueError(f"terrain {self.name!r}: resistance={self.resistance} must be ≥ 1")
         if not (self.noise >= 0 and math.isfinite(self.noise)):
             raise ValueError(f"terrain {self.name!r}: noise={self.noise} must be ≥ 0")
+        if not (self.drift >= 0 and math.isfinite(self.drift)):
+            raise ValueError(f"terrain {self.name!r}: drift={self.drift} must be ≥ 0")
 
 
 # Calibrated against Table II (speeds) and Fig. 6 magnitudes; see rdkbook.calibration.
-CARPET = Terrain("carpet", traction=1.0, resistance=1.0, noise=0.012, colour="#ffffff")
-ROCKY = Terrain("rocky", traction=0.75, resistance=1.8, noise=0.045, colour="#ffd700")
+CARPET = Terrain("carpet", traction=1.0, resistance=1.0, noise=0.25, colour="#ffffff", drift=0.05)
+ROCKY = Terrain("rocky", traction=0.85, resistance=1.4, noise=0.4, colour="#ffd700", drift=0.3)
 # §V-C: four graded terrains, each worse than the one before (Fig. 8 legend colours).
-EASY = Terrain("easy", traction=1.0, resistance=1.0, noise=0.010, colour="#ffffff")
-TOUGH = Terrain("tough", traction=0.9, resistance=1.5, noise=0.022, colour="#ffd700")
-TOUGHER = Terrain("tougher", traction=0.8, resistance=2.0, noise=0.036, colour="#3cb44b")
-TOUGHEST = Terrain("toughest", traction=0.7, resistance=2.6, noise=0.055, colour="#00e5ee")
+EASY = Terrain("easy", traction=1.0, resistance=1.0, noise=0.2, colour="#ffffff", drift=0.03)
+TOUGH = Terrain("tough", traction=0.95, resistance=1.2, noise=0.3, colour="#ffd700", drift=0.15)
+TOUGHER = Terrain("tougher", traction=0.9, resistance=1.4, noise=0.4, colour="#3cb44b", drift=0.3)
+TOUGHEST = Terrain("toughest", traction=0.8, resistance=1.7, noise=0.5, colour="#00e5ee", drift=0.45)
 
 #: All terrains by name, in a stable order (this order is the integer code in terrain grids).
 TERRAIN_ORDER: tuple[str, ...] = ("carpet", "rocky", "easy", "tough", "tougher", "toughest")

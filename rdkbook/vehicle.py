@@ -14,9 +14,11 @@ forces; the body's velocity is never set.  Skid-steer turning is poor because th
 slide sideways to let the body yaw: the lateral contact force eats most of the ideal turning rate,
 as the paper's measured η (Table I) shows.
 
-Noise (paper §II, ``v(κ, ρ, u)``): every footfall applies a random impulse at the foot whose two
-components have standard deviation ``terrain.noise × |s|``: it depends on the terrain under that
-foot and grows with foot speed, and vanishes when the legs are still.
+Noise (paper §II, ``v(κ, ρ, u)``): every footfall knocks the foot into a random slide on uneven
+ground — a slip velocity held for that stance, delivered to the body through the contact force
+as an impulse at the foot's hip.  Its two components have standard deviation
+``terrain.noise × s²`` (foot speed ``s`` in m/s): it depends on the terrain under that foot, grows
+with foot speed, and vanishes when the legs are still.
 
 Obstacles are static pymunk shapes; the first touch of the robot's footprint is recorded through
 pymunk 7's ``Space.on_collision``.  Every :class:`Hexapod` builds its own fresh ``Space``.
@@ -38,6 +40,10 @@ __all__ = ["VehicleParams", "RDK", "Obstacle", "Contact", "Trajectory", "Hexapod
 GRAVITY = 9.81
 ROBOT_COLLISION_TYPE = 1
 OBSTACLE_COLLISION_TYPE = 2
+#: Fore-aft slips are smaller than sideways ones (the legs are stiff along their plane).
+LONGITUDINAL_SLIP_FRACTION = 0.3
+#: Footfall-to-footfall correlation of the shared sideways ground drift (≈ 10 footfalls).
+DRIFT_CORRELATION = 0.9
 
 
 @dataclass(frozen=True)
@@ -185,6 +191,7 @@ class Trajectory:
 @dataclass
 class _LegState:
     terrain: list[Terrain] = field(default_factory=lambda: [CARPET] * 6)
+    slip: list[tuple[float, float]] = field(default_factory=lambda: [(0.0, 0.0)] * 6)
 
 
 class Hexapod:
@@ -258,6 +265,7 @@ class Hexapod:
         self._legs = _LegState([self.terrain.at(*self._world(h)) for h in self._hips])
         self._log_every = int(round(params.log_interval / params.dt))
         self._step_count = 0
+        self._drift = 0.0  # shared sideways ground drift, unit variance AR(1) over footfalls
         self._log: list[tuple[float, float, float, float]] = [(0.0, *start)]
 
     # ------------------------------------------------------------------ state
@@ -305,11 +313,11 @@ class Hexapod:
         body = self.body
         hips = self._hips
         leg_terrain = self._legs.terrain
+        foot_slip = self._legs.slip
         r = p.leg_length
         c_long, c_lat = p.stiffness_long, p.stiffness_lateral
         weight = p.mass * GRAVITY
         dt = p.dt
-        log_every = self._log_every
         cos_angle = np.cos(schedule.angle)
         sin_angle = np.sin(schedule.angle)
         foot_speed = r * schedule.rate * cos_angle  # horizontal foot speed relative to the hip
@@ -339,9 +347,10 @@ class Hexapod:
                     hx, hy = hips[leg]
                     ground = leg_terrain[leg]
                     traction = ground.traction
-                    f_long = -traction * k_long * (u - omega * hy - speeds[leg])
+                    slip_long, slip_lat = foot_slip[leg]
+                    f_long = -traction * k_long * (u - omega * hy - speeds[leg] - slip_long)
                     grip = lateral_grip[k, leg]
-                    f_lat = -traction * k_lat * grip * (w + omega * hx)
+                    f_lat = -traction * k_lat * grip * (w + omega * hx - slip_lat)
                     cap = traction * cap0
                     mag = math.hypot(f_long, f_lat)
                     if mag > cap:
@@ -359,28 +368,71 @@ class Hexapod:
             torque -= resistance * p.yaw_resistance * omega
             body.force = (c * fx - s * fy, s * fx + c * fy)
             body.torque = torque
-            self.space.step(dt)
-            self.time += dt
-            self._step_count += 1
-            if self._step_count % log_every == 0:
-                pos = body.position
-                self._log.append((self.time, pos.x, pos.y, body.angle))
+            self._advance()
         self.phase = schedule.end_phase
         # keep the clock exact: half periods are whole numbers of steps
         self.time = round(self.time / dt) * dt
 
+    def stand(self, duration: float) -> None:
+        """Stand still for ``duration`` seconds: all six legs down and not turning.
+
+        The feet command no motion, so the ground only resists sliding and no footfall noise is
+        applied (``v(κ, ρ, 0) = 0``): a robot at rest stays at rest.
+        """
+        p = self.params
+        steps = int(round(duration / p.dt))
+        if steps < 0 or abs(steps * p.dt - duration) > 1e-9:
+            raise ValueError(f"duration={duration} s must be a non-negative whole number of steps dt={p.dt} s")
+        body = self.body
+        load = 3.0 / 6.0
+        for _ in range(steps):
+            theta = body.angle
+            c, s = math.cos(theta), math.sin(theta)
+            vel = body.velocity
+            omega = body.angular_velocity
+            u = c * vel.x + s * vel.y
+            w = -s * vel.x + c * vel.y
+            fx = fy = torque = 0.0
+            for (hx, hy), ground in zip(self._hips, self._legs.terrain):
+                f_long = -ground.traction * load * p.stiffness_long * (u - omega * hy)
+                f_lat = -ground.traction * load * p.stiffness_lateral * (w + omega * hx)
+                fx += f_long
+                fy += f_lat
+                torque += hx * f_lat - hy * f_long
+            body.force = (c * fx - s * fy, s * fx + c * fy)
+            body.torque = torque
+            self._advance()
+
+    def _advance(self) -> None:
+        """One physics step and the pose log."""
+        self.space.step(self.params.dt)
+        self.time += self.params.dt
+        self._step_count += 1
+        if self._step_count % self._log_every == 0:
+            pos = self.body.position
+            self._log.append((self.time, pos.x, pos.y, self.body.angle))
+
     def _touchdown(self, leg: int, speed: float, reach: float, c: float, s: float) -> None:
-        """A foot lands: look up its terrain and apply the footfall impulse (paper §II noise)."""
+        """A foot lands: look up its terrain and draw its footfall perturbation (paper §II noise).
+
+        The foot lands on uneven ground and is knocked into a random slide: for the whole of
+        this stance its contact force acts as if the ground moved under it at ``(ε_long, ε_lat)``,
+        each ``~ N(0, (noise · s²)²)`` for a foot speed ``s`` in m/s: footfalls hit harder the
+        faster the leg swings (impact energy grows with ``s²``), and a still leg does nothing.  The impulse this delivers through the contact, at the
+        foot's hip, perturbs both the body's velocity and its heading.
+        """
         hx, hy = self._hips[leg]
         pos = self.body.position
         foot = (pos.x + c * (hx + reach) - s * hy, pos.y + s * (hx + reach) + c * hy)
         ground = self.terrain.at(*foot)
         self._legs.terrain[leg] = ground
-        if not self.noise:
+        scale = speed * speed if self.noise else 0.0
+        if scale == 0.0 or (ground.noise == 0.0 and ground.drift == 0.0):
+            self._legs.slip[leg] = (0.0, 0.0)
             return
-        spread = ground.noise * abs(speed)
-        if spread == 0.0:
-            return
-        j_long, j_lat = self.rng.standard_normal(2) * spread
-        impulse = (c * j_long - s * j_lat, s * j_long + c * j_lat)
-        self.body.apply_impulse_at_world_point(impulse, foot)
+        z_long, z_lat, z_drift = self.rng.standard_normal(3)
+        a = DRIFT_CORRELATION
+        self._drift = a * self._drift + math.sqrt(1.0 - a * a) * z_drift
+        e_long = LONGITUDINAL_SLIP_FRACTION * ground.noise * scale * z_long
+        e_lat = ground.noise * scale * z_lat + ground.drift * scale * self._drift
+        self._legs.slip[leg] = (float(e_long), float(e_lat))
