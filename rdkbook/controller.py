@@ -1,0 +1,335 @@
+"""The hybrid line-following controllers (paper §III-C, eq. 2, Fig. 3 right) and a plan follower.
+
+A controller κ follows a straight line.  From the robot's pose it measures the heading error
+``θ_error = θ − θ_des`` and the signed distance ``e`` from the line (positive to the line's left).
+While ``|θ_error| > θ_max`` it turns in place towards the line's heading; otherwise it walks with
+its base gait and sets ``Δts`` so that the error dynamics obey ``ë = −k_d ė − k_p e``.
+
+Eq. 2 of the paper is garbled in the text; it follows from the small-angle model
+``ė ≈ v θ_error``, ``ë ≈ v ω`` and ``ω ≈ η Δts``:
+
+    v η Δts = −k_d v θ_error − k_p e   ⇒   Δts = −(k_d/η) θ_error − (k_p/(η v)) e,
+
+saturated at ``±Δts*``, with ``k_p = (3.3/t_r)²`` and ``k_d = 2√k_p`` (critically damped, rise time
+``t_r``).  Decisions are taken only at the half-cycle instants (§III-B): every decision is one
+:meth:`rdkbook.vehicle.Hexapod.half_cycle`.
+
+The slow controller (κ = 1) uses the slow gait and the turn-in-place gait, the fast controller
+(κ = 2) the fast gait and the turn-in-place gait; both with ``t_r = 3 s`` and ``θ_max = 15°``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .gait import FAST, PAPER_TABLE_I, SLOW, TURN_IN_PLACE, GaitCommand, GaitMode, GaitParams
+from .vehicle import Hexapod, Trajectory
+
+__all__ = [
+    "LineController",
+    "SLOW_CONTROLLER",
+    "FAST_CONTROLLER",
+    "CONTROLLERS",
+    "controller_by_name",
+    "Segment",
+    "line_errors",
+    "SegmentRun",
+    "follow_line",
+    "PlanRun",
+    "follow_segments",
+]
+
+
+def wrap_angle(angle: float) -> float:
+    """Wrap an angle to ``[−π, π)``."""
+    return (angle + math.pi) % (2 * math.pi) - math.pi
+
+
+@dataclass(frozen=True)
+class LineController:
+    """One line-following controller κ (paper §III-C, Table I).
+
+    Parameters
+    ----------
+    name : str
+        ``"slow"`` or ``"fast"`` (or your own).
+    walk_gait : GaitParams
+        Base gait for turning while walking; its ``max_delta_ts`` is ``Δts*``.
+    eta : float
+        ``η`` [rad/s per s] of ``ω ≈ η Δts`` (Table I: 2.4 slow, 6.45 fast).
+    speed : float
+        ``v`` [m/s] of the base gait (Table I: 0.39 slow, 0.62 fast).
+    turn_gait : GaitParams
+        Gait for turning in place.
+    rise_time : float
+        ``t_r`` [s]; ``k_p = (3.3/t_r)²``, ``k_d = 2√k_p``.
+    max_heading_error : float
+        ``θ_max`` [rad] above which the robot turns in place.
+    """
+
+    name: str
+    walk_gait: GaitParams
+    eta: float
+    speed: float
+    turn_gait: GaitParams = TURN_IN_PLACE
+    rise_time: float = 3.0
+    max_heading_error: float = math.radians(15.0)
+
+    def __post_init__(self) -> None:
+        for attr in ("eta", "speed", "rise_time", "max_heading_error"):
+            value = getattr(self, attr)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                raise ValueError(f"controller {self.name!r}: {attr}={value!r} must be a positive number")
+        if self.max_heading_error >= math.pi:
+            raise ValueError(f"controller {self.name!r}: θ_max={self.max_heading_error} rad must be below π")
+        if self.walk_gait.max_delta_ts is None:
+            raise ValueError(f"controller {self.name!r}: walking gait {self.walk_gait.name!r} has no Δts*")
+
+    @property
+    def kp(self) -> float:
+        """``k_p = (3.3 / t_r)²`` [1/s²]."""
+        return (3.3 / self.rise_time) ** 2
+
+    @property
+    def kd(self) -> float:
+        """``k_d = 2 √k_p`` [1/s] (critical damping)."""
+        return 2.0 * math.sqrt(self.kp)
+
+    def delta_ts(self, e: float, theta_error: float) -> float:
+        """Eq. 2: ``Δts = sat(−(k_d/η) θ_error − (k_p/(η v)) e, ±Δts*)`` [s]."""
+        limit = self.walk_gait.max_delta_ts
+        raw = -(self.kd / self.eta) * theta_error - (self.kp / (self.eta * self.speed)) * e
+        return max(-limit, min(limit, raw))
+
+    def command(self, e: float, theta_error: float) -> GaitCommand:
+        """The gait command for the next half cycle (the hybrid law of §III-C).
+
+        Parameters
+        ----------
+        e : float
+            Signed distance from the line [m], positive to its left.
+        theta_error : float
+            ``θ − θ_des`` [rad], wrapped to ``[−π, π)``.
+        """
+        if abs(theta_error) > self.max_heading_error:
+            # turn towards the line's heading: a positive error (pointing left of it) turns right
+            return GaitCommand(self.turn_gait, 0.0, GaitMode.TURN, -1 if theta_error > 0 else 1)
+        return GaitCommand(self.walk_gait, self.delta_ts(e, theta_error))
+
+
+SLOW_CONTROLLER = LineController("slow", SLOW, eta=PAPER_TABLE_I["slow"]["eta"], speed=PAPER_TABLE_I["slow"]["speed"])
+FAST_CONTROLLER = LineController("fast", FAST, eta=PAPER_TABLE_I["fast"]["eta"], speed=PAPER_TABLE_I["fast"]["speed"])
+CONTROLLERS: dict[str, LineController] = {"slow": SLOW_CONTROLLER, "fast": FAST_CONTROLLER}
+
+
+def controller_by_name(name: str) -> LineController:
+    """The controller called ``name`` (``"slow"`` or ``"fast"``); a clear error otherwise."""
+    try:
+        return CONTROLLERS[name]
+    except KeyError:
+        raise ValueError(f"unknown controller {name!r}; expected one of {', '.join(CONTROLLERS)}") from None
+
+
+@dataclass(frozen=True)
+class Segment:
+    """A straight line segment to follow, with the controller planned for it.
+
+    Parameters
+    ----------
+    start, end : (float, float)
+        End points [m]; distinct.
+    controller : str
+        Name of the controller κ for this segment.
+    """
+
+    start: tuple[float, float]
+    end: tuple[float, float]
+    controller: str = "slow"
+
+    def __post_init__(self) -> None:
+        start = (float(self.start[0]), float(self.start[1]))
+        end = (float(self.end[0]), float(self.end[1]))
+        if not all(math.isfinite(v) for v in start + end):
+            raise ValueError(f"segment end points {start} → {end} must be finite")
+        if math.hypot(end[0] - start[0], end[1] - start[1]) < 1e-9:
+            raise ValueError(f"segment {start} → {end} has zero length")
+        object.__setattr__(self, "start", start)
+        object.__setattr__(self, "end", end)
+
+    @property
+    def length(self) -> float:
+        return math.hypot(self.end[0] - self.start[0], self.end[1] - self.start[1])
+
+    @property
+    def heading(self) -> float:
+        """``θ_des`` [rad]."""
+        return math.atan2(self.end[1] - self.start[1], self.end[0] - self.start[0])
+
+
+def line_errors(segment: Segment, x, y, theta):
+    """Distance along the line, signed cross-track error ``e`` and heading error (Fig. 3 right).
+
+    Works on scalars or arrays.  ``e`` is positive to the left of the direction of travel;
+    ``θ_error = θ − θ_des`` is wrapped to ``[−π, π)``.
+    """
+    hx, hy = math.cos(segment.heading), math.sin(segment.heading)
+    dx = np.asarray(x, dtype=float) - segment.start[0]
+    dy = np.asarray(y, dtype=float) - segment.start[1]
+    along = dx * hx + dy * hy
+    e = -dx * hy + dy * hx
+    theta_error = (np.asarray(theta, dtype=float) - segment.heading + math.pi) % (2 * math.pi) - math.pi
+    return along, e, theta_error
+
+
+@dataclass(frozen=True)
+class SegmentRun:
+    """How one segment was followed.
+
+    Attributes
+    ----------
+    completed : bool
+        The robot passed the segment's end before ``max_time``.
+    start_time, end_time : float
+        Simulation times [s].
+    turn_time : float
+        Time spent turning in place [s].
+    half_cycles : int
+        Decisions taken.
+    """
+
+    segment: Segment
+    completed: bool
+    start_time: float
+    end_time: float
+    turn_time: float
+    half_cycles: int
+
+    @property
+    def duration(self) -> float:
+        return self.end_time - self.start_time
+
+
+def _estimate(robot: Hexapod, rng: np.random.Generator | None, sigma: float) -> tuple[float, float, float]:
+    x, y, theta = robot.pose
+    if sigma <= 0 or rng is None:
+        return x, y, theta
+    dx, dy = rng.normal(0.0, sigma, 2)
+    return x + dx, y + dy, theta
+
+
+def follow_line(
+    robot: Hexapod,
+    segment: Segment,
+    controller: LineController | None = None,
+    *,
+    max_time: float | None = None,
+    localisation_sigma: float = 0.0,
+    pose_rng: np.random.Generator | None = None,
+    stop_on_contact: bool = False,
+) -> SegmentRun:
+    """Follow ``segment`` with ``controller`` until the robot passes its end.
+
+    Parameters
+    ----------
+    robot : Hexapod
+        The simulated robot (its state carries over from the previous segment).
+    segment : Segment
+        The line; its ``controller`` name is used when ``controller`` is ``None``.
+    controller : LineController, optional
+        Overrides the segment's controller.
+    max_time : float, optional
+        Give up after this long [s]; default ``30 + 3 · length / v``.
+    localisation_sigma : float
+        Standard deviation [m] of the position estimate's error in x and y, drawn afresh at
+        every decision from ``pose_rng`` (the laser localisation of §V-D); 0 uses ground truth.
+    pose_rng : numpy.random.Generator, optional
+        Source of the localisation errors; required when ``localisation_sigma > 0``.
+    stop_on_contact : bool
+        Stop as soon as the robot touches an obstacle.
+    """
+    ctrl = controller if controller is not None else controller_by_name(segment.controller)
+    if localisation_sigma > 0 and not isinstance(pose_rng, np.random.Generator):
+        raise ValueError("localisation_sigma > 0 needs a numpy.random.Generator as pose_rng")
+    limit = max_time if max_time is not None else 30.0 + 3.0 * segment.length / ctrl.speed
+    start = robot.time
+    turn_time = 0.0
+    n = 0
+    completed = False
+    while True:
+        x, y, theta = _estimate(robot, pose_rng, localisation_sigma)
+        along, e, theta_error = line_errors(segment, x, y, theta)
+        if along >= segment.length:
+            completed = True
+            break
+        if robot.time - start >= limit or (stop_on_contact and robot.collided):
+            break
+        command = ctrl.command(float(e), float(theta_error))
+        before = robot.time
+        robot.half_cycle(command)
+        if command.mode is GaitMode.TURN:
+            turn_time += robot.time - before
+        n += 1
+    return SegmentRun(segment, completed, start, robot.time, turn_time, n)
+
+
+@dataclass(frozen=True)
+class PlanRun:
+    """The execution of a sequence of segments (a plan)."""
+
+    segments: tuple[SegmentRun, ...]
+    trajectory: Trajectory
+    collided: bool
+    first_contact_time: float | None
+
+    @property
+    def completed(self) -> bool:
+        return all(s.completed for s in self.segments) and len(self.segments) > 0
+
+    @property
+    def success(self) -> bool:
+        """Reached the end of every segment without touching an obstacle."""
+        return self.completed and not self.collided
+
+    @property
+    def duration(self) -> float:
+        return self.segments[-1].end_time - self.segments[0].start_time if self.segments else 0.0
+
+
+def follow_segments(
+    robot: Hexapod,
+    segments,
+    *,
+    controllers: dict[str, LineController] | None = None,
+    localisation_sigma: float = 0.0,
+    pose_rng: np.random.Generator | None = None,
+    stop_on_contact: bool = True,
+) -> PlanRun:
+    """Follow a plan: segment after segment, each with its own controller, turning in place at
+    corners (the hybrid law turns whenever the heading error exceeds ``θ_max``).
+
+    Parameters
+    ----------
+    robot : Hexapod
+    segments : sequence of Segment
+    controllers : dict, optional
+        Controllers by name; default :data:`CONTROLLERS`.
+    localisation_sigma, pose_rng
+        See :func:`follow_line`.
+    stop_on_contact : bool
+        End the run at the first touch of an obstacle (the run has failed).
+    """
+    table = CONTROLLERS if controllers is None else controllers
+    runs = []
+    for segment in segments:
+        if segment.controller not in table:
+            raise ValueError(f"segment controller {segment.controller!r} is not one of {', '.join(table)}")
+        run = follow_line(robot, segment, table[segment.controller], localisation_sigma=localisation_sigma,
+                          pose_rng=pose_rng, stop_on_contact=stop_on_contact)
+        runs.append(run)
+        if not run.completed:
+            break
+    contact = robot.contacts[0].time if robot.contacts else None
+    return PlanRun(tuple(runs), robot.trajectory(), robot.collided, contact)
