@@ -75,7 +75,7 @@ def step_gaits(outdir: Path, seed: int) -> tuple[list[Row], list[Path]]:
         rows += [
             Row(f"Table I  {gait} speed v (carpet)", r["speed"], PAPER_TABLE_I[gait]["speed"], "m/s"),
             Row(f"Table I  {gait} turning gain η", r["eta"], PAPER_TABLE_I[gait]["eta"], "rad/s per s"),
-            Row(f"Table II {gait} speed on rocky terrain", r["speed_rocky"], paper_rocky[gait], "m/s"),
+            Row(f"Table II {gait} gait on rocky, open loop", r["speed_rocky"], paper_rocky[gait], "m/s"),
             Row(f"Fig. 3   {gait} smallest turning radius", r["min_turn_radius"], 1.0, "m"),
         ]
     rows.append(Row("Fig. 3   smallest radius over the whole sweep",

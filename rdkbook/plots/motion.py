@@ -56,5 +56,5 @@ def plot_achievable_motion(ax, measurements: list[GaitMeasurement], radius: floa
 def plot_path(ax, trajectory, *, color="tab:blue", label=None, lw=1.2, **kwargs):
     """Draw a logged :class:`~rdkbook.vehicle.Trajectory` as a line in the plane (equal axes)."""
     (line,) = ax.plot(trajectory.x, trajectory.y, color=color, label=label, lw=lw, **kwargs)
-    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_aspect("equal", adjustable="box")
     return [line]

@@ -53,6 +53,9 @@ def draw_robot(ax, pose, params: VehicleParams = RDK, leg_angles=None, stance=No
     for leg, (hx, hy) in enumerate(params.hips()):
         reach = params.leg_length * math.sin(angles[leg])
         bx, by = x + c * hx - s * hy, y + s * hx + c * hy
+        side = math.copysign(params.body_width / 2, hy)
+        (strut,) = ax.plot([x + c * hx - s * side, bx], [y + s * hx + c * side, by], color=color, lw=0.8, alpha=alpha)
+        artists.append(strut)
         fx, fy = bx + c * reach, by + s * reach
         (line,) = ax.plot([bx, fx], [by, fy], color="tab:red" if on_ground[leg] else "tab:blue",
                           lw=3 if on_ground[leg] else 1.5, alpha=alpha * (1.0 if on_ground[leg] else 0.5),
