@@ -8,6 +8,9 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from pathlib import Path
+
+DEFAULT_TRIALS = Path(__file__).resolve().parent.parent / "data" / "trials.csv"
 
 
 def _cmd_gaits(args: argparse.Namespace) -> int:
@@ -47,6 +50,34 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_characterize(args: argparse.Namespace) -> int:
+    from .trials import PAPER_TABLE_II, characterize, summarize_trials, write_trials
+
+    terrains = tuple(args.terrains.split(",")) if args.terrains else None
+    kwargs = {"terrains": terrains} if terrains else {}
+    df = characterize(args.runs, seed=args.seed, jobs=args.jobs, progress=not args.json, **kwargs)
+    path = write_trials(df, args.out)
+    summary = summarize_trials(df)
+    if args.json:
+        print(json.dumps({k: summary[k] for k in ("runs", "speeds", "rms_cross_track")}, indent=2))
+        return 0
+    print(f"{summary['runs']} runs per controller and terrain written to {path} ({len(df)} samples)")
+    print("\nTable II: controller speeds [m/s], simulated (paper)")
+    terrains_seen = list(next(iter(summary["speeds"].values())))
+    print(f"{'':<6}" + "".join(f"{t:>18}" for t in terrains_seen))
+    for c, row in summary["speeds"].items():
+        cells = []
+        for t in terrains_seen:
+            paper = PAPER_TABLE_II.get(c, {}).get(t)
+            cells.append(f"{row[t]:.3f}" + (f" ({paper:.3f})" if paper else "        "))
+        print(f"{c:<6}" + "".join(f"{x:>18}" for x in cells))
+    print("\nRMS cross-track error [cm] (Fig. 4)")
+    print(f"{'':<6}" + "".join(f"{t:>10}" for t in terrains_seen))
+    for c, row in summary["rms_cross_track"].items():
+        print(f"{c:<6}" + "".join(f"{100 * row[t]:>10.2f}" for t in terrains_seen))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="rdkbook", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -55,6 +86,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0, help="base seed of the simulations (default 0)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_cmd_gaits)
+
+    p = sub.add_parser("characterize", help="run the §III-D line-following trials and write data/trials.csv (Table II, Fig. 4)")
+    p.add_argument("--runs", type=int, default=38, help="runs per controller and terrain (default 38)")
+    p.add_argument("--terrains", default=None, help="comma-separated terrains (default: all six)")
+    p.add_argument("--seed", type=int, default=0, help="base seed (default 0)")
+    p.add_argument("--jobs", type=int, default=1, help="worker processes (the data do not depend on it)")
+    p.add_argument("--out", default=str(DEFAULT_TRIALS), help="output CSV (default data/trials.csv)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=_cmd_characterize)
 
     p = sub.add_parser("reproduce", help="regenerate every figure into figures/ and compare with the paper")
     p.add_argument("--out", default="figures", help="output folder (default figures/)")

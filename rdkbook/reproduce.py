@@ -88,9 +88,47 @@ def step_gaits(outdir: Path, seed: int) -> tuple[list[Row], list[Path]]:
     return rows, paths
 
 
+def step_tracking(outdir: Path, seed: int) -> tuple[list[Row], list[Path]]:
+    """Fig. 3 (right), Fig. 4 and Table II from the shipped trial table ``data/trials.csv``."""
+    import matplotlib.pyplot as plt
+
+    from .controller import Segment
+    from .plots import plot_line_following_geometry, plot_runs
+    from .trials import PAPER_TABLE_II, offset_trial, read_trials, representative_runs, summarize_trials
+
+    step = offset_trial("slow", offset=0.25, heading=0.2, length=3.0, seed=seed)
+    pose = tuple(step.iloc[30][["x_m", "y_m", "theta_rad"]])
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    plot_line_following_geometry(ax, Segment((0.0, 0.0), (3.0, 0.0)), pose)
+    paths = [_figure(fig, outdir, "fig3_right_line_following.png")]
+    plt.close(fig)
+
+    trials = read_trials()
+    fig, axes = plt.subplots(2, 2, figsize=(12, 5.5), sharex=True)
+    for ax, (c, t) in zip(axes.flat, [("slow", "carpet"), ("slow", "rocky"), ("fast", "carpet"), ("fast", "rocky")]):
+        plot_runs(ax, trials, c, t, representative_runs(trials, c, t, 10))
+        ax.set_ylim(-0.4, 0.4)
+        ax.set_title(f"{c}/{t}: κ = {1 if c == 'slow' else 2}, ρ = {1 if t == 'carpet' else 2}")
+    fig.suptitle("Fig. 4  Ten representative trajectories (runs at the 5th, 15th, …, 95th percentile of RMS error)")
+    fig.tight_layout()
+    paths.append(_figure(fig, outdir, "fig4_representative_runs.png"))
+    plt.close(fig)
+
+    summary = summarize_trials(trials)
+    rows = []
+    for c in ("slow", "fast"):
+        for t in ("carpet", "rocky"):
+            rows.append(Row(f"Table II {c} controller on {t}", summary["speeds"][c][t], PAPER_TABLE_II[c][t], "m/s"))
+    for c in ("slow", "fast"):
+        for t in ("carpet", "rocky"):
+            rows.append(Row(f"Fig. 4   RMS cross-track, {c}/{t}", summary["rms_cross_track"][c][t], None, "m"))
+    return rows, paths
+
+
 STEPS: list[tuple[str, Callable[[Path, int], tuple[list[Row], list[Path]]]]] = [
     ("Fig. 1 control structure", step_structure),
     ("Figs. 2-3, Tables I-II gaits", step_gaits),
+    ("Figs. 3-4, Table II tracking", step_tracking),
 ]
 
 

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["SuccessModel", "SegmentCosts", "segment_costs", "check_mu"]
+__all__ = ["SuccessModel", "SegmentCosts", "segment_costs", "check_mu", "Sections", "cut_sections", "raw_success"]
 
 
 def check_mu(mu: float) -> float:
@@ -200,3 +200,91 @@ def segment_costs(model: SuccessModel, mu: float, length, terrain, clearance) ->
         best_time = np.where(better, time, best_time)
         best_logp = np.where(better, logp, best_logp)
     return SegmentCosts(best_cost, best_ctrl, best_time, best_logp)
+
+
+# --------------------------------------------------------------------------- estimation from trials
+@dataclass(frozen=True)
+class Sections:
+    """The characteristic-length sections of a trial table (paper §V-A).
+
+    Every run is cut into consecutive sections ``[kL, (k+1)L)`` along its line; a run that does not
+    reach the end of a section does not contribute it.  For each section the table keeps the
+    cross-track error where it starts (interpolated at ``along = kL``) and the largest ``|e|`` over
+    it (ends included).
+
+    Attributes (arrays, one entry per section)
+    ----------
+    controller, terrain : object arrays of names
+    run, index : int arrays: the run and the section's number within it
+    start_error : |e| at the start of the section [m]
+    max_error : max |e| over the section [m]
+    length : L [m]
+    """
+
+    controller: np.ndarray
+    terrain: np.ndarray
+    run: np.ndarray
+    index: np.ndarray
+    start_error: np.ndarray
+    max_error: np.ndarray
+    length: float
+
+
+def cut_sections(df, length: float = 1.0) -> Sections:
+    """Cut every run of a trial table into sections of length ``L`` (paper §V-A: 38 runs of 2 m
+    give 76 sections of 1 m).
+
+    Raises
+    ------
+    ValueError
+        ``L ≤ 0`` or NaN, or no run reaches the length ``L``.
+    """
+    from .trials import validate_trials
+
+    if not (isinstance(length, (int, float)) and math.isfinite(length) and length > 0):
+        raise ValueError(f"characteristic length L={length!r} must be a positive number of metres")
+    df = validate_trials(df)
+    cols = {k: [] for k in ("controller", "terrain", "run", "index", "start", "max")}
+    for (c, t, r), g in df.groupby(["controller", "terrain", "run"], sort=False):
+        along = g["along_m"].to_numpy()
+        e = np.abs(g["cross_track_m"].to_numpy())
+        # positions must increase for interpolation: keep the running maximum of progress
+        progress = np.maximum.accumulate(along)
+        n = int(np.floor((progress[-1] + 1e-9) / length))
+        for k in range(n):
+            a0, a1 = k * length, (k + 1) * length
+            if progress[0] > a0 + 1e-9:
+                continue  # the run starts after this section's beginning
+            inside = (along >= a0) & (along <= a1)
+            e0 = float(np.interp(a0, progress, e))
+            e1 = float(np.interp(a1, progress, e))
+            emax = max(e0, e1, float(e[inside].max()) if inside.any() else 0.0)
+            for key, val in zip(cols, (c, t, r, k, e0, emax)):
+                cols[key].append(val)
+    if not cols["run"]:
+        raise ValueError(f"no run reaches the characteristic length L={length} m: runs are shorter than L")
+    return Sections(
+        np.array(cols["controller"], dtype=object), np.array(cols["terrain"], dtype=object),
+        np.array(cols["run"], dtype=np.int64), np.array(cols["index"], dtype=np.int64),
+        np.array(cols["start"]), np.array(cols["max"]), float(length),
+    )
+
+
+def raw_success(sections: Sections, controller: str, terrain: str, delta) -> tuple[np.ndarray, np.ndarray]:
+    """Counts behind ``P(S̃(L); δ)``: sections that start within ``δ`` and those that also stay within it.
+
+    Returns
+    -------
+    (n_start, n_stay) : int arrays of the shape of ``delta``
+    """
+    delta = np.asarray(delta, dtype=float)
+    if np.any(np.isnan(delta)):
+        raise ValueError("δ contains NaN")
+    sel = (sections.controller == controller) & (sections.terrain == terrain)
+    if not sel.any():
+        raise ValueError(f"no sections of controller {controller!r} on terrain {terrain!r}")
+    start = sections.start_error[sel]
+    stay = sections.max_error[sel]
+    n_start = (start[None, :] < delta.reshape(-1, 1)).sum(axis=1).reshape(delta.shape)
+    n_stay = (stay[None, :] < delta.reshape(-1, 1)).sum(axis=1).reshape(delta.shape)
+    return n_start, n_stay

@@ -5,6 +5,7 @@ from .gait import plot_leg_angles, plot_leg_trajectory
 from .motion import plot_achievable_motion, plot_path
 from .robot import draw_robot
 from .structure import plot_control_structure
+from .tracking import plot_line_following_geometry, plot_runs, plot_step_response
 
 __all__ = [
     "plot_control_structure",
@@ -13,4 +14,7 @@ __all__ = [
     "plot_achievable_motion",
     "plot_path",
     "draw_robot",
+    "plot_line_following_geometry",
+    "plot_runs",
+    "plot_step_response",
 ]

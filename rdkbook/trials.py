@@ -1,0 +1,377 @@
+"""Characterisation trials (paper §III-D, Fig. 4, Table II): runs, the trial table, CSV I/O.
+
+For each controller κ on each terrain ρ the robot follows a 2 m straight line 38 times, starting on
+the line and aligned with it; its ground-truth pose is logged at a fixed rate (the paper's Vicon
+motion capture).  The result is a *tidy* table, one row per logged sample, whose schema is written
+down in ``data/TRIALS.md`` so that a researcher can bring their own robot's logs instead.
+
+Columns (units are part of the names):
+
+=====================  =====================================================================
+``run``                integer id of the run, unique within (controller, terrain)
+``controller``         controller name (``slow``, ``fast``, …)
+``terrain``            terrain name (``carpet``, ``rocky``, ``easy`` … ``toughest``)
+``time_s``             time since the start of the run [s], strictly increasing within a run
+``x_m``, ``y_m``       position in the world frame [m]
+``theta_rad``          heading in the world frame [rad], unwrapped
+``along_m``            distance along the run's line from its start [m]
+``cross_track_m``      signed distance from the line [m], positive to the left (``e``, Fig. 3)
+``heading_error_rad``  ``θ − θ_des`` wrapped to [−π, π) [rad]
+=====================  =====================================================================
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from concurrent.futures import Executor, ProcessPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .controller import CONTROLLERS, Segment, controller_by_name, follow_line, line_errors
+from .terrain import TERRAIN_ORDER, terrain_by_name
+from .vehicle import RDK, Hexapod, VehicleParams
+
+__all__ = [
+    "COLUMNS",
+    "TrialSpec",
+    "run_trial",
+    "characterize",
+    "validate_trials",
+    "read_trials",
+    "write_trials",
+    "summarize_trials",
+    "PAPER_TABLE_II",
+    "DEFAULT_TRIALS_PATH",
+    "representative_runs",
+    "offset_trial",
+]
+
+COLUMNS: tuple[str, ...] = (
+    "run", "controller", "terrain", "time_s", "x_m", "y_m", "theta_rad",
+    "along_m", "cross_track_m", "heading_error_rad",
+)
+_UNITS = {"time_s": "s", "x_m": "m", "y_m": "m", "theta_rad": "rad", "along_m": "m",
+          "cross_track_m": "m", "heading_error_rad": "rad"}
+#: Table II of the paper: controller speeds [m/s].
+PAPER_TABLE_II: dict[str, dict[str, float]] = {
+    "slow": {"carpet": 0.391, "rocky": 0.356},
+    "fast": {"carpet": 0.623, "rocky": 0.591},
+}
+DEFAULT_TRIALS_PATH = Path(__file__).resolve().parent.parent / "data" / "trials.csv"
+#: Logging interval of the characterisation runs [s] (20 Hz motion capture; divides every half
+#: period, so the pose at each decision instant, and at the end of the run, is logged).
+LOG_INTERVAL = 0.05
+#: The robot starts from rest; its speed is measured after this long [s].
+SPEED_SETTLE_TIME = 1.0
+
+
+@dataclass(frozen=True)
+class TrialSpec:
+    """One characterisation run: which controller, terrain and seed, and the line to follow."""
+
+    controller: str
+    terrain: str
+    run: int
+    seed: int
+    length: float = 2.0
+
+
+def _run_seed(seed: int, controller: str, terrain: str, run: int) -> np.random.SeedSequence:
+    """Per-run seed: depends only on (seed, controller, terrain, run), not on order or workers."""
+    return np.random.SeedSequence([seed, list(CONTROLLERS).index(controller), TERRAIN_ORDER.index(terrain), run])
+
+
+def run_trial(spec: TrialSpec, params: VehicleParams = RDK) -> pd.DataFrame:
+    """Run one trial: follow a straight line of ``spec.length`` metres from rest, on the line.
+
+    Returns the trial's rows in the schema of :data:`COLUMNS`.
+    """
+    import dataclasses
+
+    terrain = terrain_by_name(spec.terrain)
+    controller = controller_by_name(spec.controller)
+    logged = dataclasses.replace(params, log_interval=LOG_INTERVAL)
+    rng = np.random.default_rng(_run_seed(spec.seed, spec.controller, spec.terrain, spec.run))
+    robot = Hexapod(rng, logged, terrain)
+    segment = Segment((0.0, 0.0), (spec.length, 0.0), spec.controller)
+    follow_line(robot, segment, controller)
+    traj = robot.trajectory()
+    along, e, heading_error = line_errors(segment, traj.x, traj.y, traj.theta)
+    n = len(traj.t)
+    return pd.DataFrame({
+        "run": np.full(n, spec.run, dtype=np.int64),
+        "controller": spec.controller,
+        "terrain": spec.terrain,
+        "time_s": traj.t,
+        "x_m": traj.x,
+        "y_m": traj.y,
+        "theta_rad": traj.theta,
+        "along_m": along,
+        "cross_track_m": e,
+        "heading_error_rad": heading_error,
+    })
+
+
+def _run_many(specs: list[TrialSpec]) -> list[pd.DataFrame]:
+    return [run_trial(s) for s in specs]
+
+
+def characterize(
+    runs: int = 38,
+    controllers=("slow", "fast"),
+    terrains=TERRAIN_ORDER,
+    *,
+    seed: int = 0,
+    length: float = 2.0,
+    jobs: int = 1,
+    executor: Executor | None = None,
+    progress: bool = False,
+) -> pd.DataFrame:
+    """The §III-D experiment: ``runs`` trials per (controller, terrain), as one trial table.
+
+    Parameters
+    ----------
+    runs : int
+        Runs per combination (the paper: 38).
+    controllers, terrains : sequence of str
+        Which combinations.
+    seed : int
+        Base seed; each run's generator is seeded from ``(seed, controller, terrain, run)``,
+        so the table does not depend on ``jobs`` or the executor.
+    length : float
+        Length of the line [m] (the paper: 2 m).
+    jobs : int
+        Worker processes when no ``executor`` is given (1: in this process).
+    executor : concurrent.futures.Executor, optional
+        Where to run the trials (e.g. a Dask client's executor).
+    progress : bool
+        Show a progress bar.
+    """
+    if runs < 1:
+        raise ValueError(f"runs={runs} must be at least 1")
+    if jobs < 1:
+        raise ValueError(f"jobs={jobs} must be at least 1")
+    if not (length > 0 and math.isfinite(length)):
+        raise ValueError(f"length={length} m must be positive")
+    for t in terrains:
+        terrain_by_name(t)
+    for c in controllers:
+        controller_by_name(c)
+    specs = [TrialSpec(c, t, r, seed, length) for t in terrains for c in controllers for r in range(runs)]
+    chunk = max(1, runs // 2)
+    batches = [specs[i:i + chunk] for i in range(0, len(specs), chunk)]
+    from tqdm.auto import tqdm
+
+    bar = tqdm(total=len(specs), desc="characterize", unit="run", disable=not progress)
+    frames: list[pd.DataFrame] = []
+    try:
+        if executor is None and jobs == 1:
+            for batch in batches:
+                frames += _run_many(batch)
+                bar.update(len(batch))
+        else:
+            own = executor is None
+            pool = ProcessPoolExecutor(max_workers=jobs) if own else executor
+            try:
+                futures = [pool.submit(_run_many, b) for b in batches]
+                for fut, batch in zip(futures, batches):
+                    frames += fut.result()
+                    bar.update(len(batch))
+            finally:
+                if own:
+                    pool.shutdown()
+    finally:
+        bar.close()
+    return pd.concat(frames, ignore_index=True)
+
+
+# --------------------------------------------------------------------------- validation and I/O
+def validate_trials(df: pd.DataFrame, *, source: str = "trial table") -> pd.DataFrame:
+    """Check a trial table against the schema; return it with canonical dtypes.
+
+    Raises
+    ------
+    ValueError
+        Naming the problem: a missing column (or one with the wrong unit in its name), an empty
+        table, non-numeric or non-finite values, non-increasing time within a run, a heading
+        error outside [−π, π] (degrees?), duplicate runs.
+    """
+    if not isinstance(df, pd.DataFrame):
+        raise ValueError(f"{source}: expected a pandas DataFrame, got {type(df).__name__}")
+    missing = [c for c in COLUMNS if c not in df.columns]
+    if missing:
+        hints = []
+        for col in missing:
+            stem = col.rsplit("_", 1)[0] if col in _UNITS else col
+            other = [c for c in df.columns if c.rsplit("_", 1)[0] == stem and c != col]
+            if other:
+                hints.append(f"column {other[0]!r} has the wrong unit: expected {col!r} in {_UNITS[col]}")
+        detail = "; ".join(hints)
+        raise ValueError(
+            f"{source}: missing column(s) {', '.join(missing)}" + (f" ({detail})" if detail else "")
+            + f"; expected columns {', '.join(COLUMNS)} (see data/TRIALS.md)"
+        )
+    if len(df) == 0:
+        raise ValueError(f"{source}: the table has no rows (no runs)")
+    out = df.loc[:, list(COLUMNS)].copy()
+    for col in _UNITS:
+        values = pd.to_numeric(out[col], errors="coerce")
+        bad = values.isna() | ~np.isfinite(values.to_numpy(dtype=float, na_value=np.nan))
+        if bad.any():
+            row = int(np.flatnonzero(bad.to_numpy())[0])
+            raise ValueError(f"{source}: column {col!r} has a missing or non-numeric value {df[col].iloc[row]!r} at row {row}")
+        out[col] = values.astype(float)
+    run = pd.to_numeric(out["run"], errors="coerce")
+    if run.isna().any() or (run % 1 != 0).any():
+        raise ValueError(f"{source}: column 'run' must hold integers")
+    out["run"] = run.astype(np.int64)
+    out["controller"] = out["controller"].astype(str)
+    out["terrain"] = out["terrain"].astype(str)
+    if out["heading_error_rad"].abs().max() > math.pi + 1e-6:
+        raise ValueError(
+            f"{source}: heading_error_rad reaches {out['heading_error_rad'].abs().max():.3g}, outside [−π, π]: "
+            "is it in degrees? expected radians"
+        )
+    if out["cross_track_m"].abs().max() > 100:
+        raise ValueError(f"{source}: cross_track_m reaches {out['cross_track_m'].abs().max():.3g}: is it in mm or cm? expected metres")
+    keys = ["controller", "terrain", "run"]
+    dt = out.groupby(keys, sort=False)["time_s"].diff()
+    bad_time = dt <= 0
+    if bad_time.any():
+        i = int(np.flatnonzero(bad_time.to_numpy())[0])
+        c, t, r = out.iloc[i][keys]
+        raise ValueError(
+            f"{source}: time_s is not strictly increasing in run {r} ({c}, {t}) at row {i}: "
+            f"{out['time_s'].iloc[i - 1]} then {out['time_s'].iloc[i]} (rows of a run must be consecutive and in time order)"
+        )
+    blocks = (out[keys] != out[keys].shift()).any(axis=1).cumsum()
+    if blocks.nunique() != out.groupby(keys, sort=False).ngroups:
+        raise ValueError(f"{source}: the rows of each run must be consecutive (a run appears in two places)")
+    return out
+
+
+def write_trials(df: pd.DataFrame, path: str | Path) -> Path:
+    """Write a trial table as CSV, atomically (a temporary file renamed into place)."""
+    df = validate_trials(df)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", newline="") as fh:
+            df.to_csv(fh, index=False, float_format="%.4f", lineterminator="\n")
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+def read_trials(path: str | Path = DEFAULT_TRIALS_PATH) -> pd.DataFrame:
+    """Read and validate a trial table (CSV in the schema of :data:`COLUMNS`)."""
+    path = Path(path)
+    if not path.exists():
+        raise FileNotFoundError(f"no trial table at {path}; run `rdkbook characterize` to make one")
+    try:
+        df = pd.read_csv(path)
+    except pd.errors.EmptyDataError:
+        raise ValueError(f"{path}: the file is empty") from None
+    return validate_trials(df, source=str(path))
+
+
+def summarize_trials(df: pd.DataFrame) -> dict:
+    """Table II and the tracking error per (controller, terrain).
+
+    The speed of a run is its progress along the line per second after the first
+    :data:`SPEED_SETTLE_TIME` seconds (the robot starts from rest), averaged over runs.  The RMS
+    cross-track error is over every logged sample of every run.
+
+    Returns
+    -------
+    dict
+        ``{"runs": int, "speeds": {controller: {terrain: m/s}}, "rms_cross_track":
+        {controller: {terrain: m}}, "max_cross_track": {…}}`` (``runs`` is the smallest number of
+        runs of any combination).
+    """
+    df = validate_trials(df)
+    speeds: dict = {}
+    rms: dict = {}
+    worst: dict = {}
+    counts = []
+    for (c, t), g in df.groupby(["controller", "terrain"], sort=False):
+        per_run = []
+        for _, r in g.groupby("run", sort=False):
+            time = r["time_s"].to_numpy()
+            along = r["along_m"].to_numpy()
+            k = int(np.searchsorted(time, time[0] + SPEED_SETTLE_TIME))
+            if k >= len(time) - 1:
+                k = 0
+            per_run.append((along[-1] - along[k]) / (time[-1] - time[k]))
+        counts.append(len(per_run))
+        e = g["cross_track_m"].to_numpy()
+        speeds.setdefault(c, {})[t] = float(np.mean(per_run))
+        rms.setdefault(c, {})[t] = float(np.sqrt(np.mean(e**2)))
+        worst.setdefault(c, {})[t] = float(np.max(np.abs(e)))
+    return {"runs": int(min(counts)), "speeds": speeds, "rms_cross_track": rms, "max_cross_track": worst}
+
+
+def representative_runs(df: pd.DataFrame, controller: str, terrain: str, n: int = 10) -> list[int]:
+    """Run ids of ``n`` representative runs of one (controller, terrain) for Fig. 4.
+
+    The runs are ranked by their RMS cross-track error and the ones at the evenly spaced
+    quantiles ``(i + ½)/n`` are taken (for ``n = 10``: the 5th, 15th, …, 95th percentile), so the
+    ten show the whole spread, from the tidiest runs to the wildest, in proportion.
+    """
+    g = df[(df["controller"] == controller) & (df["terrain"] == terrain)]
+    if g.empty:
+        raise ValueError(f"no runs of controller {controller!r} on terrain {terrain!r} in the table")
+    rms = g.groupby("run")["cross_track_m"].apply(lambda e: float(np.sqrt(np.mean(e**2)))).sort_values(kind="stable")
+    n = min(n, len(rms))
+    picks = np.minimum(((np.arange(n) + 0.5) / n * len(rms)).astype(int), len(rms) - 1)
+    return [int(r) for r in rms.index[picks]]
+
+
+def offset_trial(
+    controller: str = "slow",
+    offset: float = 0.3,
+    heading: float = 0.0,
+    *,
+    length: float = 4.0,
+    rise_time: float | None = None,
+    max_heading_error: float | None = None,
+    terrain: str = "carpet",
+    seed: int = 0,
+    noise: bool = True,
+) -> pd.DataFrame:
+    """A step response: start ``offset`` metres to the left of the line at ``heading`` [rad] and
+    follow it for ``length`` metres (paper §III-C; notebook 03).
+
+    ``rise_time`` and ``max_heading_error`` override the controller's ``t_r`` and ``θ_max``.
+    Returns rows in the trial-table schema (``run`` = 0).
+    """
+    import dataclasses
+
+    ctrl = controller_by_name(controller)
+    changes = {}
+    if rise_time is not None:
+        changes["rise_time"] = rise_time
+    if max_heading_error is not None:
+        changes["max_heading_error"] = max_heading_error
+    ctrl = dataclasses.replace(ctrl, **changes)
+    logged = dataclasses.replace(RDK, log_interval=LOG_INTERVAL)
+    robot = Hexapod(np.random.default_rng(seed), logged, terrain_by_name(terrain), start=(0.0, offset, heading),
+                    noise=noise)
+    segment = Segment((0.0, 0.0), (length, 0.0), controller)
+    follow_line(robot, segment, ctrl)
+    traj = robot.trajectory()
+    along, e, heading_error = line_errors(segment, traj.x, traj.y, traj.theta)
+    return pd.DataFrame({
+        "run": 0, "controller": controller, "terrain": terrain, "time_s": traj.t, "x_m": traj.x, "y_m": traj.y,
+        "theta_rad": traj.theta, "along_m": along, "cross_track_m": e, "heading_error_rad": heading_error,
+    })
