@@ -11,6 +11,7 @@ import sys
 from pathlib import Path
 
 DEFAULT_TRIALS = Path(__file__).resolve().parent.parent / "data" / "trials.csv"
+DEFAULT_SUCCESS = Path(__file__).resolve().parent.parent / "data" / "success.csv"
 
 
 def _cmd_gaits(args: argparse.Namespace) -> int:
@@ -78,6 +79,32 @@ def _cmd_characterize(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_success(args: argparse.Namespace) -> int:
+    from .success import JSON_DELTAS, estimate_success, write_success
+    from .trials import read_trials
+
+    trials = read_trials(args.trials)
+    estimate = estimate_success(trials, length=args.length)
+    path = write_success(estimate, args.out)
+    model = estimate.model()
+    if args.json:
+        p = {c: {t: [round(float(v), 6) for v in model.p_length(c, t, JSON_DELTAS)] for t in model.terrains}
+             for c in model.controllers}
+        print(json.dumps({"length": model.length, "delta": list(JSON_DELTAS), "p": p}, indent=2))
+        return 0
+    print(f"P(S~(L = {model.length:g} m); δ) from {args.trials}, model (raw k/n), written to {path}")
+    print(f"{'controller/terrain':<18}" + "".join(f"{'δ=' + format(d, 'g') + ' m':>16}" for d in JSON_DELTAS))
+    for c in model.controllers:
+        for t in model.terrains:
+            curve = estimate.curve(c, t).set_index("delta_m")
+            cells = []
+            for d in JSON_DELTAS:
+                row = curve.iloc[int((abs(curve.index - d)).argmin())]
+                cells.append(f"{row['p_model']:.2f} ({int(row['n_stay'])}/{int(row['n_start'])})")
+            print(f"{c + '/' + t:<18}" + "".join(f"{x:>16}" for x in cells))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="rdkbook", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -95,6 +122,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default=str(DEFAULT_TRIALS), help="output CSV (default data/trials.csv)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_cmd_characterize)
+
+    p = sub.add_parser("success", help="estimate P(S~(L); δ) per controller and terrain from trials (Fig. 6) into data/success.csv")
+    p.add_argument("--trials", default=str(DEFAULT_TRIALS), help="trial table (default data/trials.csv)")
+    p.add_argument("--length", type=float, default=1.0, help="characteristic length L in metres (default 1)")
+    p.add_argument("--out", default=str(DEFAULT_SUCCESS), help="output CSV (default data/success.csv)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=_cmd_success)
 
     p = sub.add_parser("reproduce", help="regenerate every figure into figures/ and compare with the paper")
     p.add_argument("--out", default="figures", help="output folder (default figures/)")

@@ -125,10 +125,73 @@ def step_tracking(outdir: Path, seed: int) -> tuple[list[Row], list[Path]]:
     return rows, paths
 
 
+def step_success(outdir: Path, seed: int) -> tuple[list[Row], list[Path]]:
+    """Figs. 5 and 6, the cost against clearance and the checks of eqs. 5–8, from ``data/trials.csv``."""
+    import matplotlib.pyplot as plt
+
+    from .approximations import chain_check, length_scaling_check
+    from .corridor import corridor_example
+    from .plots import plot_chain_check, plot_corridor, plot_cost_vs_clearance, plot_length_check, plot_success_curve
+    from .success import controller_crossover, estimate_success
+    from .trials import read_trials
+
+    paths = []
+    fig, ax = plt.subplots(figsize=(8, 5))
+    plot_corridor(ax, corridor_example(seed))
+    paths.append(_figure(fig, outdir, "fig5_corridor.png"))
+    plt.close(fig)
+
+    trials = read_trials()
+    estimate = estimate_success(trials)
+    model = estimate.model()
+    fig, axes = plt.subplots(2, 2, figsize=(10, 7))
+    combos = [("slow", "carpet"), ("slow", "rocky"), ("fast", "carpet"), ("fast", "rocky")]
+    for ax, (c, t) in zip(axes.flat, combos):
+        plot_success_curve(ax, estimate, c, t)
+    fig.suptitle("Fig. 6  P(S̃(1 m)) against δ")
+    fig.tight_layout()
+    paths.append(_figure(fig, outdir, "fig6_success_probability.png"))
+    plt.close(fig)
+
+    mu = 5.0
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    for ax, terrain in zip(axes, ("carpet", "rocky")):
+        plot_cost_vs_clearance(ax, model, mu, terrain)
+    fig.tight_layout()
+    paths.append(_figure(fig, outdir, "cost_against_clearance.png"))
+    plt.close(fig)
+
+    lengths = length_scaling_check(trials)
+    chain = chain_check(trials, seed=seed)
+    fig, axes = plt.subplots(2, 2, figsize=(11, 8))
+    for ax, (c, t) in zip(axes[0], (("fast", "carpet"), ("fast", "rocky"))):
+        plot_length_check(ax, lengths, c, t)
+    for ax, (c, t) in zip(axes[1], (("fast", "carpet"), ("fast", "rocky"))):
+        plot_chain_check(ax, chain, c, t)
+    fig.tight_layout()
+    paths.append(_figure(fig, outdir, "approximation_checks.png"))
+    plt.close(fig)
+
+    rows = []
+    for c, t in combos:
+        rows.append(Row(f"Fig. 6   P(S~(1 m); δ = 10 cm), {c}/{t}", float(model.p_length(c, t, 0.10)), None, "—"))
+    for t in ("carpet", "rocky"):
+        cross = controller_crossover(model, mu, t)
+        rows.append(Row(f"eq. 9    slow beats fast below δ (μ = {mu:g}, {t})", float(cross or 0.0), None, "m"))
+    for length in (0.5, 2.0):
+        g = lengths[(lengths["length_m"] == length) & (lengths["n"] >= 20)]
+        rows.append(Row(f"eq. 8    max |direct − scaled|, l = {length:g} m", float((g["p_direct"] - g["p_scaled"]).abs().max()),
+                        None, "—"))
+    rows.append(Row("eq. 7    max |direct − pooled product|, 2 m runs", float((chain["p_direct"] - chain["p_pooled"]).abs().max()),
+                    None, "—"))
+    return rows, paths
+
+
 STEPS: list[tuple[str, Callable[[Path, int], tuple[list[Row], list[Path]]]]] = [
     ("Fig. 1 control structure", step_structure),
     ("Figs. 2-3, Tables I-II gaits", step_gaits),
     ("Figs. 3-4, Table II tracking", step_tracking),
+    ("Figs. 5-6, eqs. 5-9 success", step_success),
 ]
 
 

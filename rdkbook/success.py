@@ -12,10 +12,20 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-__all__ = ["SuccessModel", "SegmentCosts", "segment_costs", "check_mu", "Sections", "cut_sections", "raw_success"]
+if TYPE_CHECKING:  # pragma: no cover
+    import pandas as pd
+
+__all__ = [
+    "SuccessModel", "SegmentCosts", "segment_costs", "check_mu", "Sections", "cut_sections", "raw_success",
+    "DELTA_GRID", "JSON_DELTAS", "DEFAULT_SUCCESS_PATH", "SUCCESS_COLUMNS", "clopper_pearson",
+    "isotonic_increasing", "fit_success_curve", "SuccessEstimate", "estimate_success", "write_success",
+    "read_success", "load_success_model", "trajectory_success", "controller_crossover",
+]
 
 
 def check_mu(mu: float) -> float:
@@ -288,3 +298,240 @@ def raw_success(sections: Sections, controller: str, terrain: str, delta) -> tup
     n_start = (start[None, :] < delta.reshape(-1, 1)).sum(axis=1).reshape(delta.shape)
     n_stay = (stay[None, :] < delta.reshape(-1, 1)).sum(axis=1).reshape(delta.shape)
     return n_start, n_stay
+
+
+#: The δ grid [m] of the saved success tables: fine near the line, to well past any deviation.
+DELTA_GRID = np.round(np.concatenate([np.arange(0.0025, 0.1, 0.0025), np.arange(0.1, 0.6001, 0.01)]), 6)
+#: The six clearances of ``rdkbook success --json``.
+JSON_DELTAS = (0.02, 0.05, 0.1, 0.15, 0.2, 0.3)
+DEFAULT_SUCCESS_PATH = Path(__file__).resolve().parent.parent / "data" / "success.csv"
+SUCCESS_COLUMNS = ("controller", "terrain", "length_m", "delta_m", "n_start", "n_stay", "p_raw",
+                   "p_low", "p_high", "p_model", "speed_m_s")
+
+
+def clopper_pearson(k, n, confidence: float = 0.95) -> tuple[np.ndarray, np.ndarray]:
+    """Exact (Clopper–Pearson) binomial confidence interval for ``k`` successes in ``n`` trials.
+
+    ``n = 0`` gives the uninformative interval ``[0, 1]``.
+    """
+    from scipy.stats import beta
+
+    k = np.asarray(k, dtype=float)
+    n = np.asarray(n, dtype=float)
+    alpha = 1.0 - confidence
+    with np.errstate(invalid="ignore", divide="ignore"):
+        low = np.where(k > 0, beta.ppf(alpha / 2, k, n - k + 1), 0.0)
+        high = np.where(k < n, beta.ppf(1 - alpha / 2, k + 1, n - k), 1.0)
+    return np.nan_to_num(low, nan=0.0), np.nan_to_num(high, nan=1.0)
+
+
+def isotonic_increasing(y, weights) -> np.ndarray:
+    """Weighted least-squares non-decreasing fit (pool-adjacent-violators)."""
+    y = np.asarray(y, dtype=float)
+    w = np.asarray(weights, dtype=float)
+    blocks: list[list[float]] = []  # [mean, weight, count]
+    for yi, wi in zip(y, w):
+        blocks.append([yi, wi, 1])
+        while len(blocks) > 1 and blocks[-2][0] > blocks[-1][0]:
+            m2, w2, c2 = blocks.pop()
+            m1, w1, c1 = blocks.pop()
+            wt = w1 + w2
+            blocks.append([(m1 * w1 + m2 * w2) / wt if wt > 0 else (m1 + m2) / 2, wt, c1 + c2])
+    return np.concatenate([np.full(c, m) for m, _, c in blocks])
+
+
+def fit_success_curve(delta, n_start, n_stay) -> np.ndarray:
+    """The success model ``P(S̃(L); δ)`` from raw counts on a ``δ`` grid (paper Fig. 6).
+
+    - Where sections stayed (``n_stay > 0``) the model is the weighted isotonic (non-decreasing)
+      fit of the raw fractions ``n_stay / n_start``, weighted by ``n_start``.
+    - **Below the smallest δ at which any section stayed** the raw estimate is 0 from a handful of
+      sections, which would make ``log P = −∞`` and forbid the planner a clearance the robot can
+      in fact use.  The model instead falls linearly from the first non-zero value to 0 at
+      ``δ = 0`` — the one place where the physics does say ``P = 0`` (a segment touching an
+      obstacle).  So ``log P`` is finite for every ``δ > 0``.
+    - **Tail:** beyond the largest deviation any section showed, every section stayed, and the
+      model is 1 (the planner's "100 % safe", §V-B); the confidence interval shows how sure 76
+      sections can make us of that.
+
+    Returns
+    -------
+    numpy.ndarray
+        Model probabilities on ``delta``, non-decreasing, in ``[0, 1]``.
+    """
+    delta = np.asarray(delta, dtype=float)
+    n_start = np.asarray(n_start, dtype=float)
+    n_stay = np.asarray(n_stay, dtype=float)
+    if delta.ndim != 1 or np.any(np.diff(delta) <= 0) or delta[0] <= 0:
+        raise ValueError("δ grid must be a strictly increasing array of positive clearances")
+    nonzero = np.flatnonzero(n_stay > 0)
+    if nonzero.size == 0:
+        raise ValueError(
+            f"no section stayed within δ ≤ {delta[-1]} m: extend the δ grid or check the trial data"
+        )
+    first = int(nonzero[0])
+    p = np.zeros_like(delta)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        raw = n_stay[first:] / n_start[first:]
+    p[first:] = isotonic_increasing(raw, n_start[first:])
+    p[:first] = p[first] * delta[:first] / delta[first]
+    return np.clip(p, 0.0, 1.0)
+
+
+@dataclass(frozen=True)
+class SuccessEstimate:
+    """``P(S̃(L); δ)`` estimated from trials, with counts and confidence intervals (Fig. 6).
+
+    Attributes
+    ----------
+    length : float
+        ``L`` [m].
+    delta : numpy.ndarray
+        The δ grid [m].
+    table : pandas.DataFrame
+        One row per (controller, terrain, δ) with the columns of :data:`SUCCESS_COLUMNS`.
+    """
+
+    length: float
+    delta: np.ndarray
+    table: "pd.DataFrame"
+
+    def model(self) -> SuccessModel:
+        """The :class:`SuccessModel` the planner uses (column ``p_model``, ``speed_m_s``)."""
+        return _model_from_table(self.table)
+
+    def curve(self, controller: str, terrain: str) -> "pd.DataFrame":
+        """The rows of one (controller, terrain), in δ order."""
+        rows = self.table[(self.table["controller"] == controller) & (self.table["terrain"] == terrain)]
+        if rows.empty:
+            raise ValueError(f"no estimate for controller {controller!r} on terrain {terrain!r}")
+        return rows.sort_values("delta_m")
+
+
+def estimate_success(trials, length: float = 1.0, delta=DELTA_GRID, confidence: float = 0.95) -> SuccessEstimate:
+    """Estimate ``P(S̃(L); δ)`` for every (controller, terrain) of a trial table (paper §IV-B, §V-A).
+
+    Every run is cut into sections of length ``L``; at each ``δ`` the estimate is the fraction of
+    the sections that start within ``δ`` of the line which stay within ``δ`` over their whole
+    length, with a Clopper–Pearson interval, and the model of :func:`fit_success_curve`.  The
+    speeds are those of Table II (:func:`rdkbook.trials.summarize_trials`).
+
+    Raises
+    ------
+    ValueError
+        A malformed trial table (see :func:`rdkbook.trials.validate_trials`), ``L ≤ 0``, runs
+        shorter than ``L``, or a ``δ`` grid with NaN or non-positive values.
+    """
+    import pandas as pd
+
+    from .trials import summarize_trials
+
+    delta = np.asarray(delta, dtype=float)
+    if delta.ndim != 1 or delta.size == 0:
+        raise ValueError("δ grid must be a non-empty 1-D array")
+    if np.any(np.isnan(delta)):
+        raise ValueError("δ grid contains NaN")
+    if delta[0] <= 0 or np.any(np.diff(delta) <= 0):
+        raise ValueError("δ grid must be strictly increasing and positive")
+    sections = cut_sections(trials, length)
+    speeds = summarize_trials(trials)["speeds"]
+    frames = []
+    combos = dict.fromkeys(zip(sections.controller, sections.terrain))
+    for controller, terrain in combos:
+        n_start, n_stay = raw_success(sections, controller, terrain, delta)
+        low, high = clopper_pearson(n_stay, n_start, confidence)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            raw = np.where(n_start > 0, n_stay / np.maximum(n_start, 1), np.nan)
+        frames.append(pd.DataFrame({
+            "controller": controller, "terrain": terrain, "length_m": float(length), "delta_m": delta,
+            "n_start": n_start.astype(np.int64), "n_stay": n_stay.astype(np.int64), "p_raw": raw,
+            "p_low": low, "p_high": high, "p_model": fit_success_curve(delta, n_start, n_stay),
+            "speed_m_s": speeds[controller][terrain],
+        }))
+    return SuccessEstimate(float(length), delta, pd.concat(frames, ignore_index=True))
+
+
+def _model_from_table(table) -> SuccessModel:
+    lengths = table["length_m"].unique()
+    if len(lengths) != 1:
+        raise ValueError(f"a success table must have one characteristic length, found {sorted(lengths)}")
+    p, speeds, grid = {}, {}, None
+    for (c, t), rows in table.groupby(["controller", "terrain"], sort=False):
+        rows = rows.sort_values("delta_m")
+        d = rows["delta_m"].to_numpy(dtype=float)
+        if grid is None:
+            grid = d
+        elif not np.array_equal(grid, d):
+            raise ValueError(f"the δ grid of ({c}, {t}) differs from the others")
+        p[(c, t)] = rows["p_model"].to_numpy(dtype=float)
+        speeds[(c, t)] = float(rows["speed_m_s"].iloc[0])
+    return SuccessModel(float(lengths[0]), grid, p, speeds)
+
+
+def write_success(estimate: SuccessEstimate, path: str | Path = DEFAULT_SUCCESS_PATH) -> Path:
+    """Save a success table as CSV (atomically; the schema is documented in ``data/SUCCESS.md``)."""
+    import os
+    import tempfile
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", newline="") as fh:
+            estimate.table.to_csv(fh, index=False, float_format="%.6g", lineterminator="\n")
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+def read_success(path: str | Path = DEFAULT_SUCCESS_PATH) -> SuccessEstimate:
+    """Load a success table saved by :func:`write_success` (or written by hand in its schema)."""
+    import pandas as pd
+
+    path = Path(path)
+    if not path.exists():
+        raise FileNotFoundError(f"no success table at {path}; run `rdkbook success` to make one")
+    table = pd.read_csv(path)
+    missing = [c for c in SUCCESS_COLUMNS if c not in table.columns]
+    if missing:
+        raise ValueError(f"{path}: missing column(s) {', '.join(missing)}; expected {', '.join(SUCCESS_COLUMNS)}")
+    if table.empty:
+        raise ValueError(f"{path}: the success table has no rows")
+    model = _model_from_table(table)  # validates probabilities, monotonicity and speeds
+    return SuccessEstimate(model.length, model.delta, table)
+
+
+def load_success_model(path: str | Path = DEFAULT_SUCCESS_PATH) -> SuccessModel:
+    """The planner's :class:`SuccessModel` from a saved success table (no simulation needed)."""
+    return read_success(path).model()
+
+
+def trajectory_success(log_p) -> tuple[float, float]:
+    """Eq. 7: ``P(S_cor) ≥ ∏ P(S̃_i)``, computed in log space.
+
+    Returns
+    -------
+    (log_p, p) : the sum of the segments' ``log P(S̃_i)`` and its exponential.
+    """
+    total = float(np.sum(np.asarray(log_p, dtype=float)))
+    return total, math.exp(total) if total > -745 else 0.0
+
+
+def controller_crossover(model: SuccessModel, mu: float, terrain: str, length: float = 1.0,
+                         delta=np.linspace(0.005, 0.5, 1000), slow: str = "slow", fast: str = "fast") -> float | None:
+    """The clearance below which the slow controller's ``J`` beats the fast one's (eq. 9).
+
+    Returns the largest ``δ`` on the grid at which ``J(slow) < J(fast)``, or ``None`` if the fast
+    controller is better everywhere on the grid.
+    """
+    mu = check_mu(mu)
+    delta = np.asarray(delta, dtype=float)
+    j = {}
+    for c in (slow, fast):
+        j[c] = length / model.speed(c, terrain) - mu * model.log_p(c, terrain, delta, np.full_like(delta, length))
+    better = np.flatnonzero(j[slow] < j[fast])
+    return float(delta[better[-1]]) if better.size else None

@@ -5,6 +5,7 @@ from .gait import plot_leg_angles, plot_leg_trajectory
 from .motion import plot_achievable_motion, plot_path
 from .robot import draw_robot
 from .structure import plot_control_structure
+from .success import plot_chain_check, plot_corridor, plot_cost_vs_clearance, plot_length_check, plot_success_curve
 from .tracking import plot_line_following_geometry, plot_runs, plot_step_response
 
 __all__ = [
@@ -17,4 +18,9 @@ __all__ = [
     "plot_line_following_geometry",
     "plot_runs",
     "plot_step_response",
+    "plot_corridor",
+    "plot_success_curve",
+    "plot_cost_vs_clearance",
+    "plot_length_check",
+    "plot_chain_check",
 ]
