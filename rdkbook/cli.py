@@ -105,6 +105,43 @@ def _cmd_success(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_plan(args: argparse.Namespace) -> int:
+    import math
+
+    from .lattice import POINT, RDK_FOOTPRINT, LatticeParams
+    from .maps import MAP_DIR, load_map
+    from .planner import plan
+
+    path = Path(args.map)
+    if not path.exists() and (MAP_DIR / f"{args.map}.map").exists():
+        path = MAP_DIR / f"{args.map}.map"  # a shipped map by name, e.g. example_4x4
+    result = plan(load_map(path), args.start, args.goal, args.mu,
+                  footprint=POINT if args.robot == "point" else RDK_FOOTPRINT,
+                  params=LatticeParams(charge_turns=not args.free_turns), margin=args.margin,
+                  eps=args.eps, eps_step=args.eps_step, time_budget=args.time_budget)
+    if args.json:
+        print(json.dumps(result.to_dict(), indent=2))
+        return 0
+    x, y, th = result.start
+    gx, gy, gth = result.goal
+    print(f"plan on {path} from ({x:.3f}, {y:.3f}, {math.degrees(th):.1f}°) to ({gx:.3f}, {gy:.3f}, "
+          f"{math.degrees(gth):.1f}°), μ = {result.mu:g}")
+    if not result.found:
+        print(f"no plan: {result.message} ({result.expansions} expansions, {result.planning_s:.3f} s)")
+        return 0
+    print(f"time {result.time:.2f} s, P(success) {result.p_success:.3f}, cost {result.cost:.3f}, "
+          f"ε = {result.eps:g} (bound {result.bound:.3f}), {result.expansions} expansions, "
+          f"{result.planning_s:.3f} s")
+    print(f"{'from (x, y, θ°)':>24} {'to (x, y, θ°)':>24} {'controller':>13} {'terrain':>9} "
+          f"{'δ [m]':>7} {'l [m]':>6} {'t [s]':>6} {'P':>6}")
+    for seg in result.segments:
+        a = f"({seg.start[0]:.3f}, {seg.start[1]:.3f}, {math.degrees(seg.start[2]):.1f})"
+        b = f"({seg.end[0]:.3f}, {seg.end[1]:.3f}, {math.degrees(seg.end[2]):.1f})"
+        print(f"{a:>24} {b:>24} {seg.controller:>13} {seg.terrain:>9} {seg.clearance:>7.3f} "
+              f"{seg.length:>6.3f} {seg.time:>6.2f} {seg.p:>6.3f}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="rdkbook", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -136,6 +173,21 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_reproduce)
+
+    p = sub.add_parser("plan", help="plan with ARA* on a map for a risk weight μ (§IV, Fig. 7)")
+    p.add_argument("--map", required=True, help="map file (data/maps/*.map format) or a shipped map's name")
+    p.add_argument("--start", required=True, help="start pose x,y,θ (metres, metres, degrees)")
+    p.add_argument("--goal", required=True, help="goal pose x,y,θ (metres, metres, degrees)")
+    p.add_argument("--mu", type=float, required=True, help="risk weight μ ≥ 0 of eq. 9")
+    p.add_argument("--robot", choices=("rdk", "point"), default="rdk",
+                   help="the RDK's 0.50 × 0.40 m footprint (default) or a point robot")
+    p.add_argument("--margin", type=float, default=0.0, help="localisation buffer around obstacles [m] (§V-D)")
+    p.add_argument("--free-turns", action="store_true", help="turns in place cost nothing, as in the paper")
+    p.add_argument("--eps", type=float, default=3.0, help="ARA*'s first ε (default 3)")
+    p.add_argument("--eps-step", type=float, default=0.5, help="how much each ARA* iteration lowers ε")
+    p.add_argument("--time-budget", type=float, default=None, help="stop ARA* after this many seconds")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=_cmd_plan)
     return parser
 
 

@@ -3,6 +3,16 @@ only this package imports matplotlib (computation never does)."""
 
 from .gait import plot_leg_angles, plot_leg_trajectory
 from .motion import plot_achievable_motion, plot_path
+from .planning import (
+    map_image,
+    plot_anytime,
+    plot_expanded,
+    plot_field,
+    plot_footprint_kernel,
+    plot_map,
+    plot_plan,
+    plot_primitives,
+)
 from .robot import draw_robot
 from .structure import plot_control_structure
 from .success import plot_chain_check, plot_corridor, plot_cost_vs_clearance, plot_length_check, plot_success_curve
@@ -23,4 +33,12 @@ __all__ = [
     "plot_cost_vs_clearance",
     "plot_length_check",
     "plot_chain_check",
+    "map_image",
+    "plot_map",
+    "plot_plan",
+    "plot_primitives",
+    "plot_footprint_kernel",
+    "plot_field",
+    "plot_expanded",
+    "plot_anytime",
 ]

@@ -1,0 +1,573 @@
+"""The (x, y, θ) lattice: headings, motion primitives, configuration space, clearance, edge costs.
+
+The paper discretises the plane at 5 cm and the heading at 22.5° (§IV-A, §V-B) and plans with
+"action spaces that obey the constraints" of the robot: the controllers track straight line
+segments (§III-C) and the turn-in-place gait changes heading between them (§IV-C).  So a state is
+``(θ index k, row, col)`` and its edges are
+
+- **straight segments** along heading ``k`` of ``m`` *steps* for each ``m`` in
+  :attr:`LatticeParams.steps`; one step is the direction vector of the heading in cells,
+  :data:`HEADING_VECTORS` = (1, 0), (2, 1), (1, 1), (1, 2), … — the vectors that end exactly on a
+  cell.  Heading ``k`` therefore points at ``atan2(dy, dx)`` (:data:`HEADING_ANGLES`: 0°, 26.6°,
+  45°, 63.4°, …), the usual lattice stand-in for multiples of 22.5°;
+- **turns in place** to the two neighbouring headings.
+
+Configuration space and clearance (§IV-B)
+-----------------------------------------
+The robot is a :class:`Footprint`: a point or a rectangle (the RDK: 0.50 × 0.40 m, §V-B) centred on
+its body centre.  At heading ``k`` it collides in cell ``p`` when its rotated rectangle overlaps
+(with positive area) an obstacle cell or leaves the map: a dilation of the obstacle grid by the
+rectangle rasterised at that angle (:func:`footprint_kernel`, ``scipy.ndimage``).  A point robot
+collides in obstacle cells only.  The clearance of a state is, as the paper defines ``δ``, the
+distance to the closest collision state — at the same heading, since the robot tracks a line and
+its error ``e`` is a displacement.  On the grid: the Euclidean distance from the cell centre to the
+centre of the nearest colliding cell of that heading, less half a cell, because the boundary of the
+collision region lies between the two centres (for a point robot next to a wall: 2.5 cm at 5 cm
+cells, the distance from the cell centre to the wall).  Free states thus have ``δ ≥ r/2 > 0``.
+
+A segment's clearance ``δ_i`` is the minimum over the cells its centre line passes through
+(:func:`supercover`, corner touches included); it is collision-free when all of those cells are.
+A turn must also keep clear of the area the rectangle sweeps while it rotates
+(:func:`swept_kernel`).
+
+Terrain of a segment
+--------------------
+"If any part of the segment touches rough terrain then that segment is on rough terrain" (§IV-C).
+Here *any part* means the robot's **footprint** along the segment, not only its centre line: the
+feet land anywhere within the footprint, and a footfall on rocks perturbs the robot wherever it is
+(the simulator's noise is per foot).  For a point robot both readings coincide.  The roughest
+terrain is the largest terrain index of the map (:mod:`rdkbook.maps` orders terrains smoothest
+first).
+
+Costs
+-----
+An edge's cost is eq. 9's ``J = t − μ log P(S̃)`` with the best controller (:func:`rdkbook.success.segment_costs`).
+Edges with the same length, terrain and clearance cost the same for every μ, so the lattice groups
+them into *cost classes* once; a new μ re-costs only the classes (a few thousand, vectorised) and the
+search looks each edge's cost up through its class (:func:`rdkbook.search.arastar_ids`).  A turn
+costs the time the turn-in-place gait needs (:data:`TURN_IN_PLACE_RATE`) or, as in the paper,
+nothing (``LatticeParams(charge_turns=False)``); it carries no risk term.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage
+
+from .maps import Map
+from .success import SuccessModel, check_mu, segment_costs
+from .vehicle import RDK, VehicleParams
+
+__all__ = [
+    "N_HEADINGS",
+    "HEADING_VECTORS",
+    "HEADING_ANGLES",
+    "TURN_IN_PLACE_RATE",
+    "TURN_CONTROLLER",
+    "Footprint",
+    "POINT",
+    "RDK_FOOTPRINT",
+    "footprint_kernel",
+    "swept_kernel",
+    "supercover",
+    "ConfigurationSpace",
+    "configuration_space",
+    "clearance_of",
+    "LatticeParams",
+    "Lattice",
+    "EdgeCosts",
+    "build_lattice",
+    "nearest_heading",
+]
+
+N_HEADINGS = 16
+#: Direction vector ``(dx, dy)`` in cells of each heading index (one *step*).
+HEADING_VECTORS: tuple[tuple[int, int], ...] = (
+    (1, 0), (2, 1), (1, 1), (1, 2), (0, 1), (-1, 2), (-1, 1), (-2, 1),
+    (-1, 0), (-2, -1), (-1, -1), (-1, -2), (0, -1), (1, -2), (1, -1), (2, -1),
+)
+#: The angle [rad] of each heading: that of its direction vector, in (−π, π].
+HEADING_ANGLES: np.ndarray = np.arctan2([v[1] for v in HEADING_VECTORS], [v[0] for v in HEADING_VECTORS])
+HEADING_ANGLES.flags.writeable = False
+#: Yaw rate [rad/s] of the turn-in-place gait (Table I) in the simulator, measured by
+#: ``rdkbook.calibration.measure_turn_in_place(seed=400)`` (``rdkbook gaits`` prints it): a full
+#: turn takes about 30 s, so a 22.5° turn about 1.9 s.
+TURN_IN_PLACE_RATE = 0.2096
+#: The controller name the plans give turns in place.
+TURN_CONTROLLER = "turn_in_place"
+
+
+def nearest_heading(theta: float) -> int:
+    """Index of the heading whose angle is closest to ``theta`` [rad]."""
+    diff = (HEADING_ANGLES - float(theta) + math.pi) % (2 * math.pi) - math.pi
+    return int(np.argmin(np.abs(diff)))
+
+
+def _turn_angle(k0: int, k1: int) -> float:
+    """Signed angle [rad] turned from heading ``k0`` to ``k1`` (the short way)."""
+    return float((HEADING_ANGLES[k1] - HEADING_ANGLES[k0] + math.pi) % (2 * math.pi) - math.pi)
+
+
+# ---------------------------------------------------------------------- the robot
+@dataclass(frozen=True)
+class Footprint:
+    """The robot for collision checks: a rectangle centred on its body centre, or a point.
+
+    Parameters
+    ----------
+    length : float
+        Extent along the heading [m]; 0 with ``width = 0`` for a point robot.
+    width : float
+        Extent across the heading [m].
+    """
+
+    length: float = 0.0
+    width: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("length", "width"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0):
+                raise ValueError(f"footprint {name}={value!r} m must be a finite number ≥ 0")
+
+    @classmethod
+    def of(cls, params: VehicleParams = RDK) -> "Footprint":
+        """The outline including the legs of a :class:`~rdkbook.vehicle.VehicleParams` (§V-B)."""
+        return cls(params.footprint_length, params.footprint_width)
+
+    @property
+    def is_point(self) -> bool:
+        return self.length == 0 and self.width == 0
+
+    def corners(self, x: float, y: float, theta: float) -> np.ndarray:
+        """``(4, 2)`` corners [m] of the rectangle at pose ``(x, y, θ)``."""
+        c, s = math.cos(theta), math.sin(theta)
+        a, b = self.length / 2, self.width / 2
+        local = np.array([(-a, -b), (a, -b), (a, b), (-a, b)])
+        return np.column_stack([x + c * local[:, 0] - s * local[:, 1], y + s * local[:, 0] + c * local[:, 1]])
+
+
+POINT = Footprint()
+RDK_FOOTPRINT = Footprint.of(RDK)
+
+
+def footprint_kernel(footprint: Footprint, angle: float, resolution: float) -> np.ndarray:
+    """The cells a footprint centred in cell (0, 0) and turned by ``angle`` overlaps.
+
+    Returns a square bool array of odd side ``2R + 1``; entry ``[R + dr, R + dc]`` is True when the
+    open rectangle and the cell ``(dr, dc)`` (a square of side ``resolution``) share positive area
+    (separating-axis test on the two squares' axes and the rectangle's; touching is not overlap).
+    The centre cell is always in (so a point robot's kernel is that cell alone).
+    """
+    a, b = footprint.length / 2, footprint.width / 2
+    half = resolution / 2
+    radius = int(math.ceil(math.hypot(a, b) / resolution)) + 1
+    d = np.arange(-radius, radius + 1) * resolution
+    dy, dx = np.meshgrid(d, d, indexing="ij")
+    c, s = abs(math.cos(angle)), abs(math.sin(angle))
+    tol = 1e-9 * resolution
+    u = np.abs(dx * math.cos(angle) + dy * math.sin(angle))   # centre distance along the heading
+    w = np.abs(-dx * math.sin(angle) + dy * math.cos(angle))  # … across it
+    overlap = (
+        (np.abs(dx) < half + a * c + b * s - tol)
+        & (np.abs(dy) < half + a * s + b * c - tol)
+        & (u < a + half * (c + s) - tol)
+        & (w < b + half * (c + s) - tol)
+    )
+    overlap[radius, radius] = True
+    return overlap
+
+
+def swept_kernel(footprint: Footprint, angle0: float, angle1: float, resolution: float,
+                 samples: int = 8) -> np.ndarray:
+    """Cells overlapped while the footprint turns in place from ``angle0`` to ``angle1``.
+
+    The union of :func:`footprint_kernel` at ``samples + 1`` evenly spaced angles; with 8 samples of a
+    22.5° turn a corner of the RDK's footprint bulges less than 0.5 mm beyond the sampled outlines.
+    """
+    delta = (angle1 - angle0 + math.pi) % (2 * math.pi) - math.pi
+    kernels = [footprint_kernel(footprint, angle0 + delta * i / samples, resolution) for i in range(samples + 1)]
+    size = max(k.shape[0] for k in kernels)
+    out = np.zeros((size, size), dtype=bool)
+    for k in kernels:
+        pad = (size - k.shape[0]) // 2
+        out[pad:pad + k.shape[0], pad:pad + k.shape[0]] |= k
+    return out
+
+
+def supercover(dx: int, dy: int) -> list[tuple[int, int]]:
+    """The cells ``(dr, dc)`` that the segment from the centre of cell (0, 0) to that of ``(dy, dx)``
+    passes through or touches (a corner touch counts), in order along the segment."""
+    cells = []
+    n = max(abs(dx), abs(dy))
+    for r in range(min(0, dy) - 1, max(0, dy) + 2):
+        for c in range(min(0, dx) - 1, max(0, dx) + 2):
+            # the segment meets the closed square |x − c| ≤ ½, |y − r| ≤ ½ (separating axes)
+            if abs(c * dy - r * dx) > 0.5 * (abs(dx) + abs(dy)) + 1e-12:
+                continue
+            if min(0, dx) - 0.5 <= c <= max(0, dx) + 0.5 and min(0, dy) - 0.5 <= r <= max(0, dy) + 0.5:
+                cells.append((r, c))
+    cells.sort(key=lambda rc: rc[0] * dy + rc[1] * dx)
+    return cells if n else [(0, 0)]
+
+
+# ---------------------------------------------------------------------- C-space
+def _shift(a: np.ndarray, dr: int, dc: int, fill) -> np.ndarray:
+    """``b[r, c] = a[r + dr, c + dc]`` on the last two axes, ``fill`` where that lies off the grid."""
+    ny, nx = a.shape[-2:]
+    out = np.full(a.shape, fill, dtype=a.dtype)
+    r0, r1 = max(0, -dr), min(ny, ny - dr)
+    c0, c1 = max(0, -dc), min(nx, nx - dc)
+    if r0 < r1 and c0 < c1:
+        out[..., r0:r1, c0:c1] = a[..., r0 + dr:r1 + dr, c0 + dc:c1 + dc]
+    return out
+
+
+def _under(grid: np.ndarray, kernel: np.ndarray, outside: int) -> np.ndarray:
+    """``out[p] = max over the kernel's cells o of grid[p + o]`` (``outside`` off the map)."""
+    return ndimage.maximum_filter(grid, footprint=kernel, mode="constant", cval=outside)
+
+
+@dataclass(frozen=True, eq=False)
+class ConfigurationSpace:
+    """Collision, clearance and footprint terrain of every state ``(k, row, col)``.
+
+    Attributes
+    ----------
+    map : Map
+    footprint : Footprint
+    collision : bool array (16, ny, nx)
+        The robot at heading ``k`` in that cell overlaps an obstacle or leaves the map.
+    distance2 : int32 array (16, ny, nx)
+        Squared distance, in cells², from the cell centre to the centre of the nearest colliding
+        cell of the same heading (0 in collision).  Exact integers, so equal clearances compare equal.
+    terrain : int8 array (16, ny, nx)
+        The roughest terrain index under the footprint.
+    """
+
+    map: Map
+    footprint: Footprint
+    collision: np.ndarray
+    distance2: np.ndarray
+    terrain: np.ndarray
+
+    @property
+    def clearance(self) -> np.ndarray:
+        """``δ`` [m] of every state: the distance to the nearest collision state, less half a cell
+        (0 in collision)."""
+        return clearance_of(self.distance2, self.map.resolution)
+
+    @property
+    def fits(self) -> np.ndarray:
+        """``(ny, nx)``: cells where the robot fits at some heading (the heuristic's 2-D graph)."""
+        return ~self.collision.all(axis=0)
+
+
+def clearance_of(distance2: np.ndarray, resolution: float) -> np.ndarray:
+    """``δ = (√d² − ½) · r`` [m] for squared centre distances ``d²`` in cells² (0 where ``d² = 0``)."""
+    distance2 = np.asarray(distance2)
+    return np.where(distance2 > 0, (np.sqrt(distance2) - 0.5) * resolution, 0.0)
+
+
+def configuration_space(m: Map, footprint: Footprint = RDK_FOOTPRINT) -> ConfigurationSpace:
+    """Rasterise the footprint at the 16 headings and dilate the obstacles with it (§IV-B)."""
+    ny, nx = m.shape
+    obstacle = m.obstacle.astype(np.uint8)
+    collision = np.empty((N_HEADINGS, ny, nx), dtype=bool)
+    distance2 = np.empty((N_HEADINGS, ny, nx), dtype=np.int32)
+    terrain = np.empty((N_HEADINGS, ny, nx), dtype=np.int8)
+    rows, cols = np.indices((ny + 2, nx + 2))
+    for k, angle in enumerate(HEADING_ANGLES):
+        kernel = footprint_kernel(footprint, angle, m.resolution)
+        collision[k] = _under(obstacle, kernel, 1).astype(bool)
+        # the nearest collision cell of every cell; the ring just outside the map collides too
+        free = np.pad(~collision[k], 1, constant_values=False)
+        near_r, near_c = ndimage.distance_transform_edt(free, return_distances=False, return_indices=True)
+        distance2[k] = ((near_r - rows) ** 2 + (near_c - cols) ** 2)[1:-1, 1:-1]
+        terrain[k] = _under(m.terrain, kernel, 0)
+    for a in (collision, distance2, terrain):
+        a.flags.writeable = False
+    return ConfigurationSpace(m, footprint, collision, distance2, terrain)
+
+
+# ---------------------------------------------------------------------- the lattice
+@dataclass(frozen=True)
+class LatticeParams:
+    """Motion primitives and the turn cost.
+
+    Parameters
+    ----------
+    steps : tuple of int
+        Lengths of the straight segments in direction-vector steps: ``(1, 2, 4)`` gives 5, 10 and
+        20 cm along the axes, 7–28 cm on diagonals and 11–45 cm along (2, 1) at 5 cm.
+    turn_rate : float
+        Yaw rate [rad/s] of the turn-in-place gait, which sets each turn's time.
+    charge_turns : bool
+        True: a turn costs its time.  False: turns are free, as in the paper (§IV-C, "we assign no
+        cost for switching between tracking line segments of different angles").
+    """
+
+    steps: tuple[int, ...] = (1, 2, 4)
+    turn_rate: float = TURN_IN_PLACE_RATE
+    charge_turns: bool = True
+
+    def __post_init__(self) -> None:
+        steps = tuple(self.steps)
+        positive = all(isinstance(m, (int, np.integer)) and m >= 1 for m in steps)
+        if not steps or not positive or len(set(steps)) != len(steps):
+            raise ValueError(f"steps={self.steps!r} must be distinct positive integers")
+        object.__setattr__(self, "steps", tuple(sorted(int(m) for m in steps)))
+        if not (math.isfinite(self.turn_rate) and self.turn_rate > 0):
+            raise ValueError(f"turn_rate={self.turn_rate!r} rad/s must be a positive number")
+
+    @property
+    def n_primitives(self) -> int:
+        """Straight segments plus the two turns."""
+        return len(self.steps) + 2
+
+
+@dataclass(frozen=True)
+class EdgeCosts:
+    """Eq. 9 costs of every cost class of a lattice for one μ.
+
+    Attributes
+    ----------
+    mu : float
+    cost, time, log_p : float arrays (n_classes,)
+        ``J``, ``t`` [s] and ``log P(S̃)`` of the best controller (turns: their time, 0; the cost is
+        0 for free turns).
+    controller : int array (n_classes,)
+        Index into ``model.controllers``; −1 for turns in place.
+    cost_list : list of float
+        ``cost`` as a Python list, for :func:`rdkbook.search.arastar_ids`.
+    """
+
+    mu: float
+    cost: np.ndarray
+    time: np.ndarray
+    log_p: np.ndarray
+    controller: np.ndarray
+    cost_list: list
+
+
+@dataclass(frozen=True, eq=False)
+class Lattice:
+    """The state lattice of a map and robot: edges in compressed sparse rows, grouped in cost classes.
+
+    State ``s = (k · ny + row) · nx + col`` (heading-major).  The edges leaving ``s`` are
+    ``indptr[s] … indptr[s + 1] − 1``.  Build with :func:`build_lattice`.
+
+    Attributes
+    ----------
+    cspace : ConfigurationSpace
+    params : LatticeParams
+    indptr : int64 array (n_states + 1,)
+    target : int32 array (n_edges,)
+    primitive : int8 array (n_edges,)
+        Index ``i < len(steps)``: a straight segment of ``steps[i]`` steps; ``len(steps)``: turn left
+        (to ``k + 1``); ``len(steps) + 1``: turn right.
+    edge_class : int32 array (n_edges,)
+        Cost class of every edge.
+    class_length, class_clearance, class_turn : float arrays (n_classes,)
+        Segment length [m], clearance ``δ_i`` [m] and size of the turn [rad]: a straight class has
+        ``class_turn = 0``, a turn class only its angle (length, clearance and terrain 0; a turn's
+        clearance is that of its two states in :attr:`cspace`).
+    class_terrain : int8 array (n_classes,)
+        Terrain index (into ``map.terrains``) of a straight class.
+    """
+
+    cspace: ConfigurationSpace
+    params: LatticeParams
+    indptr: np.ndarray
+    target: np.ndarray
+    primitive: np.ndarray
+    edge_class: np.ndarray
+    class_length: np.ndarray
+    class_clearance: np.ndarray
+    class_terrain: np.ndarray
+    class_turn: np.ndarray
+
+    def __post_init__(self) -> None:
+        for name in ("indptr", "target", "primitive", "edge_class", "class_length", "class_clearance",
+                     "class_terrain", "class_turn"):
+            getattr(self, name).flags.writeable = False
+        # the search's containers, converted once (indexing numpy from Python is slow)
+        object.__setattr__(self, "_lists", (self.indptr.tolist(), self.target.tolist(), self.edge_class.tolist()))
+
+    # ------------------------------------------------------------------ sizes and ids
+    @property
+    def map(self) -> Map:
+        return self.cspace.map
+
+    @property
+    def n_states(self) -> int:
+        return len(self.indptr) - 1
+
+    @property
+    def n_edges(self) -> int:
+        return len(self.target)
+
+    @property
+    def n_classes(self) -> int:
+        return len(self.class_length)
+
+    @property
+    def search_lists(self) -> tuple[list, list, list]:
+        """``(indptr, target, edge_class)`` as Python lists for :func:`rdkbook.search.arastar_ids`."""
+        return self._lists
+
+    def state_id(self, k: int, row: int, col: int) -> int:
+        ny, nx = self.map.shape
+        return (k * ny + row) * nx + col
+
+    def state_of(self, s: int) -> tuple[int, int, int]:
+        """``(k, row, col)`` of state ``s``."""
+        ny, nx = self.map.shape
+        k, rest = divmod(int(s), ny * nx)
+        row, col = divmod(rest, nx)
+        return k, row, col
+
+    def pose(self, s: int) -> tuple[float, float, float]:
+        """``(x, y, θ)`` [m, m, rad] of state ``s``: its cell centre and heading angle."""
+        k, row, col = self.state_of(s)
+        x, y = self.map.centre(row, col)
+        return (x, y, float(HEADING_ANGLES[k]))
+
+    def edge(self, s: int, t: int) -> int:
+        """Index of the edge ``s → t``; ``ValueError`` if there is none."""
+        lo, hi = int(self.indptr[s]), int(self.indptr[s + 1])
+        hits = np.flatnonzero(self.target[lo:hi] == t)
+        if hits.size == 0:
+            raise ValueError(f"the lattice has no edge from state {s} to state {t}")
+        return lo + int(hits[0])
+
+    # ------------------------------------------------------------------ costs
+    def model_terrains(self, model: SuccessModel) -> np.ndarray:
+        """Index into ``model.terrains`` of each of the map's terrains."""
+        missing = [t for t in self.map.terrains if t not in model.terrains]
+        if missing:
+            raise ValueError(f"the success model has no data for terrain(s) {', '.join(missing)} of map "
+                             f"{self.map.name!r}; it covers {', '.join(model.terrains)}")
+        return np.array([model.terrains.index(t) for t in self.map.terrains])
+
+    def costs(self, model: SuccessModel, mu: float) -> EdgeCosts:
+        """Eq. 9 for every cost class at once (vectorised; milliseconds, no rebuild).
+
+        Straight classes go through :func:`rdkbook.success.segment_costs` (best controller per
+        segment); turn classes cost ``|Δθ| / turn_rate`` seconds, or 0 with ``charge_turns=False``.
+        """
+        straight = self.class_turn == 0
+        seg = segment_costs(model, mu, self.class_length[straight],
+                            self.model_terrains(model)[self.class_terrain[straight]],
+                            self.class_clearance[straight])
+        turn_time = np.abs(self.class_turn[~straight]) / self.params.turn_rate
+        cost = np.empty(self.n_classes)
+        time = np.empty(self.n_classes)
+        log_p = np.zeros(self.n_classes)
+        controller = np.full(self.n_classes, -1, dtype=np.int8)
+        cost[straight], time[straight] = seg.cost, seg.time
+        log_p[straight], controller[straight] = seg.log_p, seg.controller
+        time[~straight] = turn_time
+        cost[~straight] = turn_time if self.params.charge_turns else 0.0
+        return EdgeCosts(check_mu(mu), cost, time, log_p, controller, cost.tolist())
+
+    def edge_costs(self, costs: EdgeCosts) -> np.ndarray:
+        """The cost of every edge (``costs.cost`` gathered through the classes)."""
+        return costs.cost[self.edge_class]
+
+
+def build_lattice(m: Map, footprint: Footprint = RDK_FOOTPRINT, params: LatticeParams = LatticeParams(),
+                  cspace: ConfigurationSpace | None = None) -> Lattice:
+    """Enumerate every collision-free edge of the lattice with its length, terrain and clearance.
+
+    All arrays are computed per heading and per step with numpy: one step's collision, clearance
+    and terrain come from the cells of its :func:`supercover`; an ``m``-step segment combines the
+    steps ``0 … m − 1`` along its line.
+
+    Parameters
+    ----------
+    m : Map
+    footprint : Footprint
+        The robot (default: the RDK's 0.50 × 0.40 m).
+    params : LatticeParams
+    cspace : ConfigurationSpace, optional
+        Reuse one already computed for ``m`` and ``footprint``.
+    """
+    cs = configuration_space(m, footprint) if cspace is None else cspace
+    if cs.map is not m or cs.footprint != footprint:
+        raise ValueError("cspace was computed for another map or footprint")
+    ny, nx = m.shape
+    n_cells = ny * nx
+    steps = params.steps
+    n_prim = params.n_primitives
+    shape = (N_HEADINGS, ny, nx, n_prim)
+    valid = np.zeros(shape, dtype=bool)
+    target = np.zeros(shape, dtype=np.int32)
+    # the cost class key of every edge, an exact integer:
+    #   straight: ((d² · n_terrains + terrain) · n_lengths + length code) · 2
+    #   turn:     turn code · 2 + 1
+    key = np.zeros(shape, dtype=np.int64)
+    lengths = sorted({j * j_len for j in steps for j_len in (1.0, math.sqrt(2.0), math.sqrt(5.0))})
+    n_terrains, n_lengths = len(m.terrains), len(lengths)
+    turns = sorted({round(abs(_turn_angle(k, (k + 1) % N_HEADINGS)), 12) for k in range(N_HEADINGS)})
+    cell_id = np.arange(n_cells, dtype=np.int32).reshape(ny, nx)
+
+    for k, (vx, vy) in enumerate(HEADING_VECTORS):
+        coll, dist2, terr = cs.collision[k], cs.distance2[k], cs.terrain[k]
+        # one step from each cell: all cells of the step's centre line
+        cover = supercover(vx, vy)
+        step_coll = np.logical_or.reduce([_shift(coll, dr, dc, True) for dr, dc in cover])
+        step_d2 = np.minimum.reduce([_shift(dist2, dr, dc, 0) for dr, dc in cover])
+        step_terr = np.maximum.reduce([_shift(terr, dr, dc, 0) for dr, dc in cover])
+        seg_coll, seg_d2, seg_terr = step_coll, step_d2, step_terr
+        for j in range(1, steps[-1] + 1):
+            if j > 1:  # extend the segment by the step that starts j − 1 steps ahead
+                dr, dc = (j - 1) * vy, (j - 1) * vx
+                seg_coll = seg_coll | _shift(step_coll, dr, dc, True)
+                seg_d2 = np.minimum(seg_d2, _shift(step_d2, dr, dc, 0))
+                seg_terr = np.maximum(seg_terr, _shift(step_terr, dr, dc, 0))
+            if j in steps:
+                i = steps.index(j)
+                code = _nearest(lengths, j * math.hypot(vx, vy))
+                valid[k, :, :, i] = ~seg_coll
+                target[k, :, :, i] = k * n_cells + _shift(cell_id, j * vy, j * vx, 0)
+                key[k, :, :, i] = ((seg_d2.astype(np.int64) * n_terrains + seg_terr) * n_lengths + code) * 2
+        # turns in place to the neighbouring headings
+        for i, k1 in ((len(steps), (k + 1) % N_HEADINGS), (len(steps) + 1, (k - 1) % N_HEADINGS)):
+            sweep = swept_kernel(footprint, HEADING_ANGLES[k], HEADING_ANGLES[k1], m.resolution)
+            swept = _under(m.obstacle.astype(np.uint8), sweep, 1).astype(bool)
+            valid[k, :, :, i] = ~(coll | cs.collision[k1] | swept)
+            target[k, :, :, i] = k1 * n_cells + cell_id
+            key[k, :, :, i] = _nearest(turns, abs(_turn_angle(k, k1))) * 2 + 1  # its angle alone
+
+    indptr = np.concatenate([[0], np.cumsum(valid.reshape(-1, n_prim).sum(axis=1))]).astype(np.int64)
+    sel = valid.ravel()
+    primitive = np.broadcast_to(np.arange(n_prim, dtype=np.int8), shape).ravel()[sel]
+    class_key, edge_class = np.unique(key.ravel()[sel], return_inverse=True)
+    is_turn = class_key % 2 == 1
+    code = class_key // 2
+    class_turn = np.where(is_turn, np.asarray(turns)[np.where(is_turn, code, 0)], 0.0)
+    length_code = np.where(is_turn, 0, code % n_lengths)
+    class_length = np.where(is_turn, 0.0, np.asarray(lengths)[length_code] * m.resolution)
+    class_terrain = np.where(is_turn, 0, (code // n_lengths) % n_terrains).astype(np.int8)
+    class_d2 = np.where(is_turn, 0, code // (n_lengths * n_terrains))
+    return Lattice(
+        cspace=cs,
+        params=params,
+        indptr=indptr,
+        target=target.ravel()[sel],
+        primitive=primitive,
+        edge_class=edge_class.ravel().astype(np.int32),
+        class_length=class_length,
+        class_clearance=np.where(is_turn, 0.0, clearance_of(class_d2, m.resolution)),
+        class_terrain=class_terrain,
+        class_turn=class_turn,
+    )
+
+
+def _nearest(values: list[float], x: float) -> int:
+    """Index of ``x`` in a sorted list of distinct floats (to rounding error)."""
+    return int(np.argmin(np.abs(np.asarray(values) - x)))

@@ -1,0 +1,376 @@
+"""The planner: map + robot + success model + μ + start and goal → a plan (paper §IV, §V-B).
+
+:class:`Planner` builds the lattice of a map and robot once (:mod:`rdkbook.lattice`), re-costs its
+edges for each μ with eq. 9 (milliseconds), computes the 2-D heuristic once per goal
+(:mod:`rdkbook.heuristic`) and runs ARA* (:func:`rdkbook.search.arastar_ids`).  The result is a
+:class:`Plan`: its segments, each with the controller that minimises its cost ``J_i`` (§IV-C), the
+total time, the probability of success of eq. 7 (``∏ P(S̃_i)``), the cost (eq. 9), and the search's
+ε, bound ε', expansions and time.
+
+>>> from rdkbook.maps import example_map, EXAMPLE_START, EXAMPLE_GOAL
+>>> p = plan(example_map(), EXAMPLE_START, EXAMPLE_GOAL, mu=5.0)
+>>> p.found, p.eps
+(True, 1.0)
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .heuristic import heuristic_grid, lattice_heuristic
+from .lattice import (
+    HEADING_ANGLES,
+    RDK_FOOTPRINT,
+    TURN_CONTROLLER,
+    EdgeCosts,
+    Footprint,
+    Lattice,
+    LatticeParams,
+    build_lattice,
+    nearest_heading,
+)
+from .maps import Map
+from .search import Solution, arastar_ids
+from .success import SuccessModel, check_mu
+
+__all__ = [
+    "Segment",
+    "Plan",
+    "Planner",
+    "plan",
+    "parse_pose",
+    "synthetic_model",
+    "default_model",
+]
+
+
+# ---------------------------------------------------------------------- success models
+def synthetic_model() -> SuccessModel:
+    """A **synthetic** success model for the slow and fast controllers on all six terrains.
+
+    Speeds: Table II for carpet and rocky; easy as carpet, then 5 % slower per grade.  ``P(S̃(1 m); δ)
+    = 1 − exp(−(δ/σ)²)`` with spreads ``σ`` chosen to look like Fig. 6 (fast worse than slow, rough
+    worse than smooth).  A placeholder for development and tests, not data.
+    """
+    speeds = {("slow", "carpet"): 0.391, ("slow", "rocky"): 0.356,
+              ("fast", "carpet"): 0.623, ("fast", "rocky"): 0.591}
+    spread = {("slow", "carpet"): 0.04, ("slow", "rocky"): 0.07,
+              ("fast", "carpet"): 0.06, ("fast", "rocky"): 0.12}
+    for i, terrain in enumerate(("easy", "tough", "tougher", "toughest")):
+        speeds[("slow", terrain)] = 0.391 * 0.95**i
+        speeds[("fast", terrain)] = 0.623 * 0.95**i
+        spread[("slow", terrain)] = 0.04 * 1.4**i
+        spread[("fast", terrain)] = 0.06 * 1.4**i
+    return SuccessModel.synthetic(spread, speeds)
+
+
+def default_model() -> SuccessModel:
+    """The success model ``rdkbook plan`` and :class:`Planner` use unless given one: the measured
+    table ``data/success.csv`` (made from the characterisation trials by ``rdkbook success``).
+
+    Raises ``FileNotFoundError`` with the command that makes it when the table is missing; the
+    :func:`synthetic_model` is for tests and the ARA* notebook only.
+    """
+    from .success import load_success_model
+
+    return load_success_model()
+
+
+# ---------------------------------------------------------------------- results
+Pose = tuple[float, float, float]
+
+
+def _pose_json(pose: Pose) -> list[float]:
+    """``[x, y, θ°]`` rounded to the micrometre and microdegree."""
+    return [round(pose[0], 6), round(pose[1], 6), round(math.degrees(pose[2]), 6)]
+
+
+@dataclass(frozen=True)
+class Segment:
+    """One edge of a plan: a straight segment with its controller, or a turn in place.
+
+    Attributes
+    ----------
+    start, end : (x, y, θ)
+        Poses [m, m, rad].
+    controller : str
+        The controller minimising ``J_i`` (§IV-C), or ``"turn_in_place"``.
+    terrain : str
+        The roughest terrain under the footprint along the segment.
+    clearance : float
+        ``δ_i`` [m], the smallest clearance along the segment.
+    length : float
+        [m]; 0 for a turn.
+    time : float
+        ``t_i`` [s].
+    p : float
+        ``P(S̃_i)`` of eqs. 6–8 (1 for a turn: the paper models no risk in turning).
+    cost : float
+        ``J_i = t_i − μ log P(S̃_i)`` (eq. 9); a turn's time, or 0 when turns are free.
+    """
+
+    start: Pose
+    end: Pose
+    controller: str
+    terrain: str
+    clearance: float
+    length: float
+    time: float
+    p: float
+    cost: float
+
+    def to_dict(self) -> dict:
+        """The JSON form: ``start``, ``end`` (``[x m, y m, θ degrees]``, like the command line),
+        ``controller``, ``terrain``, ``clearance``, ``length``, ``time_s``, ``p``, ``cost``."""
+        return {"start": _pose_json(self.start), "end": _pose_json(self.end), "controller": self.controller,
+                "terrain": self.terrain, "clearance": self.clearance, "length": self.length,
+                "time_s": self.time, "p": self.p, "cost": self.cost}
+
+
+@dataclass(frozen=True)
+class Plan:
+    """The planner's answer; ``found=False`` when the goal cannot be reached (``message`` says why).
+
+    Attributes
+    ----------
+    found : bool
+    segments : tuple of Segment
+    time : float
+        Total time [s] (turns included, even when they are free).
+    p_success : float
+        ``∏ P(S̃_i)`` (eq. 7, a lower bound on staying in the corridor).
+    cost : float
+        ``Σ J_i`` (eq. 9), what ARA* minimised.
+    eps, bound : float
+        ε and ε' of the last ARA* iteration (1 and 1 when it ran to the end).
+    expansions : int
+        States expanded over all iterations.
+    planning_s : float
+        Wall time of the whole call [s] (re-costing, heuristic, search).
+    mu : float
+    start, goal : (x, y, θ)
+        The lattice states planned from and to (cell centres, heading angles).
+    solutions : tuple of Solution
+        Every ARA* iteration (anytime history; paths are lattice state ids).
+    message : str
+    """
+
+    found: bool
+    segments: tuple[Segment, ...]
+    time: float
+    p_success: float
+    cost: float
+    eps: float
+    bound: float
+    expansions: int
+    planning_s: float
+    mu: float
+    start: Pose
+    goal: Pose
+    solutions: tuple[Solution, ...] = field(repr=False, default=())
+    message: str = ""
+
+    @property
+    def poses(self) -> np.ndarray:
+        """``(n, 3)`` array of the poses along the plan."""
+        if not self.segments:
+            return np.empty((0, 3))
+        return np.array([self.segments[0].start] + [s.end for s in self.segments])
+
+    def to_dict(self) -> dict:
+        """The JSON form (``rdkbook plan --json``): ``found``, ``time_s``, ``p_success``, ``cost``,
+        ``eps``, ``bound``, ``expansions``, ``planning_s``, ``mu``, ``start``, ``goal``, ``message``
+        and ``segments`` (:meth:`Segment.to_dict`); poses in degrees; the unknown quantities of a
+        failed plan are ``None``."""
+        def num(v):
+            return v if self.found else None
+        return {
+            "found": self.found, "time_s": num(self.time), "p_success": num(self.p_success),
+            "cost": num(self.cost), "eps": num(self.eps), "bound": num(self.bound),
+            "expansions": self.expansions, "planning_s": self.planning_s, "mu": self.mu,
+            "start": _pose_json(self.start), "goal": _pose_json(self.goal), "message": self.message,
+            "segments": [s.to_dict() for s in self.segments],
+        }
+
+
+def parse_pose(value: str | Sequence[float], what: str = "pose") -> Pose:
+    """``"x,y,θ"`` (θ in degrees when given as a string, as on the command line) or ``(x, y, θ [rad])``."""
+    if isinstance(value, str):
+        parts = value.split(",")
+        try:
+            x, y, theta = (float(p) for p in parts)
+        except ValueError:
+            raise ValueError(f"{what} {value!r} must be 'x,y,θ' (metres, metres, degrees)") from None
+        theta = math.radians(theta)
+    else:
+        try:
+            x, y, theta = (float(v) for v in value)
+        except (TypeError, ValueError):
+            raise ValueError(f"{what} {value!r} must be three numbers (x [m], y [m], θ [rad])") from None
+    if not all(math.isfinite(v) for v in (x, y, theta)):
+        raise ValueError(f"{what} {value!r} must be finite")
+    return (x, y, theta)
+
+
+# ---------------------------------------------------------------------- the planner
+class Planner:
+    """Plans repeatedly on one map for one robot, reusing the lattice across μ, start and goal.
+
+    Parameters
+    ----------
+    m : Map
+    footprint : Footprint
+        The robot; default the RDK's 0.50 × 0.40 m (§V-B); :data:`rdkbook.lattice.POINT` for a
+        point robot (§V-C).
+    model : SuccessModel, optional
+        Default :func:`default_model`.
+    params : LatticeParams
+    margin : float
+        Localisation buffer [m] added around obstacles (§V-D); default 0.
+    risk_heuristic : bool
+        True (default): the 2-D Dijkstra heuristic also charges the least risk term a segment can
+        have (:func:`rdkbook.heuristic.cell_rates`), a tighter lower bound.  False: the paper's,
+        time at the fastest controller's speed.  Both are admissible; the plans are the same.
+    """
+
+    def __init__(self, m: Map, footprint: Footprint = RDK_FOOTPRINT, model: SuccessModel | None = None,
+                 params: LatticeParams = LatticeParams(), margin: float = 0.0, risk_heuristic: bool = True) -> None:
+        self.risk_heuristic = bool(risk_heuristic)
+        self.map = m.inflated(margin)
+        self.model = default_model() if model is None else model
+        self.lattice: Lattice = build_lattice(self.map, footprint, params)
+        self.lattice.model_terrains(self.model)  # fail early on terrains the model lacks
+        self._costs: EdgeCosts | None = None
+        self._heuristic: tuple[tuple[int, float], list[float]] | None = None
+
+    @property
+    def footprint(self) -> Footprint:
+        return self.lattice.cspace.footprint
+
+    # ------------------------------------------------------------------ pieces
+    def costs(self, mu: float) -> EdgeCosts:
+        """Eq. 9 for every edge class at ``mu`` (the last μ is cached)."""
+        mu = check_mu(mu)
+        if self._costs is None or self._costs.mu != mu:
+            self._costs = self.lattice.costs(self.model, mu)
+        return self._costs
+
+    def heuristic(self, goal: int, mu: float) -> list[float]:
+        """``h`` of every lattice state for a goal state and μ (the last one is cached): the 2-D
+        Dijkstra of :func:`rdkbook.heuristic.heuristic_grid` plus the turn to the goal heading."""
+        mu = check_mu(mu) if self.risk_heuristic else 0.0
+        key = (goal, mu)
+        if self._heuristic is None or self._heuristic[0] != key:
+            k, row, col = self.lattice.state_of(goal)
+            grid = heuristic_grid(self.lattice.cspace, self.model, (row, col), mu)
+            self._heuristic = (key, lattice_heuristic(grid, k, self.lattice.params).tolist())
+        return self._heuristic[1]
+
+    def state(self, pose: str | Sequence[float], what: str = "start") -> int:
+        """The lattice state nearest to ``pose``; ``ValueError`` if off the map or in collision."""
+        x, y, theta = parse_pose(pose, what)
+        row, col = self.map.cell(x, y, what)
+        k = nearest_heading(theta)
+        if self.lattice.cspace.collision[k, row, col]:
+            raise ValueError(
+                f"{what} ({x:g}, {y:g}) m at {math.degrees(HEADING_ANGLES[k]):.1f}° is in collision: the "
+                f"robot's footprint ({self.footprint.length:g} × {self.footprint.width:g} m) overlaps an "
+                "obstacle or leaves the map there"
+            )
+        return self.lattice.state_id(k, row, col)
+
+    def successors(self, mu: float):
+        """``successors(s)`` of the lattice at ``mu`` for the generic :func:`rdkbook.search.arastar`:
+        the same graph the fast path searches, as ``(next state, edge cost)`` pairs."""
+        lat, cost = self.lattice, self.costs(mu).cost
+
+        def successors(s: int):
+            lo, hi = lat.indptr[s], lat.indptr[s + 1]
+            return zip(lat.target[lo:hi].tolist(), cost[lat.edge_class[lo:hi]].tolist())
+
+        return successors
+
+    def search(self, start, goal, mu: float, *, eps: float = 3.0, eps_step: float = 0.5,
+               time_budget: float | None = None) -> Iterator[Solution]:
+        """ARA* on the lattice: an iterator of :class:`~rdkbook.search.Solution` (paths of state ids)."""
+        return self._search(self.state(start, "start"), self.state(goal, "goal"), mu, eps, eps_step, time_budget)
+
+    def _search(self, s: int, t: int, mu: float, eps: float, eps_step: float,
+                time_budget: float | None) -> Iterator[Solution]:
+        costs = self.costs(mu)
+        indptr, target, edge_class = self.lattice.search_lists
+        return arastar_ids(s, t, indptr, target, edge_class, costs.cost_list, self.heuristic(t, mu),
+                           eps=eps, eps_step=eps_step, time_budget=time_budget)
+
+    # ------------------------------------------------------------------ the plan
+    def plan(self, start, goal, mu: float, *, eps: float = 3.0, eps_step: float = 0.5,
+             time_budget: float | None = None) -> Plan:
+        """Plan from ``start`` to ``goal`` (poses ``(x, y, θ [rad])`` or ``"x,y,θ°"`` strings).
+
+        Raises
+        ------
+        ValueError
+            Start or goal off the map or in collision, μ < 0 or not a number, a bad ε schedule.
+        """
+        t0 = time.perf_counter()
+        mu = check_mu(mu)
+        s, t = self.state(start, "start"), self.state(goal, "goal")
+        solutions = tuple(self._search(s, t, mu, eps, eps_step, time_budget))
+        poses = (self.lattice.pose(s), self.lattice.pose(t))
+        elapsed = time.perf_counter() - t0
+        if not solutions:
+            out_of_time = time_budget is not None and elapsed >= time_budget
+            message = ("the time budget ran out before a first solution" if out_of_time
+                       else "the goal cannot be reached from the start")
+            return Plan(False, (), math.inf, 0.0, math.inf, math.nan, math.nan, 0, elapsed, mu,
+                        *poses, (), message)
+        best = solutions[-1]
+        segments = self.segments(best.path, self.costs(mu))
+        log_p = sum(math.log(seg.p) if seg.p > 0 else -math.inf for seg in segments)
+        return Plan(
+            found=True, segments=segments, time=sum(seg.time for seg in segments),
+            p_success=math.exp(log_p), cost=best.cost, eps=best.eps, bound=best.bound,
+            expansions=best.expansions, planning_s=time.perf_counter() - t0, mu=mu,
+            start=poses[0], goal=poses[1], solutions=solutions,
+            message="" if best.eps == 1 else "stopped by the time budget before ε = 1",
+        )
+
+    def segments(self, path: Sequence[int], costs: EdgeCosts) -> tuple[Segment, ...]:
+        """Describe each edge of a lattice path (state ids) as a :class:`Segment`."""
+        lat = self.lattice
+        cs = lat.cspace
+        terrains = self.map.terrains
+        out = []
+        for a, b in zip(path, path[1:]):
+            cls = int(lat.edge_class[lat.edge(a, b)])
+            ctrl = int(costs.controller[cls])
+            if ctrl < 0:  # a turn in place: its clearance and terrain are those of its two states
+                (k0, row, col), (k1, _, _) = lat.state_of(a), lat.state_of(b)
+                clearance = float(min(cs.clearance[k0, row, col], cs.clearance[k1, row, col]))
+                terrain = terrains[max(cs.terrain[k0, row, col], cs.terrain[k1, row, col])]
+                controller = TURN_CONTROLLER
+            else:
+                clearance = float(lat.class_clearance[cls])
+                terrain = terrains[lat.class_terrain[cls]]
+                controller = self.model.controllers[ctrl]
+            out.append(Segment(lat.pose(a), lat.pose(b), controller, terrain, clearance,
+                               float(lat.class_length[cls]), float(costs.time[cls]),
+                               float(math.exp(costs.log_p[cls])), float(costs.cost[cls])))
+        return tuple(out)
+
+
+def plan(m: Map, start, goal, mu: float, *, footprint: Footprint = RDK_FOOTPRINT,
+         model: SuccessModel | None = None, params: LatticeParams = LatticeParams(), margin: float = 0.0,
+         risk_heuristic: bool = True, eps: float = 3.0, eps_step: float = 0.5,
+         time_budget: float | None = None) -> Plan:
+    """Plan once: ``Planner(m, footprint, model, params, margin, risk_heuristic).plan(start, goal, mu, …)``.
+
+    Use a :class:`Planner` to plan many times on one map (it keeps the lattice).
+    """
+    planner = Planner(m, footprint, model, params, margin, risk_heuristic)
+    return planner.plan(start, goal, mu, eps=eps, eps_step=eps_step, time_budget=time_budget)

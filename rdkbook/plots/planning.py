@@ -1,0 +1,185 @@
+"""Planning figures (§IV, Figs. 7–8): maps, plans, primitives, footprints, the heuristic, ARA*'s anytime curves."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+from matplotlib import colormaps
+from matplotlib.colors import to_rgb
+from matplotlib.patches import Polygon, Rectangle
+
+from ..lattice import HEADING_ANGLES, HEADING_VECTORS, TURN_CONTROLLER, Footprint, LatticeParams, footprint_kernel
+from ..maps import Map
+from ..terrain import TERRAINS
+from .tracking import CONTROLLER_COLOURS
+
+__all__ = [
+    "map_image",
+    "plot_map",
+    "plot_plan",
+    "plot_primitives",
+    "plot_footprint_kernel",
+    "plot_field",
+    "plot_expanded",
+    "plot_anytime",
+]
+
+
+def map_image(m: Map, obstacle_colour: str = "black") -> np.ndarray:
+    """``(ny, nx, 3)`` RGB image of a map in the paper's legend colours (row 0 at the bottom)."""
+    palette = np.array([to_rgb(TERRAINS[t].colour) for t in m.terrains])
+    image = palette[m.terrain]
+    image[m.obstacle] = to_rgb(obstacle_colour)
+    return image
+
+
+def plot_map(ax, m: Map, *, obstacle_colour: str = "black", grid: bool = False) -> list:
+    """Draw a map: obstacles black, terrains in their colours (Figs. 7–8 legends), axes in metres."""
+    artists = [ax.imshow(map_image(m, obstacle_colour), origin="lower", extent=(0, m.width, 0, m.height),
+                         interpolation="nearest")]
+    for name in m.terrains:
+        artists.append(ax.add_patch(Rectangle((0, 0), 0, 0, facecolor=TERRAINS[name].colour, edgecolor="0.5",
+                                              label=name)))
+    if m.obstacle.any():
+        artists.append(ax.add_patch(Rectangle((0, 0), 0, 0, facecolor=obstacle_colour, label="obstacle")))
+    if grid:
+        r = m.resolution
+        ax.set_xticks(np.arange(0, m.width + r / 2, r), minor=True)
+        ax.set_yticks(np.arange(0, m.height + r / 2, r), minor=True)
+        ax.grid(which="minor", color="0.85", lw=0.3)
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_aspect("equal")
+    return artists
+
+
+def plot_plan(ax, plan, *, lw: float = 2.0, label: str | None = None, footprints: int = 0,
+              footprint: Footprint | None = None, colours: dict | None = None) -> list:
+    """Draw a :class:`rdkbook.planner.Plan`: each segment in its controller's colour (red fast,
+    blue slow, as in Fig. 7), turns in place as dots, optionally some footprints along the way."""
+    colours = colours or CONTROLLER_COLOURS
+    artists = []
+    if not plan.found:
+        return artists
+    for seg in plan.segments:
+        if seg.controller == TURN_CONTROLLER:
+            continue
+        (line,) = ax.plot([seg.start[0], seg.end[0]], [seg.start[1], seg.end[1]],
+                          color=colours.get(seg.controller, "k"), lw=lw, solid_capstyle="round",
+                          label=None if artists else label)
+        artists.append(line)
+    turns = [seg.start for seg in plan.segments if seg.controller == TURN_CONTROLLER]
+    if turns:
+        xy = np.array(turns)
+        artists.append(ax.scatter(xy[:, 0], xy[:, 1], s=10, color="k", zorder=3))
+    if footprints and footprint is not None and not footprint.is_point:
+        poses = plan.poses
+        for pose in poses[np.linspace(0, len(poses) - 1, footprints).astype(int)]:
+            patch = Polygon(footprint.corners(*pose), closed=True, fill=False, edgecolor="0.3", lw=0.6, ls="--")
+            artists.append(ax.add_patch(patch))
+    return artists
+
+
+def plot_primitives(ax, params: LatticeParams = LatticeParams(), headings: Sequence[int] = range(16)) -> list:
+    """The motion primitives from one cell, in cells: straight segments of each length along every
+    heading (its direction vector), and the turns in place to the neighbouring headings."""
+    artists = []
+    cmap = colormaps["twilight"]
+    for k in headings:
+        dx, dy = HEADING_VECTORS[k]
+        colour = cmap(k / 16)
+        for m in params.steps:
+            (line,) = ax.plot([0, m * dx], [0, m * dy], "-", color=colour, lw=1.2)
+            artists.append(line)
+            artists.append(ax.scatter([m * dx], [m * dy], s=12, color=colour, zorder=3))
+        artists.append(ax.annotate(f"{math.degrees(HEADING_ANGLES[k]):.1f}°",
+                                   (params.steps[-1] * dx * 1.08, params.steps[-1] * dy * 1.08),
+                                   fontsize=7, ha="center", va="center"))
+    theta = np.linspace(0, 2 * math.pi, 200)
+    (circle,) = ax.plot(0.6 * np.cos(theta), 0.6 * np.sin(theta), "k:", lw=0.8, label="turns in place (±1 heading)")
+    artists.append(circle)
+    reach = params.steps[-1] * 2 + 1
+    ax.set_xticks(range(-reach, reach + 1))
+    ax.set_yticks(range(-reach, reach + 1))
+    ax.grid(color="0.9", lw=0.5)
+    ax.set_aspect("equal")
+    ax.set_xlabel("Δcol [cells]")
+    ax.set_ylabel("Δrow [cells]")
+    return artists
+
+
+def plot_footprint_kernel(ax, footprint: Footprint, angle: float, resolution: float) -> list:
+    """The cells a footprint overlaps at ``angle`` (:func:`rdkbook.lattice.footprint_kernel`) and
+    its outline, centred on cell (0, 0)."""
+    kernel = footprint_kernel(footprint, angle, resolution)
+    radius = kernel.shape[0] // 2
+    edge = (radius + 0.5) * resolution
+    artists = [ax.imshow(np.where(kernel, 1.0, np.nan), origin="lower", extent=(-edge, edge, -edge, edge),
+                         cmap="Oranges", vmin=0, vmax=1.5, interpolation="nearest")]
+    artists.append(ax.add_patch(Polygon(footprint.corners(0.0, 0.0, angle), closed=True, fill=False,
+                                        edgecolor="k", lw=1.2)))
+    ticks = (np.arange(-radius, radius + 2) - 0.5) * resolution
+    ax.set_xticks(ticks, minor=True)
+    ax.set_yticks(ticks, minor=True)
+    ax.grid(which="minor", color="0.8", lw=0.4)
+    ax.tick_params(which="minor", length=0)
+    ax.set_aspect("equal")
+    ax.set_title(f"{math.degrees(angle):.1f}°: {int(kernel.sum())} cells", fontsize=9)
+    return artists
+
+
+def plot_field(ax, grid: np.ndarray, m: Map, *, cmap: str = "viridis", colorbar: bool = True,
+               label: str = "h [s]", contours: int = 12) -> list:
+    """A per-cell field — the 2-D heuristic, a clearance — as an image with contours; infinite
+    cells blank, obstacles black."""
+    shown = np.where(np.isfinite(grid), grid, np.nan)
+    artists = [ax.imshow(np.where(m.obstacle[..., None], 0.0, np.nan).repeat(3, axis=2), origin="lower",
+                         extent=(0, m.width, 0, m.height), interpolation="nearest")]
+    image = ax.imshow(shown, origin="lower", extent=(0, m.width, 0, m.height), cmap=cmap, interpolation="nearest")
+    artists.append(image)
+    if contours:
+        centres_x = (np.arange(grid.shape[1]) + 0.5) * m.resolution
+        centres_y = (np.arange(grid.shape[0]) + 0.5) * m.resolution
+        artists.append(ax.contour(centres_x, centres_y, shown, levels=contours, colors="w", linewidths=0.4))
+    if colorbar:
+        artists.append(ax.figure.colorbar(image, ax=ax, label=label, shrink=0.8))
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_aspect("equal")
+    return artists
+
+
+def plot_expanded(ax, m: Map, states: Sequence[int], *, cmap: str = "magma_r") -> list:
+    """How many headings ARA* expanded in each cell (``states`` are lattice state ids)."""
+    ny, nx = m.shape
+    counts = np.bincount(np.asarray(states, dtype=np.int64) % (ny * nx), minlength=ny * nx).reshape(ny, nx)
+    artists = plot_map(ax, m)
+    artists.append(ax.imshow(np.where(counts > 0, counts, np.nan), origin="lower", extent=(0, m.width, 0, m.height),
+                             cmap=cmap, vmin=0, vmax=16, interpolation="nearest", alpha=0.85))
+    return artists
+
+
+def plot_anytime(ax, solutions, *, x: str = "expansions", optimum: float | None = None, label: str = "ARA*",
+                 colour: str = "tab:blue") -> list:
+    """ARA*'s anytime curve: each solution's cost (solid) and its proven lower bound cost / ε'
+    (dashed) against expansions or seconds (``x="elapsed"``)."""
+    xs = [getattr(s, x) for s in solutions]
+    costs = [s.cost for s in solutions]
+    lower = [s.cost / s.bound for s in solutions]
+    artists = ax.step(xs, costs, where="post", color=colour, marker="o", label=f"{label}: cost")
+    artists += ax.step(xs, lower, where="post", color=colour, ls="--", marker=".", label=f"{label}: cost / ε'")
+    span = (max(xs) - min(xs)) or 1.0
+    last_x = None
+    for i, (s, xv) in enumerate(zip(solutions, xs)):
+        # label the solutions that have room (always the last)
+        if last_x is None or xv - last_x > 0.06 * span or i == len(solutions) - 1:
+            artists.append(ax.annotate(f"ε={s.eps:g}\nε'={s.bound:.2f}", (xv, s.cost), textcoords="offset points",
+                                       xytext=(4, 6), fontsize=7))
+            last_x = xv
+    if optimum is not None:
+        artists.append(ax.axhline(optimum, color="k", lw=0.8, ls=":", label="optimum"))
+    ax.set_xlabel({"expansions": "states expanded (cumulative)", "elapsed": "planning time [s]"}.get(x, x))
+    ax.set_ylabel("cost J (eq. 9)")
+    return artists

@@ -1,0 +1,345 @@
+"""The lattice (rdkbook.lattice) against brute-force geometry: footprints, collision, clearance, edges."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from rdkbook.lattice import (
+    HEADING_ANGLES,
+    HEADING_VECTORS,
+    POINT,
+    RDK_FOOTPRINT,
+    TURN_IN_PLACE_RATE,
+    Footprint,
+    LatticeParams,
+    build_lattice,
+    configuration_space,
+    footprint_kernel,
+    nearest_heading,
+    supercover,
+    swept_kernel,
+)
+from rdkbook.maps import Map, example_map
+from rdkbook.planner import synthetic_model
+from rdkbook.success import segment_costs
+
+
+# ---------------------------------------------------------------------- brute-force geometry
+def clip_area(polygon: list[tuple[float, float]], x0: float, x1: float, y0: float, y1: float) -> float:
+    """Area of a convex polygon inside the box [x0, x1] × [y0, y1] (Sutherland–Hodgman, shoelace)."""
+    def clip(points, inside, cross):
+        out = []
+        for i, p in enumerate(points):
+            q = points[(i + 1) % len(points)]
+            if inside(p):
+                out.append(p)
+                if not inside(q):
+                    out.append(cross(p, q))
+            elif inside(q):
+                out.append(cross(p, q))
+        return out
+
+    def at_x(x):
+        return lambda p, q: (x, p[1] + (q[1] - p[1]) * (x - p[0]) / (q[0] - p[0]))
+
+    def at_y(y):
+        return lambda p, q: (p[0] + (q[0] - p[0]) * (y - p[1]) / (q[1] - p[1]), y)
+
+    pts = list(polygon)
+    for inside, cross in ((lambda p: p[0] >= x0, at_x(x0)), (lambda p: p[0] <= x1, at_x(x1)),
+                          (lambda p: p[1] >= y0, at_y(y0)), (lambda p: p[1] <= y1, at_y(y1))):
+        pts = clip(pts, inside, cross)
+        if not pts:
+            return 0.0
+    return 0.5 * abs(sum(p[0] * q[1] - q[0] * p[1] for p, q in zip(pts, pts[1:] + pts[:1])))
+
+
+def overlaps(footprint: Footprint, x: float, y: float, theta: float, row: int, col: int, res: float) -> bool:
+    """Does the footprint at (x, y, θ) share positive area with cell (row, col)?"""
+    if footprint.is_point:
+        return math.floor(x / res) == col and math.floor(y / res) == row
+    corners = [tuple(c) for c in footprint.corners(x, y, theta)]
+    return clip_area(corners, col * res, (col + 1) * res, row * res, (row + 1) * res) > 1e-9 * res * res
+
+
+def brute_collision(m: Map, footprint: Footprint) -> np.ndarray:
+    ny, nx = m.shape
+    res = m.resolution
+    out = np.zeros((16, ny, nx), dtype=bool)
+    obstacles = list(zip(*np.nonzero(m.obstacle)))
+    for k, theta in enumerate(HEADING_ANGLES):
+        for row in range(ny):
+            for col in range(nx):
+                x, y = m.centre(row, col)
+                corners = footprint.corners(x, y, theta)
+                off_map = (corners.min(axis=0) < -1e-9).any() or corners[:, 0].max() > m.width + 1e-9 \
+                    or corners[:, 1].max() > m.height + 1e-9
+                out[k, row, col] = off_map or any(overlaps(footprint, x, y, theta, r, c, res) for r, c in obstacles
+                                                   if abs(r - row) * res < 0.4 and abs(c - col) * res < 0.4)
+    return out
+
+
+def brute_clearance(collision: np.ndarray, res: float) -> np.ndarray:
+    """δ = distance from the cell centre to the nearest colliding centre (the ring just off the map
+    collides), less half a cell."""
+    _, ny, nx = collision.shape
+    ring = [(r, c) for r in range(-1, ny + 1) for c in range(-1, nx + 1) if r in (-1, ny) or c in (-1, nx)]
+    out = np.zeros(collision.shape)
+    for k in range(16):
+        bad = np.array(list(zip(*np.nonzero(collision[k]))) + ring, dtype=float)
+        for row in range(ny):
+            for col in range(nx):
+                if not collision[k, row, col]:
+                    out[k, row, col] = (np.hypot(bad[:, 0] - row, bad[:, 1] - col).min() - 0.5) * res
+    return out
+
+
+@st.composite
+def small_maps(draw, max_cells: int = 14):
+    ny, nx = draw(st.integers(3, max_cells)), draw(st.integers(3, max_cells))
+    cells = ny * nx
+    obstacle = np.array(draw(st.lists(st.sampled_from([False, False, False, True]), min_size=cells,
+                                      max_size=cells))).reshape(ny, nx)
+    terrain = np.array(draw(st.lists(st.integers(0, 2), min_size=cells, max_size=cells))).reshape(ny, nx)
+    return Map(obstacle, terrain, ("easy", "tough", "toughest"), 0.05)
+
+
+# ---------------------------------------------------------------------- headings, supercover
+def test_headings_are_the_lattice_direction_vectors():
+    assert len(HEADING_VECTORS) == 16 and len(set(HEADING_VECTORS)) == 16
+    assert np.degrees(HEADING_ANGLES[:5]) == pytest.approx([0.0, 26.565051, 45.0, 63.434949, 90.0])
+    assert np.all(np.diff(np.unwrap(HEADING_ANGLES)) > 0)       # counter-clockwise order
+    assert nearest_heading(math.radians(22.5)) == 1 and nearest_heading(math.radians(-170)) == 8
+    assert nearest_heading(2 * math.pi) == 0
+
+
+@pytest.mark.parametrize("k", range(16))
+def test_supercover_is_exactly_the_cells_the_centre_line_touches(k):
+    dx, dy = HEADING_VECTORS[k]
+    cover = supercover(3 * dx, 3 * dy)
+    assert cover[0] == (0, 0) and cover[-1] == (3 * dy, 3 * dx)
+    t = np.linspace(0, 1, 20001)
+    x, y = 3 * dx * t, 3 * dy * t
+    sampled = set(zip(np.floor(y + 0.5).astype(int), np.floor(x + 0.5).astype(int)))
+    assert sampled <= set(cover)
+    for r, c in cover:  # every cell in the cover is within reach of the line (corner touches count)
+        gap = np.maximum(np.abs(x - c) - 0.5, 0) ** 2 + np.maximum(np.abs(y - r) - 0.5, 0) ** 2
+        assert gap.min() < 1e-6
+    assert set(supercover(1, 1)) == {(0, 0), (0, 1), (1, 0), (1, 1)}
+    assert supercover(2, 1) == [(0, 0), (0, 1), (1, 1), (1, 2)]
+
+
+# ---------------------------------------------------------------------- footprints
+def check_kernel(footprint: Footprint, angle: float, res: float) -> None:
+    kernel = footprint_kernel(footprint, angle, res)
+    radius = kernel.shape[0] // 2
+    for dr in range(-radius - 2, radius + 3):
+        for dc in range(-radius - 2, radius + 3):
+            expected = (dr == 0 and dc == 0) or overlaps(footprint, 0.5 * res, 0.5 * res, angle, dr, dc, res)
+            inside = abs(dr) <= radius and abs(dc) <= radius
+            got = bool(kernel[radius + dr, radius + dc]) if inside else False
+            assert got == expected, (footprint, math.degrees(angle), dr, dc)
+
+
+@pytest.mark.parametrize("k", range(16))
+def test_rdk_footprint_at_every_heading_matches_polygon_rasterisation(k):
+    check_kernel(RDK_FOOTPRINT, HEADING_ANGLES[k], 0.05)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(1, 40), st.integers(1, 40), st.integers(-180, 180), st.sampled_from([0.03, 0.05, 0.1]))
+def test_any_footprint_matches_polygon_rasterisation(length_cm, width_cm, angle_deg, res):
+    check_kernel(Footprint(length_cm / 100, width_cm / 100), math.radians(angle_deg), res)
+
+
+def test_point_robot_kernel_is_its_cell():
+    assert footprint_kernel(POINT, 0.3, 0.05).sum() == 1
+
+
+def test_swept_kernel_covers_both_ends():
+    a, b = HEADING_ANGLES[1], HEADING_ANGLES[2]
+    sweep = swept_kernel(RDK_FOOTPRINT, a, b, 0.05)
+    for angle in (a, b):
+        end = footprint_kernel(RDK_FOOTPRINT, angle, 0.05)
+        pad = (sweep.shape[0] - end.shape[0]) // 2
+        assert np.all(sweep[pad:pad + end.shape[0], pad:pad + end.shape[0]] >= end)
+    finer = swept_kernel(RDK_FOOTPRINT, a, b, 0.05, samples=64)
+    assert np.array_equal(sweep, finer)  # 8 samples of a 18° turn already cover the whole sweep
+
+
+@pytest.mark.parametrize("kwargs", [{"length": -1.0}, {"width": math.nan}])
+def test_bad_footprint(kwargs):
+    with pytest.raises(ValueError, match="footprint"):
+        Footprint(**kwargs)
+
+
+# ---------------------------------------------------------------------- C-space
+@settings(max_examples=6, deadline=None)
+@given(small_maps(max_cells=12), st.sampled_from([Footprint(0.2, 0.1), POINT]))
+def test_collision_and_clearance_match_brute_force(m, footprint):
+    cs = configuration_space(m, footprint)
+    assert np.array_equal(cs.collision, brute_collision(m, footprint))
+    assert np.allclose(cs.clearance, brute_clearance(cs.collision, m.resolution))
+
+
+def test_rdk_collision_and_clearance_on_a_small_map():
+    obstacle = np.zeros((16, 18), dtype=bool)
+    obstacle[6:9, 9] = True
+    obstacle[0, 3] = True
+    m = Map(obstacle, np.zeros(obstacle.shape, dtype=int), ("carpet",), 0.05)
+    cs = configuration_space(m, RDK_FOOTPRINT)
+    assert np.array_equal(cs.collision, brute_collision(m, RDK_FOOTPRINT))
+    assert np.allclose(cs.clearance, brute_clearance(cs.collision, 0.05))
+
+
+def test_point_robot_clearance_is_the_distance_to_the_nearest_obstacle():
+    obstacle = np.zeros((9, 9), dtype=bool)
+    obstacle[4, 4] = True
+    cs = configuration_space(Map(obstacle, np.zeros((9, 9), dtype=int), ("carpet",), 0.05), POINT)
+    assert cs.clearance[0, 4, 5] == pytest.approx(0.025)    # 2.5 cm from the cell centre to the obstacle
+    assert cs.clearance[3, 4, 2] == pytest.approx(0.075)
+    assert cs.clearance[0, 4, 4] == 0.0 and cs.collision[:, 4, 4].all()
+    assert cs.clearance[0, 0, 4] == pytest.approx(0.025)    # the map's edge is an obstacle too
+
+
+def test_footprint_terrain_is_the_roughest_under_the_footprint():
+    terrain = np.zeros((20, 20), dtype=int)
+    terrain[10, 15] = 1
+    cs = configuration_space(Map(np.zeros((20, 20), dtype=bool), terrain, ("carpet", "rocky"), 0.05),
+                             RDK_FOOTPRINT)
+    x, y = (10 + 0.5) * 0.05, (10 + 0.5) * 0.05
+    for k, theta in enumerate(HEADING_ANGLES):
+        expected = int(overlaps(RDK_FOOTPRINT, x, y, theta, 10, 15, 0.05))
+        assert cs.terrain[k, 10, 10] == expected
+
+
+# ---------------------------------------------------------------------- edges
+def brute_edges(lat):
+    """Every edge the lattice should have, from geometry alone: {(source, primitive): attributes}."""
+    cs = lat.cspace
+    m = cs.map
+    ny, nx = m.shape
+    steps = lat.params.steps
+    expected = {}
+    for k, (dx, dy) in enumerate(HEADING_VECTORS):
+        for row in range(ny):
+            for col in range(nx):
+                s = lat.state_id(k, row, col)
+                for i, n in enumerate(steps):
+                    cells = [(row + r, col + c) for r, c in supercover(n * dx, n * dy)]
+                    if all(0 <= r < ny and 0 <= c < nx and not cs.collision[k, r, c] for r, c in cells):
+                        expected[(s, i)] = (lat.state_id(k, row + n * dy, col + n * dx), n * math.hypot(dx, dy) * m.resolution,
+                                            min(cs.clearance[k, r, c] for r, c in cells),
+                                            max(cs.terrain[k, r, c] for r, c in cells), 0.0)
+    return expected
+
+
+@settings(max_examples=5, deadline=None)
+@given(small_maps(max_cells=10), st.sampled_from([Footprint(0.15, 0.1), POINT]))
+def test_straight_edges_match_brute_force(m, footprint):
+    lat = build_lattice(m, footprint, LatticeParams(steps=(1, 2, 3)))
+    expected = brute_edges(lat)
+    got = {}
+    for s in range(lat.n_states):
+        for e in range(lat.indptr[s], lat.indptr[s + 1]):
+            i, c = int(lat.primitive[e]), int(lat.edge_class[e])
+            if i < 3:
+                got[(s, i)] = (int(lat.target[e]), lat.class_length[c], lat.class_clearance[c],
+                               int(lat.class_terrain[c]), lat.class_turn[c])
+    assert got.keys() == expected.keys()
+    for key, value in expected.items():
+        assert got[key][0] == value[0] and got[key][3] == value[3] and got[key][4] == 0.0
+        assert got[key][1:3] == pytest.approx(value[1:3])
+
+
+def test_turn_edges():
+    m = example_map()
+    lat = build_lattice(m, RDK_FOOTPRINT)
+    cs = lat.cspace
+    turns = lat.primitive >= len(lat.params.steps)
+    source = np.repeat(np.arange(lat.n_states), np.diff(lat.indptr))[turns]
+    target = lat.target[turns]
+    ks, kt = source // (80 * 80), target // (80 * 80)
+    assert np.all(source % 6400 == target % 6400)                 # in place
+    assert np.all(((kt - ks) % 16 == 1) | ((kt - ks) % 16 == 15))  # to a neighbouring heading
+    assert not cs.collision.ravel()[source].any() and not cs.collision.ravel()[target].any()
+    angles = lat.class_turn[lat.edge_class[turns]]
+    assert set(np.round(np.degrees(angles), 3)) == {18.435, 26.565}
+    # turns between two free states: allowed exactly when the rotating footprint stays clear
+    obstacles = list(zip(*np.nonzero(m.obstacle)))
+
+    def sweep_hits(row, col, k0, k1):
+        x, y = m.centre(row, col)
+        a0 = HEADING_ANGLES[k0]
+        delta = (HEADING_ANGLES[k1] - a0 + math.pi) % (2 * math.pi) - math.pi
+        for theta in a0 + delta * np.linspace(0, 1, 33):
+            corners = RDK_FOOTPRINT.corners(x, y, theta)
+            if corners.min() < 0 or corners.max() > 4.0:
+                return True
+            if any(overlaps(RDK_FOOTPRINT, x, y, theta, r, c, 0.05) for r, c in obstacles
+                   if abs(r - row) < 8 and abs(c - col) < 8):
+                return True
+        return False
+
+    left = lat.primitive == len(lat.params.steps)             # the turn to k + 1
+    has_left = np.zeros(lat.n_states, dtype=bool)
+    has_left[np.repeat(np.arange(lat.n_states), np.diff(lat.indptr))[left]] = True
+    has_left = has_left.reshape(cs.collision.shape)
+    both_free = ~cs.collision & ~np.roll(cs.collision, -1, axis=0)
+    rng = np.random.default_rng(0)
+    blocked = np.argwhere(both_free & ~has_left)
+    assert len(blocked), "the example map has turns that only the sweep blocks"
+    for k, row, col in blocked[rng.choice(len(blocked), size=min(15, len(blocked)), replace=False)]:
+        assert sweep_hits(row, col, k, (k + 1) % 16)
+    near = np.argwhere(both_free & has_left & (cs.clearance < 0.1))
+    for k, row, col in near[rng.choice(len(near), size=15, replace=False)]:
+        assert not sweep_hits(row, col, k, (k + 1) % 16)
+
+
+def test_costs_are_eq9_per_edge_and_turn_times():
+    m = example_map()
+    model = synthetic_model()
+    lat = build_lattice(m, RDK_FOOTPRINT)
+    for mu in (0.0, 3.0, 100.0):
+        costs = lat.costs(model, mu)
+        per_edge = lat.edge_costs(costs)
+        cls = lat.edge_class
+        straight = lat.class_turn[cls] == 0
+        direct = segment_costs(model, mu, lat.class_length[cls][straight],
+                               lat.model_terrains(model)[lat.class_terrain[cls][straight]],
+                               lat.class_clearance[cls][straight])
+        assert np.array_equal(per_edge[straight], direct.cost)
+        assert np.allclose(per_edge[~straight], np.abs(lat.class_turn[cls][~straight]) / TURN_IN_PLACE_RATE)
+        assert costs.cost_list == costs.cost.tolist()
+    free = build_lattice(m, RDK_FOOTPRINT, LatticeParams(charge_turns=False), cspace=lat.cspace)
+    fc = free.costs(model, 3.0)
+    assert np.all(fc.cost[free.class_turn != 0] == 0) and np.all(fc.time[free.class_turn != 0] > 1.5)
+
+
+def test_ids_and_poses():
+    lat = build_lattice(example_map(), POINT)
+    s = lat.state_id(5, 17, 8)
+    assert lat.state_of(s) == (5, 17, 8)
+    assert lat.pose(s) == pytest.approx((0.425, 0.875, HEADING_ANGLES[5]))
+    with pytest.raises(ValueError, match="no edge"):
+        lat.edge(s, s)
+
+
+def test_model_must_cover_the_map_terrains():
+    lat = build_lattice(example_map(), POINT)
+    from rdkbook.success import SuccessModel
+    carpet_only = SuccessModel.synthetic({("fast", "carpet"): 0.1}, {("fast", "carpet"): 0.6})
+    with pytest.raises(ValueError, match="rocky"):
+        lat.costs(carpet_only, 1.0)
+
+
+@pytest.mark.parametrize("kwargs, word", [({"steps": ()}, "steps"), ({"steps": (0, 1)}, "steps"),
+                                          ({"steps": (1, 1)}, "steps"), ({"turn_rate": 0.0}, "turn_rate")])
+def test_bad_lattice_params(kwargs, word):
+    with pytest.raises(ValueError, match=word):
+        LatticeParams(**kwargs)
