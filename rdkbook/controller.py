@@ -30,6 +30,7 @@ from .vehicle import Hexapod, Trajectory
 
 __all__ = [
     "LineController",
+    "Localisation",
     "SLOW_CONTROLLER",
     "FAST_CONTROLLER",
     "CONTROLLERS",
@@ -212,12 +213,51 @@ class SegmentRun:
         return self.end_time - self.start_time
 
 
-def _estimate(robot: Hexapod, rng: np.random.Generator | None, sigma: float) -> tuple[float, float, float]:
-    x, y, theta = robot.pose
-    if sigma <= 0 or rng is None:
-        return x, y, theta
-    dx, dy = rng.normal(0.0, sigma, 2)
-    return x + dx, y + dy, theta
+class Localisation:
+    """A position estimate with a slowly wandering error (the laser localisation of paper §V-D).
+
+    The error in x and in y is a stationary AR(1) process with standard deviation ``sigma`` and
+    correlation time ``correlation_time``: a scan-matching estimate drifts smoothly rather than
+    jumping at every step.  The heading is taken as known.
+
+    Parameters
+    ----------
+    sigma : float
+        Standard deviation of each position component [m] (the paper: about 5 cm).
+    rng : numpy.random.Generator
+        Source of the errors.
+    correlation_time : float
+        [s]; 0 gives independent errors at every decision.
+    """
+
+    def __init__(self, sigma: float, rng: np.random.Generator, correlation_time: float = 1.0) -> None:
+        if not (math.isfinite(sigma) and sigma >= 0):
+            raise ValueError(f"localisation sigma={sigma!r} m must be ≥ 0")
+        if not (math.isfinite(correlation_time) and correlation_time >= 0):
+            raise ValueError(f"correlation_time={correlation_time!r} s must be ≥ 0")
+        if not isinstance(rng, np.random.Generator):
+            raise ValueError("localisation needs a numpy.random.Generator")
+        self.sigma = float(sigma)
+        self.rng = rng
+        self.correlation_time = float(correlation_time)
+        self._error = rng.normal(0.0, self.sigma, 2) if self.sigma > 0 else np.zeros(2)
+        self._time: float | None = None
+
+    def __call__(self, robot: Hexapod) -> tuple[float, float, float]:
+        """The estimated pose of ``robot`` now."""
+        x, y, theta = robot.pose
+        if self.sigma == 0:
+            return x, y, theta
+        if self._time is not None and robot.time > self._time:
+            dt = robot.time - self._time
+            a = math.exp(-dt / self.correlation_time) if self.correlation_time > 0 else 0.0
+            self._error = a * self._error + math.sqrt(1.0 - a * a) * self.rng.normal(0.0, self.sigma, 2)
+        self._time = robot.time
+        return x + float(self._error[0]), y + float(self._error[1]), theta
+
+
+def _ground_truth(robot: Hexapod) -> tuple[float, float, float]:
+    return robot.pose
 
 
 def follow_line(
@@ -228,7 +268,9 @@ def follow_line(
     max_time: float | None = None,
     localisation_sigma: float = 0.0,
     pose_rng: np.random.Generator | None = None,
+    localisation: Localisation | None = None,
     stop_on_contact: bool = False,
+    end_tolerance: float = 0.0,
 ) -> SegmentRun:
     """Follow ``segment`` with ``controller`` until the robot passes its end.
 
@@ -243,25 +285,34 @@ def follow_line(
     max_time : float, optional
         Give up after this long [s]; default ``30 + 3 · length / v``.
     localisation_sigma : float
-        Standard deviation [m] of the position estimate's error in x and y, drawn afresh at
-        every decision from ``pose_rng`` (the laser localisation of §V-D); 0 uses ground truth.
+        Standard deviation [m] of the position estimate's error in x and y (the laser
+        localisation of §V-D, see :class:`Localisation`); 0 uses ground truth.
     pose_rng : numpy.random.Generator, optional
         Source of the localisation errors; required when ``localisation_sigma > 0``.
+    localisation : Localisation, optional
+        An estimator to use instead (its error carries over from segment to segment).
     stop_on_contact : bool
         Stop as soon as the robot touches an obstacle.
+    end_tolerance : float
+        The segment ends when the robot is within this distance [m] of its end (0: when it
+        passes the end).  Decisions come only every half cycle, so a robot that walks until it
+        passes a corner overshoots it by up to one step; plan execution ends a segment half a
+        step early, which centres the overshoot on the corner.
     """
     ctrl = controller if controller is not None else controller_by_name(segment.controller)
-    if localisation_sigma > 0 and not isinstance(pose_rng, np.random.Generator):
-        raise ValueError("localisation_sigma > 0 needs a numpy.random.Generator as pose_rng")
+    if localisation is None:
+        if localisation_sigma > 0 and not isinstance(pose_rng, np.random.Generator):
+            raise ValueError("localisation_sigma > 0 needs a numpy.random.Generator as pose_rng")
+        localisation = Localisation(localisation_sigma, pose_rng) if localisation_sigma > 0 else _ground_truth
     limit = max_time if max_time is not None else 30.0 + 3.0 * segment.length / ctrl.speed
     start = robot.time
     turn_time = 0.0
     n = 0
     completed = False
     while True:
-        x, y, theta = _estimate(robot, pose_rng, localisation_sigma)
+        x, y, theta = localisation(robot)
         along, e, theta_error = line_errors(segment, x, y, theta)
-        if along >= segment.length:
+        if along >= segment.length - end_tolerance:
             completed = True
             break
         if robot.time - start >= limit or (stop_on_contact and robot.collided):
@@ -308,7 +359,9 @@ def follow_segments(
     stop_on_contact: bool = True,
 ) -> PlanRun:
     """Follow a plan: segment after segment, each with its own controller, turning in place at
-    corners (the hybrid law turns whenever the heading error exceeds ``θ_max``).
+    corners (the hybrid law turns whenever the heading error exceeds ``θ_max``).  Each segment
+    ends half a step (``½ v tc/2``) before its end point, so that the robot turns at the corner
+    on average rather than past it.
 
     Parameters
     ----------
@@ -322,12 +375,18 @@ def follow_segments(
         End the run at the first touch of an obstacle (the run has failed).
     """
     table = CONTROLLERS if controllers is None else controllers
-    runs = []
     for segment in segments:
         if segment.controller not in table:
             raise ValueError(f"segment controller {segment.controller!r} is not one of {', '.join(table)}")
-        run = follow_line(robot, segment, table[segment.controller], localisation_sigma=localisation_sigma,
-                          pose_rng=pose_rng, stop_on_contact=stop_on_contact)
+    if localisation_sigma > 0 and not isinstance(pose_rng, np.random.Generator):
+        raise ValueError("localisation_sigma > 0 needs a numpy.random.Generator as pose_rng")
+    estimator = Localisation(localisation_sigma, pose_rng) if localisation_sigma > 0 else None
+    runs = []
+    for segment in segments:
+        ctrl = table[segment.controller]
+        half_step = 0.5 * ctrl.speed * ctrl.walk_gait.period / 2
+        run = follow_line(robot, segment, ctrl, localisation=estimator, stop_on_contact=stop_on_contact,
+                          end_tolerance=half_step)
         runs.append(run)
         if not run.completed:
             break

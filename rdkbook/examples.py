@@ -1,0 +1,186 @@
+"""The paper's three examples (§V-B, §V-C, §V-D; Figs. 7–9) and the μ sweeps that find their plans.
+
+Each example is a map, a robot, a start and a goal.  Sweeping the risk weight μ of eq. 9 and
+keeping the plans whose probability of success differs gives the distinct trade-offs between
+time and safety, from fastest to safest; nothing is chosen by hand but the map.
+
+- **Example 1** (Fig. 7): 4 × 4 m at 5 cm, the RDK's 0.50 × 0.40 m footprint, carpet and rocky
+  terrain.  A wall with two gaps: gap 1, in line with start and goal, has a long rocky stretch and
+  the straight line grazes its lower side (the leftmost obstacle); gap 2, higher up, is narrower
+  but only its throat is rocky; above the wall the way is open and wide.  As in the paper, turns are
+  free for the planner (§IV-C); each plan also reports the time its turns in place take.
+- **Example 2** (Fig. 8): 6.5 × 5 m, a point robot, the four graded terrains; a thick wall with
+  three gaps that get easier (toughest, tougher, tough) and wider to the right.
+- **Example 3** (Fig. 9): 5 × 4 m, the RDK, obstacles buffered by the 5 cm localisation accuracy
+  (§V-D); three plans of high, medium and low risk, executed on the simulator.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .execute import LOCALISATION_SIGMA
+from .lattice import POINT, RDK_FOOTPRINT, TURN_CONTROLLER, Footprint, LatticeParams
+from .maps import Map, map_from_boxes
+from .planner import Plan, Planner
+from .success import SuccessModel, load_success_model
+
+__all__ = ["Example", "example_1", "example_2", "example_3", "EXAMPLES", "MU_SWEEP", "sweep", "distinct_plans",
+           "walking_time", "turning_time"]
+
+#: The μ values of the sweeps (0, then log-spaced up to 300).
+MU_SWEEP: tuple[float, ...] = (0.0,) + tuple(float(round(v, 4)) for v in np.geomspace(0.1, 300.0, 60))
+
+
+@dataclass(frozen=True)
+class Example:
+    """A planning problem of the paper's §V.
+
+    Attributes
+    ----------
+    name : str
+    map : Map
+        The map the robot plans on (obstacles already buffered when ``margin > 0``).
+    world : Map
+        The map the robot is executed on (unbuffered obstacles).
+    start, goal : (x, y, θ)
+        [m, m, rad].
+    footprint : Footprint
+    params : LatticeParams
+    margin : float
+        Obstacle buffer [m] (§V-D).
+    description : str
+    localisation_sigma : float
+        Position-estimate error [m] when the plans are executed: 0 (ground truth, as in the
+        characterisation trials) for Examples 1–2, the laser localisation's 5 cm for Example 3.
+    """
+
+    name: str
+    map: Map
+    world: Map
+    start: tuple[float, float, float]
+    goal: tuple[float, float, float]
+    footprint: Footprint
+    params: LatticeParams
+    margin: float
+    description: str
+    localisation_sigma: float = 0.0
+
+    def planner(self, model: SuccessModel | None = None) -> Planner:
+        """A :class:`~rdkbook.planner.Planner` for this example (the measured success model by default)."""
+        return Planner(self.map, self.footprint, model if model is not None else load_success_model(),
+                       self.params)
+
+
+def example_1() -> Example:
+    """Example 1 (§V-B, Fig. 7): 4 × 4 m, RDK footprint, carpet and rocky, five kinds of plan."""
+    obstacles = [
+        (1.0, 2.6, 0.0, 0.74),    # lower side of gap 1: the leftmost obstacle
+        (1.5, 2.6, 1.31, 2.26),   # between gap 1 and gap 2
+        (1.8, 2.2, 2.79, 3.4),    # above gap 2; the way above (y > 3.4 m) is open
+    ]
+    patches = [
+        ("rocky", (1.0, 2.6, 0.74, 1.31)),  # gap 1: a long rocky stretch
+        ("rocky", (1.8, 2.2, 2.26, 2.79)),  # gap 2: only its throat is rocky
+    ]
+    m = map_from_boxes(4.0, 4.0, 0.05, ("carpet", "rocky"), obstacles, patches, name="example_1")
+    return Example("example_1", m, m, (0.4, 0.975, 0.0), (3.6, 0.975, 0.0), RDK_FOOTPRINT,
+                   LatticeParams(charge_turns=False), 0.0,
+                   "4 × 4 m, 5 cm, 22.5°, RDK footprint; gap 1 long and rocky, gap 2 narrow with a short rocky throat, "
+                   "open way above; turns free for the planner as in the paper")
+
+
+def example_2() -> Example:
+    """Example 2 (§V-C, Fig. 8): 6.5 × 5 m, a point robot, four graded terrains, gaps safer to the right."""
+    wall = (2.0, 3.0)
+    # gaps (x0, x1) from left to right: narrower / rougher / longer rough stretch on the left
+    gaps = [(1.4, 1.55), (3.4, 3.55), (5.3, 5.55)]
+    terrains = ("easy", "tough", "tougher", "toughest")
+    rough = [("toughest", 0.3), ("tougher", 0.3), ("tough", 0.3)]
+    obstacles, patches = [], []
+    edges = [0.0] + [x for g in gaps for x in g] + [6.5]
+    for x0, x1 in zip(edges[0::2], edges[1::2]):
+        if x1 > x0:
+            obstacles.append((x0, x1, *wall))
+    for (x0, x1), (terrain, reach) in zip(gaps, rough):
+        if reach > 0:
+            patches.append((terrain, (x0 - 0.3, x1 + 0.3, wall[0] - reach, wall[1] + reach)))
+    m = map_from_boxes(6.5, 5.0, 0.05, terrains, obstacles, patches, name="example_2")
+    return Example("example_2", m, m, (0.5, 0.5, 0.0), (0.5, 4.5, 0.0), POINT, LatticeParams(charge_turns=False), 0.0,
+                   "6.5 × 5 m, point robot, easy < tough < tougher < toughest; a 1 m thick wall with three gaps, "
+                   "easier and wider to the right")
+
+
+def example_3() -> Example:
+    """Example 3 (§V-D, Fig. 9): 5 × 4 m, RDK footprint, obstacles buffered by 5 cm.
+
+    A wall across the middle: gap A in line with start and goal with a long rocky stretch, gap B
+    higher up with a short rocky throat, and a carpet passage under the wall — the long way round
+    that avoids rocky terrain entirely.
+    """
+    obstacles = [
+        (2.3, 2.7, 0.9, 1.3),     # W1: above the bottom passage, below gap A
+        (2.3, 2.7, 1.95, 2.6),    # W2: between gap A and gap B
+        (2.3, 2.7, 3.25, 4.0),    # W3: above gap B
+    ]
+    patches = [("rocky", (1.5, 3.5, 1.3, 1.95)), ("rocky", (2.3, 2.7, 2.6, 3.25))]
+    world = map_from_boxes(5.0, 4.0, 0.05, ("carpet", "rocky"), obstacles, patches, name="example_3")
+    return Example("example_3", world.inflated(0.05), world, (0.4, 1.625, 0.0), (4.6, 1.625, 0.0), RDK_FOOTPRINT,
+                   LatticeParams(), 0.05,
+                   "5 × 4 m, 5 cm, RDK footprint, obstacles buffered by the 5 cm localisation accuracy; turns cost "
+                   "the turn-in-place time", localisation_sigma=LOCALISATION_SIGMA)
+
+
+EXAMPLES = {"example_1": example_1, "example_2": example_2, "example_3": example_3}
+
+
+def walking_time(plan: Plan) -> float:
+    """Time on straight segments [s] — the ``t`` of eq. 9 when turns are free."""
+    return float(sum(s.time for s in plan.segments if s.controller != TURN_CONTROLLER))
+
+
+def turning_time(plan: Plan) -> float:
+    """Time spent turning in place [s]."""
+    return float(sum(s.time for s in plan.segments if s.controller == TURN_CONTROLLER))
+
+
+def sweep(planner: Planner, start, goal, mus=MU_SWEEP) -> list[tuple[float, Plan]]:
+    """Plan for every μ (ARA* to ε = 1); unreachable goals are kept as plans with ``found=False``."""
+    return [(float(mu), planner.plan(start, goal, mu)) for mu in mus]
+
+
+def distinct_plans(results, p_tolerance: float = 0.02) -> list[tuple[float, Plan]]:
+    """The distinct plans of a μ sweep, from fastest to safest.
+
+    Sweeping μ upwards, an optimal plan's probability of success never falls and its time never
+    falls (eq. 9).  A plan is kept when its probability differs from the last kept one by more than
+    ``p_tolerance``; the first μ at which it appears is kept with it.
+    """
+    kept: list[tuple[float, Plan]] = []
+    for mu, plan in sorted(results, key=lambda r: r[0]):
+        if not plan.found:
+            continue
+        if not kept or abs(plan.p_success - kept[-1][1].p_success) > p_tolerance:
+            kept.append((mu, plan))
+    return kept
+
+
+def crossing(plan: Plan, x: float) -> float | None:
+    """The ``y`` at which the plan first crosses the vertical line at ``x`` (which gap it uses)."""
+    for s in plan.segments:
+        (x0, y0, _), (x1, y1, _) = s.start, s.end
+        if x0 != x1 and (x0 - x) * (x1 - x) <= 0:
+            return y0 + (x - x0) * (y1 - y0) / (x1 - x0)
+    return None
+
+
+def slow_length(plan: Plan, x_range=(-math.inf, math.inf)) -> float:
+    """Length [m] of the plan's slow-controller segments whose midpoint lies in ``x_range``."""
+    total = 0.0
+    for s in plan.segments:
+        if s.controller == "slow" and x_range[0] <= (s.start[0] + s.end[0]) / 2 <= x_range[1]:
+            total += s.length
+    return total

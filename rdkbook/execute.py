@@ -1,0 +1,211 @@
+"""Executing plans on the simulated RDK, and Monte Carlo over many executions (paper §V-D, Fig. 9).
+
+A plan's straight segments are followed one after the other by their planned controllers (the
+hybrid line-following controllers of :mod:`rdkbook.controller`, which turn in place at corners), on
+the map's terrain, among the map's obstacles as pymunk shapes, with a position estimate whose error
+models the laser localisation (§V-D: about 5 cm).  A run **fails** when the robot touches an
+obstacle.
+
+Monte Carlo takes any :class:`concurrent.futures.Executor` (default: a local process pool).  Every
+run's random generators are seeded from ``(seed, run)`` alone, so the results depend neither on the
+executor nor on the number of workers nor on the order in which runs finish.  To use a cluster, pass
+e.g. a Dask distributed client's ``get_executor()``.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from concurrent.futures import Executor, ProcessPoolExecutor
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from .controller import Segment, follow_segments
+from .maps import Map
+from .vehicle import Hexapod, Trajectory
+
+__all__ = [
+    "LOCALISATION_SIGMA",
+    "plan_segments",
+    "Execution",
+    "execute_segments",
+    "execute_plan",
+    "monte_carlo",
+    "summarize_runs",
+]
+
+#: Position error of the laser localisation [m] (paper §V-D: "accurate to approximately 5 cm").
+LOCALISATION_SIGMA = 0.05
+
+
+def plan_segments(plan) -> tuple[Segment, ...]:
+    """The straight segments of a :class:`rdkbook.planner.Plan` as line-following segments.
+
+    Turns in place are dropped (the controller turns in place by itself whenever the next segment's
+    heading is more than ``θ_max`` away); consecutive collinear segments with the same controller
+    are merged into one line.
+    """
+    if not getattr(plan, "found", False):
+        raise ValueError("this plan found no path: there is nothing to execute")
+    merged: list[list] = []
+    for s in plan.segments:
+        if s.length <= 0 or s.controller not in ("slow", "fast"):
+            continue
+        start, end = (s.start[0], s.start[1]), (s.end[0], s.end[1])
+        heading = math.atan2(end[1] - start[1], end[0] - start[0])
+        if merged:
+            prev_start, prev_end, prev_ctrl, prev_heading = merged[-1]
+            joined = math.hypot(prev_end[0] - start[0], prev_end[1] - start[1]) < 1e-6
+            if joined and prev_ctrl == s.controller and abs(math.remainder(heading - prev_heading, 2 * math.pi)) < 1e-6:
+                merged[-1][1] = end
+                continue
+        merged.append([start, end, s.controller, heading])
+    return tuple(Segment(a, b, c) for a, b, c, _ in merged)
+
+
+@dataclass(frozen=True)
+class Execution:
+    """One execution of a plan.
+
+    Attributes
+    ----------
+    run : int
+    success : bool
+        Reached the end of the plan without touching an obstacle.
+    collided : bool
+    completed : bool
+        Passed the end of every segment (possibly after a touch, if not stopped).
+    time : float
+        Execution time [s] (to the end, or to the first touch).
+    trajectory : Trajectory or None
+        The logged ground-truth poses, when kept.
+    """
+
+    run: int
+    success: bool
+    collided: bool
+    completed: bool
+    time: float
+    trajectory: Trajectory | None = None
+
+
+def _run_rngs(seed: int, run: int) -> tuple[np.random.Generator, np.random.Generator]:
+    dynamics, pose = np.random.SeedSequence([seed, run]).spawn(2)
+    return np.random.default_rng(dynamics), np.random.default_rng(pose)
+
+
+def execute_segments(
+    segments,
+    world: Map,
+    start,
+    *,
+    seed: int = 0,
+    run: int = 0,
+    localisation_sigma: float = LOCALISATION_SIGMA,
+    keep_trajectory: bool = True,
+) -> Execution:
+    """Follow ``segments`` on ``world`` from ``start = (x, y, θ)`` once.
+
+    The robot's dynamics noise and its localisation errors come from two generators spawned from
+    ``(seed, run)``.
+    """
+    if not segments:
+        raise ValueError("no segments to execute")
+    if not (math.isfinite(localisation_sigma) and localisation_sigma >= 0):
+        raise ValueError(f"localisation_sigma={localisation_sigma!r} m must be ≥ 0")
+    dynamics, pose = _run_rngs(seed, run)
+    robot = Hexapod(dynamics, terrain=world.terrain_map(), obstacles=world.obstacles(), start=tuple(start))
+    result = follow_segments(robot, segments, localisation_sigma=localisation_sigma, pose_rng=pose,
+                             stop_on_contact=True)
+    return Execution(run, result.success, result.collided, result.completed, robot.time,
+                     result.trajectory if keep_trajectory else None)
+
+
+def execute_plan(plan, world: Map, **kwargs) -> Execution:
+    """Execute a :class:`rdkbook.planner.Plan` once (see :func:`execute_segments`)."""
+    return execute_segments(plan_segments(plan), world, plan.start, **kwargs)
+
+
+def _batch(segments, world, start, seed, runs, localisation_sigma, keep) -> list[Execution]:
+    return [execute_segments(segments, world, start, seed=seed, run=r, localisation_sigma=localisation_sigma,
+                             keep_trajectory=keep) for r in runs]
+
+
+def monte_carlo(
+    plan,
+    world: Map,
+    runs: int = 100,
+    *,
+    seed: int = 0,
+    localisation_sigma: float = LOCALISATION_SIGMA,
+    executor: Executor | None = None,
+    jobs: int | None = None,
+    keep_trajectories: bool = False,
+    batch: int = 10,
+) -> list[Execution]:
+    """Execute a plan ``runs`` times with independent noise (paper §V-D; Fig. 9 panel 4).
+
+    Parameters
+    ----------
+    plan : rdkbook.planner.Plan
+    world : Map
+        The map the plan runs on (terrain and obstacles).
+    runs : int
+    seed : int
+        Run ``r`` is seeded from ``(seed, r)`` only.
+    localisation_sigma : float
+        Position-estimate error [m].
+    executor : concurrent.futures.Executor, optional
+        Where to run; default a local process pool with ``jobs`` workers (all cores).  ``jobs=1``
+        without an executor runs in this process.
+    keep_trajectories : bool
+        Keep every run's logged poses.
+    batch : int
+        Runs per submitted task.
+
+    Returns
+    -------
+    list of Execution
+        In run order, whatever order they finished in.
+    """
+    if runs < 1:
+        raise ValueError(f"runs={runs} must be at least 1")
+    segments = plan_segments(plan)
+    groups = [list(range(i, min(i + batch, runs))) for i in range(0, runs, batch)]
+    args = (segments, world, tuple(plan.start), seed)
+    if executor is None and jobs == 1:
+        out = [e for g in groups for e in _batch(*args, g, localisation_sigma, keep_trajectories)]
+    else:
+        own = executor is None
+        pool = ProcessPoolExecutor(max_workers=jobs or os.cpu_count() or 1) if own else executor
+        try:
+            futures = [pool.submit(_batch, *args, g, localisation_sigma, keep_trajectories) for g in groups]
+            out = [e for f in futures for e in f.result()]
+        finally:
+            if own:
+                pool.shutdown()
+    return sorted(out, key=lambda e: e.run)
+
+
+def summarize_runs(executions: list[Execution], confidence: float = 0.95) -> dict:
+    """Success rate with its exact binomial interval, and execution times of the successful runs."""
+    from .success import clopper_pearson
+
+    n = len(executions)
+    k = sum(e.success for e in executions)
+    low, high = clopper_pearson(k, n, confidence)
+    times = np.array([e.time for e in executions if e.success])
+    return {
+        "runs": n, "successes": int(k), "success_rate": k / n if n else float("nan"),
+        "success_low": float(low), "success_high": float(high),
+        "time_mean": float(times.mean()) if times.size else float("nan"),
+        "time_std": float(times.std()) if times.size else float("nan"),
+    }
+
+
+def runs_frame(executions: list[Execution]) -> pd.DataFrame:
+    """The executions as a table (run, success, collided, completed, time_s)."""
+    return pd.DataFrame([{"run": e.run, "success": e.success, "collided": e.collided, "completed": e.completed,
+                          "time_s": e.time} for e in executions])

@@ -1,0 +1,117 @@
+"""The paper's examples as assertions on real plans and executions (§V, Figs. 7–9)."""
+
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+import pytest
+
+from rdkbook.controller import Localisation
+from rdkbook.examples import crossing, example_1, example_2, example_3, slow_length, walking_time
+from rdkbook.execute import monte_carlo, plan_segments
+from rdkbook.results import example_plans, execution_study, risk_levels, study_summary
+
+
+@pytest.fixture(scope="module")
+def ex1():
+    return example_plans(example_1())
+
+
+@pytest.fixture(scope="module")
+def ex3():
+    return example_plans(example_3())
+
+
+def test_example_1_tells_the_papers_story(ex1):
+    plans = ex1.plans
+    assert len(plans) >= 5
+    p = [q.p_success for q in plans]
+    w = [walking_time(q) for q in plans]
+    assert p == sorted(p) and w == sorted(w)  # fastest to safest
+    first, second, third = plans[0], plans[1], plans[2]
+    # (1) minimum time: straight through gap 1, fast, grazing the leftmost obstacle
+    assert {s.controller for s in first.segments} == {"fast"}
+    assert min(s.clearance for s in first.segments) < 0.03
+    # (2) a little safer through the middle of gap 1, still fast
+    assert {s.controller for s in second.segments} - {"turn_in_place"} == {"fast"}
+    assert crossing(second, 2.0) == pytest.approx(1.025) and second.p_success > first.p_success
+    # (3) the slow controller through gap 1
+    assert crossing(third, 2.0) == pytest.approx(1.025) and slow_length(third, (1.0, 2.6)) > 1.0
+    # (4) about 75 %: slow through gap 2, whose rocky stretch is short
+    via_gap_2 = [q for q in plans if 2.26 < crossing(q, 2.0) < 2.79]
+    assert via_gap_2 and 0.65 <= via_gap_2[0].p_success <= 0.85 and slow_length(via_gap_2[0], (1.8, 2.2)) > 0
+    # (5) about 100 %, far from all obstacles: over the wall
+    assert crossing(plans[-1], 2.0) > 3.4 and plans[-1].p_success >= 0.99
+
+
+def test_example_2_gaps_safer_to_the_right():
+    plans = example_plans(example_2()).plans
+    assert len(plans) >= 5
+    centres = np.array([1.475, 3.475, 5.425])  # the three gaps, left to right
+    gaps = []
+    for q in plans:
+        x = [s.start[0] for s in q.segments if 2.0 <= (s.start[1] + s.end[1]) / 2 <= 3.0]
+        gaps.append(int(np.argmin(np.abs(centres - np.mean(x)))))
+    assert gaps == sorted(gaps)  # higher μ: gaps further right
+    assert set(gaps) == {0, 1, 2}
+    assert plans[-1].p_success > 0.99 and plans[0].p_success < 0.1
+
+
+def test_example_3_risk_levels_and_execution_ordering(ex3):
+    levels = risk_levels(ex3)
+    high, medium, low = (ex3.plans[levels[k]] for k in ("high", "medium", "low"))
+    assert {s.controller for s in high.segments} == {"fast"}
+    assert slow_length(medium) > 0.5
+    assert all(s.terrain == "carpet" for s in low.segments)  # avoids rocky terrain entirely
+    assert high.time < medium.time < low.time
+    summary = study_summary(execution_study(ex3, runs=200))  # all distinct plans (data/executions_example_3.csv)
+    rates = summary.loc[[levels["high"] + 1, levels["medium"] + 1, levels["low"] + 1], "success_rate"].to_numpy()
+    assert rates[0] < rates[1] < rates[2] and rates[2] >= 0.97
+    assert (summary["runs"] >= 100).all()
+
+
+def test_monte_carlo_independent_of_executor_and_workers(ex3):
+    plan = ex3.plans[0]
+    world = ex3.example.world
+    serial = monte_carlo(plan, world, 6, seed=3, jobs=1, batch=4)
+    with ThreadPoolExecutor(max_workers=3) as pool:
+        threads = monte_carlo(plan, world, 6, seed=3, executor=pool, batch=1)
+    processes = monte_carlo(plan, world, 6, seed=3, jobs=2, batch=2)
+    key = [(e.run, e.success, e.collided, round(e.time, 9)) for e in serial]
+    assert key == [(e.run, e.success, e.collided, round(e.time, 9)) for e in threads]
+    assert key == [(e.run, e.success, e.collided, round(e.time, 9)) for e in processes]
+
+
+def test_plan_segments_merge_collinear_pieces(ex1):
+    plan = ex1.plans[0]
+    segs = plan_segments(plan)
+    assert len(segs) < len([s for s in plan.segments if s.length > 0])
+    assert segs[0].start == pytest.approx(plan.segments[0].start[:2])
+    assert segs[-1].end == pytest.approx(plan.segments[-1].end[:2])
+
+
+def test_localisation_error_wanders_slowly():
+    class Clock:
+        def __init__(self):
+            self.time, self.pose = 0.0, (0.0, 0.0, 0.0)
+
+    robot = Clock()
+    est = Localisation(0.05, np.random.default_rng(0), correlation_time=1.0)
+    xs = []
+    for k in range(20000):
+        robot.time = 0.25 * k
+        xs.append(est(robot)[0])
+    xs = np.array(xs)
+    assert np.std(xs) == pytest.approx(0.05, rel=0.1)
+    lag1 = np.corrcoef(xs[:-1], xs[1:])[0, 1]
+    assert lag1 == pytest.approx(np.exp(-0.25), abs=0.03)
+    with pytest.raises(ValueError, match="sigma"):
+        Localisation(-1.0, np.random.default_rng(0))
+
+
+def test_execution_cache_is_reused_only_for_the_same_plans(ex3, tmp_path):
+    path = tmp_path / "ex.csv"
+    a = execution_study(ex3, [0], runs=3, path=path)
+    b = execution_study(ex3, [0], runs=3, path=path)
+    assert a.equals(b)
+    c = execution_study(ex3, [0], runs=4, path=path)
+    assert len(c) == 4
