@@ -40,7 +40,7 @@ def _cmd_gaits(args: argparse.Namespace) -> int:
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from .reproduce import format_rows, reproduce, to_json
 
-    result = reproduce(args.out, seed=args.seed, progress=not args.json and not args.quiet)
+    result = reproduce(args.out, seed=args.seed, progress=not args.json and not args.quiet, fresh=args.fresh)
     if args.json:
         print(to_json(result))
     else:
@@ -172,6 +172,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0, help="base seed (default 0)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--fresh", action="store_true",
+                   help="recompute the cached Monte Carlo executions (data/executions_*.csv, a few minutes)")
     p.set_defaults(func=_cmd_reproduce)
 
     p = sub.add_parser("plan", help="plan with ARA* on a map for a risk weight μ (§IV, Fig. 7)")

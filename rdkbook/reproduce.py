@@ -187,15 +187,151 @@ def step_success(outdir: Path, seed: int) -> tuple[list[Row], list[Path]]:
     return rows, paths
 
 
+def _plans_grid(example_plans, title: str, outdir: Path, name: str, turning: bool = False) -> Path:
+    import math
+
+    import matplotlib.pyplot as plt
+
+    from .examples import turning_time
+    from .plots import plot_plans_panel
+
+    n = len(example_plans.plans)
+    cols = 3
+    rows = math.ceil(n / cols)
+    world = example_plans.example.world
+    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 4.2 * rows * world.height / world.width + 0.4))
+    for k, ax in enumerate(axes.flat):
+        if k >= n:
+            ax.set_axis_off()
+            continue
+        plan = example_plans.plans[k]
+        plot_plans_panel(ax, world, [plan], numbers=[k + 1], legend=(k == 0), lw=1.6,
+                         turning=[turning_time(plan)] if turning else None)
+        ax.set_title(ax.get_title() + f"\nμ = {example_plans.mus[k]:.3g}", fontsize=8)
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    path = _figure(fig, outdir, name)
+    plt.close(fig)
+    return path
+
+
+def step_example_1(outdir: Path, seed: int, fresh: bool = False) -> tuple[list[Row], list[Path]]:
+    """Fig. 7: the distinct plans of Example 1's μ sweep (§V-B)."""
+    from .examples import example_1, walking_time
+    from .results import example_plans
+
+    plans = example_plans(example_1())
+    paths = [_plans_grid(plans, "Fig. 7  Example 1: planned trajectories from fastest (1) to safest; "
+                                "black obstacles, white carpet, yellow rocky, red fast, blue slow",
+                         outdir, "fig7_example_1_plans.png", turning=True)]
+    # the paper's (4) is "around 75 percent" (the first plan through gap 2), its safest "100 percent"
+    via_gap_2 = next(i for i, p in enumerate(plans.plans) if p.p_success > 0.7)
+    rows = [Row("Fig. 7   number of distinct plans (μ sweep)", float(len(plans.plans)), 5.0, "—")]
+    for i, (mu, p) in enumerate(zip(plans.mus, plans.plans)):
+        paper = 0.75 if i == via_gap_2 else (1.0 if i == len(plans.plans) - 1 else None)
+        rows.append(Row(f"Fig. 7   plan ({i + 1}) P(success), from μ = {mu:.3g}", p.p_success, paper, "—"))
+        rows.append(Row(f"Fig. 7   plan ({i + 1}) walking time", walking_time(p), None, "s"))
+    return rows, paths
+
+
+def step_example_2(outdir: Path, seed: int, fresh: bool = False) -> tuple[list[Row], list[Path]]:
+    """Fig. 8: many trajectories of Example 2 (§V-C) and their P against time."""
+    import matplotlib.pyplot as plt
+
+    from .examples import example_2
+    from .plots import plot_plans_panel, plot_time_probability
+    from .results import example_plans
+
+    plans = example_plans(example_2())
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(13, 5), gridspec_kw={"width_ratios": [1.5, 1]})
+    plot_plans_panel(a1, plans.example.world, list(plans.plans), lw=1.2, legend=True,
+                     title="Example 2: plans from a μ sweep (white easy, yellow tough, green tougher, cyan toughest)")
+    a1.legend(fontsize=7, loc="lower right", framealpha=0.9)
+    plot_time_probability(a2, list(plans.plans))
+    a2.set_title("P(success) against planned time")
+    fig.suptitle("Fig. 8  Multiple trajectories for a complex scenario with four terrain types")
+    fig.tight_layout()
+    path = _figure(fig, outdir, "fig8_example_2.png")
+    plt.close(fig)
+    rows = [Row("Fig. 8   number of distinct plans (μ sweep)", float(len(plans.plans)), None, "—")]
+    for i, p in enumerate(plans.plans):
+        rows.append(Row(f"Fig. 8   plan ({i + 1}) P(success)", p.p_success, None, "—"))
+    return rows, [path]
+
+
+def step_example_3(outdir: Path, seed: int, fresh: bool = False) -> tuple[list[Row], list[Path]]:
+    """Fig. 9: Example 3's high/medium/low-risk plans, executed on the simulator (§V-D); and the
+    calibration and Pareto figures (beyond the paper)."""
+    import matplotlib.pyplot as plt
+
+    from .examples import example_1, example_3
+    from .execute import execute_plan
+    from .plots import plot_calibration, plot_executions, plot_pareto, plot_plans_panel
+    from .results import example_plans, execution_study, risk_levels, study_summary
+
+    plans = example_plans(example_3())
+    ex = plans.example
+    levels = risk_levels(plans)
+    chosen = [levels["high"], levels["medium"], levels["low"]]
+    summary = study_summary(execution_study(plans, runs=200, seed=seed, fresh=fresh))
+    fig, axes = plt.subplots(2, 2, figsize=(12, 8.4))
+    for k, (ax, idx) in enumerate(zip(axes.flat, chosen)):
+        risk = ("high", "medium", "low")[k]
+        plot_plans_panel(ax, ex.world, [plans.plans[idx]], numbers=[k + 1], legend=(k == 0))
+        ax.set_title(f"({k + 1}) {risk} risk: " + ax.get_title()[4:], fontsize=9)
+    runs = [[execute_plan(plans.plans[idx], ex.world, seed=seed + 1000 * idx, run=r,
+                          localisation_sigma=ex.localisation_sigma).trajectory for r in range(3)] for idx in chosen]
+    plot_executions(axes[1, 1], ex.world, runs, labels=["(1) high risk", "(2) medium risk", "(3) low risk"])
+    axes[1, 1].set_title("(4) executed: 3 runs of each plan (5 cm localisation error)", fontsize=9)
+    fig.suptitle("Fig. 9  Example 3: planned trajectories from high (1) to low risk (3) and their execution")
+    fig.tight_layout()
+    paths = [_figure(fig, outdir, "fig9_example_3.png")]
+    plt.close(fig)
+
+    ex1 = example_plans(example_1())
+    summary1 = study_summary(execution_study(ex1, runs=200, seed=seed, fresh=fresh))
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 5))
+    plot_calibration(a1, summary1, label="Example 1 (ground truth pose)", color="tab:blue")
+    plot_calibration(a1, summary, label="Example 3 (5 cm localisation, 5 cm buffer)", color="tab:red")
+    a1.legend(fontsize=8, loc="upper left")
+    a1.set_title("Predicted against executed (200 runs per plan, 95 % intervals)")
+    plot_pareto(a2, ex1.sweep, list(ex1.plans), label="Example 1", color="tab:blue")
+    plot_pareto(a2, plans.sweep, list(plans.plans), label="Example 3", color="tab:red")
+    a2.legend(fontsize=8, loc="lower right")
+    a2.set_title("Time–safety fronts of the μ sweeps")
+    fig.tight_layout()
+    paths.append(_figure(fig, outdir, "calibration_and_pareto.png"))
+    plt.close(fig)
+
+    paper_time = {"high": 28.0, "medium": 30.5, "low": 33.0}
+    rows = []
+    for risk, idx in zip(("high", "medium", "low"), chosen):
+        r = summary.loc[idx + 1]
+        rows += [
+            Row(f"Fig. 9   {risk} risk: planned P(success)", r["predicted_p"], None, "—"),
+            Row(f"Fig. 9   {risk} risk: executed success rate ({int(r['runs'])} runs)", r["success_rate"],
+                1.0 if risk == "low" else None, "—"),
+            Row(f"Fig. 9   {risk} risk: executed time", r["executed_time_s"], paper_time[risk], "s"),
+        ]
+    worst = float((summary1["predicted_p"] - summary1["success_rate"]).max())
+    rows.append(Row("eq. 7    Example 1: largest P(predicted) − P(executed)", worst, None, "—"))
+    rows.append(Row("eq. 7    Example 3: largest |P(predicted) − P(executed)|",
+                    float((summary["predicted_p"] - summary["success_rate"]).abs().max()), None, "—"))
+    return rows, paths
+
+
 STEPS: list[tuple[str, Callable[[Path, int], tuple[list[Row], list[Path]]]]] = [
     ("Fig. 1 control structure", step_structure),
     ("Figs. 2-3, Tables I-II gaits", step_gaits),
     ("Figs. 3-4, Table II tracking", step_tracking),
     ("Figs. 5-6, eqs. 5-9 success", step_success),
+    ("Fig. 7 example 1", step_example_1),
+    ("Fig. 8 example 2", step_example_2),
+    ("Fig. 9 example 3, executions", step_example_3),
 ]
 
 
-def reproduce(outdir: str | Path = "figures", seed: int = 0, progress: bool = True) -> dict:
+def reproduce(outdir: str | Path = "figures", seed: int = 0, progress: bool = True, fresh: bool = False) -> dict:
     """Run every step; return ``{"rows": [...], "figures": [...]}``.
 
     Parameters
@@ -206,6 +342,8 @@ def reproduce(outdir: str | Path = "figures", seed: int = 0, progress: bool = Tr
         Base seed of every simulation.
     progress : bool
         Show a progress bar on stderr.
+    fresh : bool
+        Recompute the cached Monte Carlo studies (``data/executions_*.csv``) instead of reading them.
     """
     import matplotlib
 
@@ -216,8 +354,11 @@ def reproduce(outdir: str | Path = "figures", seed: int = 0, progress: bool = Tr
     out.mkdir(parents=True, exist_ok=True)
     rows: list[Row] = []
     figures: list[Path] = []
+    import inspect
+
     for name, step in tqdm(STEPS, desc="reproduce", disable=not progress, unit="step"):
-        r, f = step(out, seed)
+        kwargs = {"fresh": fresh} if "fresh" in inspect.signature(step).parameters else {}
+        r, f = step(out, seed, **kwargs)
         rows += r
         figures += f
     return {"rows": [r.as_dict() for r in rows], "figures": [str(p) for p in figures]}
