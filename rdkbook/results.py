@@ -9,8 +9,6 @@ of runs and the same seed; otherwise the study is run again and the file rewritt
 
 from __future__ import annotations
 
-import os
-import tempfile
 from concurrent.futures import Executor
 from dataclasses import dataclass
 from pathlib import Path
@@ -20,6 +18,7 @@ import pandas as pd
 
 from .examples import Example, distinct_plans, sweep, turning_time, walking_time
 from .execute import monte_carlo
+from .io import write_csv_atomic
 from .planner import Plan
 from .success import clopper_pearson
 
@@ -86,20 +85,6 @@ def _plan_key(mu: float, plan: Plan) -> str:
     return f"{mu:.6g}|{plan.p_success:.6f}|{plan.time:.4f}"
 
 
-def _write_atomic(df: pd.DataFrame, path: Path) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", newline="") as fh:
-            df.to_csv(fh, index=False, float_format="%.6g", lineterminator="\n")
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
 def execution_study(
     plans: ExamplePlans,
     indices=None,
@@ -162,7 +147,7 @@ def execution_study(
         }))
     table = pd.concat(frames, ignore_index=True)
     if cache:
-        _write_atomic(table, path)
+        write_csv_atomic(table, path, "%.6g")
         return pd.read_csv(path)  # the same types whether computed now or read from the cache
     return table
 

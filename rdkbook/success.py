@@ -470,22 +470,9 @@ def _model_from_table(table) -> SuccessModel:
 
 def write_success(estimate: SuccessEstimate, path: str | Path = DEFAULT_SUCCESS_PATH) -> Path:
     """Save a success table as CSV (atomically; the schema is documented in ``data/SUCCESS.md``)."""
-    import os
-    import tempfile
+    from .io import write_csv_atomic
 
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", newline="") as fh:
-            estimate.table.to_csv(fh, index=False, float_format="%.6g", lineterminator="\n")
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    return path
+    return write_csv_atomic(estimate.table, path, "%.6g")
 
 
 def read_success(path: str | Path = DEFAULT_SUCCESS_PATH) -> SuccessEstimate:

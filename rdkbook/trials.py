@@ -23,8 +23,6 @@ Columns (units are part of the names):
 from __future__ import annotations
 
 import math
-import os
-import tempfile
 from concurrent.futures import Executor, ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
@@ -33,6 +31,7 @@ import numpy as np
 import pandas as pd
 
 from .controller import CONTROLLERS, Segment, controller_by_name, follow_line, line_errors
+from .io import write_csv_atomic
 from .terrain import TERRAIN_ORDER, terrain_by_name
 from .vehicle import RDK, Hexapod, VehicleParams
 
@@ -257,20 +256,7 @@ def validate_trials(df: pd.DataFrame, *, source: str = "trial table") -> pd.Data
 
 def write_trials(df: pd.DataFrame, path: str | Path) -> Path:
     """Write a trial table as CSV, atomically (a temporary file renamed into place)."""
-    df = validate_trials(df)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", newline="") as fh:
-            df.to_csv(fh, index=False, float_format="%.4f", lineterminator="\n")
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    return path
+    return write_csv_atomic(validate_trials(df), path, "%.4f")
 
 
 def read_trials(path: str | Path = DEFAULT_TRIALS_PATH) -> pd.DataFrame:

@@ -1,6 +1,5 @@
 """The simulated RDK (paper §II, §III-A/B): calibration, determinism, collisions, bad input."""
 
-import math
 
 import numpy as np
 import pytest
