@@ -29,7 +29,7 @@ from .planner import Plan, Planner
 from .success import SuccessModel, load_success_model
 
 __all__ = ["Example", "example_1", "example_2", "example_3", "EXAMPLES", "MU_SWEEP", "sweep", "distinct_plans",
-           "walking_time", "turning_time"]
+           "motion", "walking_time", "turning_time", "crossing", "slow_length"]
 
 #: The μ values of the sweeps (0, then log-spaced up to 300).
 MU_SWEEP: tuple[float, ...] = (0.0,) + tuple(float(round(v, 4)) for v in np.geomspace(0.1, 300.0, 60))
@@ -152,16 +152,32 @@ def sweep(planner: Planner, start, goal, mus=MU_SWEEP) -> list[tuple[float, Plan
     return [(float(mu), planner.plan(start, goal, mu)) for mu in mus]
 
 
+def motion(plan: Plan) -> tuple:
+    """What the robot would do: the plan's merged straight lines and their controllers (rounded to
+    a millimetre).  Two plans with the same motion differ only in how the lattice cut the lines into
+    edges, which changes how their clearance, and so their P, is accounted for."""
+    from .execute import plan_segments
+
+    return tuple((round(s.start[0], 3), round(s.start[1], 3), round(s.end[0], 3), round(s.end[1], 3), s.controller)
+                 for s in plan_segments(plan))
+
+
 def distinct_plans(results, p_tolerance: float = 0.02) -> list[tuple[float, Plan]]:
     """The distinct plans of a μ sweep, from fastest to safest.
 
     Sweeping μ upwards, an optimal plan's probability of success never falls and its time never
     falls (eq. 9).  A plan is kept when its probability differs from the last kept one by more than
-    ``p_tolerance``; the first μ at which it appears is kept with it.
+    ``p_tolerance`` and it moves differently (:func:`motion`); a plan with the same motion as the last
+    kept one but a better-accounted P (finer edges near an obstacle) replaces it.  Each plan is kept
+    with the μ that produced it.
     """
     kept: list[tuple[float, Plan]] = []
     for mu, plan in sorted(results, key=lambda r: r[0]):
         if not plan.found:
+            continue
+        if kept and motion(plan) == motion(kept[-1][1]):
+            if plan.p_success > kept[-1][1].p_success:
+                kept[-1] = (mu, plan)
             continue
         if not kept or abs(plan.p_success - kept[-1][1].p_success) > p_tolerance:
             kept.append((mu, plan))

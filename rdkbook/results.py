@@ -160,7 +160,7 @@ def study_summary(table: pd.DataFrame, confidence: float = 0.95) -> pd.DataFrame
         low, high = clopper_pearson(k, n, confidence)
         ok = g[g["success"].astype(bool)]
         rows.append({"plan": plan, "mu": float(g["mu"].iloc[0]), "predicted_p": float(g["predicted_p"].iloc[0]),
-                     "success_rate": k / n, "success_low": float(low), "success_high": float(high), "runs": n,
+                     "success_rate": k / n, "success_low": float(low), "success_high": float(high), "runs": int(n),
                      "predicted_time_s": float(g["predicted_time_s"].iloc[0]),
                      "executed_time_s": float(ok["time_s"].mean()) if len(ok) else float("nan"),
                      "executed_time_sd": float(ok["time_s"].std()) if len(ok) > 1 else float("nan")})

@@ -115,3 +115,13 @@ def test_execution_cache_is_reused_only_for_the_same_plans(ex3, tmp_path):
     assert a.equals(b)
     c = execution_study(ex3, [0], runs=4, path=path)
     assert len(c) == 4
+
+
+def test_distinct_plans_move_differently(ex1, ex3):
+    from rdkbook.examples import motion
+
+    for plans in (ex1, ex3):
+        motions = [motion(p) for p in plans.plans]
+        assert len(set(motions)) == len(motions)
+        mus = list(plans.mus)
+        assert mus == sorted(mus)

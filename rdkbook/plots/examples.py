@@ -87,11 +87,13 @@ def plot_calibration(ax, summary, *, label: str | None = None, color="tab:blue")
     y = summary["success_rate"].to_numpy()
     err = np.vstack([y - summary["success_low"].to_numpy(), summary["success_high"].to_numpy() - y])
     artists = [ax.errorbar(x, y, yerr=err, fmt="o", color=color, capsize=3, label=label)]
-    for plan, xi, yi in zip(summary.index, x, y):
-        artists.append(ax.annotate(f"({plan})", (xi, yi), textcoords="offset points", xytext=(5, 3), fontsize=8))
+    for k, (plan, xi, yi) in enumerate(zip(summary.index, x, y)):
+        offset = (5, 3) if k % 2 == 0 else (-18, -11)  # alternate sides so neighbours do not overlap
+        artists.append(ax.annotate(f"({plan})", (xi, yi), textcoords="offset points", xytext=offset, fontsize=8,
+                                   color=color))
     artists.append(ax.plot([0, 1], [0, 1], "k--", lw=0.8)[0])
-    ax.set_xlim(-0.02, 1.02)
-    ax.set_ylim(-0.02, 1.02)
+    ax.set_xlim(-0.03, 1.08)
+    ax.set_ylim(-0.03, 1.08)
     ax.set_aspect("equal")
     ax.set_xlabel("planner's P(success) = ∏ P(S̃_i)  (eq. 7)")
     ax.set_ylabel("executed success rate")
