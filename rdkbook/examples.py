@@ -10,7 +10,7 @@ time and safety, from fastest to safest; nothing is chosen by hand but the map.
   but only its throat is rocky; above the wall the way is open and wide.  As in the paper, turns are
   free for the planner (§IV-C); each plan also reports the time its turns in place take.
 - **Example 2** (Fig. 8): 6.5 × 5 m, a point robot, the four graded terrains; a thick wall with
-  three gaps that get easier (toughest, tougher, tough) and wider to the right.
+  three gaps whose terrain gets easier to the right (toughest, tougher, tough); the last is also wider.
 - **Example 3** (Fig. 9): 5 × 4 m, the RDK, obstacles buffered by the 5 cm localisation accuracy
   (§V-D); three plans of high, medium and low risk, executed on the simulator.
 """
@@ -96,7 +96,7 @@ def example_1() -> Example:
 def example_2() -> Example:
     """Example 2 (§V-C, Fig. 8): 6.5 × 5 m, a point robot, four graded terrains, gaps safer to the right."""
     wall = (2.0, 3.0)
-    # gaps (x0, x1) from left to right: narrower / rougher / longer rough stretch on the left
+    # gaps (x0, x1) from left to right: the roughest terrain on the left; the last gap also wider
     gaps = [(1.4, 1.55), (3.4, 3.55), (5.3, 5.55)]
     terrains = ("easy", "tough", "tougher", "toughest")
     rough = [("toughest", 0.3), ("tougher", 0.3), ("tough", 0.3)]
@@ -110,8 +110,8 @@ def example_2() -> Example:
             patches.append((terrain, (x0 - 0.3, x1 + 0.3, wall[0] - reach, wall[1] + reach)))
     m = map_from_boxes(6.5, 5.0, 0.05, terrains, obstacles, patches, name="example_2")
     return Example("example_2", m, m, (0.5, 0.5, 0.0), (0.5, 4.5, 0.0), POINT, LatticeParams(charge_turns=False), 0.0,
-                   "6.5 × 5 m, point robot, easy < tough < tougher < toughest; a 1 m thick wall with three gaps, "
-                   "easier and wider to the right")
+                   "6.5 × 5 m, point robot, easy < tough < tougher < toughest; a 1 m thick wall with three gaps "
+                   "of easier terrain to the right (toughest, tougher, tough), the last one also wider")
 
 
 def example_3() -> Example:
@@ -185,7 +185,8 @@ def distinct_plans(results, p_tolerance: float = 0.02) -> list[tuple[float, Plan
 
 
 def crossing(plan: Plan, x: float) -> float | None:
-    """The ``y`` at which the plan first crosses the vertical line at ``x`` (which gap it uses)."""
+    """The ``y`` at which the plan first crosses the vertical line at ``x`` (which gap of a vertical
+    wall it uses, as in Examples 1 and 3); ``None`` if it never does."""
     for s in plan.segments:
         (x0, y0, _), (x1, y1, _) = s.start, s.end
         if x0 != x1 and (x0 - x) * (x1 - x) <= 0:

@@ -238,7 +238,7 @@ def step_example_2(outdir: Path, seed: int, fresh: bool = False) -> tuple[list[R
     """Fig. 8: many trajectories of Example 2 (§V-C) and their P against time."""
     import matplotlib.pyplot as plt
 
-    from .examples import example_2
+    from .examples import example_2, walking_time
     from .plots import plot_plans_panel, plot_time_probability
     from .results import example_plans
 
@@ -247,8 +247,8 @@ def step_example_2(outdir: Path, seed: int, fresh: bool = False) -> tuple[list[R
     plot_plans_panel(a1, plans.example.world, list(plans.plans), lw=1.2, legend=True,
                      title="Example 2: plans from a μ sweep (white easy, yellow tough, green tougher, cyan toughest)")
     a1.legend(fontsize=7, loc="lower right", framealpha=0.9)
-    plot_time_probability(a2, list(plans.plans))
-    a2.set_title("P(success) against planned time")
+    plot_time_probability(a2, list(plans.plans), time=walking_time, xlabel="planned walking time [s] (turns free, §IV-C)")
+    a2.set_title("P(success) against time")
     fig.suptitle("Fig. 8  Multiple trajectories for a complex scenario with four terrain types")
     fig.tight_layout()
     path = _figure(fig, outdir, "fig8_example_2.png")

@@ -33,7 +33,7 @@ def plot_plans_panel(ax, world, plans, *, numbers=None, title: str | None = None
     for k, (n, plan) in enumerate(zip(numbers, plans)):
         artists += plot_plan(ax, plan, lw=lw, footprint=footprint, footprints=0)
         mid = plan.segments[len(plan.segments) // 2].end if plan.segments else None
-        if mid is not None and len(plans) > 1:
+        if mid is not None and 1 < len(plans) <= 4:  # more labels than that pile up
             artists.append(ax.text(mid[0], mid[1] + 0.06, f"({n})", fontsize=8, ha="center", weight="bold"))
         labels.append(plan_label(n, plan, None if turning is None else turning[k]))
     if title:
@@ -47,15 +47,19 @@ def plot_plans_panel(ax, world, plans, *, numbers=None, title: str | None = None
     return artists
 
 
-def plot_time_probability(ax, plans, *, numbers=None, color="tab:purple"):
-    """Probability of success against execution time of each plan (Fig. 8, right)."""
-    t = [p.time for p in plans]
+def plot_time_probability(ax, plans, *, numbers=None, color="tab:purple", time=None, xlabel="planned time [s]"):
+    """Probability of success against time of each plan (Fig. 8, right).
+
+    ``time`` maps a plan to the time to plot (default ``Plan.time``, turns included); for plans made
+    with free turns pass :func:`rdkbook.examples.walking_time`, the ``t`` their cost charged.
+    """
+    t = [p.time if time is None else time(p) for p in plans]
     p = [p.p_success for p in plans]
     artists = [ax.plot(t, p, "o-", color=color)[0]]
     for n, (ti, pi) in enumerate(zip(t, p), start=1):
         artists.append(ax.annotate(str(numbers[n - 1] if numbers else n), (ti, pi), textcoords="offset points",
                                    xytext=(4, -10), fontsize=8))
-    ax.set_xlabel("planned time [s]")
+    ax.set_xlabel(xlabel)
     ax.set_ylabel("P(success) (eq. 7)")
     ax.set_ylim(-0.02, 1.05)
     ax.grid(alpha=0.3)
