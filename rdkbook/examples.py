@@ -5,10 +5,11 @@ keeping the plans whose probability of success differs gives the distinct trade-
 time and safety, from fastest to safest; nothing is chosen by hand but the map.
 
 - **Example 1** (Fig. 7): 4 × 4 m at 5 cm, the RDK's 0.50 × 0.40 m footprint, carpet and rocky
-  terrain.  A wall with two gaps: gap 1, in line with start and goal, has a long rocky stretch and
-  the straight line grazes its lower side (the leftmost obstacle); gap 2, higher up, is narrower
-  but only its throat is rocky; above the wall the way is open and wide.  As in the paper, turns are
-  free for the planner (§IV-C); each plan also reports the time its turns in place take.
+  terrain.  A wall with two gaps, both 0.55 m wide: gap 1, in line with start and goal, has a 1.6 m
+  rocky stretch and the straight line grazes its lower side (the leftmost obstacle); gap 2, higher
+  up, is rocky only in its 0.4 m throat; above the wall a 0.6 m passage of carpet leads round.  As in
+  the paper, turns are free for the planner (§IV-C); each plan also reports the time its turns in
+  place take.
 - **Example 2** (Fig. 8): 6.5 × 5 m, a point robot, the four graded terrains; a thick wall with
   three gaps whose terrain gets easier to the right (toughest, tougher, tough); the last is also wider.
 - **Example 3** (Fig. 9): 5 × 4 m, the RDK, obstacles buffered by the 5 cm localisation accuracy
@@ -89,8 +90,8 @@ def example_1() -> Example:
     m = map_from_boxes(4.0, 4.0, 0.05, ("carpet", "rocky"), obstacles, patches, name="example_1")
     return Example("example_1", m, m, (0.4, 0.975, 0.0), (3.6, 0.975, 0.0), RDK_FOOTPRINT,
                    LatticeParams(charge_turns=False), 0.0,
-                   "4 × 4 m, 5 cm, 22.5°, RDK footprint; gap 1 long and rocky, gap 2 narrow with a short rocky throat, "
-                   "open way above; turns free for the planner as in the paper")
+                   "4 × 4 m, 5 cm, 22.5°, RDK footprint; two 0.55 m gaps: gap 1 with a long rocky stretch, gap 2 "
+                   "with a short rocky throat; a 0.6 m carpet passage above; turns free for the planner as in the paper")
 
 
 def example_2() -> Example:

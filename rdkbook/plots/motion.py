@@ -30,16 +30,19 @@ def plot_achievable_motion(ax, measurements: list[GaitMeasurement], radius: floa
     names = list(dict.fromkeys(m.gait for m in measurements))
     v = np.array([m.speed for m in measurements])
     w = np.array([m.yaw_rate for m in measurements])
-    if len(measurements) >= 3:
-        pts = np.column_stack([v, w])
-        hull = ConvexHull(pts)
-        ring = np.append(hull.vertices, hull.vertices[0])
-        artists += ax.fill(pts[ring, 0], pts[ring, 1], color="tab:gray", alpha=0.15, label="achieved region")
+    # one achieved region per direction of travel: walking cannot turn at v = 0
+    for k, side in enumerate((v > 0, v < 0)):
+        if side.sum() >= 3:
+            pts = np.column_stack([v[side], w[side]])
+            hull = ConvexHull(pts)
+            ring = np.append(hull.vertices, hull.vertices[0])
+            artists += ax.fill(pts[ring, 0], pts[ring, 1], color="tab:gray", alpha=0.15,
+                               label="achieved region" if k == 0 else None)
     for k, name in enumerate(names):
         sel = np.array([m.gait == name for m in measurements])
         artists.append(ax.scatter(v[sel], w[sel], marker=GAIT_MARKERS[k % len(GAIT_MARKERS)], s=22, label=name))
     vmax = 1.1 * np.abs(v).max()
-    line_v = np.array([-vmax, vmax])
+    line_v = np.array([-vmax, 0.0, vmax])  # the V of |ω| = |v| / R
     for sign in (1, -1):
         (line,) = ax.plot(line_v, sign * np.abs(line_v) / radius, "k--", lw=0.8,
                           label=f"turning radius {radius:g} m" if sign == 1 else None)

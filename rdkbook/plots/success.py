@@ -83,7 +83,7 @@ def plot_cost_vs_clearance(ax, model: SuccessModel, mu: float, terrain: str, len
         artists.append(line)
     fastest = min(length / model.speed(c, terrain) for c in model.controllers)
     ax.set_ylim(0.9 * fastest, 3.0 * fastest + 0.5)
-    cross = controller_crossover(model, mu, terrain, length, delta)
+    cross = controller_crossover(model, mu, terrain, length)  # the same grid as every other report of it
     if cross is not None:
         artists.append(ax.axvline(cross, color="gray", ls="--", lw=0.8))
         artists.append(ax.text(cross, ax.get_ylim()[1], f" slow better below δ = {100 * cross:.1f} cm", fontsize=8,
