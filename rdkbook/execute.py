@@ -20,7 +20,6 @@ from concurrent.futures import Executor, ProcessPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
-import pandas as pd
 
 from .controller import Segment, follow_segments
 from .maps import Map
@@ -33,7 +32,6 @@ __all__ = [
     "execute_segments",
     "execute_plan",
     "monte_carlo",
-    "summarize_runs",
 ]
 
 #: Position error of the laser localisation [m] (paper §V-D: "accurate to approximately 5 cm").
@@ -187,25 +185,3 @@ def monte_carlo(
             if own:
                 pool.shutdown()
     return sorted(out, key=lambda e: e.run)
-
-
-def summarize_runs(executions: list[Execution], confidence: float = 0.95) -> dict:
-    """Success rate with its exact binomial interval, and execution times of the successful runs."""
-    from .success import clopper_pearson
-
-    n = len(executions)
-    k = sum(e.success for e in executions)
-    low, high = clopper_pearson(k, n, confidence)
-    times = np.array([e.time for e in executions if e.success])
-    return {
-        "runs": n, "successes": int(k), "success_rate": k / n if n else float("nan"),
-        "success_low": float(low), "success_high": float(high),
-        "time_mean": float(times.mean()) if times.size else float("nan"),
-        "time_std": float(times.std()) if times.size else float("nan"),
-    }
-
-
-def runs_frame(executions: list[Execution]) -> pd.DataFrame:
-    """The executions as a table (run, success, collided, completed, time_s)."""
-    return pd.DataFrame([{"run": e.run, "success": e.success, "collided": e.collided, "completed": e.completed,
-                          "time_s": e.time} for e in executions])

@@ -1,6 +1,6 @@
 """``rdkbook reproduce``: regenerate every figure into ``figures/`` and compare numbers with the paper.
 
-Each *step* computes what one part of the paper shows (a figure, a table), saves its figures and
+Each *step* ``step(outdir, seed, fresh)`` computes what one part of the paper shows (a figure, a table), saves its figures and
 returns rows ``(quantity, reproduced, paper, unit)``.  The steps grow with the course; all run from
 the shipped data and fresh simulations with fixed seeds, so the output is the same every time.
 """
@@ -34,7 +34,7 @@ def _figure(fig, outdir: Path, name: str) -> Path:
     return path
 
 
-def step_structure(outdir: Path, seed: int) -> tuple[list[Row], list[Path]]:
+def step_structure(outdir: Path, seed: int, fresh: bool = False) -> tuple[list[Row], list[Path]]:
     """Fig. 1: the hierarchical planning and control structure."""
     import matplotlib.pyplot as plt
 
@@ -47,7 +47,7 @@ def step_structure(outdir: Path, seed: int) -> tuple[list[Row], list[Path]]:
     return [], [path]
 
 
-def step_gaits(outdir: Path, seed: int) -> tuple[list[Row], list[Path]]:
+def step_gaits(outdir: Path, seed: int, fresh: bool = False) -> tuple[list[Row], list[Path]]:
     """Fig. 2, Fig. 3 (left), Table I and the rocky speeds of Table II from fresh simulations."""
     import matplotlib.pyplot as plt
 
@@ -88,7 +88,7 @@ def step_gaits(outdir: Path, seed: int) -> tuple[list[Row], list[Path]]:
     return rows, paths
 
 
-def step_tracking(outdir: Path, seed: int) -> tuple[list[Row], list[Path]]:
+def step_tracking(outdir: Path, seed: int, fresh: bool = False) -> tuple[list[Row], list[Path]]:
     """Fig. 3 (right), Fig. 4 and Table II from the shipped trial table ``data/trials.csv``."""
     import matplotlib.pyplot as plt
 
@@ -125,7 +125,7 @@ def step_tracking(outdir: Path, seed: int) -> tuple[list[Row], list[Path]]:
     return rows, paths
 
 
-def step_success(outdir: Path, seed: int) -> tuple[list[Row], list[Path]]:
+def step_success(outdir: Path, seed: int, fresh: bool = False) -> tuple[list[Row], list[Path]]:
     """Figs. 5 and 6, the cost against clearance and the checks of eqs. 5–8, from ``data/trials.csv``."""
     import matplotlib.pyplot as plt
 
@@ -320,7 +320,7 @@ def step_example_3(outdir: Path, seed: int, fresh: bool = False) -> tuple[list[R
     return rows, paths
 
 
-STEPS: list[tuple[str, Callable[[Path, int], tuple[list[Row], list[Path]]]]] = [
+STEPS: list[tuple[str, Callable[[Path, int, bool], tuple[list[Row], list[Path]]]]] = [
     ("Fig. 1 control structure", step_structure),
     ("Figs. 2-3, Tables I-II gaits", step_gaits),
     ("Figs. 3-4, Table II tracking", step_tracking),
@@ -354,11 +354,8 @@ def reproduce(outdir: str | Path = "figures", seed: int = 0, progress: bool = Tr
     out.mkdir(parents=True, exist_ok=True)
     rows: list[Row] = []
     figures: list[Path] = []
-    import inspect
-
     for name, step in tqdm(STEPS, desc="reproduce", disable=not progress, unit="step"):
-        kwargs = {"fresh": fresh} if "fresh" in inspect.signature(step).parameters else {}
-        r, f = step(out, seed, **kwargs)
+        r, f = step(out, seed, fresh)
         rows += r
         figures += f
     return {"rows": [r.as_dict() for r in rows], "figures": [str(p) for p in figures]}
