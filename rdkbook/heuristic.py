@@ -129,18 +129,23 @@ def heuristic_grid(cspace: ConfigurationSpace, model: SuccessModel, goal_cell: t
 
 
 def turn_bound(goal_heading: int, params: LatticeParams) -> np.ndarray:
-    """``(16,)``: the least turning cost from each heading to the goal's, ``|Δθ| / turn_rate``.
+    """``(16,)``: a lower bound on the turning cost from each heading to the goal's.
 
-    Every path must turn from its heading to the goal's through the neighbouring headings, so it
-    pays at least this (0 when turns are free).  It is a cost of turn edges only, and the 2-D
-    heuristic one of straight edges only, so their sum is still a lower bound; and it changes by at
-    most one turn's cost per turn edge and not at all along a straight edge, so the sum stays
-    consistent.
+    Free turns (the paper): 0.  Charged corners: a corner of ``d`` heading steps turning ``|Δθ|``
+    costs ``max(0, |Δθ| − θ_max) / ω ≥ (|Δθ| − d θ_max) / ω``, and the right side adds up along
+    any sequence of corners; so from a heading ``K`` steps and ``Θ`` radians from the goal's (the
+    short way) every path pays at least ``max(0, Θ − K θ_max) / ω`` — the most the controller can
+    absorb while walking is ``θ_max`` per step.  It is a cost of the corners' turns only, and the
+    2-D heuristic one of straight travel only (a corner's exit included), so their sum is still a
+    lower bound, and it falls by at most a corner's turning cost along a corner edge and not at all
+    along a straight one, so the sum stays consistent.
     """
     if not params.charge_turns:
         return np.zeros(len(HEADING_ANGLES))
-    delta = (HEADING_ANGLES - HEADING_ANGLES[goal_heading] + np.pi) % (2 * np.pi) - np.pi
-    return np.abs(delta) / params.turn_rate
+    delta = np.abs((HEADING_ANGLES - HEADING_ANGLES[goal_heading] + np.pi) % (2 * np.pi) - np.pi)
+    k = np.arange(len(HEADING_ANGLES))
+    steps = np.minimum((k - goal_heading) % len(k), (goal_heading - k) % len(k))
+    return np.maximum(0.0, delta - steps * params.max_heading_error) / params.turn_rate
 
 
 def lattice_heuristic(grid: np.ndarray, goal_heading: int, params: LatticeParams) -> np.ndarray:

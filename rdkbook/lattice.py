@@ -67,6 +67,9 @@ __all__ = [
     "HEADING_ANGLES",
     "TURN_IN_PLACE_RATE",
     "TURN_CONTROLLER",
+    "STRAIGHT",
+    "TURN",
+    "CORNER",
     "Footprint",
     "POINT",
     "RDK_FOOTPRINT",
@@ -98,6 +101,8 @@ HEADING_ANGLES.flags.writeable = False
 TURN_IN_PLACE_RATE = 0.2096
 #: The controller name the plans give turns in place.
 TURN_CONTROLLER = "turn_in_place"
+#: :attr:`Lattice.class_kind` of a straight segment, a free turn in place, and a corner.
+STRAIGHT, TURN, CORNER = 0, 1, 2
 
 
 def nearest_heading(theta: float) -> int:
@@ -296,7 +301,7 @@ def configuration_space(m: Map, footprint: Footprint = RDK_FOOTPRINT) -> Configu
 # ---------------------------------------------------------------------- the lattice
 @dataclass(frozen=True)
 class LatticeParams:
-    """Motion primitives and the turn cost.
+    """Motion primitives and the turn model.
 
     Parameters
     ----------
@@ -304,15 +309,39 @@ class LatticeParams:
         Lengths of the straight segments in direction-vector steps: ``(1, 2, 4)`` gives 5, 10 and
         20 cm along the axes, 7–28 cm on diagonals and 11–45 cm along (2, 1) at 5 cm.
     turn_rate : float
-        Yaw rate [rad/s] of the turn-in-place gait, which sets each turn's time.
+        Yaw rate ω [rad/s] of the turn-in-place gait (measured: :data:`TURN_IN_PLACE_RATE`).
     charge_turns : bool
-        True: a turn costs its time.  False: turns are free, as in the paper (§IV-C, "we assign no
-        cost for switching between tracking line segments of different angles").
+        True (default): **corners as the controller executes them** (§III-C).  The hybrid law turns
+        in place only while the heading error exceeds ``θ_max`` and absorbs the rest while walking,
+        so a change of heading by ``Δθ`` costs ``max(0, |Δθ| − θ_max) / ω``, and the line after it
+        starts from rest with a heading error of about ``θ_max``.  The lattice therefore has no
+        separate turn edges: a *corner* edge turns by up to :attr:`max_corner` headings and then
+        walks an exit segment of about :attr:`exit_length` metres, priced with the success model's
+        post-corner table (:attr:`rdkbook.success.SuccessModel.corner_p`).  Corners are thus at
+        least one exit length apart, longer than the follower's half-step.
+        False: the paper's ablation (§IV-C, "we assign no cost for switching between tracking line
+        segments of different angles"): free turns in place to the neighbouring headings, no corner
+        risk.
+    max_heading_error : float
+        ``θ_max`` [rad] of the controllers (§III-C: 15°).
+    exit_length : float
+        Length [m] of the exit segment after a corner: the post-corner trials score the first
+        ``exit_length`` metres after the turn (``rdkbook.trials``).  Rounded per heading to whole steps.
+    max_corner : int
+        Largest corner, in heading indices (4: 90°).
+    turn_overhead : float
+        Extra time [s] per corner: the controller decides only at half-cycle instants, so a turn in
+        place ends up to one half cycle (0.5 s for the Table I turn gait) after the heading error
+        has fallen below ``θ_max``; on average half of one.
     """
 
     steps: tuple[int, ...] = (1, 2, 4)
     turn_rate: float = TURN_IN_PLACE_RATE
     charge_turns: bool = True
+    max_heading_error: float = math.radians(15.0)
+    exit_length: float = 1.0
+    max_corner: int = 4
+    turn_overhead: float = 0.25
 
     def __post_init__(self) -> None:
         steps = tuple(self.steps)
@@ -322,11 +351,41 @@ class LatticeParams:
         object.__setattr__(self, "steps", tuple(sorted(int(m) for m in steps)))
         if not (math.isfinite(self.turn_rate) and self.turn_rate > 0):
             raise ValueError(f"turn_rate={self.turn_rate!r} rad/s must be a positive number")
+        if not (math.isfinite(self.max_heading_error) and 0 <= self.max_heading_error < math.pi / 2):
+            raise ValueError(f"max_heading_error={self.max_heading_error!r} rad must lie in [0, π/2)")
+        if not (math.isfinite(self.exit_length) and self.exit_length > 0):
+            raise ValueError(f"exit_length={self.exit_length!r} m must be a positive number")
+        if not (math.isfinite(self.turn_overhead) and self.turn_overhead >= 0):
+            raise ValueError(f"turn_overhead={self.turn_overhead!r} s must be a number ≥ 0")
+        if not (isinstance(self.max_corner, (int, np.integer)) and 1 <= self.max_corner <= N_HEADINGS // 2):
+            raise ValueError(f"max_corner={self.max_corner!r} must be an integer from 1 to {N_HEADINGS // 2}")
+
+    @property
+    def corner_turns(self) -> tuple[int, ...]:
+        """The heading changes ``Δk`` of the corner primitives: +1, −1, +2, −2, … (charged turns),
+        or the two turns in place ±1 (free turns)."""
+        if not self.charge_turns:
+            return (1, -1)
+        out: list[int] = []
+        for d in range(1, self.max_corner + 1):
+            out += [d, -d] if d < N_HEADINGS // 2 else [d]
+        return tuple(out)
 
     @property
     def n_primitives(self) -> int:
-        """Straight segments plus the two turns."""
-        return len(self.steps) + 2
+        """Straight segments plus the turns (free) or corners (charged)."""
+        return len(self.steps) + len(self.corner_turns)
+
+    def exit_steps(self, k: int, resolution: float) -> int:
+        """Steps of heading ``k`` closest to :attr:`exit_length` (at least one)."""
+        vx, vy = HEADING_VECTORS[k]
+        return max(1, int(round(self.exit_length / (math.hypot(vx, vy) * resolution))))
+
+    def corner_time(self, turn: np.ndarray) -> np.ndarray:
+        """``max(0, |Δθ| − θ_max) / ω`` [s], plus :attr:`turn_overhead` when it turns at all: what
+        the hybrid controller spends turning in place at a corner of ``Δθ``."""
+        beyond = np.maximum(0.0, np.abs(np.asarray(turn, dtype=float)) - self.max_heading_error)
+        return beyond / self.turn_rate + np.where(beyond > 0, self.turn_overhead, 0.0)
 
 
 @dataclass(frozen=True)
@@ -367,16 +426,20 @@ class Lattice:
     indptr : int64 array (n_states + 1,)
     target : int32 array (n_edges,)
     primitive : int8 array (n_edges,)
-        Index ``i < len(steps)``: a straight segment of ``steps[i]`` steps; ``len(steps)``: turn left
-        (to ``k + 1``); ``len(steps) + 1``: turn right.
+        Index ``i < len(steps)``: a straight segment of ``steps[i]`` steps; ``len(steps) + j``: the
+        turn (free turns) or corner (charged turns) ``params.corner_turns[j]`` — with free turns
+        ``len(steps)`` turns left (to ``k + 1``) and ``len(steps) + 1`` right.
     edge_class : int32 array (n_edges,)
         Cost class of every edge.
     class_length, class_clearance, class_turn : float arrays (n_classes,)
         Segment length [m], clearance ``δ_i`` [m] and size of the turn [rad]: a straight class has
-        ``class_turn = 0``, a turn class only its angle (length, clearance and terrain 0; a turn's
-        clearance is that of its two states in :attr:`cspace`).
+        ``class_turn = 0``; a free turn only its angle (length, clearance and terrain 0; a turn's
+        clearance is that of its two states in :attr:`cspace`); a corner its angle and the length,
+        clearance and terrain of its exit segment.
     class_terrain : int8 array (n_classes,)
-        Terrain index (into ``map.terrains``) of a straight class.
+        Terrain index (into ``map.terrains``) of a straight class or a corner's exit.
+    class_kind : int8 array (n_classes,)
+        :data:`STRAIGHT`, :data:`TURN` (a free turn in place) or :data:`CORNER`.
     """
 
     cspace: ConfigurationSpace
@@ -389,10 +452,11 @@ class Lattice:
     class_clearance: np.ndarray
     class_terrain: np.ndarray
     class_turn: np.ndarray
+    class_kind: np.ndarray
 
     def __post_init__(self) -> None:
         for name in ("indptr", "target", "primitive", "edge_class", "class_length", "class_clearance",
-                     "class_terrain", "class_turn"):
+                     "class_terrain", "class_turn", "class_kind"):
             getattr(self, name).flags.writeable = False
         # the search's containers, converted once (indexing numpy from Python is slow)
         object.__setattr__(self, "_lists", (self.indptr.tolist(), self.target.tolist(), self.edge_class.tolist()))
@@ -457,21 +521,28 @@ class Lattice:
         """Eq. 9 for every cost class at once (vectorised; milliseconds, no rebuild).
 
         Straight classes go through :func:`rdkbook.success.segment_costs` (best controller per
-        segment); turn classes cost ``|Δθ| / turn_rate`` seconds, or 0 with ``charge_turns=False``.
+        segment).  A corner costs its turn in place, ``max(0, |Δθ| − θ_max) / ω``
+        (:meth:`LatticeParams.corner_time`), plus its exit segment priced with the post-corner
+        table (``segment_costs(…, corner=True)``: from rest, heading off by about ``θ_max``).  A
+        free turn (``charge_turns=False``) costs 0 and reports ``|Δθ| / ω`` as its time.
         """
-        straight = self.class_turn == 0
-        seg = segment_costs(model, mu, self.class_length[straight],
-                            self.model_terrains(model)[self.class_terrain[straight]],
-                            self.class_clearance[straight])
-        turn_time = np.abs(self.class_turn[~straight]) / self.params.turn_rate
+        kind = self.class_kind
+        straight, turn, corner = kind == STRAIGHT, kind == TURN, kind == CORNER
+        terrains = self.model_terrains(model)
         cost = np.empty(self.n_classes)
         time = np.empty(self.n_classes)
         log_p = np.zeros(self.n_classes)
         controller = np.full(self.n_classes, -1, dtype=np.int8)
-        cost[straight], time[straight] = seg.cost, seg.time
-        log_p[straight], controller[straight] = seg.log_p, seg.controller
-        time[~straight] = turn_time
-        cost[~straight] = turn_time if self.params.charge_turns else 0.0
+        for sel, is_corner in ((straight, False), (corner, True)):
+            if not sel.any():
+                continue
+            seg = segment_costs(model, mu, self.class_length[sel], terrains[self.class_terrain[sel]],
+                                self.class_clearance[sel], corner=is_corner)
+            extra = self.params.corner_time(self.class_turn[sel]) if is_corner else 0.0
+            cost[sel], time[sel] = seg.cost + extra, seg.time + extra
+            log_p[sel], controller[sel] = seg.log_p, seg.controller
+        time[turn] = np.abs(self.class_turn[turn]) / self.params.turn_rate
+        cost[turn] = 0.0
         return EdgeCosts(check_mu(mu), cost, time, log_p, controller, cost.tolist())
 
     def edge_costs(self, costs: EdgeCosts) -> np.ndarray:
@@ -485,7 +556,8 @@ def build_lattice(m: Map, footprint: Footprint = RDK_FOOTPRINT, params: LatticeP
 
     All arrays are computed per heading and per step with numpy: one step's collision, clearance
     and terrain come from the cells of its :func:`supercover`; an ``m``-step segment combines the
-    steps ``0 … m − 1`` along its line.
+    steps ``0 … m − 1`` along its line.  A corner ``k → k + Δ`` is free when the footprint's sweep
+    through every heading in between (:func:`swept_kernel`) and its exit segment are.
 
     Parameters
     ----------
@@ -502,18 +574,30 @@ def build_lattice(m: Map, footprint: Footprint = RDK_FOOTPRINT, params: LatticeP
     ny, nx = m.shape
     n_cells = ny * nx
     steps = params.steps
+    turns_dk = params.corner_turns
     n_prim = params.n_primitives
+    corners = params.charge_turns
     shape = (N_HEADINGS, ny, nx, n_prim)
     valid = np.zeros(shape, dtype=bool)
     target = np.zeros(shape, dtype=np.int32)
-    # the cost class key of every edge, an exact integer:
-    #   straight: ((d² · n_terrains + terrain) · n_lengths + length code) · 2
-    #   turn:     turn code · 2 + 1
+    exit_n = [params.exit_steps(k, m.resolution) for k in range(N_HEADINGS)] if corners else [0] * N_HEADINGS
+    # the cost class key of every edge, an exact integer, kind in the last base-3 digit:
+    #   straight: ((d² · n_terrains + terrain) · n_lengths + length code) · 3
+    #   turn:     turn code · 3 + 1
+    #   corner:   ((((d² · n_terrains + terrain) · n_lengths + length code) · n_turns + turn code) · 3 + 2
     key = np.zeros(shape, dtype=np.int64)
-    lengths = sorted({j * j_len for j in steps for j_len in (1.0, math.sqrt(2.0), math.sqrt(5.0))})
+    vlen = [math.hypot(vx, vy) for vx, vy in HEADING_VECTORS]
+    lengths = sorted({round(j * v, 12) for j in steps for v in vlen}
+                     | {round(exit_n[k] * vlen[k], 12) for k in range(N_HEADINGS) if corners})
     n_terrains, n_lengths = len(m.terrains), len(lengths)
-    turns = sorted({round(abs(_turn_angle(k, (k + 1) % N_HEADINGS)), 12) for k in range(N_HEADINGS)})
+    turns = sorted({round(abs(_turn_angle(k, (k + d) % N_HEADINGS)), 12) for k in range(N_HEADINGS) for d in turns_dk})
+    n_turns = len(turns)
     cell_id = np.arange(n_cells, dtype=np.int32).reshape(ny, nx)
+    obstacle = m.obstacle.astype(np.uint8)
+    # the area swept turning between k and k + 1 (the same both ways)
+    sweep_up = [_under(obstacle, swept_kernel(footprint, HEADING_ANGLES[k], HEADING_ANGLES[(k + 1) % N_HEADINGS],
+                                              m.resolution), 1).astype(bool) for k in range(N_HEADINGS)]
+    exits: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
 
     for k, (vx, vy) in enumerate(HEADING_VECTORS):
         coll, dist2, terr = cs.collision[k], cs.distance2[k], cs.terrain[k]
@@ -523,7 +607,7 @@ def build_lattice(m: Map, footprint: Footprint = RDK_FOOTPRINT, params: LatticeP
         step_d2 = np.minimum.reduce([_shift(dist2, dr, dc, 0) for dr, dc in cover])
         step_terr = np.maximum.reduce([_shift(terr, dr, dc, 0) for dr, dc in cover])
         seg_coll, seg_d2, seg_terr = step_coll, step_d2, step_terr
-        for j in range(1, steps[-1] + 1):
+        for j in range(1, max(steps[-1], exit_n[k]) + 1):
             if j > 1:  # extend the segment by the step that starts j − 1 steps ahead
                 dr, dc = (j - 1) * vy, (j - 1) * vx
                 seg_coll = seg_coll | _shift(step_coll, dr, dc, True)
@@ -531,29 +615,45 @@ def build_lattice(m: Map, footprint: Footprint = RDK_FOOTPRINT, params: LatticeP
                 seg_terr = np.maximum(seg_terr, _shift(step_terr, dr, dc, 0))
             if j in steps:
                 i = steps.index(j)
-                code = _nearest(lengths, j * math.hypot(vx, vy))
+                code = _nearest(lengths, j * vlen[k])
                 valid[k, :, :, i] = ~seg_coll
                 target[k, :, :, i] = k * n_cells + _shift(cell_id, j * vy, j * vx, 0)
-                key[k, :, :, i] = ((seg_d2.astype(np.int64) * n_terrains + seg_terr) * n_lengths + code) * 2
-        # turns in place to the neighbouring headings
-        for i, k1 in ((len(steps), (k + 1) % N_HEADINGS), (len(steps) + 1, (k - 1) % N_HEADINGS)):
-            sweep = swept_kernel(footprint, HEADING_ANGLES[k], HEADING_ANGLES[k1], m.resolution)
-            swept = _under(m.obstacle.astype(np.uint8), sweep, 1).astype(bool)
-            valid[k, :, :, i] = ~(coll | cs.collision[k1] | swept)
-            target[k, :, :, i] = k1 * n_cells + cell_id
-            key[k, :, :, i] = _nearest(turns, abs(_turn_angle(k, k1))) * 2 + 1  # its angle alone
+                key[k, :, :, i] = ((seg_d2.astype(np.int64) * n_terrains + seg_terr) * n_lengths + code) * 3
+            if j == exit_n[k]:
+                exits.append((seg_coll, seg_d2, seg_terr))
+    for k in range(N_HEADINGS):
+        for i, d in enumerate(turns_dk, start=len(steps)):
+            k1 = (k + d) % N_HEADINGS
+            sign = 1 if d > 0 else -1
+            blocked = np.logical_or.reduce([sweep_up[(k + sign * h - (sign < 0)) % N_HEADINGS] for h in range(abs(d))])
+            tcode = _nearest(turns, abs(_turn_angle(k, k1)))
+            if not corners:  # a free turn in place to the neighbouring heading
+                valid[k, :, :, i] = ~blocked
+                target[k, :, :, i] = k1 * n_cells + cell_id
+                key[k, :, :, i] = tcode * 3 + 1  # its angle alone
+                continue
+            exit_coll, exit_d2, exit_terr = exits[k1]
+            vx, vy = HEADING_VECTORS[k1]
+            n = exit_n[k1]
+            valid[k, :, :, i] = ~(blocked | exit_coll)
+            target[k, :, :, i] = k1 * n_cells + _shift(cell_id, n * vy, n * vx, 0)
+            lcode = _nearest(lengths, n * vlen[k1])
+            base = (exit_d2.astype(np.int64) * n_terrains + exit_terr) * n_lengths + lcode
+            key[k, :, :, i] = (base * n_turns + tcode) * 3 + 2
 
     indptr = np.concatenate([[0], np.cumsum(valid.reshape(-1, n_prim).sum(axis=1))]).astype(np.int64)
     sel = valid.ravel()
     primitive = np.broadcast_to(np.arange(n_prim, dtype=np.int8), shape).ravel()[sel]
     class_key, edge_class = np.unique(key.ravel()[sel], return_inverse=True)
-    is_turn = class_key % 2 == 1
-    code = class_key // 2
-    class_turn = np.where(is_turn, np.asarray(turns)[np.where(is_turn, code, 0)], 0.0)
-    length_code = np.where(is_turn, 0, code % n_lengths)
-    class_length = np.where(is_turn, 0.0, np.asarray(lengths)[length_code] * m.resolution)
-    class_terrain = np.where(is_turn, 0, (code // n_lengths) % n_terrains).astype(np.int8)
-    class_d2 = np.where(is_turn, 0, code // (n_lengths * n_terrains))
+    kind = (class_key % 3).astype(np.int8)
+    base = class_key // 3
+    tcode = np.where(kind == TURN, base, np.where(kind == CORNER, base % max(n_turns, 1), 0))
+    rest = np.where(kind == CORNER, base // max(n_turns, 1), base)
+    has_exit = kind != TURN
+    class_turn = np.where(kind == STRAIGHT, 0.0, np.asarray(turns)[tcode] if n_turns else 0.0)
+    class_length = np.where(has_exit, np.asarray(lengths)[np.where(has_exit, rest % n_lengths, 0)] * m.resolution, 0.0)
+    class_terrain = np.where(has_exit, (rest // n_lengths) % n_terrains, 0).astype(np.int8)
+    class_d2 = np.where(has_exit, rest // (n_lengths * n_terrains), 0)
     return Lattice(
         cspace=cs,
         params=params,
@@ -562,9 +662,10 @@ def build_lattice(m: Map, footprint: Footprint = RDK_FOOTPRINT, params: LatticeP
         primitive=primitive,
         edge_class=edge_class.ravel().astype(np.int32),
         class_length=class_length,
-        class_clearance=np.where(is_turn, 0.0, clearance_of(class_d2, m.resolution)),
+        class_clearance=np.where(has_exit, clearance_of(class_d2, m.resolution), 0.0),
         class_terrain=class_terrain,
         class_turn=class_turn,
+        class_kind=kind,
     )
 
 

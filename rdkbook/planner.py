@@ -26,6 +26,8 @@ from .heuristic import heuristic_grid, lattice_heuristic
 from .lattice import (
     HEADING_ANGLES,
     RDK_FOOTPRINT,
+    CORNER,
+    TURN,
     TURN_CONTROLLER,
     EdgeCosts,
     Footprint,
@@ -341,7 +343,9 @@ class Planner:
         )
 
     def segments(self, path: Sequence[int], costs: EdgeCosts) -> tuple[Segment, ...]:
-        """Describe each edge of a lattice path (state ids) as a :class:`Segment`."""
+        """Describe each edge of a lattice path (state ids) as :class:`Segment` s: a straight edge
+        as one segment, a free turn as a turn in place, a corner as its turn in place (the time
+        beyond ``θ_max``, P = 1) followed by its exit segment (the post-corner P)."""
         lat = self.lattice
         cs = lat.cspace
         terrains = self.map.terrains
@@ -349,18 +353,28 @@ class Planner:
         for a, b in zip(path, path[1:]):
             cls = int(lat.edge_class[lat.edge(a, b)])
             ctrl = int(costs.controller[cls])
-            if ctrl < 0:  # a turn in place: its clearance and terrain are those of its two states
+            kind = int(lat.class_kind[cls])
+            if kind == TURN:  # a turn in place: its clearance and terrain are those of its two states
                 (k0, row, col), (k1, _, _) = lat.state_of(a), lat.state_of(b)
                 clearance = float(min(cs.clearance[k0, row, col], cs.clearance[k1, row, col]))
                 terrain = terrains[max(cs.terrain[k0, row, col], cs.terrain[k1, row, col])]
-                controller = TURN_CONTROLLER
-            else:
-                clearance = float(lat.class_clearance[cls])
-                terrain = terrains[lat.class_terrain[cls]]
-                controller = self.model.controllers[ctrl]
-            out.append(Segment(lat.pose(a), lat.pose(b), controller, terrain, clearance,
-                               float(lat.class_length[cls]), float(costs.time[cls]),
-                               float(math.exp(costs.log_p[cls])), float(costs.cost[cls])))
+                out.append(Segment(lat.pose(a), lat.pose(b), TURN_CONTROLLER, terrain, clearance, 0.0,
+                                   float(costs.time[cls]), 1.0, float(costs.cost[cls])))
+                continue
+            start = lat.pose(a)
+            time, cost = float(costs.time[cls]), float(costs.cost[cls])
+            if kind == CORNER:
+                k0, row, col = lat.state_of(a)
+                k1 = lat.state_of(b)[0]
+                turned = (start[0], start[1], float(HEADING_ANGLES[k1]))
+                turn_time = float(lat.params.corner_time(lat.class_turn[cls]))
+                clearance = float(min(cs.clearance[k0, row, col], cs.clearance[k1, row, col]))
+                terrain = terrains[max(cs.terrain[k0, row, col], cs.terrain[k1, row, col])]
+                out.append(Segment(start, turned, TURN_CONTROLLER, terrain, clearance, 0.0, turn_time, 1.0, turn_time))
+                start, time, cost = turned, time - turn_time, cost - turn_time
+            out.append(Segment(start, lat.pose(b), self.model.controllers[ctrl], terrains[lat.class_terrain[cls]],
+                               float(lat.class_clearance[cls]), float(lat.class_length[cls]), time,
+                               float(math.exp(costs.log_p[cls])), cost))
         return tuple(out)
 
 

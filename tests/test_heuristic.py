@@ -85,8 +85,12 @@ def test_eight_connected_grid_overestimates_the_lattice():
 def test_turn_bound():
     params = LatticeParams()
     tb = turn_bound(0, params)
-    assert tb[0] == 0 and tb[8] == pytest.approx(math.pi / params.turn_rate)
-    assert tb[4] == pytest.approx(tb[12]) == pytest.approx(math.pi / 2 / params.turn_rate)
+    theta_max = params.max_heading_error
+    # every heading step can absorb θ_max while walking: 180° in 8 steps, 90° in 4
+    assert tb[0] == 0 and tb[8] == pytest.approx((math.pi - 8 * theta_max) / params.turn_rate)
+    assert tb[4] == pytest.approx(tb[12]) == pytest.approx((math.pi / 2 - 4 * theta_max) / params.turn_rate)
+    # the cheapest single corner (18.4°) bounds a heading one step away
+    assert tb[1] == pytest.approx((math.atan2(1, 2) - theta_max) / params.turn_rate)
     assert not turn_bound(3, LatticeParams(charge_turns=False)).any()
 
 

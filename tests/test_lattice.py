@@ -15,6 +15,9 @@ from rdkbook.lattice import (
     POINT,
     RDK_FOOTPRINT,
     TURN_IN_PLACE_RATE,
+    CORNER,
+    STRAIGHT,
+    TURN,
     Footprint,
     LatticeParams,
     build_lattice,
@@ -258,8 +261,9 @@ def test_straight_edges_match_brute_force(m, footprint):
 
 
 def test_turn_edges():
+    """The paper's free turns in place (the ablation lattice)."""
     m = example_map()
-    lat = build_lattice(m, RDK_FOOTPRINT)
+    lat = build_lattice(m, RDK_FOOTPRINT, LatticeParams(charge_turns=False))
     cs = lat.cspace
     turns = lat.primitive >= len(lat.params.steps)
     source = np.repeat(np.arange(lat.n_states), np.diff(lat.indptr))[turns]
@@ -301,24 +305,91 @@ def test_turn_edges():
         assert not sweep_hits(row, col, k, (k + 1) % 16)
 
 
+def test_corner_edges_match_geometry():
+    """A corner k → k + Δ at a cell exists exactly when every sweep between the headings and the
+    exit segment at the new heading are free; it ends an exit length further along."""
+    m = example_map()
+    params = LatticeParams()
+    lat = build_lattice(m, RDK_FOOTPRINT, params)
+    free = build_lattice(m, RDK_FOOTPRINT, LatticeParams(charge_turns=False), cspace=lat.cspace)
+    cs = lat.cspace
+    ny, nx = m.shape
+    # the free lattice's turn edges tell which unit sweeps are clear
+    unit = {}
+    for s in range(free.n_states):
+        for e in range(free.indptr[s], free.indptr[s + 1]):
+            if free.primitive[e] >= len(params.steps):
+                unit[(s, int(free.target[e]) // (ny * nx))] = True
+    n_steps = len(params.steps)
+    rng = np.random.default_rng(1)
+    states = rng.choice(lat.n_states, size=400, replace=False)
+    checked = 0
+    for s in states:
+        k, row, col = lat.state_of(s)
+        if cs.collision[k, row, col]:
+            continue
+        edges = {int(lat.primitive[e]): e for e in range(lat.indptr[s], lat.indptr[s + 1])}
+        for j, d in enumerate(params.corner_turns):
+            k1 = (k + d) % 16
+            sign = 1 if d > 0 else -1
+            sweeps_ok = all(unit.get((lat.state_id((k + sign * h) % 16, row, col), (k + sign * (h + 1)) % 16), False)
+                            for h in range(abs(d)))
+            n = params.exit_steps(k1, m.resolution)
+            dx, dy = HEADING_VECTORS[k1]
+            cells = [(row + r, col + c) for r, c in supercover(n * dx, n * dy)]
+            exit_ok = all(0 <= r < ny and 0 <= c < nx and not cs.collision[k1, r, c] for r, c in cells)
+            e = edges.get(n_steps + j)
+            assert (e is not None) == (sweeps_ok and exit_ok), (k, row, col, d)
+            if e is None:
+                continue
+            checked += 1
+            cls = int(lat.edge_class[e])
+            assert lat.class_kind[cls] == CORNER
+            assert int(lat.target[e]) == lat.state_id(k1, row + n * dy, col + n * dx)
+            assert lat.class_length[cls] == pytest.approx(n * math.hypot(dx, dy) * m.resolution)
+            assert abs(lat.class_length[cls] - params.exit_length) < 0.06
+            assert lat.class_clearance[cls] == pytest.approx(min(cs.clearance[k1, r, c] for r, c in cells))
+            assert lat.class_terrain[cls] == max(cs.terrain[k1, r, c] for r, c in cells)
+            assert lat.class_turn[cls] == pytest.approx(abs((HEADING_ANGLES[k1] - HEADING_ANGLES[k] + math.pi)
+                                                            % (2 * math.pi) - math.pi))
+    assert checked > 50
+    # no turn in place survives in the charged lattice: every change of heading is a corner
+    assert not np.any(lat.class_kind == TURN)
+
+
 def test_costs_are_eq9_per_edge_and_turn_times():
     m = example_map()
     model = synthetic_model()
     lat = build_lattice(m, RDK_FOOTPRINT)
+    params = lat.params
     for mu in (0.0, 3.0, 100.0):
         costs = lat.costs(model, mu)
         per_edge = lat.edge_costs(costs)
         cls = lat.edge_class
-        straight = lat.class_turn[cls] == 0
+        straight = lat.class_kind[cls] == STRAIGHT
         direct = segment_costs(model, mu, lat.class_length[cls][straight],
                                lat.model_terrains(model)[lat.class_terrain[cls][straight]],
                                lat.class_clearance[cls][straight])
         assert np.array_equal(per_edge[straight], direct.cost)
-        assert np.allclose(per_edge[~straight], np.abs(lat.class_turn[cls][~straight]) / TURN_IN_PLACE_RATE)
+        corner = lat.class_kind[cls] == CORNER
+        exits = segment_costs(model, mu, lat.class_length[cls][corner],
+                              lat.model_terrains(model)[lat.class_terrain[cls][corner]],
+                              lat.class_clearance[cls][corner], corner=True)
+        turn_s = (np.abs(lat.class_turn[cls][corner]) - math.radians(15)) / TURN_IN_PLACE_RATE + params.turn_overhead
+        assert np.allclose(per_edge[corner], exits.cost + turn_s)
         assert costs.cost_list == costs.cost.tolist()
     free = build_lattice(m, RDK_FOOTPRINT, LatticeParams(charge_turns=False), cspace=lat.cspace)
     fc = free.costs(model, 3.0)
     assert np.all(fc.cost[free.class_turn != 0] == 0) and np.all(fc.time[free.class_turn != 0] > 1.5)
+
+
+def test_a_corner_costs_only_what_it_turns_beyond_theta_max():
+    params = LatticeParams(turn_rate=0.5, turn_overhead=0.0)
+    assert params.corner_time(math.radians(15.0)) == 0.0
+    assert params.corner_time(math.radians(45.0)) == pytest.approx(math.radians(30.0) / 0.5)
+    assert params.corner_time(-math.radians(90.0)) == pytest.approx(math.radians(75.0) / 0.5)
+    assert LatticeParams(turn_overhead=0.25).corner_time(math.radians(45.0)) == pytest.approx(
+        math.radians(30.0) / TURN_IN_PLACE_RATE + 0.25)
 
 
 def test_ids_and_poses():

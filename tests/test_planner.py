@@ -49,18 +49,27 @@ def test_plans_are_optimal_and_add_up(planner, mu):
     # eq. 9 with the turns' time: J = t − μ log P
     assert p.cost == pytest.approx(p.time - mu * math.log(p.p_success), rel=1e-9)
     model = planner.model
+    params = planner.lattice.params
+    after_corner = False
     for s in segs:
         if s.controller == TURN_CONTROLLER:
             assert s.length == 0 and s.p == 1 and s.start[:2] == s.end[:2]
-            assert s.time == pytest.approx(abs((s.end[2] - s.start[2] + math.pi) % (2 * math.pi) - math.pi)
-                                           / TURN_IN_PLACE_RATE)
+            turned = abs((s.end[2] - s.start[2] + math.pi) % (2 * math.pi) - math.pi)
+            # the controller turns in place only beyond θ_max (§III-C)
+            assert s.time == pytest.approx((turned - params.max_heading_error) / TURN_IN_PLACE_RATE
+                                           + params.turn_overhead)
+            after_corner = True
             continue
-        # the recorded controller is the best one for this segment (§IV-C)
+        # the recorded controller is the best one for this segment (§IV-C); an exit after a
+        # corner is priced with the post-corner table
         costs = {c: segment_costs(SuccessModel(model.length, model.delta,
                                                {(c, t): model.p[(c, t)] for t in model.terrains},
-                                               {(c, t): model.speeds[(c, t)] for t in model.terrains}),
-                                  mu, s.length, model.terrains.index(s.terrain), s.clearance).cost
+                                               {(c, t): model.speeds[(c, t)] for t in model.terrains},
+                                               {(c, t): model.corner_p[(c, t)] for t in model.terrains},
+                                               {(c, t): model.corner_speeds[(c, t)] for t in model.terrains}),
+                                  mu, s.length, model.terrains.index(s.terrain), s.clearance, corner=after_corner).cost
                  for c in model.controllers}
+        after_corner = False
         assert costs[s.controller] == pytest.approx(min(costs.values())) == pytest.approx(s.cost)
         assert s.length == pytest.approx(math.hypot(s.end[0] - s.start[0], s.end[1] - s.start[1]))
         assert s.start[2] == s.end[2] and s.clearance > 0
