@@ -164,14 +164,17 @@ class Map:
         """Buffer the obstacles by ``margin`` metres (§V-D: the localisation accuracy, 5 cm there).
 
         Every cell whose centre lies within ``margin`` of the centre of an obstacle cell becomes an
-        obstacle; ``margin = 0`` returns the map unchanged.
+        obstacle, and so does every cell within ``margin`` of the map's edge (the world ends there,
+        :meth:`obstacles`); ``margin = 0`` returns the map unchanged.
         """
         margin = float(margin)
         if not (math.isfinite(margin) and margin >= 0):
             raise ValueError(f"obstacle margin={margin!r} m must be a finite number ≥ 0")
-        if margin == 0 or not self.obstacle.any():
+        if margin == 0:
             return self
-        distance = ndimage.distance_transform_edt(~self.obstacle) * self.resolution
+        # the ring of cells just outside the map counts as obstacle
+        free = np.pad(~self.obstacle, 1, constant_values=False)
+        distance = ndimage.distance_transform_edt(free)[1:-1, 1:-1] * self.resolution
         return Map(distance <= margin + 1e-9 * self.resolution, self.terrain, self.terrains,
                    self.resolution, self.name)
 
@@ -179,15 +182,24 @@ class Map:
         """The terrain grid for the simulator (:class:`rdkbook.terrain.TerrainMap`)."""
         return TerrainMap(self.terrain.astype(int), self.resolution, [TERRAINS[t] for t in self.terrains])
 
-    def obstacles(self) -> list[Obstacle]:
-        """The obstacle cells as simulator boxes, one per horizontal run of obstacle cells."""
+    def obstacles(self, edges: bool = True) -> list[Obstacle]:
+        """The obstacle cells as simulator boxes, one per horizontal run of obstacle cells.
+
+        With ``edges`` (default) the world ends where the map ends: four walls, 1 m thick, lie
+        just outside it, so that touching or crossing the map's edge is a collision in the
+        simulator exactly as it is in the planner's configuration space (:mod:`rdkbook.lattice`).
+        """
         boxes = []
         r = self.resolution
         for row in range(self.shape[0]):
             line = np.concatenate([[False], self.obstacle[row], [False]])
-            edges = np.flatnonzero(np.diff(line.astype(np.int8)))
-            for c0, c1 in zip(edges[::2], edges[1::2]):
+            runs = np.flatnonzero(np.diff(line.astype(np.int8)))
+            for c0, c1 in zip(runs[::2], runs[1::2]):
                 boxes.append(Obstacle.box(c0 * r, row * r, c1 * r, (row + 1) * r))
+        if edges:
+            w, h = self.width, self.height
+            boxes += [Obstacle.box(-1.0, -1.0, w + 1.0, 0.0), Obstacle.box(-1.0, h, w + 1.0, h + 1.0),
+                      Obstacle.box(-1.0, 0.0, 0.0, h), Obstacle.box(w, 0.0, w + 1.0, h)]
         return boxes
 
 

@@ -55,12 +55,22 @@ class SuccessModel:
         linearly down to 0 at ``δ = 0``; beyond the last it keeps the last value.
     speeds : dict[(str, str), float]
         Mean speed [m/s] of each controller on each terrain (Table II).
+    corner_p : dict[(str, str), array (n,)], optional
+        ``P(S̃(L); δ)`` of the section that starts at a corner: from rest, with the heading error
+        the turn in place leaves (``corner`` trials, :mod:`rdkbook.trials`).  Capped by ``p``
+        (a section after a corner is never safer than one in the middle of a line).  Default: the
+        same as ``p`` (the paper's model, which does not tell the two apart).
+    corner_speeds : dict[(str, str), float], optional
+        Mean speed [m/s] over the post-corner section, from the end of the turn in place; capped
+        by ``speeds`` (it starts from rest), which keeps the planner's heuristic admissible.
     """
 
     length: float
     delta: np.ndarray
     p: dict
     speeds: dict
+    corner_p: dict | None = None
+    corner_speeds: dict | None = None
     controllers: tuple[str, ...] = field(init=False)
     terrains: tuple[str, ...] = field(init=False)
 
@@ -95,32 +105,47 @@ class SuccessModel:
         object.__setattr__(self, "p", tables)
         object.__setattr__(self, "controllers", controllers)
         object.__setattr__(self, "terrains", terrains)
+        corner, corner_speeds = {}, {}
+        for c in controllers:
+            for t in terrains:
+                arr = np.asarray((self.corner_p or {}).get((c, t), tables[(c, t)]), dtype=float)
+                if arr.shape != delta.shape or np.any(~np.isfinite(arr)) or arr.min() < 0 or arr.max() > 1:
+                    raise ValueError(f"corner P for ({c}, {t}) must be {delta.shape} probabilities in [0, 1]")
+                corner[(c, t)] = np.minimum(arr, tables[(c, t)])
+                v = float((self.corner_speeds or {}).get((c, t), self.speeds[(c, t)]))
+                if not (math.isfinite(v) and v > 0):
+                    raise ValueError(f"corner speed of ({c}, {t}) = {v} m/s must be positive")
+                corner_speeds[(c, t)] = min(v, float(self.speeds[(c, t)]))
+        object.__setattr__(self, "corner_p", corner)
+        object.__setattr__(self, "corner_speeds", corner_speeds)
 
     # ------------------------------------------------------------------ queries
-    def speed(self, controller: str, terrain: str) -> float:
-        """Mean speed ``v(κ, ρ)`` [m/s]."""
+    def speed(self, controller: str, terrain: str, corner: bool = False) -> float:
+        """Mean speed ``v(κ, ρ)`` [m/s] (``corner``: over the section after a corner)."""
         self._check(controller, terrain)
-        return float(self.speeds[(controller, terrain)])
+        return float((self.corner_speeds if corner else self.speeds)[(controller, terrain)])
 
-    def p_length(self, controller: str, terrain: str, clearance) -> np.ndarray:
-        """``P(S̃(L); δ)`` at the model's own length ``L`` (Fig. 6), for an array of ``δ``."""
+    def p_length(self, controller: str, terrain: str, clearance, corner: bool = False) -> np.ndarray:
+        """``P(S̃(L); δ)`` at the model's own length ``L`` (Fig. 6), for an array of ``δ``
+        (``corner``: of the section that starts at a corner)."""
         self._check(controller, terrain)
         clearance = np.asarray(clearance, dtype=float)
         if np.any(np.isnan(clearance)):
             raise ValueError("clearance δ contains NaN")
         grid = np.concatenate([[0.0], self.delta])
-        table = np.concatenate([[0.0], self.p[(controller, terrain)]])
+        table = np.concatenate([[0.0], (self.corner_p if corner else self.p)[(controller, terrain)]])
         return np.where(clearance <= 0, 0.0, np.interp(clearance, grid, table))
 
-    def log_p(self, controller: str, terrain: str, clearance, length) -> np.ndarray:
+    def log_p(self, controller: str, terrain: str, clearance, length, corner: bool = False) -> np.ndarray:
         """``log P(S̃(l); δ)`` for segments of length ``l`` (eq. 8: ``(l/L) log P(S̃(L))``).
 
         ``-inf`` where the probability is 0 (``δ ≤ 0``: the segment touches an obstacle).
+        ``corner``: the segment starts at a corner (the post-corner table).
         """
         length = np.asarray(length, dtype=float)
         if np.any(np.isnan(length)) or np.any(length < 0):
             raise ValueError("segment lengths must be ≥ 0 and not NaN")
-        p = self.p_length(controller, terrain, clearance)
+        p = self.p_length(controller, terrain, clearance, corner)
         with np.errstate(divide="ignore"):
             logp = np.log(p)
         return np.where(length == 0, 0.0, (length / self.length) * logp)
@@ -167,7 +192,7 @@ class SegmentCosts:
     log_p: np.ndarray
 
 
-def segment_costs(model: SuccessModel, mu: float, length, terrain, clearance) -> SegmentCosts:
+def segment_costs(model: SuccessModel, mu: float, length, terrain, clearance, corner: bool = False) -> SegmentCosts:
     """Eq. 9 for many segments at once: ``J(κ) = l / v(κ, ρ) − μ log P_κ,ρ(S̃(l); δ)``, min over κ.
 
     Parameters
@@ -181,6 +206,8 @@ def segment_costs(model: SuccessModel, mu: float, length, terrain, clearance) ->
         Index into ``model.terrains`` for each segment.
     clearance : array
         Clearance ``δ`` [m] of each segment.
+    corner : bool
+        The segments start at a corner: the post-corner probabilities and speeds.
     """
     mu = check_mu(mu)
     length = np.asarray(length, dtype=float)
@@ -194,14 +221,14 @@ def segment_costs(model: SuccessModel, mu: float, length, terrain, clearance) ->
     best_time = np.full(shape, np.inf)
     best_logp = np.full(shape, -np.inf)
     for ci, controller in enumerate(model.controllers):
-        inv_speed = np.array([1.0 / model.speed(controller, t) for t in model.terrains])
+        inv_speed = np.array([1.0 / model.speed(controller, t, corner) for t in model.terrains])
         time = length * inv_speed[terrain]
         logp = np.full(shape, -np.inf)
         for ti, t in enumerate(model.terrains):
             sel = np.broadcast_to(terrain == ti, shape)
             if sel.any():
                 logp[sel] = model.log_p(controller, t, np.broadcast_to(clearance, shape)[sel],
-                                        np.broadcast_to(length, shape)[sel])
+                                        np.broadcast_to(length, shape)[sel], corner)
         with np.errstate(invalid="ignore"):
             cost = time - mu * logp if mu > 0 else time + np.where(np.isneginf(logp), np.inf, 0.0)
         better = cost < best_cost
@@ -213,21 +240,69 @@ def segment_costs(model: SuccessModel, mu: float, length, terrain, clearance) ->
 
 
 # --------------------------------------------------------------------------- estimation from trials
+#: Section kinds: in the middle of a line, and the first section after a corner.
+SECTION_STARTS: tuple[str, ...] = ("steady", "corner")
+#: θ_max [rad] of the controllers (§III-C): a corner run's section starts when the turn in place ends.
+MAX_HEADING_ERROR = math.radians(15.0)
+
+
+def _half_extents(footprint) -> tuple[float, float]:
+    """``(a, b)``: half the length and half the width [m] of a footprint given as an object with
+    ``length``/``width`` (a :class:`rdkbook.lattice.Footprint`, a :class:`~rdkbook.vehicle.VehicleParams`
+    via its ``footprint_*``) or a ``(length, width)`` pair; ``None``: the RDK's."""
+    if footprint is None:
+        from .vehicle import RDK
+
+        return RDK.footprint_length / 2, RDK.footprint_width / 2
+    if hasattr(footprint, "length") and hasattr(footprint, "width"):
+        length, width = footprint.length, footprint.width
+    else:
+        length, width = footprint
+    length, width = float(length), float(width)
+    if not (math.isfinite(length) and math.isfinite(width) and length >= 0 and width >= 0):
+        raise ValueError(f"footprint ({length!r} × {width!r} m) must be two finite lengths ≥ 0")
+    return length / 2, width / 2
+
+
+def lateral_deviation(cross_track, heading_error, footprint=None) -> np.ndarray:
+    """``e′`` [m]: how far the robot's outline reaches beyond where it would be on the line (§IV-B).
+
+    The planner's clearance ``δ`` of a state is how far the robot may be displaced **at the
+    line's heading** before it touches an obstacle.  The real robot is displaced by its cross-track
+    error ``e`` *and* yawed by its heading error ``θ_e``; a rectangle of half-length ``a`` and
+    half-width ``b`` turned by ``θ_e`` reaches ``a |sin θ_e| + b |cos θ_e|`` to each side of its
+    centre instead of ``b``.  So against an obstacle edge parallel to the line it keeps clear while
+
+        e′ = |e| + a |sin θ_e| + b |cos θ_e| − b  <  δ,
+
+    the corridor condition of the paper (``|e| < δ``) for a rectangle whose heading wobbles; for a
+    point robot ``e′ = |e|``.  (For the RDK, ``a`` = 25 cm: 5° of yaw adds 2.1 cm.)
+    """
+    a, b = _half_extents(footprint)
+    theta = np.asarray(heading_error, dtype=float)
+    return np.abs(np.asarray(cross_track, dtype=float)) + a * np.abs(np.sin(theta)) + b * np.abs(np.cos(theta)) - b
+
+
 @dataclass(frozen=True)
 class Sections:
-    """The characteristic-length sections of a trial table (paper §V-A).
+    """The characteristic-length sections of a trial table (paper §V-A), scored on ``e′``.
 
-    Every run is cut into consecutive sections ``[kL, (k+1)L)`` along its line; a run that does not
-    reach the end of a section does not contribute it.  For each section the table keeps the
-    cross-track error where it starts (interpolated at ``along = kL``) and the largest ``|e|`` over
-    it (ends included).
+    ``steady`` runs are cut into consecutive sections ``[kL, (k+1)L)`` along their line; a run that
+    does not reach the end of a section does not contribute it.  A ``corner`` run contributes one
+    section: from the first sample at which its heading error is within ``θ_max`` (the turn in
+    place is over) to ``L`` further along.  For each section the table keeps where it starts —
+    ``e′`` at its start for a steady section, ``|e|`` for a corner section (the robot has just
+    turned on the line's start, inside the area the turn sweeps, which the planner checks
+    separately) — and the largest ``e′`` over it (:func:`lateral_deviation`, ends included).
 
     Attributes (arrays, one entry per section)
     ----------
     controller, terrain : object arrays of names
     run, index : int arrays: the run and the section's number within it
-    start_error : |e| at the start of the section [m]
-    max_error : max |e| over the section [m]
+    start_error : deviation at the start of the section [m]
+    max_error : max ``e′`` over the section [m]
+    start : object array, ``"steady"`` or ``"corner"``
+    duration : time [s] from the section's start to its end
     length : L [m]
     """
 
@@ -238,11 +313,25 @@ class Sections:
     start_error: np.ndarray
     max_error: np.ndarray
     length: float
+    start: np.ndarray | None = None
+    duration: np.ndarray | None = None
 
 
-def cut_sections(df, length: float = 1.0) -> Sections:
+def cut_sections(df, length: float = 1.0, footprint=None, max_heading_error: float = MAX_HEADING_ERROR) -> Sections:
     """Cut every run of a trial table into sections of length ``L`` (paper §V-A: 38 runs of 2 m
-    give 76 sections of 1 m).
+    give 76 sections of 1 m), scored on the footprint's lateral deviation ``e′``.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        A trial table (:mod:`rdkbook.trials`).
+    length : float
+        ``L`` [m].
+    footprint : Footprint or (length, width), optional
+        The robot whose corridor is scored (default the RDK's 0.50 × 0.40 m; ``(0, 0)`` for a
+        point robot, which gives the paper's ``|e|``).
+    max_heading_error : float
+        ``θ_max`` [rad]: where a corner run's section starts.
 
     Raises
     ------
@@ -254,10 +343,33 @@ def cut_sections(df, length: float = 1.0) -> Sections:
     if not (isinstance(length, (int, float)) and math.isfinite(length) and length > 0):
         raise ValueError(f"characteristic length L={length!r} must be a positive number of metres")
     df = validate_trials(df)
-    cols = {k: [] for k in ("controller", "terrain", "run", "index", "start", "max")}
+    _half_extents(footprint)
+    cols = {k: [] for k in ("controller", "terrain", "run", "index", "start", "max", "kind", "duration")}
+
+    def add(*values) -> None:
+        for key, val in zip(cols, values):
+            cols[key].append(val)
+
     for (c, t, r), g in df.groupby(["controller", "terrain", "run"], sort=False):
         along = g["along_m"].to_numpy()
+        time = g["time_s"].to_numpy()
         e = np.abs(g["cross_track_m"].to_numpy())
+        heading = g["heading_error_rad"].to_numpy()
+        dev = lateral_deviation(e, heading, footprint)
+        if str(g["protocol"].iloc[0]) == "corner":
+            walking = np.flatnonzero(np.abs(heading) <= max_heading_error + 1e-9)
+            if walking.size == 0:
+                continue
+            i0 = int(walking[0])
+            progress = np.maximum.accumulate(along[i0:])
+            a0, a1 = progress[0], progress[0] + length
+            if progress[-1] + 1e-9 < a1:
+                continue
+            inside = progress <= a1
+            d1 = float(np.interp(a1, progress, dev[i0:]))
+            t1 = float(np.interp(a1, progress, time[i0:]))
+            add(c, t, r, 0, float(e[i0]), max(d1, float(dev[i0:][inside].max())), "corner", t1 - time[i0])
+            continue
         # positions must increase for interpolation: keep the running maximum of progress
         progress = np.maximum.accumulate(along)
         n = int(np.floor((progress[-1] + 1e-9) / length))
@@ -266,22 +378,26 @@ def cut_sections(df, length: float = 1.0) -> Sections:
             if progress[0] > a0 + 1e-9:
                 continue  # the run starts after this section's beginning
             inside = (along >= a0) & (along <= a1)
-            e0 = float(np.interp(a0, progress, e))
-            e1 = float(np.interp(a1, progress, e))
-            emax = max(e0, e1, float(e[inside].max()) if inside.any() else 0.0)
-            for key, val in zip(cols, (c, t, r, k, e0, emax)):
-                cols[key].append(val)
+            e0 = float(np.interp(a0, progress, dev))
+            e1 = float(np.interp(a1, progress, dev))
+            emax = max(e0, e1, float(dev[inside].max()) if inside.any() else 0.0)
+            duration = float(np.interp(a1, progress, time) - np.interp(a0, progress, time))
+            add(c, t, r, k, e0, emax, "steady", duration)
     if not cols["run"]:
         raise ValueError(f"no run reaches the characteristic length L={length} m: runs are shorter than L")
     return Sections(
         np.array(cols["controller"], dtype=object), np.array(cols["terrain"], dtype=object),
         np.array(cols["run"], dtype=np.int64), np.array(cols["index"], dtype=np.int64),
         np.array(cols["start"]), np.array(cols["max"]), float(length),
+        np.array(cols["kind"], dtype=object), np.array(cols["duration"]),
     )
 
 
-def raw_success(sections: Sections, controller: str, terrain: str, delta) -> tuple[np.ndarray, np.ndarray]:
+def raw_success(sections: Sections, controller: str, terrain: str, delta,
+                start: str = "steady") -> tuple[np.ndarray, np.ndarray]:
     """Counts behind ``P(S̃(L); δ)``: sections that start within ``δ`` and those that also stay within it.
+
+    ``start`` picks the sections in the middle of lines (``"steady"``) or after corners (``"corner"``).
 
     Returns
     -------
@@ -290,13 +406,14 @@ def raw_success(sections: Sections, controller: str, terrain: str, delta) -> tup
     delta = np.asarray(delta, dtype=float)
     if np.any(np.isnan(delta)):
         raise ValueError("δ contains NaN")
-    sel = (sections.controller == controller) & (sections.terrain == terrain)
+    kinds = sections.start if sections.start is not None else np.full(len(sections.run), "steady", dtype=object)
+    sel = (sections.controller == controller) & (sections.terrain == terrain) & (kinds == start)
     if not sel.any():
-        raise ValueError(f"no sections of controller {controller!r} on terrain {terrain!r}")
-    start = sections.start_error[sel]
+        raise ValueError(f"no {start} sections of controller {controller!r} on terrain {terrain!r}")
+    first = sections.start_error[sel]
     stay = sections.max_error[sel]
-    n_start = (start[None, :] < delta.reshape(-1, 1)).sum(axis=1).reshape(delta.shape)
-    n_stay = (stay[None, :] < delta.reshape(-1, 1)).sum(axis=1).reshape(delta.shape)
+    n_start = (first[None, :] < delta.reshape(-1, 1)).sum(axis=1).reshape(delta.shape)
+    n_stay = ((stay[None, :] < delta.reshape(-1, 1)) & (first[None, :] < delta.reshape(-1, 1))).sum(axis=1).reshape(delta.shape)
     return n_start, n_stay
 
 
@@ -307,6 +424,8 @@ JSON_DELTAS = (0.02, 0.05, 0.1, 0.15, 0.2, 0.3)
 DEFAULT_SUCCESS_PATH = Path(__file__).resolve().parent.parent / "data" / "success.csv"
 SUCCESS_COLUMNS = ("controller", "terrain", "length_m", "delta_m", "n_start", "n_stay", "p_raw",
                    "p_low", "p_high", "p_model", "speed_m_s")
+#: Optional columns: the section kind (``steady`` when absent) and the footprint the corridor was scored for.
+SUCCESS_OPTIONAL_COLUMNS = ("start", "footprint_length_m", "footprint_width_m")
 
 
 def clopper_pearson(k, n, confidence: float = 0.95) -> tuple[np.ndarray, np.ndarray]:
@@ -400,21 +519,28 @@ class SuccessEstimate:
         """The :class:`SuccessModel` the planner uses (column ``p_model``, ``speed_m_s``)."""
         return _model_from_table(self.table)
 
-    def curve(self, controller: str, terrain: str) -> "pd.DataFrame":
-        """The rows of one (controller, terrain), in δ order."""
-        rows = self.table[(self.table["controller"] == controller) & (self.table["terrain"] == terrain)]
+    def curve(self, controller: str, terrain: str, start: str = "steady") -> "pd.DataFrame":
+        """The rows of one (controller, terrain) and section kind, in δ order."""
+        table = self.table
+        kind = table["start"] if "start" in table.columns else "steady"
+        rows = table[(table["controller"] == controller) & (table["terrain"] == terrain) & (kind == start)]
         if rows.empty:
             raise ValueError(f"no estimate for controller {controller!r} on terrain {terrain!r}")
         return rows.sort_values("delta_m")
 
 
-def estimate_success(trials, length: float = 1.0, delta=DELTA_GRID, confidence: float = 0.95) -> SuccessEstimate:
+def estimate_success(trials, length: float = 1.0, delta=DELTA_GRID, confidence: float = 0.95,
+                     footprint=None, max_heading_error: float = MAX_HEADING_ERROR) -> SuccessEstimate:
     """Estimate ``P(S̃(L); δ)`` for every (controller, terrain) of a trial table (paper §IV-B, §V-A).
 
-    Every run is cut into sections of length ``L``; at each ``δ`` the estimate is the fraction of
-    the sections that start within ``δ`` of the line which stay within ``δ`` over their whole
-    length, with a Clopper–Pearson interval, and the model of :func:`fit_success_curve`.  The
-    speeds are those of Table II (:func:`rdkbook.trials.summarize_trials`).
+    Every run is cut into sections of length ``L`` (:func:`cut_sections`, scored on the
+    footprint's lateral deviation ``e′``); at each ``δ`` the estimate is the fraction of the
+    sections that start within ``δ`` of the line which stay within ``δ`` over their whole length,
+    with a Clopper–Pearson interval, and the model of :func:`fit_success_curve` — separately for
+    sections in the middle of a line (``start = "steady"``) and, when the table has ``corner``
+    runs, for the first section after a corner (``start = "corner"``).  Steady speeds are those of
+    Table II (:func:`rdkbook.trials.summarize_trials`); a corner row's speed is ``L`` over the
+    mean time of its sections, from the end of the turn in place.
 
     Raises
     ------
@@ -433,21 +559,30 @@ def estimate_success(trials, length: float = 1.0, delta=DELTA_GRID, confidence: 
         raise ValueError("δ grid contains NaN")
     if delta[0] <= 0 or np.any(np.diff(delta) <= 0):
         raise ValueError("δ grid must be strictly increasing and positive")
-    sections = cut_sections(trials, length)
+    a, b = _half_extents(footprint)
+    sections = cut_sections(trials, length, footprint, max_heading_error)
     speeds = summarize_trials(trials)["speeds"]
     frames = []
     combos = dict.fromkeys(zip(sections.controller, sections.terrain))
-    for controller, terrain in combos:
-        n_start, n_stay = raw_success(sections, controller, terrain, delta)
-        low, high = clopper_pearson(n_stay, n_start, confidence)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            raw = np.where(n_start > 0, n_stay / np.maximum(n_start, 1), np.nan)
-        frames.append(pd.DataFrame({
-            "controller": controller, "terrain": terrain, "length_m": float(length), "delta_m": delta,
-            "n_start": n_start.astype(np.int64), "n_stay": n_stay.astype(np.int64), "p_raw": raw,
-            "p_low": low, "p_high": high, "p_model": fit_success_curve(delta, n_start, n_stay),
-            "speed_m_s": speeds[controller][terrain],
-        }))
+    for start in SECTION_STARTS:
+        for controller, terrain in combos:
+            sel = (sections.controller == controller) & (sections.terrain == terrain) & (sections.start == start)
+            if not sel.any():
+                if start == "steady":
+                    raise ValueError(f"no steady sections of controller {controller!r} on terrain {terrain!r}")
+                continue
+            n_start, n_stay = raw_success(sections, controller, terrain, delta, start)
+            low, high = clopper_pearson(n_stay, n_start, confidence)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                raw = np.where(n_start > 0, n_stay / np.maximum(n_start, 1), np.nan)
+            speed = (speeds[controller][terrain] if start == "steady"
+                     else float(length / np.mean(sections.duration[sel])))
+            frames.append(pd.DataFrame({
+                "controller": controller, "terrain": terrain, "length_m": float(length), "delta_m": delta,
+                "n_start": n_start.astype(np.int64), "n_stay": n_stay.astype(np.int64), "p_raw": raw,
+                "p_low": low, "p_high": high, "p_model": fit_success_curve(delta, n_start, n_stay),
+                "speed_m_s": speed, "start": start, "footprint_length_m": 2 * a, "footprint_width_m": 2 * b,
+            }))
     return SuccessEstimate(float(length), delta, pd.concat(frames, ignore_index=True))
 
 
@@ -455,17 +590,25 @@ def _model_from_table(table) -> SuccessModel:
     lengths = table["length_m"].unique()
     if len(lengths) != 1:
         raise ValueError(f"a success table must have one characteristic length, found {sorted(lengths)}")
-    p, speeds, grid = {}, {}, None
-    for (c, t), rows in table.groupby(["controller", "terrain"], sort=False):
+    starts = table["start"].astype(str) if "start" in table.columns else None
+    if starts is not None and not starts.isin(SECTION_STARTS).all():
+        bad = starts[~starts.isin(SECTION_STARTS)].iloc[0]
+        raise ValueError(f"column 'start' has {bad!r}; expected one of {', '.join(SECTION_STARTS)}")
+    tables = {k: ({}, {}) for k in SECTION_STARTS}
+    grid = None
+    groups = table.assign(start=starts if starts is not None else "steady").groupby(
+        ["start", "controller", "terrain"], sort=False)
+    for (start, c, t), rows in groups:
         rows = rows.sort_values("delta_m")
         d = rows["delta_m"].to_numpy(dtype=float)
         if grid is None:
             grid = d
         elif not np.array_equal(grid, d):
             raise ValueError(f"the δ grid of ({c}, {t}) differs from the others")
-        p[(c, t)] = rows["p_model"].to_numpy(dtype=float)
-        speeds[(c, t)] = float(rows["speed_m_s"].iloc[0])
-    return SuccessModel(float(lengths[0]), grid, p, speeds)
+        tables[start][0][(c, t)] = rows["p_model"].to_numpy(dtype=float)
+        tables[start][1][(c, t)] = float(rows["speed_m_s"].iloc[0])
+    (p, speeds), (corner_p, corner_speeds) = tables["steady"], tables["corner"]
+    return SuccessModel(float(lengths[0]), grid, p, speeds, corner_p or None, corner_speeds or None)
 
 
 def write_success(estimate: SuccessEstimate, path: str | Path = DEFAULT_SUCCESS_PATH) -> Path:

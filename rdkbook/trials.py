@@ -1,8 +1,18 @@
 """Characterisation trials (paper §III-D, Fig. 4, Table II): runs, the trial table, CSV I/O.
 
-For each controller κ on each terrain ρ the robot follows a 2 m straight line 38 times, starting on
-the line and aligned with it; its ground-truth pose is logged at a fixed rate (the paper's Vicon
-motion capture).  The result is a *tidy* table, one row per logged sample, whose schema is written
+For each controller κ on each terrain ρ the robot follows a 2 m straight line 38 times; its
+ground-truth pose is logged at a fixed rate (the paper's Vicon motion capture).  Two protocols
+(column ``protocol``), so that every section is scored the way the plan will use it (§V-A):
+
+- ``steady`` — the paper's 38 runs × 2 m, but with a :data:`RUN_UP` of 1 m before the measured
+  line, so that the robot enters it walking, with the cross-track and heading errors it has in
+  the middle of a plan.  (Started from rest on the line, the first metre is far easier: at
+  δ = 5 cm fast/carpet sections succeed 0.92 of the time from rest against 0.63 later on.)  The
+  log starts with the last sample before ``along = 0``.
+- ``corner`` — 38 more runs that start the way a line after a corner starts: from rest, on the
+  line's start, turned away from it by 22.5° or 45° (alternating sides).  The hybrid controller
+  turns in place until the heading error is below ``θ_max`` and then walks; these runs measure
+  the post-corner section (:mod:`rdkbook.success`) and the time the corner takes.  The result is a *tidy* table, one row per logged sample, whose schema is written
 down in ``data/TRIALS.md`` so that a researcher can bring their own robot's logs instead.
 
 Columns (units are part of the names):
@@ -17,6 +27,7 @@ Columns (units are part of the names):
 ``along_m``            distance along the run's line from its start [m]
 ``cross_track_m``      signed distance from the line [m], positive to the left (``e``, Fig. 3)
 ``heading_error_rad``  ``θ − θ_des`` wrapped to [−π, π) [rad]
+``protocol``           optional: ``steady`` (default when absent) or ``corner``
 =====================  =====================================================================
 """
 
@@ -48,6 +59,10 @@ __all__ = [
     "DEFAULT_TRIALS_PATH",
     "representative_runs",
     "offset_trial",
+    "PROTOCOLS",
+    "RUN_UP",
+    "CORNER_OFFSETS",
+    "steady_runs",
 ]
 
 COLUMNS: tuple[str, ...] = (
@@ -67,6 +82,12 @@ DEFAULT_TRIALS_PATH = Path(__file__).resolve().parent.parent / "data" / "trials.
 LOG_INTERVAL = 0.05
 #: The robot starts from rest; its speed is measured after this long [s].
 SPEED_SETTLE_TIME = 1.0
+#: The trial protocols: runs entering the line walking, and runs starting after a corner.
+PROTOCOLS: tuple[str, ...] = ("steady", "corner")
+#: Length [m] of the run-up before the measured line of a ``steady`` run.
+RUN_UP = 1.0
+#: Initial heading offsets [rad] of the ``corner`` runs, used in turn (run r takes entry r mod 4).
+CORNER_OFFSETS: tuple[float, ...] = (math.radians(22.5), -math.radians(22.5), math.radians(45.0), -math.radians(45.0))
 
 
 @dataclass(frozen=True)
@@ -78,6 +99,8 @@ class TrialSpec:
     run: int
     seed: int
     length: float = 2.0
+    protocol: str = "steady"
+    heading_offset: float = 0.0
 
 
 def _run_seed(seed: int, controller: str, terrain: str, run: int) -> np.random.SeedSequence:
@@ -86,33 +109,45 @@ def _run_seed(seed: int, controller: str, terrain: str, run: int) -> np.random.S
 
 
 def run_trial(spec: TrialSpec, params: VehicleParams = RDK) -> pd.DataFrame:
-    """Run one trial: follow a straight line of ``spec.length`` metres from rest, on the line.
+    """Run one trial and return its rows in the schema of :data:`COLUMNS` (plus ``protocol``).
 
-    Returns the trial's rows in the schema of :data:`COLUMNS`.
+    ``steady``: start from rest :data:`RUN_UP` metres before the line's start, aligned, and follow
+    the line through it; the log keeps the last sample before ``along = 0`` and everything after.
+    ``corner``: start from rest at the line's start, turned by ``spec.heading_offset``.
     """
     import dataclasses
 
+    if spec.protocol not in PROTOCOLS:
+        raise ValueError(f"protocol {spec.protocol!r} must be one of {', '.join(PROTOCOLS)}")
     terrain = terrain_by_name(spec.terrain)
     controller = controller_by_name(spec.controller)
     logged = dataclasses.replace(params, log_interval=LOG_INTERVAL)
     rng = np.random.default_rng(_run_seed(spec.seed, spec.controller, spec.terrain, spec.run))
-    robot = Hexapod(rng, logged, terrain)
+    run_up = RUN_UP if spec.protocol == "steady" else 0.0
+    start = (-run_up, 0.0, spec.heading_offset if spec.protocol == "corner" else 0.0)
+    robot = Hexapod(rng, logged, terrain, start=start)
+    follow_line(robot, Segment((-run_up, 0.0), (spec.length, 0.0), spec.controller), controller)
     segment = Segment((0.0, 0.0), (spec.length, 0.0), spec.controller)
-    follow_line(robot, segment, controller)
     traj = robot.trajectory()
     along, e, heading_error = line_errors(segment, traj.x, traj.y, traj.theta)
-    n = len(traj.t)
+    first = 0
+    if run_up > 0:
+        entered = np.flatnonzero(along >= 0)
+        first = max(0, int(entered[0]) - 1) if entered.size else len(along)
+    keep = slice(first, None)
+    n = len(traj.t[keep])
     return pd.DataFrame({
         "run": np.full(n, spec.run, dtype=np.int64),
         "controller": spec.controller,
         "terrain": spec.terrain,
-        "time_s": traj.t,
-        "x_m": traj.x,
-        "y_m": traj.y,
-        "theta_rad": traj.theta,
-        "along_m": along,
-        "cross_track_m": e,
-        "heading_error_rad": heading_error,
+        "time_s": traj.t[keep],
+        "x_m": traj.x[keep],
+        "y_m": traj.y[keep],
+        "theta_rad": traj.theta[keep],
+        "along_m": along[keep],
+        "cross_track_m": e[keep],
+        "heading_error_rad": heading_error[keep],
+        "protocol": spec.protocol,
     })
 
 
@@ -131,12 +166,13 @@ def characterize(
     executor: Executor | None = None,
     progress: bool = False,
 ) -> pd.DataFrame:
-    """The §III-D experiment: ``runs`` trials per (controller, terrain), as one trial table.
+    """The §III-D experiment: ``runs`` trials per (controller, terrain) and protocol, as one trial table.
 
     Parameters
     ----------
     runs : int
-        Runs per combination (the paper: 38).
+        Runs per combination and protocol (the paper: 38): ids ``0 … runs − 1`` are ``steady``
+        runs (with a run-up), ``runs … 2 runs − 1`` ``corner`` runs.
     controllers, terrains : sequence of str
         Which combinations.
     seed : int
@@ -161,7 +197,11 @@ def characterize(
         terrain_by_name(t)
     for c in controllers:
         controller_by_name(c)
+    controllers, terrains = tuple(controllers), tuple(terrains)
     specs = [TrialSpec(c, t, r, seed, length) for t in terrains for c in controllers for r in range(runs)]
+    specs += [TrialSpec(c, t, runs + r, seed, length, "corner", CORNER_OFFSETS[r % len(CORNER_OFFSETS)])
+              for t in terrains for c in controllers for r in range(runs)]
+    specs.sort(key=lambda s: (terrains.index(s.terrain), controllers.index(s.controller), s.run))
     chunk = max(1, runs // 2)
     batches = [specs[i:i + chunk] for i in range(0, len(specs), chunk)]
     from tqdm.auto import tqdm
@@ -218,6 +258,16 @@ def validate_trials(df: pd.DataFrame, *, source: str = "trial table") -> pd.Data
     if len(df) == 0:
         raise ValueError(f"{source}: the table has no rows (no runs)")
     out = df.loc[:, list(COLUMNS)].copy()
+    if "protocol" in df.columns:
+        protocol = df["protocol"].astype(str)
+        bad = ~protocol.isin(PROTOCOLS)
+        if bad.any():
+            row = int(np.flatnonzero(bad.to_numpy())[0])
+            raise ValueError(f"{source}: column 'protocol' has {protocol.iloc[row]!r} at row {row}; "
+                             f"expected one of {', '.join(PROTOCOLS)}")
+        out["protocol"] = protocol.to_numpy()
+    else:
+        out["protocol"] = "steady"
     for col in _UNITS:
         values = pd.to_numeric(out[col], errors="coerce")
         bad = values.isna() | ~np.isfinite(values.to_numpy(dtype=float, na_value=np.nan))
@@ -271,12 +321,20 @@ def read_trials(path: str | Path = DEFAULT_TRIALS_PATH) -> pd.DataFrame:
     return validate_trials(df, source=str(path))
 
 
+def steady_runs(df: pd.DataFrame) -> pd.DataFrame:
+    """The rows of the ``steady`` runs (all rows of a table without a ``protocol`` column)."""
+    if "protocol" not in df.columns:
+        return df
+    return df[df["protocol"].astype(str) == "steady"]
+
+
 def summarize_trials(df: pd.DataFrame) -> dict:
     """Table II and the tracking error per (controller, terrain).
 
-    The speed of a run is its progress along the line per second after the first
-    :data:`SPEED_SETTLE_TIME` seconds (the robot starts from rest), averaged over runs.  The RMS
-    cross-track error is over every logged sample of every run.
+    Only the ``steady`` runs count.  The speed of a run is its progress along the line per second
+    after the first :data:`SPEED_SETTLE_TIME` seconds of its log (for runs with a run-up, the log
+    starts at the line, so this is a steady speed), averaged over runs.  The RMS cross-track error
+    is over every logged sample of every run.
 
     Returns
     -------
@@ -285,7 +343,7 @@ def summarize_trials(df: pd.DataFrame) -> dict:
         {controller: {terrain: m}}, "max_cross_track": {…}}`` (``runs`` is the smallest number of
         runs of any combination).
     """
-    df = validate_trials(df)
+    df = steady_runs(validate_trials(df))
     speeds: dict = {}
     rms: dict = {}
     worst: dict = {}
@@ -314,6 +372,7 @@ def representative_runs(df: pd.DataFrame, controller: str, terrain: str, n: int 
     quantiles ``(i + ½)/n`` are taken (for ``n = 10``: the 5th, 15th, …, 95th percentile), so the
     ten show the whole spread, from the tidiest runs to the wildest, in proportion.
     """
+    df = steady_runs(df)
     g = df[(df["controller"] == controller) & (df["terrain"] == terrain)]
     if g.empty:
         raise ValueError(f"no runs of controller {controller!r} on terrain {terrain!r} in the table")
