@@ -32,12 +32,13 @@ A turn must also keep clear of the area the rectangle sweeps while it rotates
 
 Terrain of a segment
 --------------------
-"If any part of the segment touches rough terrain then that segment is on rough terrain" (§IV-C).
-Here *any part* means the robot's **footprint** along the segment, not only its centre line: the
-feet land anywhere within the footprint, and a footfall on rocks perturbs the robot wherever it is
-(the simulator's noise is per foot).  For a point robot both readings coincide.  The roughest
-terrain is the largest terrain index of the map (:mod:`rdkbook.maps` orders terrains smoothest
-first).
+"If any part of the segment touches rough terrain then that segment is on rough terrain" (§IV-C):
+the cells the segment's **centre line** passes through.  (A reading by the whole footprint —
+rough as soon as one foot may land on rocks — prices a 0.4 m rocky throat as 0.9 m of rocks: the
+trials' rough-terrain tables are measured with all six feet on rocks, so that reading made
+Example 1's gap-2 plans 0.25 more pessimistic than their execution; with the centre line, half
+the feet are on the rough side when the segment enters it.)  The roughest terrain is the largest
+terrain index of the map (:mod:`rdkbook.maps` orders terrains smoothest first).
 
 Costs
 -----
@@ -250,7 +251,8 @@ class ConfigurationSpace:
         Squared distance, in cells², from the cell centre to the centre of the nearest colliding
         cell of the same heading (0 in collision).  Exact integers, so equal clearances compare equal.
     terrain : int8 array (16, ny, nx)
-        The roughest terrain index under the footprint.
+        The terrain index under the state's cell centre (the same at every heading; see "Terrain
+        of a segment" above).
     """
 
     map: Map
@@ -292,7 +294,7 @@ def configuration_space(m: Map, footprint: Footprint = RDK_FOOTPRINT) -> Configu
         free = np.pad(~collision[k], 1, constant_values=False)
         near_r, near_c = ndimage.distance_transform_edt(free, return_distances=False, return_indices=True)
         distance2[k] = ((near_r - rows) ** 2 + (near_c - cols) ** 2)[1:-1, 1:-1]
-        terrain[k] = _under(m.terrain, kernel, 0)
+        terrain[k] = m.terrain  # the terrain under the centre line (see the module docstring)
     for a in (collision, distance2, terrain):
         a.flags.writeable = False
     return ConfigurationSpace(m, footprint, collision, distance2, terrain)
@@ -339,7 +341,7 @@ class LatticeParams:
     turn_rate: float = TURN_IN_PLACE_RATE
     charge_turns: bool = True
     max_heading_error: float = math.radians(15.0)
-    exit_length: float = 1.0
+    exit_length: float = 0.5
     max_corner: int = 4
     turn_overhead: float = 0.25
 

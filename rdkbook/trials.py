@@ -9,10 +9,12 @@ ground-truth pose is logged at a fixed rate (the paper's Vicon motion capture). 
   the middle of a plan.  (Started from rest on the line, the first metre is far easier: at
   δ = 5 cm fast/carpet sections succeed 0.92 of the time from rest against 0.63 later on.)  The
   log starts with the last sample before ``along = 0``.
-- ``corner`` — 38 more runs that start the way a line after a corner starts: from rest, on the
-  line's start, turned away from it by 22.5° or 45° (alternating sides).  The hybrid controller
-  turns in place until the heading error is below ``θ_max`` and then walks; these runs measure
-  the post-corner section (:mod:`rdkbook.success`) and the time the corner takes.  The result is a *tidy* table, one row per logged sample, whose schema is written
+- ``corner`` — 38 more runs that start the way a line after a corner starts in a plan: the robot
+  walks a 1 m run-up that meets the measured line at 22.5° or 45° (alternating sides), turns in
+  place at the corner until the heading error is below ``θ_max`` (the hybrid law), and walks on.
+  The robot arrives walking, and its momentum carries it on through the turn — the main reason
+  a line after a corner is harder than one in the middle of a plan.  These runs measure the
+  post-corner section (:mod:`rdkbook.success`) and the time the corner takes.  The result is a *tidy* table, one row per logged sample, whose schema is written
 down in ``data/TRIALS.md`` so that a researcher can bring their own robot's logs instead.
 
 Columns (units are part of the names):
@@ -41,7 +43,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .controller import CONTROLLERS, Segment, controller_by_name, follow_line, line_errors
+from .controller import CONTROLLERS, Segment, controller_by_name, follow_line, follow_segments, line_errors
 from .io import write_csv_atomic
 from .terrain import TERRAIN_ORDER, terrain_by_name
 from .vehicle import RDK, Hexapod, VehicleParams
@@ -113,7 +115,10 @@ def run_trial(spec: TrialSpec, params: VehicleParams = RDK) -> pd.DataFrame:
 
     ``steady``: start from rest :data:`RUN_UP` metres before the line's start, aligned, and follow
     the line through it; the log keeps the last sample before ``along = 0`` and everything after.
-    ``corner``: start from rest at the line's start, turned by ``spec.heading_offset``.
+    ``corner``: start from rest :data:`RUN_UP` metres before the line's start on a line that
+    meets it at ``spec.heading_offset``, and follow the two as a plan is followed
+    (:func:`rdkbook.controller.follow_segments`: turn in place at the corner beyond ``θ_max``);
+    the log starts with the last sample before the corner.
     """
     import dataclasses
 
@@ -123,17 +128,26 @@ def run_trial(spec: TrialSpec, params: VehicleParams = RDK) -> pd.DataFrame:
     controller = controller_by_name(spec.controller)
     logged = dataclasses.replace(params, log_interval=LOG_INTERVAL)
     rng = np.random.default_rng(_run_seed(spec.seed, spec.controller, spec.terrain, spec.run))
-    run_up = RUN_UP if spec.protocol == "steady" else 0.0
-    start = (-run_up, 0.0, spec.heading_offset if spec.protocol == "corner" else 0.0)
-    robot = Hexapod(rng, logged, terrain, start=start)
-    follow_line(robot, Segment((-run_up, 0.0), (spec.length, 0.0), spec.controller), controller)
     segment = Segment((0.0, 0.0), (spec.length, 0.0), spec.controller)
-    traj = robot.trajectory()
-    along, e, heading_error = line_errors(segment, traj.x, traj.y, traj.theta)
-    first = 0
-    if run_up > 0:
+    if spec.protocol == "steady":
+        robot = Hexapod(rng, logged, terrain, start=(-RUN_UP, 0.0, 0.0))
+        follow_line(robot, Segment((-RUN_UP, 0.0), (spec.length, 0.0), spec.controller), controller)
+        traj = robot.trajectory()
+        along, e, heading_error = line_errors(segment, traj.x, traj.y, traj.theta)
         entered = np.flatnonzero(along >= 0)
         first = max(0, int(entered[0]) - 1) if entered.size else len(along)
+    else:
+        # walk RUN_UP metres towards the corner at the line's start, arriving at heading
+        # ``heading_offset``, then the corner and the line, exactly as a plan is followed
+        phi = spec.heading_offset
+        origin = (-RUN_UP * math.cos(phi), -RUN_UP * math.sin(phi))
+        robot = Hexapod(rng, logged, terrain, start=(origin[0], origin[1], phi))
+        run = follow_segments(robot, [Segment(origin, (0.0, 0.0), spec.controller), segment],
+                              controllers={spec.controller: controller}, stop_on_contact=False)
+        traj = robot.trajectory()
+        along, e, heading_error = line_errors(segment, traj.x, traj.y, traj.theta)
+        corner_time = run.segments[1].start_time if len(run.segments) > 1 else math.inf
+        first = max(0, int(np.searchsorted(traj.t, corner_time - 1e-9)) - 1)
     keep = slice(first, None)
     n = len(traj.t[keep])
     return pd.DataFrame({
