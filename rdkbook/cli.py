@@ -142,6 +142,33 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_validate(args: argparse.Namespace) -> int:
+    from .validation import validate, validation_json
+
+    if args.runs < 1:
+        raise ValueError(f"--runs {args.runs} must be a positive number of executions per plan")
+    v = validate(args.runs, fresh=args.fresh, seed=args.seed, jobs=args.jobs)
+    if args.json:
+        print(json.dumps(validation_json(v), indent=2))
+        return 0
+    print(f"Predicted against executed, {v.plans[0].runs} executions per plan; corners charged at "
+          f"{v.turn_rate:.3f} rad/s beyond θ_max")
+    print(f"{'example':<10} {'plan':>6} {'μ':>8} {'P planned':>9} {'executed':>8} {'95 % interval':>15} "
+          f"{'t planned':>9} {'executed':>8} {'length':>7} {'rough':>6}")
+    for c in v.plans:
+        lo, hi = c.p_executed_ci
+        flag = "  optimistic" if c.optimistic else ""
+        print(f"{c.example:<10} {c.label:>6} {c.mu:>8.3g} {c.p_predicted:>9.3f} {c.p_executed:>8.3f} "
+              f"{f'[{lo:.3f}, {hi:.3f}]':>15} {c.time_planned_s:>9.2f} {c.time_executed_s:>8.2f} "
+              f"{c.length_m:>7.2f} {c.rough_length_m:>6.2f}{flag}")
+    s = v.summary()
+    print(f"mean |ΔP| {s['mean_abs_dp']:.3f} (target ≤ {s['targets']['mean_abs_dp']}), largest "
+          f"{s['max_abs_dp']:.3f} (≤ {s['targets']['max_abs_dp']}); largest time error "
+          f"{100 * s['max_time_error']:.1f} % (≤ {100 * s['targets']['time_rel']:.0f} %); optimistic plans: "
+          f"{', '.join(s['optimistic']) or 'none'}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="rdkbook", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -175,6 +202,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--fresh", action="store_true",
                    help="recompute the cached Monte Carlo executions (data/executions_*.csv, a few minutes)")
     p.set_defaults(func=_cmd_reproduce)
+
+    p = sub.add_parser("validate", help="predicted against executed success and time for Examples 1 and 3")
+    p.add_argument("--runs", type=int, default=200, help="executions per plan (default 200)")
+    p.add_argument("--fresh", action="store_true",
+                   help="execute every plan again (nothing is written into data/)")
+    p.add_argument("--seed", type=int, default=0, help="base seed (default 0)")
+    p.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=_cmd_validate)
 
     p = sub.add_parser("plan", help="plan with ARA* on a map for a risk weight μ (§IV, Fig. 7)")
     p.add_argument("--map", required=True, help="map file (data/maps/*.map format) or a shipped map's name")

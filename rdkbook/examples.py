@@ -57,6 +57,10 @@ class Example:
     localisation_sigma : float
         Position-estimate error [m] when the plans are executed: 0 (ground truth, as in the
         characterisation trials) for Examples 1–2, the laser localisation's 5 cm for Example 3.
+    success_table : str
+        The success table in ``data/`` the example plans with: ``success.csv`` (trials steered by
+        ground truth, the paper's Vicon) or ``success_laser.csv`` (trials steered by the 5 cm
+        laser localisation, for Example 3).
     """
 
     name: str
@@ -69,11 +73,18 @@ class Example:
     margin: float
     description: str
     localisation_sigma: float = 0.0
+    success_table: str = "success.csv"
 
-    def planner(self, model: SuccessModel | None = None) -> Planner:
-        """A :class:`~rdkbook.planner.Planner` for this example (the measured success model by default)."""
-        return Planner(self.map, self.footprint, model if model is not None else load_success_model(),
-                       self.params)
+    def model(self) -> SuccessModel:
+        """The example's measured success model (:attr:`success_table`)."""
+        from .success import DEFAULT_SUCCESS_PATH
+
+        return load_success_model(DEFAULT_SUCCESS_PATH.parent / self.success_table)
+
+    def planner(self, model: SuccessModel | None = None, params: LatticeParams | None = None) -> Planner:
+        """A :class:`~rdkbook.planner.Planner` for this example (its measured success model by default)."""
+        return Planner(self.map, self.footprint, model if model is not None else self.model(),
+                       self.params if params is None else params)
 
 
 def example_1() -> Example:
@@ -89,9 +100,9 @@ def example_1() -> Example:
     ]
     m = map_from_boxes(4.0, 4.0, 0.05, ("carpet", "rocky"), obstacles, patches, name="example_1")
     return Example("example_1", m, m, (0.4, 0.975, 0.0), (3.6, 0.975, 0.0), RDK_FOOTPRINT,
-                   LatticeParams(charge_turns=False), 0.0,
+                   LatticeParams(), 0.0,
                    "4 × 4 m, 5 cm, 22.5°, RDK footprint; two 0.55 m gaps: gap 1 with a long rocky stretch, gap 2 "
-                   "with a short rocky throat; a 0.6 m carpet passage above; turns free for the planner as in the paper")
+                   "with a short rocky throat; a 0.6 m carpet passage above; corners cost what the controller does")
 
 
 def example_2() -> Example:
@@ -110,9 +121,10 @@ def example_2() -> Example:
         if reach > 0:
             patches.append((terrain, (x0 - 0.3, x1 + 0.3, wall[0] - reach, wall[1] + reach)))
     m = map_from_boxes(6.5, 5.0, 0.05, terrains, obstacles, patches, name="example_2")
-    return Example("example_2", m, m, (0.5, 0.5, 0.0), (0.5, 4.5, 0.0), POINT, LatticeParams(charge_turns=False), 0.0,
+    return Example("example_2", m, m, (0.5, 0.5, 0.0), (0.5, 4.5, 0.0), POINT, LatticeParams(), 0.0,
                    "6.5 × 5 m, point robot, easy < tough < tougher < toughest; a 1 m thick wall with three gaps "
-                   "of easier terrain to the right (toughest, tougher, tough), the last one also wider")
+                   "of easier terrain to the right (toughest, tougher, tough), the last one also wider; the success "
+                   "table scored for a point (e′ = |e|)", success_table="success_point.csv")
 
 
 def example_3() -> Example:
@@ -129,10 +141,11 @@ def example_3() -> Example:
     ]
     patches = [("rocky", (1.5, 3.5, 1.3, 1.95)), ("rocky", (2.3, 2.7, 2.6, 3.25))]
     world = map_from_boxes(5.0, 4.0, 0.05, ("carpet", "rocky"), obstacles, patches, name="example_3")
-    return Example("example_3", world.inflated(0.05), world, (0.4, 1.625, 0.0), (4.6, 1.625, 0.0), RDK_FOOTPRINT,
-                   LatticeParams(), 0.05,
-                   "5 × 4 m, 5 cm, RDK footprint, obstacles buffered by the 5 cm localisation accuracy; turns cost "
-                   "the turn-in-place time", localisation_sigma=LOCALISATION_SIGMA)
+    return Example("example_3", world, world, (0.4, 1.625, 0.0), (4.6, 1.625, 0.0), RDK_FOOTPRINT,
+                   LatticeParams(), 0.0,
+                   "5 × 4 m, 5 cm, RDK footprint, executed with the 5 cm laser localisation and planned with the "
+                   "success table of trials steered by it; corners cost what the controller does",
+                   localisation_sigma=LOCALISATION_SIGMA, success_table="success_laser.csv")
 
 
 EXAMPLES = {"example_1": example_1, "example_2": example_2, "example_3": example_3}

@@ -103,11 +103,14 @@ def execute_segments(
     run: int = 0,
     localisation_sigma: float = LOCALISATION_SIGMA,
     keep_trajectory: bool = True,
+    controllers=None,
 ) -> Execution:
     """Follow ``segments`` on ``world`` from ``start = (x, y, θ)`` once.
 
     The robot's dynamics noise and its localisation errors come from two generators spawned from
-    ``(seed, run)``.
+    ``(seed, run)``.  The world ends at the map's edge (:meth:`rdkbook.maps.Map.obstacles`).
+    ``controllers``: controllers by name (default :data:`rdkbook.controller.CONTROLLERS`), e.g.
+    with another turn-in-place gait.
     """
     if not segments:
         raise ValueError("no segments to execute")
@@ -116,7 +119,7 @@ def execute_segments(
     dynamics, pose = _run_rngs(seed, run)
     robot = Hexapod(dynamics, terrain=world.terrain_map(), obstacles=world.obstacles(), start=tuple(start))
     result = follow_segments(robot, segments, localisation_sigma=localisation_sigma, pose_rng=pose,
-                             stop_on_contact=True)
+                             stop_on_contact=True, controllers=controllers)
     return Execution(run, result.success, result.collided, result.completed, robot.time,
                      result.trajectory if keep_trajectory else None)
 
@@ -126,9 +129,9 @@ def execute_plan(plan, world: Map, **kwargs) -> Execution:
     return execute_segments(plan_segments(plan), world, plan.start, **kwargs)
 
 
-def _batch(segments, world, start, seed, runs, localisation_sigma, keep) -> list[Execution]:
+def _batch(segments, world, start, seed, runs, localisation_sigma, keep, controllers=None) -> list[Execution]:
     return [execute_segments(segments, world, start, seed=seed, run=r, localisation_sigma=localisation_sigma,
-                             keep_trajectory=keep) for r in runs]
+                             keep_trajectory=keep, controllers=controllers) for r in runs]
 
 
 def monte_carlo(
@@ -142,6 +145,7 @@ def monte_carlo(
     jobs: int | None = None,
     keep_trajectories: bool = False,
     batch: int = 10,
+    controllers=None,
 ) -> list[Execution]:
     """Execute a plan ``runs`` times with independent noise (paper §V-D; Fig. 9 panel 4).
 
@@ -162,6 +166,8 @@ def monte_carlo(
         Keep every run's logged poses.
     batch : int
         Runs per submitted task.
+    controllers : dict, optional
+        Controllers by name (default :data:`rdkbook.controller.CONTROLLERS`).
 
     Returns
     -------
@@ -174,12 +180,12 @@ def monte_carlo(
     groups = [list(range(i, min(i + batch, runs))) for i in range(0, runs, batch)]
     args = (segments, world, tuple(plan.start), seed)
     if executor is None and jobs == 1:
-        out = [e for g in groups for e in _batch(*args, g, localisation_sigma, keep_trajectories)]
+        out = [e for g in groups for e in _batch(*args, g, localisation_sigma, keep_trajectories, controllers)]
     else:
         own = executor is None
         pool = ProcessPoolExecutor(max_workers=jobs or os.cpu_count() or 1) if own else executor
         try:
-            futures = [pool.submit(_batch, *args, g, localisation_sigma, keep_trajectories) for g in groups]
+            futures = [pool.submit(_batch, *args, g, localisation_sigma, keep_trajectories, controllers) for g in groups]
             out = [e for f in futures for e in f.result()]
         finally:
             if own:

@@ -12,6 +12,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
+import numpy as np
+
 __all__ = ["Row", "STEPS", "reproduce", "format_rows"]
 
 
@@ -216,21 +218,26 @@ def _plans_grid(example_plans, title: str, outdir: Path, name: str, turning: boo
 
 
 def step_example_1(outdir: Path, seed: int, fresh: bool = False) -> tuple[list[Row], list[Path]]:
-    """Fig. 7: the distinct plans of Example 1's μ sweep (§V-B)."""
-    from .examples import example_1, walking_time
-    from .results import example_plans
+    """Fig. 7: the distinct plans of Example 1's μ sweep (§V-B), each with its planned and executed
+    success and time (200 executions per plan, cached; ``fresh`` recomputes and rewrites them)."""
+    from .examples import example_1
+    from .results import example_plans, execution_study, study_summary
 
     plans = example_plans(example_1())
     paths = [_plans_grid(plans, "Fig. 7  Example 1: planned trajectories from fastest (1) to safest; "
                                 "black obstacles, white carpet, yellow rocky, red fast, blue slow",
                          outdir, "fig7_example_1_plans.png", turning=True)]
-    # the paper's (4) is "around 75 percent" (the first plan through gap 2), its safest "100 percent"
-    via_gap_2 = next(i for i, p in enumerate(plans.plans) if p.p_success > 0.7)
+    summary = study_summary(execution_study(plans, runs=200, seed=seed, fresh=fresh, write=fresh))
+    # the paper's (4) is "around 75 percent" (the first plan above 0.7), its safest "100 percent"
+    via_gap_2 = next((i for i, p in enumerate(plans.plans) if p.p_success > 0.7), None)
     rows = [Row("Fig. 7   number of distinct plans (μ sweep)", float(len(plans.plans)), 5.0, "—")]
     for i, (mu, p) in enumerate(zip(plans.mus, plans.plans)):
+        r = summary.loc[i + 1]
         paper = 0.75 if i == via_gap_2 else (1.0 if i == len(plans.plans) - 1 else None)
         rows.append(Row(f"Fig. 7   plan ({i + 1}) P(success), from μ = {mu:.3g}", p.p_success, paper, "—"))
-        rows.append(Row(f"Fig. 7   plan ({i + 1}) walking time", walking_time(p), None, "s"))
+        rows.append(Row(f"Fig. 7   plan ({i + 1}) executed success ({int(r['runs'])} runs)", r["success_rate"], None, "—"))
+        rows.append(Row(f"Fig. 7   plan ({i + 1}) planned time", p.time, None, "s"))
+        rows.append(Row(f"Fig. 7   plan ({i + 1}) executed time", r["executed_time_s"], None, "s"))
     return rows, paths
 
 
@@ -238,7 +245,7 @@ def step_example_2(outdir: Path, seed: int, fresh: bool = False) -> tuple[list[R
     """Fig. 8: many trajectories of Example 2 (§V-C) and their P against time."""
     import matplotlib.pyplot as plt
 
-    from .examples import example_2, walking_time
+    from .examples import example_2
     from .plots import plot_plans_panel, plot_time_probability
     from .results import example_plans
 
@@ -247,7 +254,7 @@ def step_example_2(outdir: Path, seed: int, fresh: bool = False) -> tuple[list[R
     plot_plans_panel(a1, plans.example.world, list(plans.plans), lw=1.2, legend=True,
                      title="Example 2: plans from a μ sweep (white easy, yellow tough, green tougher, cyan toughest)")
     a1.legend(fontsize=7, loc="lower right", framealpha=0.9)
-    plot_time_probability(a2, list(plans.plans), time=walking_time, xlabel="planned walking time [s] (turns free, §IV-C)")
+    plot_time_probability(a2, list(plans.plans), time=lambda p: p.time, xlabel="planned time [s] (corners included)")
     a2.set_title("P(success) against time")
     fig.suptitle("Fig. 8  Multiple trajectories for a complex scenario with four terrain types")
     fig.tight_layout()
@@ -273,7 +280,7 @@ def step_example_3(outdir: Path, seed: int, fresh: bool = False) -> tuple[list[R
     ex = plans.example
     levels = risk_levels(plans)
     chosen = [levels["high"], levels["medium"], levels["low"]]
-    summary = study_summary(execution_study(plans, runs=200, seed=seed, fresh=fresh))
+    summary = study_summary(execution_study(plans, runs=200, seed=seed, fresh=fresh, write=fresh))
     fig, axes = plt.subplots(2, 2, figsize=(12, 8.4))
     for k, (ax, idx) in enumerate(zip(axes.flat, chosen)):
         risk = ("high", "medium", "low")[k]
@@ -289,10 +296,10 @@ def step_example_3(outdir: Path, seed: int, fresh: bool = False) -> tuple[list[R
     plt.close(fig)
 
     ex1 = example_plans(example_1())
-    summary1 = study_summary(execution_study(ex1, runs=200, seed=seed, fresh=fresh))
+    summary1 = study_summary(execution_study(ex1, runs=200, seed=seed))
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 5))
     plot_calibration(a1, summary1, label="Example 1 (ground truth pose)", color="tab:blue")
-    plot_calibration(a1, summary, label="Example 3 (5 cm localisation, 5 cm buffer)", color="tab:red")
+    plot_calibration(a1, summary, label="Example 3 (5 cm laser localisation)", color="tab:red")
     a1.legend(fontsize=8, loc="upper left")
     a1.set_title("Predicted against executed (200 runs per plan, 95 % intervals)")
     plot_pareto(a2, ex1.sweep, list(ex1.plans), label="Example 1", color="tab:blue")
@@ -311,12 +318,19 @@ def step_example_3(outdir: Path, seed: int, fresh: bool = False) -> tuple[list[R
             Row(f"Fig. 9   {risk} risk: planned P(success)", r["predicted_p"], None, "—"),
             Row(f"Fig. 9   {risk} risk: executed success rate ({int(r['runs'])} runs)", r["success_rate"],
                 1.0 if risk == "low" else None, "—"),
+            Row(f"Fig. 9   {risk} risk: planned time", r["predicted_time_s"], None, "s"),
             Row(f"Fig. 9   {risk} risk: executed time", r["executed_time_s"], paper_time[risk], "s"),
         ]
-    worst = float((summary1["predicted_p"] - summary1["success_rate"]).max())
-    rows.append(Row("eq. 7    Example 1: largest P(predicted) − P(executed)", worst, None, "—"))
-    rows.append(Row("eq. 7    Example 3: largest |P(predicted) − P(executed)|",
-                    float((summary["predicted_p"] - summary["success_rate"]).abs().max()), None, "—"))
+    high = summary.loc[chosen[0] + 1, "executed_time_s"]
+    for risk, idx in zip(("medium", "low"), chosen[1:]):
+        rows.append(Row(f"Fig. 9   {risk}/high executed time", summary.loc[idx + 1, "executed_time_s"] / high,
+                        paper_time[risk] / paper_time["high"], "—"))
+    both = [(summary1, "Example 1"), (summary.loc[[i + 1 for i in chosen]], "Example 3")]
+    dp = np.concatenate([(s["predicted_p"] - s["success_rate"]).to_numpy() for s, _ in both])
+    dt = np.concatenate([((s["predicted_time_s"] - s["executed_time_s"]) / s["executed_time_s"]).to_numpy() for s, _ in both])
+    rows.append(Row("eq. 7    Examples 1+3: mean |P(predicted) − P(executed)|", float(np.abs(dp).mean()), None, "—"))
+    rows.append(Row("eq. 7    Examples 1+3: largest |P(predicted) − P(executed)|", float(np.abs(dp).max()), None, "—"))
+    rows.append(Row("eq. 9    Examples 1+3: largest |t(planned) − t(executed)| / t", float(np.nanmax(np.abs(dt))), None, "—"))
     return rows, paths
 
 

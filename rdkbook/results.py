@@ -1,14 +1,18 @@
 """The paper's results, computed: the examples' distinct plans and their executions (§V, Figs. 7–9).
 
-Executing plans many times is the expensive part, so :func:`execution_study` keeps its results in
-``data/executions_<example>.csv`` (schema in ``data/EXECUTIONS.md``).  A cached table is used only
-when it was made for exactly the same plans (each plan's μ, probability and time), the same number
-of runs and the same seed; otherwise the study is run again and the file rewritten.  Pass
-``fresh=True`` (``rdkbook reproduce --fresh``) to always recompute.
+Executing plans many times is the expensive part, so :func:`execution_study` reads its results
+from ``data/executions_<example>.csv`` (schema in ``data/EXECUTIONS.md``).  Each plan's rows carry a
+:func:`study_key`: a hash of everything that changes an execution — the source of the simulator,
+gait, terrain, controller and execution modules, the controllers' parameters, the world (obstacles,
+terrain, resolution), the plan's lines and start, the localisation error, the seed and the number
+of runs.  A cached plan whose key differs is **never used**: it is executed again in memory.  The
+shipped tables are written only when asked (``write=True``; ``rdkbook reproduce --fresh``).
 """
 
 from __future__ import annotations
 
+import hashlib
+import inspect
 from concurrent.futures import Executor
 from dataclasses import dataclass
 from pathlib import Path
@@ -23,11 +27,11 @@ from .planner import Plan
 from .success import clopper_pearson
 
 __all__ = ["ExamplePlans", "example_plans", "risk_levels", "execution_study", "study_summary", "DATA_DIR",
-           "EXECUTION_COLUMNS"]
+           "EXECUTION_COLUMNS", "study_key", "simulator_fingerprint"]
 
 DATA_DIR = Path(__file__).resolve().parent.parent / "data"
 EXECUTION_COLUMNS = ("example", "plan", "mu", "plan_key", "predicted_p", "predicted_time_s", "seed",
-                     "localisation_sigma", "run", "success", "collided", "completed", "time_s")
+                     "localisation_sigma", "run", "success", "collided", "completed", "time_s", "study_key")
 
 
 @dataclass(frozen=True)
@@ -85,6 +89,35 @@ def _plan_key(mu: float, plan: Plan) -> str:
     return f"{mu:.6g}|{plan.p_success:.6f}|{plan.time:.4f}"
 
 
+def simulator_fingerprint(controllers=None) -> str:
+    """A hash of the code and parameters that decide how a plan executes: the source of
+    :mod:`rdkbook.gait`, :mod:`rdkbook.terrain`, :mod:`rdkbook.vehicle`, :mod:`rdkbook.controller`
+    and :mod:`rdkbook.execute`, and the controllers (default :data:`rdkbook.controller.CONTROLLERS`)."""
+    from . import controller, execute, gait, terrain, vehicle
+
+    h = hashlib.sha256()
+    for module in (gait, terrain, vehicle, controller, execute):
+        h.update(inspect.getsource(module).encode())
+    table = controller.CONTROLLERS if controllers is None else controllers
+    h.update(repr(sorted((name, repr(c)) for name, c in table.items())).encode())
+    return h.hexdigest()
+
+
+def study_key(plan: Plan, world, *, runs: int, seed: int, localisation_sigma: float, controllers=None) -> str:
+    """The cache key of one plan's execution study (16 hex digits): :func:`simulator_fingerprint`,
+    the world's grids, the plan's execution lines (:func:`rdkbook.execute.plan_segments`) and start,
+    ``localisation_sigma``, ``seed`` and ``runs``."""
+    from .execute import plan_segments
+
+    h = hashlib.sha256(simulator_fingerprint(controllers).encode())
+    h.update(np.ascontiguousarray(world.obstacle).tobytes())
+    h.update(np.ascontiguousarray(world.terrain).tobytes())
+    h.update(repr((tuple(world.terrains), float(world.resolution), world.shape)).encode())
+    lines = [(s.start, s.end, s.controller) for s in plan_segments(plan)]
+    h.update(repr((lines, tuple(plan.start), float(localisation_sigma), int(seed), int(runs))).encode())
+    return h.hexdigest()[:16]
+
+
 def execution_study(
     plans: ExamplePlans,
     indices=None,
@@ -95,10 +128,13 @@ def execution_study(
     jobs: int | None = None,
     cache: bool = True,
     fresh: bool = False,
+    write: bool = False,
     path: str | Path | None = None,
+    controllers=None,
 ) -> pd.DataFrame:
-    """Execute the chosen plans ``runs`` times each on the example's world (cached), with the
-    example's localisation error (:attr:`rdkbook.examples.Example.localisation_sigma`).
+    """Execute the chosen plans ``runs`` times each on the example's world, with the example's
+    localisation error (:attr:`rdkbook.examples.Example.localisation_sigma`), reusing a cached
+    table where its :func:`study_key` matches.
 
     Parameters
     ----------
@@ -110,11 +146,15 @@ def execution_study(
     executor, jobs
         Passed to :func:`rdkbook.execute.monte_carlo`.
     cache : bool
-        Read and write ``data/executions_<example>.csv``.
+        Read the cached table (``data/executions_<example>.csv`` or ``path``).
     fresh : bool
-        Ignore a cached table.
+        Ignore the cache: execute every plan.
+    write : bool
+        Write the table to ``path`` (default the shipped cache) — an explicit regeneration.
     path : path, optional
         Another cache file.
+    controllers : dict, optional
+        Controllers by name for the execution (default :data:`rdkbook.controller.CONTROLLERS`).
 
     Returns
     -------
@@ -123,33 +163,43 @@ def execution_study(
     """
     ex = plans.example
     indices = list(range(len(plans.plans))) if indices is None else list(indices)
-    keys = {i: _plan_key(plans.mus[i], plans.plans[i]) for i in indices}
     path = Path(path) if path is not None else DATA_DIR / f"executions_{ex.name}.csv"
+    keys = {i: study_key(plans.plans[i], ex.world, runs=runs, seed=seed + 1000 * i,
+                         localisation_sigma=ex.localisation_sigma, controllers=controllers) for i in indices}
+    cached = None
     if cache and not fresh and path.exists():
-        cached = pd.read_csv(path)
-        ok = (set(cached["plan"]) == {i + 1 for i in indices}
-              and all(set(cached.loc[cached["plan"] == i + 1, "plan_key"]) == {keys[i]} for i in indices)
-              and (cached.groupby("plan")["run"].nunique() == runs).all() and set(cached["seed"]) == {seed}
-              and "localisation_sigma" in cached and set(cached["localisation_sigma"]) == {ex.localisation_sigma})
-        if ok:
-            return cached
+        cached = pd.read_csv(path, dtype={"study_key": str})
+        if "study_key" not in cached.columns:
+            cached = None
     frames = []
     for i in indices:
+        if cached is not None:
+            rows = cached[(cached["plan"] == i + 1) & (cached["study_key"] == keys[i])]
+            if len(rows) == runs and set(rows["run"]) == set(range(runs)):
+                frames.append(rows)
+                continue
         plan = plans.plans[i]
         executions = monte_carlo(plan, ex.world, runs, seed=seed + 1000 * i, executor=executor, jobs=jobs,
-                                 localisation_sigma=ex.localisation_sigma)
+                                 localisation_sigma=ex.localisation_sigma, controllers=controllers)
         frames.append(pd.DataFrame({
-            "example": ex.name, "plan": i + 1, "mu": plans.mus[i], "plan_key": keys[i],
+            "example": ex.name, "plan": i + 1, "mu": plans.mus[i], "plan_key": _plan_key(plans.mus[i], plan),
             "predicted_p": plan.p_success, "predicted_time_s": plan.time, "seed": seed,
-            "localisation_sigma": ex.localisation_sigma, "run": [e.run for e in executions], "success": [e.success for e in executions],
-            "collided": [e.collided for e in executions], "completed": [e.completed for e in executions],
-            "time_s": [e.time for e in executions],
+            "localisation_sigma": ex.localisation_sigma, "run": [e.run for e in executions],
+            "success": [e.success for e in executions], "collided": [e.collided for e in executions],
+            "completed": [e.completed for e in executions], "time_s": [e.time for e in executions],
+            "study_key": keys[i],
         }))
-    table = pd.concat(frames, ignore_index=True)
-    if cache:
+    table = pd.concat(frames, ignore_index=True).loc[:, list(EXECUTION_COLUMNS)]
+    if write:
         write_csv_atomic(table, path, "%.6g")
-        return pd.read_csv(path)  # the same types whether computed now or read from the cache
-    return table
+        return pd.read_csv(path, dtype={"study_key": str})  # the same types whether computed now or read from the cache
+    # the same types as a table read back from CSV
+    import io
+
+    buffer = io.StringIO()
+    table.to_csv(buffer, index=False, float_format="%.6g")
+    buffer.seek(0)
+    return pd.read_csv(buffer, dtype={"study_key": str})
 
 
 def study_summary(table: pd.DataFrame, confidence: float = 0.95) -> pd.DataFrame:

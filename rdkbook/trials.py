@@ -43,7 +43,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .controller import CONTROLLERS, Segment, controller_by_name, follow_line, follow_segments, line_errors
+from .controller import CONTROLLERS, Localisation, Segment, controller_by_name, follow_line, follow_segments, line_errors
 from .io import write_csv_atomic
 from .terrain import TERRAIN_ORDER, terrain_by_name
 from .vehicle import RDK, Hexapod, VehicleParams
@@ -103,6 +103,7 @@ class TrialSpec:
     length: float = 2.0
     protocol: str = "steady"
     heading_offset: float = 0.0
+    localisation_sigma: float = 0.0
 
 
 def _run_seed(seed: int, controller: str, terrain: str, run: int) -> np.random.SeedSequence:
@@ -127,11 +128,16 @@ def run_trial(spec: TrialSpec, params: VehicleParams = RDK) -> pd.DataFrame:
     terrain = terrain_by_name(spec.terrain)
     controller = controller_by_name(spec.controller)
     logged = dataclasses.replace(params, log_interval=LOG_INTERVAL)
-    rng = np.random.default_rng(_run_seed(spec.seed, spec.controller, spec.terrain, spec.run))
+    run_seed = _run_seed(spec.seed, spec.controller, spec.terrain, spec.run)
+    rng = np.random.default_rng(run_seed)
+    # the localisation error's own stream, independent of the dynamics noise
+    pose_rng = np.random.default_rng(run_seed.spawn(1)[0]) if spec.localisation_sigma > 0 else None
+    estimate = Localisation(spec.localisation_sigma, pose_rng) if pose_rng is not None else None
     segment = Segment((0.0, 0.0), (spec.length, 0.0), spec.controller)
     if spec.protocol == "steady":
         robot = Hexapod(rng, logged, terrain, start=(-RUN_UP, 0.0, 0.0))
-        follow_line(robot, Segment((-RUN_UP, 0.0), (spec.length, 0.0), spec.controller), controller)
+        follow_line(robot, Segment((-RUN_UP, 0.0), (spec.length, 0.0), spec.controller), controller,
+                    localisation=estimate)
         traj = robot.trajectory()
         along, e, heading_error = line_errors(segment, traj.x, traj.y, traj.theta)
         entered = np.flatnonzero(along >= 0)
@@ -143,7 +149,8 @@ def run_trial(spec: TrialSpec, params: VehicleParams = RDK) -> pd.DataFrame:
         origin = (-RUN_UP * math.cos(phi), -RUN_UP * math.sin(phi))
         robot = Hexapod(rng, logged, terrain, start=(origin[0], origin[1], phi))
         run = follow_segments(robot, [Segment(origin, (0.0, 0.0), spec.controller), segment],
-                              controllers={spec.controller: controller}, stop_on_contact=False)
+                              controllers={spec.controller: controller}, stop_on_contact=False,
+                              localisation_sigma=spec.localisation_sigma, pose_rng=pose_rng)
         traj = robot.trajectory()
         along, e, heading_error = line_errors(segment, traj.x, traj.y, traj.theta)
         corner_time = run.segments[1].start_time if len(run.segments) > 1 else math.inf
@@ -179,6 +186,7 @@ def characterize(
     jobs: int = 1,
     executor: Executor | None = None,
     progress: bool = False,
+    localisation_sigma: float = 0.0,
 ) -> pd.DataFrame:
     """The §III-D experiment: ``runs`` trials per (controller, terrain) and protocol, as one trial table.
 
@@ -200,7 +208,13 @@ def characterize(
         Where to run the trials (e.g. a Dask client's executor).
     progress : bool
         Show a progress bar.
+    localisation_sigma : float
+        The controllers steer by a position estimate with this error [m] (the laser localisation
+        of §V-D, :class:`rdkbook.controller.Localisation`); 0: ground truth, as with the paper's
+        Vicon.  The logged poses are always the ground truth.
     """
+    if not (math.isfinite(localisation_sigma) and localisation_sigma >= 0):
+        raise ValueError(f"localisation_sigma={localisation_sigma!r} m must be ≥ 0")
     if runs < 1:
         raise ValueError(f"runs={runs} must be at least 1")
     if jobs < 1:
@@ -212,9 +226,10 @@ def characterize(
     for c in controllers:
         controller_by_name(c)
     controllers, terrains = tuple(controllers), tuple(terrains)
-    specs = [TrialSpec(c, t, r, seed, length) for t in terrains for c in controllers for r in range(runs)]
-    specs += [TrialSpec(c, t, runs + r, seed, length, "corner", CORNER_OFFSETS[r % len(CORNER_OFFSETS)])
-              for t in terrains for c in controllers for r in range(runs)]
+    specs = [TrialSpec(c, t, r, seed, length, localisation_sigma=localisation_sigma)
+             for t in terrains for c in controllers for r in range(runs)]
+    specs += [TrialSpec(c, t, runs + r, seed, length, "corner", CORNER_OFFSETS[r % len(CORNER_OFFSETS)],
+                        localisation_sigma) for t in terrains for c in controllers for r in range(runs)]
     specs.sort(key=lambda s: (terrains.index(s.terrain), controllers.index(s.controller), s.run))
     chunk = max(1, runs // 2)
     batches = [specs[i:i + chunk] for i in range(0, len(specs), chunk)]

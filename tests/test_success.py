@@ -227,13 +227,23 @@ def test_success_cli_bad_input(tmp_path, capsys):
     assert "missing column" in capsys.readouterr().err
 
 
-def test_approximation_checks_are_consistent():
-    trials = read_trials()
-    chain = chain_check(trials, resamples=50)
-    assert np.allclose(chain["p_conditional"], chain["p_direct"])  # the exact chain is the direct estimate
-    assert (chain["product_low"] <= chain["p_product"] + 1e-12).all()
-    lengths = length_scaling_check(trials, lengths=(1.0,))
-    assert np.allclose(lengths["p_direct"].fillna(-1), lengths["p_scaled"].fillna(-1))  # l = L: exact
+def test_eq8_scaling_to_half_a_section_on_hand_made_runs():
+    """Errors that grow linearly from the line: over 0.5 m more runs stay within δ than over 1 m, and
+    eq. 8 scales the 1 m estimate by the exponent l/L = 0.5 (a larger probability, not P²)."""
+    rows = []
+    for run, slope in enumerate(np.linspace(0.02, 0.2, 30)):
+        for i in range(11):
+            e = slope * 0.1 * i
+            rows.append({"run": run, "controller": "slow", "terrain": "carpet", "time_s": 0.25 * i,
+                         "x_m": 0.1 * i, "y_m": e, "theta_rad": 0.0, "along_m": 0.1 * i, "cross_track_m": e,
+                         "heading_error_rad": 0.0})
+    table = pd.DataFrame(rows, columns=list(COLUMNS))
+    n, k = raw_success(cut_sections(table, 1.0, footprint=(0, 0)), "slow", "carpet", [0.05])
+    p_one = k[0] / n[0]
+    assert p_one == pytest.approx(np.mean(np.linspace(0.02, 0.2, 30) < 0.05))
+    checks = length_scaling_check(table, base_length=1.0, lengths=(0.5,), delta=(0.05,)).iloc[0]
+    assert checks["p_scaled"] == pytest.approx(p_one ** 0.5)
+    assert checks["p_direct"] > p_one
 
 
 def test_corridor_geometry_and_run():

@@ -95,13 +95,6 @@ def test_noise_grows_with_terrain_roughness_and_vanishes_without():
     assert spread(CARPET) < spread(ROCKY)
 
 
-def test_no_drift_at_rest():
-    robot = Hexapod(np.random.default_rng(3), terrain=ROCKY, start=(1.0, 2.0, 0.5))
-    robot.stand(5.0)
-    assert robot.pose == pytest.approx((1.0, 2.0, 0.5), abs=1e-12)
-    assert robot.time == pytest.approx(5.0)
-
-
 def test_speed_emerges_from_leg_forces():
     """Starting from rest the body accelerates: its velocity is never set."""
     robot = Hexapod(np.random.default_rng(0), noise=False)

@@ -1,0 +1,251 @@
+"""Plans that keep their promises (issue 9): one world, one corridor, one turn model, honest sections,
+cache keys that cover what they cache."""
+
+import dataclasses
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from rdkbook.approximations import chain_check
+from rdkbook.controller import CONTROLLERS, FAST_CONTROLLER, Segment, follow_segments
+from rdkbook.execute import execute_segments
+from rdkbook.gait import FAST, SLOW, GaitCommand
+from rdkbook.lattice import RDK_FOOTPRINT, LatticeParams
+from rdkbook.maps import map_from_boxes
+from rdkbook.planner import Planner, synthetic_model
+from rdkbook.success import cut_sections, estimate_success, lateral_deviation, raw_success
+from rdkbook.terrain import CARPET, ROCKY
+from rdkbook.trials import COLUMNS, TrialSpec, run_trial
+from rdkbook.vehicle import Hexapod
+
+
+# ---------------------------------------------------------------------- one world
+def test_walking_off_the_map_is_a_collision():
+    """The simulated world ends where the map ends, as in the planner's configuration space."""
+    m = map_from_boxes(2.0, 1.0, 0.05, ("carpet",), [], [])
+    out = execute_segments([Segment((0.5, 0.5), (3.0, 0.5), "fast")], m, (0.5, 0.5, 0.0), seed=0)
+    assert out.collided and not out.success
+    # and the same line inside the map is fine
+    inside = execute_segments([Segment((0.5, 0.5), (1.4, 0.5), "fast")], m, (0.5, 0.5, 0.0), seed=0)
+    assert inside.success
+    # without the edges (the old world) the robot walks off unharmed
+    robot = Hexapod(np.random.default_rng(0), terrain=m.terrain_map(), obstacles=m.obstacles(edges=False),
+                    start=(0.5, 0.5, 0.0))
+    run = follow_segments(robot, [Segment((0.5, 0.5), (3.0, 0.5), "fast")])
+    assert not run.collided
+
+
+def test_a_buffer_buffers_the_map_edge_too():
+    m = map_from_boxes(2.0, 1.0, 0.05, ("carpet",), [], [])
+    buffered = m.inflated(0.05)
+    assert buffered.obstacle[0].all() and buffered.obstacle[-1].all()
+    assert buffered.obstacle[:, 0].all() and buffered.obstacle[:, -1].all()
+    assert not buffered.obstacle[1:-1, 1:-1].any()
+
+
+# ---------------------------------------------------------------------- one corridor
+def _outline_reach(e, theta, length, width):
+    """Largest lateral coordinate of the rectangle's corners, less its half-width at θ = 0."""
+    a, b = length / 2, width / 2
+    corners = [(sx * a, sy * b) for sx in (-1, 1) for sy in (-1, 1)]
+    reach = max(abs(e + x * math.sin(theta) + y * math.cos(theta)) for x, y in corners)
+    return reach - b
+
+
+@pytest.mark.parametrize("e", [0.0, 0.03, -0.04])
+@pytest.mark.parametrize("theta", [0.0, math.radians(5), math.radians(-12), math.radians(40)])
+def test_lateral_deviation_is_how_far_the_outline_reaches_past_its_nominal_place(e, theta):
+    got = float(lateral_deviation(e, theta, (0.5, 0.4)))
+    assert got == pytest.approx(_outline_reach(e, theta, 0.5, 0.4), abs=1e-12)
+    # a point robot: the paper's |e|
+    assert float(lateral_deviation(e, theta, (0.0, 0.0))) == pytest.approx(abs(e))
+
+
+def test_yaw_alone_leaves_the_corridor():
+    """5° of yaw on the line swings the RDK's corner 2.0 cm out: a 1.5 cm corridor fails."""
+    assert float(lateral_deviation(0.0, math.radians(5), RDK_FOOTPRINT)) == pytest.approx(
+        0.25 * math.sin(math.radians(5)) - 0.2 * (1 - math.cos(math.radians(5))))
+    rows = [{"run": 0, "controller": "slow", "terrain": "carpet", "time_s": 0.1 * i, "x_m": 0.1 * i, "y_m": 0.0,
+             "theta_rad": math.radians(5), "along_m": 0.1 * i, "cross_track_m": 0.0,
+             "heading_error_rad": math.radians(5)} for i in range(11)]
+    df = pd.DataFrame(rows, columns=list(COLUMNS))
+    n_start, n_stay = raw_success(cut_sections(df, 1.0, footprint=(0.5, 0.4)), "slow", "carpet", [0.015, 0.03])
+    assert n_stay.tolist() == [0, 1] and n_start.tolist() == [0, 1]
+    # the same table scored for a point robot succeeds at any δ > 0
+    n_start, n_stay = raw_success(cut_sections(df, 1.0, footprint=(0, 0)), "slow", "carpet", [0.015])
+    assert n_stay.tolist() == [1]
+
+
+# ---------------------------------------------------------------------- honest sections
+def _corner_run(run, heading, errors, step=0.1):
+    """A corner run: samples every ``step`` m of progress, with the given heading errors and |e|."""
+    return [{"run": run, "controller": "fast", "terrain": "carpet", "time_s": 0.2 * i, "x_m": i * step,
+             "y_m": e, "theta_rad": h, "along_m": i * step, "cross_track_m": e, "heading_error_rad": h,
+             "protocol": "corner"} for i, (h, e) in enumerate(zip(heading, errors))]
+
+
+def test_corner_sections_start_when_the_turn_in_place_ends():
+    turning = [math.radians(40), math.radians(30), math.radians(20)]  # turning in place, along stays 0
+    walking = [math.radians(12)] + [0.0] * 14
+    rows = [{**r, "along_m": 0.0, "x_m": 0.0} for r in _corner_run(0, turning, [0.0] * 3)]
+    rows += [{**r, "time_s": r["time_s"] + 0.6} for r in _corner_run(0, walking, [0.01] * 15)]
+    steady = [{"run": 1, "controller": "fast", "terrain": "carpet", "time_s": 0.1 * i, "x_m": 0.1 * i - 0.05,
+               "y_m": 0.0, "theta_rad": 0.0, "along_m": 0.1 * i - 0.05, "cross_track_m": 0.0,
+               "heading_error_rad": 0.0, "protocol": "steady"} for i in range(22)]
+    df = pd.DataFrame(rows + steady)
+    s = cut_sections(df, 1.0, footprint=(0.5, 0.4))
+    kinds = dict(zip(s.run, s.start))
+    assert kinds[0] == "corner" and list(s.start).count("steady") == 2
+    corner = int(np.flatnonzero(s.start == "corner")[0])
+    # it starts at the first sample within θ_max (12°), not during the turn (40°)
+    assert s.start_error[corner] == pytest.approx(0.01)
+    assert s.max_error[corner] == pytest.approx(float(lateral_deviation(0.01, math.radians(12), (0.5, 0.4))))
+    assert s.duration[corner] == pytest.approx(2.0)  # 1 m at 0.1 m per 0.2 s
+
+
+def test_steady_trials_enter_the_line_walking_and_corner_trials_turn_first():
+    steady = run_trial(TrialSpec("fast", "carpet", 0, 0, 2.0))
+    assert steady["along_m"].iloc[0] < 0 <= steady["along_m"].iloc[1]
+    # entering the measured line the robot is already at speed
+    v0 = (steady["along_m"].iloc[3] - steady["along_m"].iloc[1]) / (steady["time_s"].iloc[3] - steady["time_s"].iloc[1])
+    assert v0 > 0.5
+    corner = run_trial(TrialSpec("fast", "carpet", 38, 0, 2.0, "corner", math.radians(45)))
+    assert (corner["protocol"] == "corner").all()
+    assert abs(corner["heading_error_rad"].iloc[0]) > math.radians(30)
+    assert abs(corner["heading_error_rad"].iloc[-1]) < math.radians(15)
+
+
+def test_first_sections_after_a_corner_are_scored_apart_and_are_harder():
+    from rdkbook.trials import read_trials
+
+    est = estimate_success(read_trials())
+    t = est.table
+    for c, terrain in (("fast", "carpet"), ("slow", "rocky")):
+        steady = t[(t.start == "steady") & (t.controller == c) & (t.terrain == terrain)].set_index("delta_m")
+        corner = t[(t.start == "corner") & (t.controller == c) & (t.terrain == terrain)].set_index("delta_m")
+        assert steady["n_start"].max() == 76 and corner["n_start"].max() == 38
+        assert corner.loc[0.1, "p_raw"] < steady.loc[0.1, "p_raw"]
+        assert corner["speed_m_s"].iloc[0] < steady["speed_m_s"].iloc[0]
+
+
+# ---------------------------------------------------------------------- one turn model
+def test_a_planned_corner_costs_what_the_controller_spends_turning():
+    """On an L-shaped corridor the plan turns once; its turn time is (|Δθ| − θ_max)/ω + overhead."""
+    obstacles = [(0.0, 2.0, 0.0, 0.6), (2.7, 3.0, 0.0, 3.0), (0.0, 2.0, 1.4, 3.0)]
+    m = map_from_boxes(3.0, 3.0, 0.05, ("carpet",), obstacles, [])
+    for rate in (0.2, 1.0):
+        pl = Planner(m, RDK_FOOTPRINT, synthetic_model(), LatticeParams(turn_rate=rate))
+        p = pl.plan((0.4, 1.0, 0.0), (2.3, 2.5, math.pi / 2), 0.0)
+        assert p.found
+        turns = [s for s in p.segments if s.controller == "turn_in_place"]
+        assert len(turns) >= 1
+        total = sum(abs(math.remainder(s.end[2] - s.start[2], 2 * math.pi)) for s in turns)
+        assert total == pytest.approx(math.pi / 2, abs=1e-9)
+        expected = sum((abs(math.remainder(s.end[2] - s.start[2], 2 * math.pi)) - math.radians(15)) / rate + 0.25
+                       for s in turns)
+        assert sum(s.time for s in turns) == pytest.approx(expected)
+
+
+def test_free_turns_are_the_ablation_not_the_default():
+    from rdkbook.examples import EXAMPLES
+
+    assert LatticeParams().charge_turns
+    for make in EXAMPLES.values():
+        assert make().params.charge_turns, make().name
+
+
+def test_no_line_after_a_corner_is_shorter_than_the_follower_can_walk():
+    from rdkbook.examples import example_1
+
+    ex = example_1()
+    pl = Planner(ex.map, ex.footprint, synthetic_model(), ex.params)
+    half_step = 0.5 * FAST_CONTROLLER.speed * FAST.period / 2
+    for mu in (0.0, 5.0, 50.0):
+        from rdkbook.execute import plan_segments
+
+        p = pl.plan(ex.start, ex.goal, mu)
+        lines = []
+        for s in plan_segments(p):
+            if lines and abs(math.remainder(math.atan2(s.end[1] - s.start[1], s.end[0] - s.start[0]) - lines[-1][0],
+                                            2 * math.pi)) < 1e-6:
+                lines[-1][1] += s.length
+            else:
+                lines.append([math.atan2(s.end[1] - s.start[1], s.end[0] - s.start[0]), s.length])
+        # every line that starts at a corner is at least one exit long (the first line, from rest at
+        # the start, may be a single step before the first corner: the follower turns at the start)
+        assert all(length > 2 * half_step for _, length in lines[1:]), lines
+
+
+# ---------------------------------------------------------------------- the cache key
+def test_study_key_covers_simulator_world_plan_seed_and_runs():
+    from rdkbook.examples import example_1
+    from rdkbook.results import study_key
+
+    ex = example_1()
+    p = Planner(ex.map, ex.footprint, synthetic_model(), ex.params).plan(ex.start, ex.goal, 0.0)
+    base = dict(runs=200, seed=0, localisation_sigma=0.0)
+    key = study_key(p, ex.world, **base)
+    assert key == study_key(p, ex.world, **base)
+    assert key != study_key(p, ex.world, **{**base, "runs": 201})
+    assert key != study_key(p, ex.world, **{**base, "seed": 1})
+    assert key != study_key(p, ex.world, **{**base, "localisation_sigma": 0.05})
+    slower_turns = dict(CONTROLLERS, fast=dataclasses.replace(FAST_CONTROLLER, rise_time=2.0))
+    assert key != study_key(p, ex.world, **base, controllers=slower_turns)
+    other_world = ex.world.inflated(0.05)
+    assert key != study_key(p, other_world, **base)
+
+
+def test_a_stale_cached_study_is_recomputed_never_used(tmp_path, monkeypatch):
+    from rdkbook import results
+    from rdkbook.examples import example_3
+
+    plans = results.ExamplePlans(example_3(), (0.0,), (Planner(example_3().map, RDK_FOOTPRINT, synthetic_model())
+                                                     .plan(example_3().start, example_3().goal, 0.0),), ())
+    path = tmp_path / "study.csv"
+    first = results.execution_study(plans, runs=2, path=path, write=True, jobs=1)
+    calls = []
+    real = results.monte_carlo
+    monkeypatch.setattr(results, "monte_carlo", lambda *a, **k: calls.append(1) or real(*a, **k))
+    again = results.execution_study(plans, runs=2, path=path, jobs=1)
+    assert calls == [] and again.equals(first)
+    # a simulator parameter changes: the cached rows no longer match and are not used
+    tweaked = dict(CONTROLLERS, fast=dataclasses.replace(FAST_CONTROLLER, rise_time=2.5))
+    results.execution_study(plans, runs=2, path=path, jobs=1, controllers=tweaked)
+    assert calls == [1]
+    # and nothing was written without write=True
+    assert pd.read_csv(path, dtype={"study_key": str}).equals(first)
+
+
+# ---------------------------------------------------------------------- behaviour, not tautologies
+def test_eq7_product_is_a_lower_bound_when_failures_persist():
+    """Runs whose error is the same all along (a run that stays in section 1 stays in section 2):
+    the planner's pooled P(S̃(L))² (eqs. 7–8) underestimates the direct P of staying over both
+    sections (0.444 against 0.5), and the section-by-section chain (eq. 6) is exact."""
+    rows = []
+    for run, e in enumerate(np.linspace(0.0, 0.2, 40)):
+        for i in range(21):
+            rows.append({"run": run, "controller": "slow", "terrain": "carpet", "time_s": 0.25 * i,
+                         "x_m": 0.1 * i, "y_m": e * min(1.0, i / 2), "theta_rad": 0.0, "along_m": 0.1 * i,
+                         "cross_track_m": e * min(1.0, i / 2), "heading_error_rad": 0.0})
+    df = pd.DataFrame(rows, columns=list(COLUMNS))
+    chain = chain_check(df, delta=(0.1,), resamples=20)
+    assert chain["p_direct"].iloc[0] == pytest.approx(0.5)
+    assert chain["p_pooled"].iloc[0] == pytest.approx((40 / 60) ** 2)
+    assert chain["p_product"].iloc[0] == pytest.approx(0.5)
+
+
+def test_footfall_noise_grows_with_speed_and_roughness():
+    """The spread of an open-loop walk: faster and rougher spread more (the v(κ, ρ, u) of eq. 1)."""
+    def spread(gait, terrain):
+        ys = []
+        for seed in range(6):
+            robot = Hexapod(np.random.default_rng(seed), terrain=terrain)
+            for _ in range(12):
+                robot.half_cycle(GaitCommand(gait))
+            ys.append(robot.pose[1])
+        return float(np.std(ys))
+
+    assert spread(SLOW, CARPET) < spread(SLOW, ROCKY)
+    assert spread(SLOW, ROCKY) < spread(FAST, ROCKY)
