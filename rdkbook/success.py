@@ -287,7 +287,8 @@ def lateral_deviation(cross_track, heading_error, footprint=None) -> np.ndarray:
 class Sections:
     """The characteristic-length sections of a trial table (paper §V-A), scored on ``e′``.
 
-    ``steady`` runs are cut into consecutive sections ``[kL, (k+1)L)`` along their line; a run that
+    ``steady`` runs (and, for comparison, ``rest`` runs: their sections are labelled ``rest``) are
+    cut into consecutive sections ``[kL, (k+1)L)`` along their line; a run that
     does not reach the end of a section does not contribute it.  A ``corner`` run contributes one
     section: from the first sample at which its heading error is within ``θ_max`` (the turn in
     place is over) to ``L`` further along.  For each section the table keeps where it starts —
@@ -382,7 +383,7 @@ def cut_sections(df, length: float = 1.0, footprint=None, max_heading_error: flo
             e1 = float(np.interp(a1, progress, dev))
             emax = max(e0, e1, float(dev[inside].max()) if inside.any() else 0.0)
             duration = float(np.interp(a1, progress, time) - np.interp(a0, progress, time))
-            add(c, t, r, k, e0, emax, "steady", duration)
+            add(c, t, r, k, e0, emax, "rest" if str(g["protocol"].iloc[0]) == "rest" else "steady", duration)
     if not cols["run"]:
         raise ValueError(f"no run reaches the characteristic length L={length} m: runs are shorter than L")
     return Sections(

@@ -84,8 +84,9 @@ DEFAULT_TRIALS_PATH = Path(__file__).resolve().parent.parent / "data" / "trials.
 LOG_INTERVAL = 0.05
 #: The robot starts from rest; its speed is measured after this long [s].
 SPEED_SETTLE_TIME = 1.0
-#: The trial protocols: runs entering the line walking, and runs starting after a corner.
-PROTOCOLS: tuple[str, ...] = ("steady", "corner")
+#: The trial protocols: runs entering the line walking, runs starting after a corner, and (for
+#: comparison only, not run by default) the paper's runs from rest on the line.
+PROTOCOLS: tuple[str, ...] = ("steady", "corner", "rest")
 #: Length [m] of the run-up before the measured line of a ``steady`` run.
 RUN_UP = 1.0
 #: Initial heading offsets [rad] of the ``corner`` runs, used in turn (run r takes entry r mod 4).
@@ -104,6 +105,7 @@ class TrialSpec:
     protocol: str = "steady"
     heading_offset: float = 0.0
     localisation_sigma: float = 0.0
+    turn_gait: "GaitParams | None" = None
 
 
 def _run_seed(seed: int, controller: str, terrain: str, run: int) -> np.random.SeedSequence:
@@ -120,6 +122,7 @@ def run_trial(spec: TrialSpec, params: VehicleParams = RDK) -> pd.DataFrame:
     meets it at ``spec.heading_offset``, and follow the two as a plan is followed
     (:func:`rdkbook.controller.follow_segments`: turn in place at the corner beyond ``θ_max``);
     the log starts with the last sample before the corner.
+    ``rest``: the paper's protocol, from rest on the line's start (for comparison).
     """
     import dataclasses
 
@@ -127,6 +130,8 @@ def run_trial(spec: TrialSpec, params: VehicleParams = RDK) -> pd.DataFrame:
         raise ValueError(f"protocol {spec.protocol!r} must be one of {', '.join(PROTOCOLS)}")
     terrain = terrain_by_name(spec.terrain)
     controller = controller_by_name(spec.controller)
+    if spec.turn_gait is not None:
+        controller = dataclasses.replace(controller, turn_gait=spec.turn_gait)
     logged = dataclasses.replace(params, log_interval=LOG_INTERVAL)
     run_seed = _run_seed(spec.seed, spec.controller, spec.terrain, spec.run)
     rng = np.random.default_rng(run_seed)
@@ -134,7 +139,13 @@ def run_trial(spec: TrialSpec, params: VehicleParams = RDK) -> pd.DataFrame:
     pose_rng = np.random.default_rng(run_seed.spawn(1)[0]) if spec.localisation_sigma > 0 else None
     estimate = Localisation(spec.localisation_sigma, pose_rng) if pose_rng is not None else None
     segment = Segment((0.0, 0.0), (spec.length, 0.0), spec.controller)
-    if spec.protocol == "steady":
+    if spec.protocol == "rest":
+        robot = Hexapod(rng, logged, terrain)
+        follow_line(robot, segment, controller, localisation=estimate)
+        traj = robot.trajectory()
+        along, e, heading_error = line_errors(segment, traj.x, traj.y, traj.theta)
+        first = 0
+    elif spec.protocol == "steady":
         robot = Hexapod(rng, logged, terrain, start=(-RUN_UP, 0.0, 0.0))
         follow_line(robot, Segment((-RUN_UP, 0.0), (spec.length, 0.0), spec.controller), controller,
                     localisation=estimate)
@@ -187,6 +198,8 @@ def characterize(
     executor: Executor | None = None,
     progress: bool = False,
     localisation_sigma: float = 0.0,
+    turn_gait=None,
+    protocols=("steady", "corner"),
 ) -> pd.DataFrame:
     """The §III-D experiment: ``runs`` trials per (controller, terrain) and protocol, as one trial table.
 
@@ -212,6 +225,10 @@ def characterize(
         The controllers steer by a position estimate with this error [m] (the laser localisation
         of §V-D, :class:`rdkbook.controller.Localisation`); 0: ground truth, as with the paper's
         Vicon.  The logged poses are always the ground truth.
+    turn_gait : GaitParams, optional
+        Another turn-in-place gait for the controllers (a sensitivity study).
+    protocols : sequence of str
+        Which of :data:`PROTOCOLS` to run.
     """
     if not (math.isfinite(localisation_sigma) and localisation_sigma >= 0):
         raise ValueError(f"localisation_sigma={localisation_sigma!r} m must be ≥ 0")
@@ -226,10 +243,19 @@ def characterize(
     for c in controllers:
         controller_by_name(c)
     controllers, terrains = tuple(controllers), tuple(terrains)
-    specs = [TrialSpec(c, t, r, seed, length, localisation_sigma=localisation_sigma)
-             for t in terrains for c in controllers for r in range(runs)]
-    specs += [TrialSpec(c, t, runs + r, seed, length, "corner", CORNER_OFFSETS[r % len(CORNER_OFFSETS)],
-                        localisation_sigma) for t in terrains for c in controllers for r in range(runs)]
+    bad = [p for p in protocols if p not in PROTOCOLS]
+    if bad or not protocols:
+        raise ValueError(f"protocols {list(protocols)!r} must be some of {', '.join(PROTOCOLS)}")
+    specs = []
+    if "steady" in protocols:
+        specs += [TrialSpec(c, t, r, seed, length, localisation_sigma=localisation_sigma, turn_gait=turn_gait)
+                  for t in terrains for c in controllers for r in range(runs)]
+    if "rest" in protocols:
+        specs += [TrialSpec(c, t, 2 * runs + r, seed, length, "rest", localisation_sigma=localisation_sigma,
+                            turn_gait=turn_gait) for t in terrains for c in controllers for r in range(runs)]
+    if "corner" in protocols:
+        specs += [TrialSpec(c, t, runs + r, seed, length, "corner", CORNER_OFFSETS[r % len(CORNER_OFFSETS)],
+                            localisation_sigma, turn_gait) for t in terrains for c in controllers for r in range(runs)]
     specs.sort(key=lambda s: (terrains.index(s.terrain), controllers.index(s.controller), s.run))
     chunk = max(1, runs // 2)
     batches = [specs[i:i + chunk] for i in range(0, len(specs), chunk)]

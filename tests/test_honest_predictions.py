@@ -249,3 +249,61 @@ def test_footfall_noise_grows_with_speed_and_roughness():
 
     assert spread(SLOW, CARPET) < spread(SLOW, ROCKY)
     assert spread(SLOW, ROCKY) < spread(FAST, ROCKY)
+
+
+# ---------------------------------------------------------------------- the promises, checked
+@pytest.fixture(scope="module")
+def validation_json():
+    """``rdkbook validate --json`` on the shipped studies, which must all match their keys."""
+    import contextlib
+    import io
+    import json
+
+    from rdkbook import results
+    from rdkbook.cli import main
+
+    real = results.monte_carlo
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("a shipped execution study is stale: run `rdkbook reproduce --fresh`")
+
+    results.monte_carlo = refuse
+    try:
+        out = io.StringIO()
+        with contextlib.redirect_stdout(out):
+            assert main(["validate", "--json"]) == 0
+    finally:
+        results.monte_carlo = real
+    return json.loads(out.getvalue())
+
+
+def test_validate_json_contract(validation_json):
+    d = validation_json
+    assert set(d) >= {"plans", "turn_rate"}
+    assert d["turn_rate"] == pytest.approx(0.2096)
+    keys = {"example", "label", "mu", "runs", "p_predicted", "p_executed", "p_executed_ci", "time_planned_s",
+            "time_executed_s", "length_m", "rough_length_m"}
+    assert all(set(c) >= keys for c in d["plans"])
+    ex1 = [c for c in d["plans"] if c["example"] == "example_1"]
+    ex3 = [c for c in d["plans"] if c["example"] == "example_3"]
+    assert [c["label"] for c in ex1] == [f"({i + 1})" for i in range(len(ex1))] and len(ex1) >= 5
+    assert [c["label"] for c in ex3] == ["high", "medium", "low"]
+    assert all(c["runs"] >= 200 for c in d["plans"])
+
+
+def test_plans_keep_their_promises(validation_json):
+    """Issue 9's targets: no plan optimistic, predictions tight, times within 15 %."""
+    plans = validation_json["plans"]
+    for c in plans:
+        assert c["p_predicted"] <= c["p_executed_ci"][1] + 0.03, c
+        assert abs(c["time_planned_s"] - c["time_executed_s"]) <= 0.15 * c["time_executed_s"], c
+    dp = [abs(c["p_predicted"] - c["p_executed"]) for c in plans]
+    assert np.mean(dp) <= 0.08 and max(dp) <= 0.15
+
+
+def test_example_3_times_in_the_papers_proportions(validation_json):
+    t = {c["label"]: c["time_executed_s"] for c in validation_json["plans"] if c["example"] == "example_3"}
+    assert abs(t["medium"] / t["high"] - 30.5 / 28) <= 0.15
+    assert abs(t["low"] / t["high"] - 33 / 28) <= 0.15
+    rough = {c["label"]: c["rough_length_m"] for c in validation_json["plans"] if c["example"] == "example_3"}
+    assert rough["low"] == 0 and rough["high"] > 0

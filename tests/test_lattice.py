@@ -210,15 +210,20 @@ def test_point_robot_clearance_is_the_distance_to_the_nearest_obstacle():
     assert cs.clearance[0, 0, 4] == pytest.approx(0.025)    # the map's edge is an obstacle too
 
 
-def test_footprint_terrain_is_the_roughest_under_the_footprint():
-    terrain = np.zeros((20, 20), dtype=int)
-    terrain[10, 15] = 1
-    cs = configuration_space(Map(np.zeros((20, 20), dtype=bool), terrain, ("carpet", "rocky"), 0.05),
-                             RDK_FOOTPRINT)
-    x, y = (10 + 0.5) * 0.05, (10 + 0.5) * 0.05
-    for k, theta in enumerate(HEADING_ANGLES):
-        expected = int(overlaps(RDK_FOOTPRINT, x, y, theta, 10, 15, 0.05))
-        assert cs.terrain[k, 10, 10] == expected
+def test_segment_terrain_is_that_under_its_centre_line():
+    """§IV-C: a segment is rough when its centre line touches rough terrain — not when a rock lies
+    anywhere under the outline (a footfall on one rock is not the rough-terrain table's six feet)."""
+    terrain = np.zeros((40, 40), dtype=int)
+    terrain[20, 25] = 1
+    m = Map(np.zeros((40, 40), dtype=bool), terrain, ("carpet", "rocky"), 0.05)
+    cs = configuration_space(m, RDK_FOOTPRINT)
+    assert cs.terrain[:, 20, 20].tolist() == [0] * 16      # the rock is under the outline, not the centre
+    assert cs.terrain[:, 20, 25].tolist() == [1] * 16
+    lat = build_lattice(m, RDK_FOOTPRINT, LatticeParams(steps=(1, 4)), cspace=cs)
+    for col, rough in ((22, 1), (20, 0)):   # heading 0, 4 steps: through col 25, or up to col 24
+        s = lat.state_id(0, 20, col)
+        four = [e for e in range(lat.indptr[s], lat.indptr[s + 1]) if lat.primitive[e] == 1]
+        assert len(four) == 1 and lat.class_terrain[lat.edge_class[four[0]]] == rough
 
 
 # ---------------------------------------------------------------------- edges
