@@ -142,6 +142,18 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_course(args: argparse.Namespace) -> int:
+    from .course import copy_course
+
+    copy = copy_course(args.dir, force=args.force, solutions=args.solutions)
+    notebooks = [f for f in copy.files if f.suffix == ".ipynb"]
+    print(f"{len(notebooks)} notebooks and {len(copy.files) - len(notebooks)} other files copied to {copy.folder}/")
+    for f in copy.files:
+        print(f"  {f}")
+    print(f"open the course with: jupyter lab {copy.folder}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="rdkbook", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -190,6 +202,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--time-budget", type=float, default=None, help="stop ARA* after this many seconds")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_cmd_plan)
+
+    p = sub.add_parser("course", help="copy the notebooks and the maps they read into DIR, a student's own copy")
+    p.add_argument("dir", metavar="DIR", help="folder for the copy (new or empty)")
+    p.add_argument("--force", action="store_true", help="overwrite the course's files in a non-empty DIR")
+    p.add_argument("--solutions", action="store_true", help="also copy the worked solutions (for teachers)")
+    p.set_defaults(func=_cmd_course)
     return parser
 
 

@@ -1,17 +1,206 @@
 """Interactive views for the notebooks (ipywidgets + matplotlib inline).
 
-Each factory returns the ``ipywidgets`` object that ``interact`` builds; sliders use
-``continuous_update=False`` so a view redraws once when the slider is released.  The computation
-behind every view is an ordinary :mod:`rdkbook` function.
+Every widget cell of the course is built from the few controls made here, so that all notebooks look
+and behave the same: μ (the risk weight of eq. 9, §IV-C) on one logarithmic slider whose range reaches
+every plan switch of Examples 1–3 (§V), units in every label, descriptions that are never cut, and
+integer pickers for run numbers. Sliders use ``continuous_update=False``: a view redraws once, when the
+slider is released.
+
+:func:`show` displays the controls with the figure of the default values. The figure is drawn once when
+the cell runs and goes into the cell's output twice: inside the live widget (an ``ipywidgets.Output``
+that every later change redraws) and as a plain ``image/png`` beside the widget in the same output, so
+that a notebook opened without a kernel — untrusted in JupyterLab, or on GitHub — still shows the
+figure instead of a widget's text representation. The computation behind every view is an ordinary
+:mod:`rdkbook` function.
 """
 
 from __future__ import annotations
+
+import base64
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
 from .gait import SLOW, GaitCommand, GaitParams
 
-__all__ = ["gait_explorer", "simulate_command", "noise_explorer"]
+__all__ = [
+    "MU_MIN",
+    "MU_MAX",
+    "STYLE",
+    "SLIDER_WIDTH",
+    "mu_slider",
+    "float_slider",
+    "int_slider",
+    "run_picker",
+    "choice",
+    "toggle",
+    "show",
+    "render_outputs",
+    "gait_explorer",
+    "simulate_command",
+    "noise_explorer",
+]
+
+MU_MIN = 0.01
+"""Smallest μ on the slider [s]: below every plan switch of Examples 1–3, the minimum-time plan."""
+MU_MAX = 1000.0
+"""Largest μ on the slider [s]: above every plan switch of Examples 1–3, the safest plan."""
+STYLE = {"description_width": "initial"}
+"""Descriptions get the width they need (no "theta_ma…")."""
+SLIDER_WIDTH = "600px"
+"""Wide enough that five decades of μ spread over a track one can drag along."""
+
+
+def _layout():
+    import ipywidgets as w
+
+    return w.Layout(width=SLIDER_WIDTH)
+
+
+def mu_slider(value: float = 5.0, *, description: str = "μ"):
+    """The risk weight μ of eq. 9 (seconds per unit of −log P) on a log slider from 0.01 to 1000.
+
+    The same slider in every notebook: ``μ`` as its label, 50 steps per decade, the value shown with
+    three significant digits.
+    """
+    import ipywidgets as w
+
+    if not MU_MIN <= value <= MU_MAX:
+        raise ValueError(f"mu_slider: value {value!r} outside [{MU_MIN:g}, {MU_MAX:g}]")
+    return w.FloatLogSlider(
+        value=value,
+        base=10,
+        min=float(np.log10(MU_MIN)),
+        max=float(np.log10(MU_MAX)),
+        step=0.02,
+        description=description,
+        tooltip="risk weight μ of eq. 9: J = t − μ log P, in seconds per unit of −log P",
+        readout_format=".3g",
+        continuous_update=False,
+        style=STYLE,
+        layout=_layout(),
+    )
+
+
+def float_slider(value: float, low: float, high: float, step: float, description: str, *, fmt: str = ".3g"):
+    """A linear slider; ``description`` names the quantity and its unit, e.g. ``"t_r [s]"``."""
+    import ipywidgets as w
+
+    return w.FloatSlider(
+        value=value, min=low, max=high, step=step, description=description, readout_format=fmt,
+        continuous_update=False, style=STYLE, layout=_layout(),
+    )  # fmt: skip
+
+
+def int_slider(value: int, low: int, high: int, description: str, *, step: int = 1):
+    """An integer slider (for counts and indices that are meant to be dragged through)."""
+    import ipywidgets as w
+
+    return w.IntSlider(
+        value=value, min=low, max=high, step=step, description=description, continuous_update=False,
+        style=STYLE, layout=_layout(),
+    )  # fmt: skip
+
+
+def run_picker(value: int = 0, runs: int = 200, description: str = "run (seed)"):
+    """An integer box for a run number ``0 … runs − 1``: type it or step it, no tiny slider track."""
+    import ipywidgets as w
+
+    return w.BoundedIntText(value=value, min=0, max=runs - 1, step=1, description=description, style=STYLE)
+
+
+def choice(options: Sequence[Any], value: Any, description: str):
+    """A dropdown; ``options`` as for ``ipywidgets.Dropdown`` (values or (label, value) pairs)."""
+    import ipywidgets as w
+
+    return w.Dropdown(options=list(options), value=value, description=description, style=STYLE)
+
+
+def toggle(value: bool, description: str):
+    """A checkbox with its description beside it, never cut."""
+    import ipywidgets as w
+
+    return w.Checkbox(value=value, description=description, indent=False, style=STYLE)
+
+
+def render_outputs(view: Callable[..., Any], values: Mapping[str, Any]) -> list[dict]:
+    """Call ``view(**values)`` and return what it printed and displayed as nbformat output dicts.
+
+    Figures the view left open (without ``plt.show()``) are displayed and closed too, so that none
+    leaks into the next cell. Printed text comes first, then the displays in their order.
+    """
+    import matplotlib.pyplot as plt
+    from IPython.display import display
+    from IPython.utils.capture import capture_output
+
+    with capture_output(display=True) as captured:
+        view(**values)
+        for number in plt.get_fignums():
+            display(plt.figure(number))
+            plt.close(number)
+    outputs: list[dict] = []
+    if captured.stdout:
+        outputs.append({"output_type": "stream", "name": "stdout", "text": captured.stdout})
+    if captured.stderr:
+        outputs.append({"output_type": "stream", "name": "stderr", "text": captured.stderr})
+    for rich in captured.outputs:
+        data = {}
+        for mime, content in rich.data.items():
+            if isinstance(content, bytes):
+                content = base64.b64encode(content).decode("ascii")
+            data[mime] = content
+        outputs.append({"output_type": "display_data", "data": data, "metadata": dict(rich.metadata or {})})
+    return outputs
+
+
+class _LiveFigure:
+    """What :func:`show` displays: the widget's own bundle plus the first image and the printed text."""
+
+    def __init__(self, box, outputs: list[dict]):
+        self.box = box
+        self.outputs = outputs
+
+    def _repr_mimebundle_(self, include=None, exclude=None):
+        data = dict(self.box._repr_mimebundle_())
+        text = "".join(o["text"] for o in self.outputs if o["output_type"] == "stream" and o["name"] == "stdout")
+        data["text/plain"] = text.rstrip("\n") or "(the figure for the default values; run the notebook to use the controls)"
+        images = [o["data"]["image/png"] for o in self.outputs if "image/png" in o.get("data", {})]
+        if images:
+            data["image/png"] = images[0]
+        return data
+
+
+def show(view: Callable[..., Any], /, **controls) -> None:
+    """Display ``controls`` above the figure that ``view(**values)`` draws; redraw on every change.
+
+    ``view`` is called with one keyword argument per control (its current value), draws with
+    matplotlib (``plt.show()``) and may print a line; ``controls`` are the widgets of this module (or
+    any ``ipywidgets.ValueWidget``). The default figure is drawn once, when the cell runs, and is in
+    the cell's output as a plain image too (see the module docstring). Returns None, so the cell
+    echoes nothing else.
+    """
+    import ipywidgets as w
+    from IPython.display import display
+
+    if not controls:
+        raise ValueError("show: give at least one control")
+    for name, control in controls.items():
+        if not hasattr(control, "value"):
+            raise TypeError(f"show: control {name!r} is {type(control).__name__}, not a widget with a value")
+    out = w.Output()
+    initial = render_outputs(view, {name: c.value for name, c in controls.items()})
+    out.outputs = tuple(initial)
+
+    def redraw(_change=None) -> None:
+        with out:
+            out.clear_output(wait=True)
+            view(**{name: c.value for name, c in controls.items()})
+
+    for control in controls.values():
+        control.observe(redraw, names="value")
+    box = w.VBox([*controls.values(), out])
+    display(_LiveFigure(box, initial))
 
 
 def simulate_command(command: GaitCommand, duration: float, *, terrain=None, seed: int = 0, noise: bool = True):
@@ -41,8 +230,8 @@ def gait_explorer(base: GaitParams = SLOW):
 
     Left: leg angle against time for both tripods (left and right legs differ when ``Δts ≠ 0``).
     Right: 4 s of simulated walking from rest, the robot drawn with its legs every second.
+    Displays the controls and the figure (:func:`show`); returns None.
     """
-    import ipywidgets as w
     import matplotlib.pyplot as plt
 
     from .plots import draw_robot, plot_leg_angles, plot_path
@@ -69,23 +258,22 @@ def gait_explorer(base: GaitParams = SLOW):
         a2.margins(0.15)
         plt.show()
 
-    sliders = dict(
-        stance_angle=w.FloatSlider(value=base.stance_angle, min=0.3, max=2.0, step=0.05, description="φs [rad]", continuous_update=False),
-        leg_offset=w.FloatSlider(value=base.leg_offset, min=-0.6, max=0.6, step=0.05, description="φ0 [rad]", continuous_update=False),
-        period=w.FloatSlider(value=base.period, min=0.3, max=1.0, step=0.05, description="tc [s]", continuous_update=False),
-        stance_time=w.FloatSlider(value=base.stance_time, min=0.1, max=0.8, step=0.01, description="ts [s]", continuous_update=False),
-        delta_ts=w.FloatSlider(value=0.0, min=-0.15, max=0.15, step=0.01, description="Δts [s]", continuous_update=False),
+    show(
+        view,
+        stance_angle=float_slider(base.stance_angle, 0.3, 2.0, 0.05, "stance angle φs [rad]"),
+        leg_offset=float_slider(base.leg_offset, -0.6, 0.6, 0.05, "leg offset φ0 [rad]"),
+        period=float_slider(base.period, 0.3, 1.0, 0.05, "period tc [s]"),
+        stance_time=float_slider(base.stance_time, 0.1, 0.8, 0.01, "stance time ts [s]"),
+        delta_ts=float_slider(0.0, -0.15, 0.15, 0.01, "turning Δts [s]"),
     )
-    return w.interactive(view, **sliders)
 
 
 def noise_explorer(seeds: int = 10):
     """Sliders for the controller's gait and the terrain: ``seeds`` open-loop runs of 2 m each.
 
     Shows the paper's point (§II) that the same command spreads differently with the gait (κ) and
-    the terrain (ρ): noise ``v(κ, ρ, u)``.
+    the terrain (ρ): noise ``v(κ, ρ, u)``. Displays the controls and the figure (:func:`show`).
     """
-    import ipywidgets as w
     import matplotlib.pyplot as plt
 
     from .gait import TABLE_I
@@ -107,8 +295,8 @@ def noise_explorer(seeds: int = 10):
         ax.set_ylabel("y [m]")
         plt.show()
 
-    return w.interactive(
+    show(
         view,
-        gait=w.Dropdown(options=["slow", "fast"], value="slow", description="gait κ"),
-        terrain=w.Dropdown(options=list(TERRAIN_ORDER), value="carpet", description="terrain ρ"),
+        gait=choice(["slow", "fast"], "slow", "gait κ"),
+        terrain=choice(list(TERRAIN_ORDER), "carpet", "terrain ρ"),
     )
