@@ -62,12 +62,12 @@ def step_gaits(outdir: Path, seed: int, fresh: bool = False) -> tuple[list[Row],
     plt.close(fig)
 
     sweep = sweep_gait_sets(seed=seed)
+    report = gaits_report(seed=seed)
     fig, ax = plt.subplots(figsize=(6, 4.5))
-    plot_achievable_motion(ax, sweep)
+    plot_achievable_motion(ax, sweep, turn_in_place=report["turn_in_place"]["yaw_rate"])
     paths.append(_figure(fig, outdir, "fig3_left_achievable_motion.png"))
     plt.close(fig)
 
-    report = gaits_report(seed=seed)
     paper_rocky = {"slow": 0.356, "fast": 0.591}
     rows = []
     for gait in ("slow", "fast"):
@@ -207,7 +207,7 @@ def _plans_grid(example_plans, title: str, outdir: Path, name: str, turning: boo
         plan = example_plans.plans[k]
         plot_plans_panel(ax, world, [plan], numbers=[k + 1], legend=(k == 0), lw=1.6,
                          turning=[turning_time(plan)] if turning else None)
-        ax.set_title(ax.get_title() + f"\nμ = {example_plans.mus[k]:.3g}", fontsize=8)
+        ax.set_title(ax.get_title() + f"\nμ = {example_plans.mus[k]:.3g}", fontsize=9)
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     path = _figure(fig, outdir, name)
@@ -244,9 +244,10 @@ def step_example_2(outdir: Path, seed: int, fresh: bool = False) -> tuple[list[R
 
     plans = example_plans(example_2())
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(13, 5), gridspec_kw={"width_ratios": [1.5, 1]})
-    plot_plans_panel(a1, plans.example.world, list(plans.plans), lw=1.2, legend=True,
-                     title="Example 2: plans from a μ sweep (white easy, yellow tough, green tougher, cyan toughest)")
-    a1.legend(fontsize=7, loc="lower right", framealpha=0.9)
+    plot_plans_panel(a1, plans.example.world, list(plans.plans), lw=1.4, legend=True,
+                     title="Example 2: plans (1)–({}) of a μ sweep\n(white easy, yellow tough, green tougher, cyan toughest)"
+                     .format(len(plans.plans)))
+    a1.legend(fontsize=9, loc="lower right", framealpha=0.9)
     plot_time_probability(a2, list(plans.plans), time=walking_time, xlabel="planned walking time [s] (turns free, §IV-C)")
     a2.set_title("P(success) against time")
     fig.suptitle("Fig. 8  Multiple trajectories for a complex scenario with four terrain types")
@@ -279,9 +280,11 @@ def step_example_3(outdir: Path, seed: int, fresh: bool = False) -> tuple[list[R
         risk = ("high", "medium", "low")[k]
         plot_plans_panel(ax, ex.world, [plans.plans[idx]], numbers=[k + 1], legend=(k == 0))
         ax.set_title(f"({k + 1}) {risk} risk: " + ax.get_title()[4:], fontsize=9)
-    runs = [[execute_plan(plans.plans[idx], ex.world, seed=seed + 1000 * idx, run=r,
-                          localisation_sigma=ex.localisation_sigma).trajectory for r in range(3)] for idx in chosen]
-    plot_executions(axes[1, 1], ex.world, runs, labels=["(1) high risk", "(2) medium risk", "(3) low risk"])
+    executed = [[execute_plan(plans.plans[idx], ex.world, seed=seed + 1000 * idx, run=r,
+                              localisation_sigma=ex.localisation_sigma) for r in range(3)] for idx in chosen]
+    plot_executions(axes[1, 1], ex.world, [[e.trajectory for e in runs] for runs in executed],
+                    labels=["(1) high risk", "(2) medium risk", "(3) low risk"],
+                    collided=[[e.collided for e in runs] for runs in executed])
     axes[1, 1].set_title("(4) executed: 3 runs of each plan (5 cm localisation error)", fontsize=9)
     fig.suptitle("Fig. 9  Example 3: planned trajectories from high (1) to low risk (3) and their execution")
     fig.tight_layout()
@@ -293,11 +296,11 @@ def step_example_3(outdir: Path, seed: int, fresh: bool = False) -> tuple[list[R
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 5))
     plot_calibration(a1, summary1, label="Example 1 (ground truth pose)", color="tab:blue")
     plot_calibration(a1, summary, label="Example 3 (5 cm localisation, 5 cm buffer)", color="tab:red")
-    a1.legend(fontsize=8, loc="upper left")
+    a1.legend(fontsize=9, loc="upper left")
     a1.set_title("Predicted against executed (200 runs per plan, 95 % intervals)")
     plot_pareto(a2, ex1.sweep, list(ex1.plans), label="Example 1", color="tab:blue")
     plot_pareto(a2, plans.sweep, list(plans.plans), label="Example 3", color="tab:red")
-    a2.legend(fontsize=8, loc="lower right")
+    a2.legend(fontsize=9, loc="lower right")
     a2.set_title("Time–safety fronts of the μ sweeps")
     fig.tight_layout()
     paths.append(_figure(fig, outdir, "calibration_and_pareto.png"))

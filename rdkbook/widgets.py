@@ -40,6 +40,7 @@ __all__ = [
     "gait_explorer",
     "simulate_command",
     "noise_explorer",
+    "watch_run",
 ]
 
 MU_MIN = 0.01
@@ -300,3 +301,50 @@ def noise_explorer(seeds: int = 10):
         gait=choice(["slow", "fast"], "slow", "gait κ"),
         terrain=choice(list(TERRAIN_ORDER), "carpet", "terrain ρ"),
     )
+
+
+def watch_run(plans, levels: Mapping[str, int], runs_table=None, *, run: int = 1, at: float = 3.0,
+              runs: int = 200) -> None:
+    """Pick a plan and a run of an execution study and move the robot along the executed trajectory.
+
+    ``plans`` is :class:`rdkbook.results.ExamplePlans` (its ``example`` gives the world and the
+    localisation error), ``levels`` maps a label to a plan index (as :func:`rdkbook.results.risk_levels`
+    does). Run ``r`` of plan ``i`` uses the study's seeds (``seed = 1000 i``, run ``r``), so it is row
+    ``r`` of the study's table; given ``runs_table`` (the study's table) the printed line says whether
+    the cached run agrees. Faint robots mark every 2 s. Displays the controls and the figure (§V-D).
+    """
+    import matplotlib.pyplot as plt
+
+    from .execute import execute_plan
+    from .plots import draw_robot, draw_snapshots, plot_map, plot_plan
+
+    ex = plans.example
+    options = [(f"({k + 1}) {label}", label) for k, label in enumerate(levels)]
+
+    def view(label, run, at):
+        i = levels[label]
+        plan = plans.plans[i]
+        e = execute_plan(plan, ex.world, seed=1000 * i, run=run, localisation_sigma=ex.localisation_sigma)
+        tr = e.trajectory
+        k = min(int(np.searchsorted(tr.t, at)), len(tr.t) - 1)
+        line = (f"{'reached the goal' if e.success else 'touched an obstacle'} after {e.time:.2f} s "
+                f"(planned: P = {plan.p_success:.2f}, {plan.time:.1f} s)")
+        if runs_table is not None:
+            row = runs_table[(runs_table.plan == i + 1) & (runs_table.run == run)]
+            if len(row):
+                line += f"; cached study agrees: {bool(row.success.iloc[0]) == e.success}"
+        print(line)
+        fig, ax = plt.subplots(figsize=(8, 6.4))
+        plot_map(ax, ex.world)
+        plot_plan(ax, plan, lw=1.0)
+        ax.plot(tr.x[: k + 1], tr.y[: k + 1], color="k", lw=1.4)
+        ax.plot(tr.x[k:], tr.y[k:], color="0.4", lw=1.0, ls=":")
+        draw_snapshots(ax, tr, alpha=0.25)
+        touched = e.collided and k == len(tr.t) - 1
+        draw_robot(ax, (tr.x[k], tr.y[k], tr.theta[k]), color="tab:red" if touched else "black")
+        ax.set_title(f"plan {i + 1} ({label}), run {run}, t = {tr.t[k]:.2f} s of {e.time:.2f} s")
+        plt.show()
+
+    first = next(iter(levels))
+    show(view, label=choice(options, first, "plan"), run=run_picker(run, runs, "run (seed)"),
+         at=float_slider(at, 0.0, 40.0, 0.25, "time t [s]"))

@@ -70,7 +70,8 @@ def test_computation_never_imports_matplotlib():
     import sys
 
     modules = ["gait", "terrain", "vehicle", "calibration", "controller", "trials", "success", "approximations",
-               "corridor", "maps", "lattice", "heuristic", "search", "planner", "examples", "execute", "results", "io"]
+               "corridor", "maps", "lattice", "heuristic", "search", "planner", "examples", "execute", "results", "io",
+               "analysis", "course"]
     code = "import sys\n" + "".join(f"import rdkbook.{m}\n" for m in modules) + "print('matplotlib' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "False"

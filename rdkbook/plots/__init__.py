@@ -14,7 +14,7 @@ from .planning import (
     plot_plan,
     plot_primitives,
 )
-from .robot import draw_robot
+from .robot import draw_robot, draw_snapshots
 from .structure import plot_control_structure
 from .success import plot_chain_check, plot_corridor, plot_cost_vs_clearance, plot_length_check, plot_success_curve
 from .tracking import plot_line_following_geometry, plot_runs, plot_step_response
@@ -31,6 +31,7 @@ __all__ = [
     "plot_achievable_motion",
     "plot_path",
     "draw_robot",
+    "draw_snapshots",
     "plot_line_following_geometry",
     "plot_runs",
     "plot_step_response",

@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import numpy as np
+from matplotlib.collections import LineCollection
 
 from .planning import plot_map, plot_plan
 
 __all__ = ["plan_label", "plot_plans_panel", "plot_time_probability", "plot_executions", "plot_calibration",
-           "plot_pareto"]
+           "plot_pareto", "place_label"]
 
 RUN_STYLES = (("tab:red", "-"), ("tab:blue", "--"), ("tab:green", ":"))
 
@@ -21,21 +22,32 @@ def plan_label(number: int, plan, turning: float | None = None) -> str:
 
 
 def plot_plans_panel(ax, world, plans, *, numbers=None, title: str | None = None, footprint=None, lw: float = 1.8,
-                     legend: bool = False, turning=None):
-    """One map with one or more plans drawn on it (Fig. 7 / Fig. 9 panels).
+                     legend: bool = False, turning=None, halo: bool = True):
+    """One map with one or more plans drawn on it (Fig. 7 / Fig. 8 / Fig. 9 panels).
 
-    ``numbers`` labels the plans (default 1, 2, …); ``turning`` optionally gives each plan's
-    turning time for the label.  Returns the artists drawn.
+    ``numbers`` labels the plans (default 1, 2, …); with more than one plan each is numbered where
+    it is half-way, the numbers placed clear of each other (:func:`place_label`). ``turning``
+    optionally gives each plan's turning time for the label. ``halo`` draws each plan over a dark
+    line so that the slow controller's blue stays visible on dark terrain (cyan, green). Returns
+    the artists drawn.
     """
     artists = plot_map(ax, world)
     numbers = numbers or list(range(1, len(plans) + 1))
     labels = []
+    for plan in plans:
+        if halo and plan.segments:
+            poses = np.asarray(plan.poses)
+            artists.append(ax.plot(poses[:, 0], poses[:, 1], color="0.1", lw=lw + 2.2, solid_joinstyle="round",
+                                   solid_capstyle="round", zorder=1.9)[0])
     for k, (n, plan) in enumerate(zip(numbers, plans)):
         artists += plot_plan(ax, plan, lw=lw, footprint=footprint, footprints=0)
-        mid = plan.segments[len(plan.segments) // 2].end if plan.segments else None
-        if mid is not None and 1 < len(plans) <= 4:  # more labels than that pile up
-            artists.append(ax.text(mid[0], mid[1] + 0.06, f"({n})", fontsize=8, ha="center", weight="bold"))
         labels.append(plan_label(n, plan, None if turning is None else turning[k]))
+    if len(plans) > 1:
+        for n, plan in zip(numbers, plans):
+            if plan.segments:
+                mid = plan.segments[len(plan.segments) // 2].end
+                artists.append(place_label(ax, f"({n})", (mid[0], mid[1]), weight="bold",
+                                           bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.8)))
     if title:
         ax.set_title(title, fontsize=9)
     elif len(plans) == 1:
@@ -43,7 +55,7 @@ def plot_plans_panel(ax, world, plans, *, numbers=None, title: str | None = None
     if legend:
         ax.plot([], [], color="tab:red", label="fast controller")
         ax.plot([], [], color="tab:blue", label="slow controller")
-        ax.legend(fontsize=7, loc="upper right", framealpha=0.9)
+        ax.legend(fontsize=9, loc="upper right", framealpha=0.9)
     return artists
 
 
@@ -58,7 +70,7 @@ def plot_time_probability(ax, plans, *, numbers=None, color="tab:purple", time=N
     artists = [ax.plot(t, p, "o-", color=color)[0]]
     for n, (ti, pi) in enumerate(zip(t, p), start=1):
         artists.append(ax.annotate(str(numbers[n - 1] if numbers else n), (ti, pi), textcoords="offset points",
-                                   xytext=(4, -10), fontsize=8))
+                                   xytext=(4, -10), fontsize=9))
     ax.set_xlabel(xlabel)
     ax.set_ylabel("P(success) (eq. 7)")
     ax.set_ylim(-0.02, 1.05)
@@ -66,19 +78,28 @@ def plot_time_probability(ax, plans, *, numbers=None, color="tab:purple", time=N
     return artists
 
 
-def plot_executions(ax, world, runs_by_plan, *, labels=None, lw: float = 1.0):
+def plot_executions(ax, world, runs_by_plan, *, labels=None, lw: float = 1.0, collided=None):
     """Executed trajectories of several plans overlaid on the map (Fig. 9, panel 4).
 
     ``runs_by_plan`` is a list (one entry per plan) of lists of :class:`rdkbook.vehicle.Trajectory`;
     plan 1 is drawn solid red, plan 2 dashed blue, plan 3 dotted green, as in the paper.
+    ``collided``, of the same shape, says which runs touched an obstacle: a black × marks where
+    each of them stopped.
     """
     artists = plot_map(ax, world)
+    touched = []
     for k, trajectories in enumerate(runs_by_plan):
         colour, style = RUN_STYLES[k % len(RUN_STYLES)]
         for j, traj in enumerate(trajectories):
             label = (labels[k] if labels else f"plan ({k + 1})") if j == 0 else None
             artists.append(ax.plot(traj.x, traj.y, color=colour, ls=style, lw=lw, label=label)[0])
-    ax.legend(fontsize=7, loc="upper right", framealpha=0.9)
+            if collided is not None and collided[k][j]:
+                touched.append((traj.x[-1], traj.y[-1]))
+    if touched:
+        xs, ys = zip(*touched)
+        artists.append(ax.plot(xs, ys, "kx", ms=10, mew=2.5, ls="none", zorder=6,
+                               label=f"touched an obstacle ({len(touched)})")[0])
+    ax.legend(loc="upper right", framealpha=0.9)
     return artists
 
 
@@ -91,10 +112,6 @@ def plot_calibration(ax, summary, *, label: str | None = None, color="tab:blue")
     y = summary["success_rate"].to_numpy()
     err = np.vstack([y - summary["success_low"].to_numpy(), summary["success_high"].to_numpy() - y])
     artists = [ax.errorbar(x, y, yerr=err, fmt="o", color=color, capsize=3, label=label)]
-    for k, (plan, xi, yi) in enumerate(zip(summary.index, x, y)):
-        offset = (5, 3) if k % 2 == 0 else (-18, -11)  # alternate sides so neighbours do not overlap
-        artists.append(ax.annotate(f"({plan})", (xi, yi), textcoords="offset points", xytext=offset, fontsize=8,
-                                   color=color))
     artists.append(ax.plot([0, 1], [0, 1], "k--", lw=0.8)[0])
     ax.set_xlim(-0.03, 1.08)
     ax.set_ylim(-0.03, 1.08)
@@ -102,7 +119,75 @@ def plot_calibration(ax, summary, *, label: str | None = None, color="tab:blue")
     ax.set_xlabel("planner's P(success) = ∏ P(S̃_i)  (eq. 7)")
     ax.set_ylabel("executed success rate")
     ax.grid(alpha=0.3)
+    for plan, xi, yi in zip(summary.index, x, y):
+        artists.append(place_label(ax, f"({plan})", (xi, yi), color=color))
     return artists
+
+
+LABEL_OFFSETS = ((6, 4), (6, -14), (-26, 4), (-26, -14), (8, -5), (-30, -5), (-10, 9), (-10, -20),
+                 (16, 12), (16, -24), (-36, 12), (-36, -24), (24, -5), (-46, -5), (-10, 22), (-10, -34))
+"""Where :func:`place_label` tries a label, in points from its anchor, nearest first."""
+
+
+def _boxes_overlap(a, b, pad: float = 1.0) -> bool:
+    return a.x0 < b.x1 + pad and b.x0 < a.x1 + pad and a.y0 < b.y1 + pad and b.y0 < a.y1 + pad
+
+
+def place_label(ax, text: str, xy, *, fontsize: float = 9, **style):
+    """Annotate ``xy`` with ``text`` where it overlaps no other text of the axes, if there is a place.
+
+    Tries the offsets of :data:`LABEL_OFFSETS` in turn and keeps the first whose bounding box, on the
+    axes as they are now (limits and aspect set), is clear of every text already on the axes, of the
+    data points' markers and of the error bars, and inside the axes; if none is, the one that overlaps
+    least. Labels placed far from their point get a thin leader line. Returns the annotation.
+    """
+    from matplotlib.text import Text
+    from matplotlib.transforms import Bbox
+
+    fig = ax.figure
+    renderer = fig.canvas.get_renderer()
+    ax.apply_aspect()
+
+    # text boxes only: an annotation's own extent includes its leader line
+    def text_box(t):
+        if hasattr(t, "update_positions"):
+            t.update_positions(renderer)
+        return Text.get_window_extent(t, renderer)
+
+    others = [text_box(t) for t in ax.texts if t.get_visible() and t.get_text()]
+
+    for line in ax.lines:  # the markers of the data points (the errorbars' dots)
+        if line.get_marker() in (None, "None", "", " "):
+            continue
+        r = line.get_markersize() * fig.dpi / 72 / 2 + 1
+        for px, py in line.get_transform().transform(line.get_xydata()):
+            others.append(Bbox([[px - r, py - r], [px + r, py + r]]))
+    for collection in ax.collections:  # the error bars
+        if isinstance(collection, LineCollection):
+            for segment in collection.get_segments():
+                if len(segment):
+                    pts = collection.get_transform().transform(segment)
+                    others.append(Bbox([pts.min(axis=0) - 1, pts.max(axis=0) + 1]))
+    frame = ax.get_window_extent(renderer)
+    best, best_score = None, None
+    for offset in LABEL_OFFSETS:
+        leader = dict(arrowstyle="-", lw=0.6, color=style.get("color", "black"), shrinkA=0, shrinkB=4)
+        label = ax.annotate(text, xy, textcoords="offset points", xytext=offset, fontsize=fontsize,
+                            arrowprops=leader if abs(offset[0]) + abs(offset[1]) > 24 else None, **style)
+        box = text_box(label)
+        score = sum(_boxes_overlap(box, o) for o in others)
+        score += 0 if (frame.x0 <= box.x0 and box.x1 <= frame.x1 and frame.y0 <= box.y0 and box.y1 <= frame.y1) else 1
+        if score == 0:
+            if best is not None:
+                best.remove()
+            return label
+        if best_score is None or score < best_score:
+            if best is not None:
+                best.remove()
+            best, best_score = label, score
+        else:
+            label.remove()
+    return best
 
 
 def plot_pareto(ax, sweep_results, distinct=None, *, label: str | None = None, color="tab:orange"):

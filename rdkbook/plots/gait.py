@@ -41,14 +41,14 @@ def plot_leg_angles(ax, gait: GaitParams, cycles: float = 2.0, delta_ts: float =
         for a, b in zip(edges[::2], edges[1::2]):
             artists.append(ax.axvspan(t[a], t[min(b, len(t) - 1)], color=TRIPOD_COLOURS[k], alpha=0.08, lw=0))
     artists.append(ax.axhline(gait.leg_offset, color="gray", lw=0.8, ls=":"))
-    artists.append(ax.text(t[-1], gait.leg_offset, " φ0", va="center", fontsize=8, color="gray"))
+    artists.append(ax.text(t[-1], gait.leg_offset, " φ0", va="center", fontsize=9, color="gray"))
     for y in (gait.leg_offset - gait.stance_angle / 2, gait.leg_offset + gait.stance_angle / 2):
         artists.append(ax.axhline(y, color="gray", lw=0.6, ls="--"))
-    artists.append(ax.text(t[-1], gait.leg_offset + gait.stance_angle / 2, " φ0 ± φs/2", va="bottom", fontsize=8, color="gray"))
+    artists.append(ax.text(t[-1], gait.leg_offset + gait.stance_angle / 2, " φ0 ± φs/2", va="bottom", fontsize=9, color="gray"))
     ax.set_xlabel("time t [s]   (shaded: stance, ts of tc)")
     ax.set_ylabel("leg angle φ [rad]")
     ax.set_title(f"{gait.name}: ts = {gait.stance_time} s, tc = {gait.period} s, φs = {gait.stance_angle}, φ0 = {gait.leg_offset}")
-    ax.legend(loc="upper left", fontsize=8)
+    ax.legend(loc="upper left", fontsize=9)
     return artists
 
 
@@ -79,15 +79,15 @@ def plot_leg_trajectory(ax, gait: GaitParams, leg_length: float = 1.0):
         (line,) = ax.plot([0, x], [0, y], color="black", lw=2)
         artists += [line, ax.text(1.12 * x, 1.12 * y, name, ha="center", va="center", fontsize=9)]
     (down,) = ax.plot([0, 0], [0, -1.15 * r], color="gray", ls=":", lw=1)
-    artists += [down, ax.text(0, -1.25 * r, "φ = 0", ha="center", fontsize=8, color="gray")]
+    artists += [down, ax.text(0, -1.25 * r, "φ = 0", ha="center", fontsize=9, color="gray")]
     artists.append(ax.text(r * 0.45 * math.sin(gait.leg_offset), -r * 0.6, f"φs = {gait.stance_angle}\nin ts = {gait.stance_time} s",
-                           ha="center", fontsize=8, color="tab:red"))
+                           ha="center", fontsize=9, color="tab:red"))
     artists.append(ax.text(0, 0.6 * r, f"flight: 2π − φs\nin tc − ts = {gait.period - gait.stance_time:.2f} s",
-                           ha="center", fontsize=8, color="tab:blue"))
+                           ha="center", fontsize=9, color="tab:blue"))
     (ground,) = ax.plot([-1.3 * r, 1.3 * r], [-r * math.cos(gait.stance_angle / 2)] * 2, color="saddlebrown", lw=1)
     artists.append(ground)
     ax.annotate("", xy=(0.9 * r, -1.35 * r), xytext=(0.3 * r, -1.35 * r), arrowprops=dict(arrowstyle="->"))
-    artists.append(ax.text(0.6 * r, -1.45 * r, "walking", ha="center", fontsize=8))
+    artists.append(ax.text(0.6 * r, -1.45 * r, "walking", ha="center", fontsize=9))
     ax.set_aspect("equal")
     ax.set_xlim(-1.5 * r, 1.5 * r)
     ax.set_ylim(-1.6 * r, 1.4 * r)

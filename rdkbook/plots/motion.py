@@ -10,7 +10,8 @@ from ..calibration import GaitMeasurement
 GAIT_MARKERS = ("o", "s", "^", "D", "v", "P")
 
 
-def plot_achievable_motion(ax, measurements: list[GaitMeasurement], radius: float = 1.0):
+def plot_achievable_motion(ax, measurements: list[GaitMeasurement], radius: float = 1.0,
+                           turn_in_place: float | None = None):
     """Scatter the measured (v, ω) of a gait-set sweep, its hull and the lines ``|v| = R |ω|``.
 
     Parameters
@@ -20,6 +21,9 @@ def plot_achievable_motion(ax, measurements: list[GaitMeasurement], radius: floa
         From :func:`rdkbook.calibration.sweep_gait_sets`.
     radius : float
         Turning radius [m] whose lines ``ω = ± v / R`` are drawn (the paper's ~1 m limit).
+    turn_in_place : float, optional
+        Yaw rate [rad/s] of the turn-in-place gait: drawn at ``v = 0``, ``ω = ±rate`` (both directions),
+        the only motion inside the radius lines (§III-B).
 
     Returns
     -------
@@ -47,12 +51,15 @@ def plot_achievable_motion(ax, measurements: list[GaitMeasurement], radius: floa
         (line,) = ax.plot(line_v, sign * np.abs(line_v) / radius, "k--", lw=0.8,
                           label=f"turning radius {radius:g} m" if sign == 1 else None)
         artists.append(line)
+    if turn_in_place is not None:
+        artists.append(ax.scatter([0.0, 0.0], [abs(turn_in_place), -abs(turn_in_place)], marker="*", s=160,
+                                  color="black", zorder=5, label=f"turn in place (±{abs(turn_in_place):.2f} rad/s)"))
     ax.axhline(0, color="gray", lw=0.5)
     ax.axvline(0, color="gray", lw=0.5)
     ax.set_xlabel("body velocity v [m/s]")
     ax.set_ylabel("angular velocity ω [rad/s]")
     ax.set_title("Fig. 3 (left)  Achievable velocities and angular velocities")
-    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0))
+    ax.legend(fontsize=9, loc="upper left", bbox_to_anchor=(1.02, 1.0))
     return artists
 
 

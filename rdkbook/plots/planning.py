@@ -96,7 +96,7 @@ def plot_primitives(ax, params: LatticeParams = LatticeParams(), headings: Seque
             artists.append(ax.scatter([m * dx], [m * dy], s=12, color=colour, zorder=3))
         artists.append(ax.annotate(f"{math.degrees(HEADING_ANGLES[k]):.1f}°",
                                    (params.steps[-1] * dx * 1.08, params.steps[-1] * dy * 1.08),
-                                   fontsize=7, ha="center", va="center"))
+                                   fontsize=9, ha="center", va="center"))
     theta = np.linspace(0, 2 * math.pi, 200)
     (circle,) = ax.plot(0.6 * np.cos(theta), 0.6 * np.sin(theta), "k:", lw=0.8, label="turns in place (±1 heading)")
     artists.append(circle)
@@ -152,12 +152,17 @@ def plot_field(ax, grid: np.ndarray, m: Map, *, cmap: str = "viridis", colorbar:
 
 
 def plot_expanded(ax, m: Map, states: Sequence[int], *, cmap: str = "magma_r") -> list:
-    """How many headings ARA* expanded in each cell (``states`` are lattice state ids)."""
+    """How many headings ARA* expanded in each cell (``states`` are lattice state ids), with a colourbar.
+
+    Returns the artists drawn (the colourbar last).
+    """
     ny, nx = m.shape
     counts = np.bincount(np.asarray(states, dtype=np.int64) % (ny * nx), minlength=ny * nx).reshape(ny, nx)
     artists = plot_map(ax, m)
-    artists.append(ax.imshow(np.where(counts > 0, counts, np.nan), origin="lower", extent=(0, m.width, 0, m.height),
-                             cmap=cmap, vmin=0, vmax=16, interpolation="nearest", alpha=0.85))
+    image = ax.imshow(np.where(counts > 0, counts, np.nan), origin="lower", extent=(0, m.width, 0, m.height),
+                      cmap=cmap, vmin=0, vmax=16, interpolation="nearest", alpha=0.85)
+    artists.append(image)
+    artists.append(ax.figure.colorbar(image, ax=ax, shrink=0.85, label="headings expanded (of 16)"))
     return artists
 
 
@@ -176,7 +181,7 @@ def plot_anytime(ax, solutions, *, x: str = "expansions", optimum: float | None 
         # label the solutions that have room (always the last)
         if last_x is None or xv - last_x > 0.06 * span or i == len(solutions) - 1:
             artists.append(ax.annotate(f"ε={s.eps:g}\nε'={s.bound:.2f}", (xv, s.cost), textcoords="offset points",
-                                       xytext=(4, 6), fontsize=7))
+                                       xytext=(4, 6), fontsize=9))
             last_x = xv
     if optimum is not None:
         artists.append(ax.axhline(optimum, color="k", lw=0.8, ls=":", label="optimum"))

@@ -65,3 +65,21 @@ def draw_robot(ax, pose, params: VehicleParams = RDK, leg_angles=None, stance=No
     (heading,) = ax.plot([x, nose[0]], [y, nose[1]], color=color, lw=1.0, alpha=alpha)
     artists.append(heading)
     return artists
+
+
+def draw_snapshots(ax, trajectory, every: float = 2.0, end: bool = True, **style):
+    """Draw the robot along an executed ``trajectory`` (``t, x, y, theta`` arrays) every ``every`` s.
+
+    With ``end`` the last pose is drawn too. ``style`` goes to :func:`draw_robot` (``color``,
+    ``alpha``, …). Returns the artists drawn, robot after robot.
+    """
+    if every <= 0:
+        raise ValueError(f"every must be > 0 s, got {every!r}")
+    t = np.asarray(trajectory.t)
+    times = np.arange(0.0, t[-1], every)
+    if end:
+        times = np.r_[times, t[-1]]
+    artists = []
+    for k in np.searchsorted(t, times).clip(0, len(t) - 1):
+        artists += draw_robot(ax, (trajectory.x[k], trajectory.y[k], trajectory.theta[k]), **style)
+    return artists

@@ -19,7 +19,7 @@ def _arrow(ax, start, end, text=None, offset=(0.0, 0.0)):
     artists = [arrow]
     if text:
         mx, my = (start[0] + end[0]) / 2 + offset[0], (start[1] + end[1]) / 2 + offset[1]
-        artists.append(ax.text(mx, my, text, fontsize=8, ha="left", va="center", style="italic"))
+        artists.append(ax.text(mx, my, text, fontsize=9, ha="left", va="center", style="italic"))
     return artists
 
 
@@ -45,12 +45,12 @@ def plot_control_structure(ax):
         "Controller κ = m_κ\nhybrid",
     )
     for x, label in zip(xs, labels):
-        artists += _box(ax, x, 0.62, 0.27, 0.14, label, face="#e8f4e4", fontsize=8)
+        artists += _box(ax, x, 0.62, 0.27, 0.14, label, face="#e8f4e4", fontsize=9)
         artists += _arrow(ax, (0.5, 0.85), (x, 0.695))
         artists += _arrow(ax, (x, 0.55), (0.5, 0.435))
-    artists.append(ax.text(0.62, 0.79, "x_des, ẋ_des, κ", fontsize=8, style="italic"))
+    artists.append(ax.text(0.62, 0.79, "x_des, ẋ_des, κ", fontsize=9, style="italic"))
     artists += _box(ax, 0.5, 0.39, 0.6, 0.09, "Motor controllers (PD on the hip motors)", face="#fdf1dc")
-    artists.append(ax.text(0.03, 0.49, "u = h_κ(x, x_des, ẋ_des)", fontsize=8, style="italic"))
+    artists.append(ax.text(0.03, 0.49, "u = h_κ(x, x_des, ẋ_des)", fontsize=9, style="italic"))
     artists += _box(ax, 0.5, 0.17, 0.6, 0.13,
                     "Robot on terrain ρ\nẋ = f(x, u) + v(κ, ρ, u),  v(κ, ρ, 0) = 0", face="#f8e1e1")
     artists += _arrow(ax, (0.5, 0.345), (0.5, 0.235), "legs / wheels / rotors", offset=(0.02, 0.0))
@@ -60,7 +60,7 @@ def plot_control_structure(ax):
     back = FancyArrowPatch((0.97, 0.9), (0.8, 0.9), arrowstyle="-|>", mutation_scale=12, color="gray")
     ax.add_patch(feedback)
     ax.add_patch(back)
-    artists += [feedback, back, ax.text(0.985, 0.5, "state x", rotation=90, fontsize=8, color="gray", va="center")]
+    artists += [feedback, back, ax.text(0.985, 0.5, "state x", rotation=90, fontsize=9, color="gray", va="center")]
     ax.set_xlim(0, 1.02)
     ax.set_ylim(0.05, 0.98)
     ax.set_axis_off()

@@ -9,6 +9,40 @@ from ..success import SuccessEstimate, SuccessModel, check_mu, controller_crosso
 from .tracking import CONTROLLER_COLOURS
 
 
+def corridor_outline(ax, path_xy, half_width, *, resolution: float = 0.01, **style):
+    """Draw the boundary of the corridor: every point within ``half_width[i]`` of the path point ``i``.
+
+    The corridor is the union of the discs of radius δ(ξ) around γ(ξ) (§IV-B), so at a corner its
+    boundary is the envelope of the discs, not the two offset curves ``γ ± δ n`` (which cross
+    themselves on the inside of a corner). Computed on a grid of ``resolution`` metres and drawn as the
+    zero contour of ``min_i(|p − γ_i| − δ_i)``. ``style`` goes to the lines (``label`` to the first).
+    Returns the lines drawn.
+    """
+    path_xy = np.asarray(path_xy, dtype=float)
+    half_width = np.asarray(half_width, dtype=float)
+    step = max(1, len(path_xy) // 400)
+    centres, radii = path_xy[::step], half_width[::step]
+    pad = float(radii.max()) + 2 * resolution
+    xs = np.arange(path_xy[:, 0].min() - pad, path_xy[:, 0].max() + pad, resolution)
+    ys = np.arange(path_xy[:, 1].min() - pad, path_xy[:, 1].max() + pad, resolution)
+    gx, gy = np.meshgrid(xs, ys)
+    points = np.column_stack([gx.ravel(), gy.ravel()])
+    field = np.full(len(points), np.inf)
+    for start in range(0, len(centres), 50):
+        c, r = centres[start:start + 50], radii[start:start + 50]
+        d = np.hypot(points[:, None, 0] - c[None, :, 0], points[:, None, 1] - c[None, :, 1]) - r[None, :]
+        field = np.minimum(field, d.min(axis=1))
+    import contourpy
+
+    label = style.pop("label", None)
+    style.setdefault("color", "tab:green")
+    lines = []
+    for k, segment in enumerate(contourpy.contour_generator(xs, ys, field.reshape(gx.shape)).lines(0.0)):
+        (line,) = ax.plot(segment[:, 0], segment[:, 1], label=label if k == 0 else None, **style)
+        lines.append(line)
+    return lines
+
+
 def plot_corridor(ax, run, *, marks: int = 5, show_clearance: float = 0.6):
     """Fig. 5: the path γ(ξ), the corridor ±δ(ξ) to the obstacle, the executed run and e(ξ).
 
@@ -18,12 +52,8 @@ def plot_corridor(ax, run, *, marks: int = 5, show_clearance: float = 0.6):
     obstacle = Polygon(run.obstacle.vertices, closed=True, facecolor="black", label="obstacle")
     ax.add_patch(obstacle)
     artists.append(obstacle)
-    shown = np.minimum(run.clearance, show_clearance)[:, None]
-    upper = run.path_xy + run.normal * shown
-    lower = run.path_xy - run.normal * shown
-    (edge,) = ax.plot(upper[:, 0], upper[:, 1], color="tab:green", lw=1.0, label=f"corridor ±δ(ξ) (drawn up to {show_clearance:g} m)")
-    (edge2,) = ax.plot(lower[:, 0], lower[:, 1], color="tab:green", lw=1.0)
-    artists += [edge, edge2]
+    artists += corridor_outline(ax, run.path_xy, np.minimum(run.clearance, show_clearance), color="tab:green", lw=1.0,
+                                label=f"corridor ±δ(ξ) (drawn up to {show_clearance:g} m)")
     (path,) = ax.plot(run.path_xy[:, 0], run.path_xy[:, 1], "k--", lw=1, label="path γ(ξ)")
     (robot,) = ax.plot(run.trajectory.x, run.trajectory.y, color="tab:red", lw=1.3, label="executed (centre)")
     artists += [path, robot]
@@ -33,14 +63,14 @@ def plot_corridor(ax, run, *, marks: int = 5, show_clearance: float = 0.6):
         (e_line,) = ax.plot([p[0], q[0]], [p[1], q[1]], color="tab:red", lw=2)
         d = p + n * min(run.clearance[i], show_clearance) * (1 if run.error[i] >= 0 else -1)
         (d_line,) = ax.plot([p[0], d[0]], [p[1], d[1]], color="tab:green", lw=0.8, ls=":")
-        artists += [e_line, d_line, ax.text(*(p - 0.08 * n), f"ξ={run.xi[i]:.2f}", fontsize=7, ha="center", va="top")]
-    artists.append(ax.text(0.02, 0.97, "red bars: e(ξ);  green dotted: δ(ξ)", transform=ax.transAxes, fontsize=8, va="top"))
+        artists += [e_line, d_line, ax.text(*(p - 0.08 * n), f"ξ={run.xi[i]:.2f}", fontsize=9, ha="center", va="top")]
+    artists.append(ax.text(0.02, 0.97, "red bars: e(ξ);  green dotted: δ(ξ)", transform=ax.transAxes, fontsize=9, va="top"))
     ax.set_aspect("equal", adjustable="box")
     ax.set_xlim(-0.3, 3.7)
     ax.set_ylim(-0.8, 1.7)
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
-    ax.legend(fontsize=7, loc="lower right")
+    ax.legend(fontsize=9, loc="lower right")
     ax.set_title("Fig. 5  Corridor of half-width δ(ξ) around a path near an obstacle")
     return artists
 
@@ -63,7 +93,7 @@ def plot_success_curve(ax, estimate: SuccessEstimate, controller: str, terrain: 
     k = 1 if controller == "slow" else 2
     r = {"carpet": 1, "rocky": 2}.get(terrain)
     ax.set_title(f"{controller}/{terrain}" + (f": κ = {k}, ρ = {r}" if r else ""))
-    ax.legend(fontsize=7, loc="lower right")
+    ax.legend(fontsize=9, loc="lower right")
     return [band, raw, model]
 
 
@@ -86,12 +116,12 @@ def plot_cost_vs_clearance(ax, model: SuccessModel, mu: float, terrain: str, len
     cross = controller_crossover(model, mu, terrain, length)  # the same grid as every other report of it
     if cross is not None:
         artists.append(ax.axvline(cross, color="gray", ls="--", lw=0.8))
-        artists.append(ax.text(cross, ax.get_ylim()[1], f" slow better below δ = {100 * cross:.1f} cm", fontsize=8,
+        artists.append(ax.text(cross, ax.get_ylim()[1], f" slow better below δ = {100 * cross:.1f} cm", fontsize=9,
                                va="top", color="gray"))
     ax.set_xlabel("clearance δ [m]")
     ax.set_ylabel("segment cost J [s]")
     ax.set_title(f"eq. 9 on {terrain}: l = {length:g} m, μ = {mu:g}")
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=9)
     return artists
 
 
@@ -107,7 +137,7 @@ def plot_length_check(ax, check, controller: str, terrain: str):
     ax.set_xlabel("δ [m]")
     ax.set_ylabel("P(S̃(l))")
     ax.set_title(f"eq. 8 check, {controller}/{terrain}")
-    ax.legend(fontsize=7, loc="lower right")
+    ax.legend(fontsize=9, loc="lower right")
     return artists
 
 
@@ -124,7 +154,7 @@ def plot_chain_check(ax, check, controller: str, terrain: str):
     ax.set_xlabel("δ [m]")
     ax.set_ylabel("P(S_cor) over 2 m")
     ax.set_title(f"eqs. 5–7 check, {controller}/{terrain}")
-    ax.legend(fontsize=7, loc="lower right")
+    ax.legend(fontsize=9, loc="lower right")
     return artists
 
 

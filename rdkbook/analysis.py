@@ -1,0 +1,142 @@
+"""Reading plans and executions the way notebooks 07 and 08 discuss them (§V-C, §V-D).
+
+Small computations the notebooks used to define in long cells: which gap of a wall a plan crosses
+(Example 2, Fig. 8), the calibration table of planned against executed success (Example 3, Fig. 9 and
+beyond), and how much of a plan's planned turning the hybrid controller actually does in place (§III-C:
+it turns in place only while the heading error exceeds θ_max and takes the rest while walking).
+No plotting here.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+__all__ = ["WallGap", "wall_gaps", "gap_of", "calibration_table", "TurnEstimate", "turn_beyond_theta_max"]
+
+
+@dataclass(frozen=True)
+class WallGap:
+    """A run of free cells along one row (or column) of a map: from ``start`` to ``end`` [m] along it.
+
+    ``cells`` are the run's column indices (row indices for a column).
+    """
+
+    start: float
+    end: float
+    cells: tuple[int, ...]
+
+    @property
+    def centre(self) -> float:
+        return 0.5 * (self.start + self.end)
+
+    @property
+    def width(self) -> float:
+        return self.end - self.start
+
+
+def wall_gaps(world, y: float | None = None, *, x: float | None = None) -> list[WallGap]:
+    """The gaps of a wall: the runs of free cells in the row at height ``y`` [m], left to right, or
+    with ``x`` in the column at ``x`` [m], bottom to top.
+
+    ``world`` is a :class:`rdkbook.maps.Map`.
+    """
+    if (y is None) == (x is None):
+        raise ValueError("give exactly one of y (a row) or x (a column)")
+    if y is not None:
+        line = ~world.obstacle[world.cell(0.0, y)[0]]
+    else:
+        line = ~world.obstacle[:, world.cell(x, 0.0)[1]]
+    free = np.flatnonzero(line)
+    if free.size == 0:
+        return []
+    runs = np.split(free, np.flatnonzero(np.diff(free) > 1) + 1)
+    r = world.resolution
+    return [WallGap(float(c[0] * r), float((c[-1] + 1) * r), tuple(int(i) for i in c)) for c in runs]
+
+
+def gap_of(plan, centres: Sequence[float], band: tuple[float, float] = (2.0, 3.0)) -> int:
+    """The number (1, 2, …) of the gap whose centre is nearest to where ``plan`` crosses the wall.
+
+    The crossing is the mean x of the starts of the plan's segments with ``band[0] ≤ y ≤ band[1]``
+    (the wall's extent in y; Example 2's wall is 2–3 m).
+
+    Raises
+    ------
+    ValueError
+        If no segment of the plan starts inside the band (the plan does not cross it).
+    """
+    xs = [s.start[0] for s in plan.segments if band[0] <= s.start[1] <= band[1]]
+    if not xs:
+        raise ValueError(f"the plan has no segment starting at {band[0]:g} ≤ y ≤ {band[1]:g} m")
+    return 1 + int(np.argmin(np.abs(np.asarray(centres, dtype=float) - float(np.mean(xs)))))
+
+
+def calibration_table(summary: pd.DataFrame, plans: Sequence) -> pd.DataFrame:
+    """Planned P beside the executed success rate, per distinct plan, with the verdict on eq. 7.
+
+    ``summary`` is :func:`rdkbook.results.study_summary` of an execution study (indexed by plan number,
+    1-based) and ``plans`` the distinct plans it executed, in the same order. Columns:
+    ``predicted_p``, ``success_rate``, ``success_low``, ``success_high`` (exact 95 % interval),
+    ``turns`` (turns in place), ``min δ [cm]`` (the smallest planned clearance) and ``eq. 7 is``:
+    "optimistic" when the planned P is above the interval, "pessimistic" below it.
+    """
+    plans = list(plans)
+    if len(plans) != len(summary):
+        raise ValueError(f"{len(plans)} plans for a summary of {len(summary)}")
+    table = summary[["predicted_p", "success_rate", "success_low", "success_high"]].copy()
+    table["turns"] = [sum(s.controller == "turn_in_place" for s in p.segments) for p in plans]
+    table["min δ [cm]"] = [100 * min(s.clearance for s in p.segments if s.length > 0) for p in plans]
+    table["eq. 7 is"] = np.select(
+        [table.predicted_p > table.success_high, table.predicted_p < table.success_low],
+        ["optimistic", "pessimistic"],
+        "within the 95 % interval",
+    )
+    return table
+
+
+@dataclass(frozen=True)
+class TurnEstimate:
+    """A plan's corners and the turning the hybrid controller does in place at them.
+
+    ``corners`` [rad] are the heading changes between consecutive executed lines; ``in_place`` [rad]
+    what is left of each beyond θ_max; ``seconds`` that remainder at the turn-in-place rate.
+    """
+
+    corners: tuple[float, ...]
+    in_place: tuple[float, ...]
+    turn_rate: float
+    max_heading_error: float
+
+    @property
+    def planned_angle(self) -> float:
+        return float(sum(self.corners))
+
+    @property
+    def in_place_angle(self) -> float:
+        return float(sum(self.in_place))
+
+    @property
+    def seconds(self) -> float:
+        return self.in_place_angle / self.turn_rate
+
+
+def turn_beyond_theta_max(plan, max_heading_error: float, turn_rate: float) -> TurnEstimate:
+    """Estimate the turning in place of executing ``plan`` with the hybrid controller (§III-C).
+
+    At each corner between the plan's executed lines (:func:`rdkbook.execute.plan_segments`) the
+    controller turns in place while the heading error exceeds ``max_heading_error`` (θ_max, rad) and
+    walks the rest of the turn; at ``turn_rate`` [rad/s] that takes ``Σ max(0, |Δθ| − θ_max) / rate``.
+    """
+    from .execute import plan_segments
+
+    if turn_rate <= 0:
+        raise ValueError(f"turn_rate must be > 0 rad/s, got {turn_rate!r}")
+    lines = plan_segments(plan)
+    corners = [abs(math.remainder(b.heading - a.heading, 2 * math.pi)) for a, b in zip(lines, lines[1:])]
+    in_place = [max(0.0, c - max_heading_error) for c in corners]
+    return TurnEstimate(tuple(corners), tuple(in_place), float(turn_rate), float(max_heading_error))
