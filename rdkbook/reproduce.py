@@ -163,11 +163,22 @@ def step_success(outdir: Path, seed: int, fresh: bool = False) -> tuple[list[Row
 
     lengths = length_scaling_check(trials)
     chain = chain_check(trials, seed=seed)
+    def worst(df, a, b):  # the controller/terrain with the largest |a − b|: the one the table's row quotes
+        return df.assign(d=(df[a] - df[b]).abs()).groupby(["controller", "terrain"])["d"].max().idxmax()
+
+    def two(first, second, fallback=("fast", "rocky")):
+        return (first, second) if second != first else (first, fallback if fallback != first else ("slow", "rocky"))
+
+    enough = lengths["n"] >= 20
+    top = two(worst(lengths[enough & (lengths["length_m"] == 0.5)], "p_direct", "p_scaled"),
+              worst(lengths[enough & (lengths["length_m"] == 2.0)], "p_direct", "p_scaled"))
+    bottom = two(worst(chain, "p_direct", "p_pooled"), ("fast", "rocky"))
     fig, axes = plt.subplots(2, 2, figsize=(11, 8))
-    for ax, (c, t) in zip(axes[0], (("fast", "carpet"), ("fast", "rocky"))):
+    for ax, (c, t) in zip(axes[0], top):
         plot_length_check(ax, lengths, c, t)
-    for ax, (c, t) in zip(axes[1], (("fast", "carpet"), ("fast", "rocky"))):
+    for ax, (c, t) in zip(axes[1], bottom):
         plot_chain_check(ax, chain, c, t)
+    fig.suptitle("eqs. 5–8 checked where they are worst (the reproduced table's maxima) and on fast/rocky")
     fig.tight_layout()
     paths.append(_figure(fig, outdir, "approximation_checks.png"))
     plt.close(fig)

@@ -99,7 +99,7 @@ def plot_executions(ax, world, runs_by_plan, *, labels=None, lw: float = 1.0, co
         xs, ys = zip(*touched)
         artists.append(ax.plot(xs, ys, "kx", ms=10, mew=2.5, ls="none", zorder=6,
                                label=f"touched an obstacle ({len(touched)})")[0])
-    ax.legend(loc="upper right", framealpha=0.9)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=3, fontsize=9, framealpha=0.9)
     return artists
 
 
