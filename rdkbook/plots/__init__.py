@@ -1,6 +1,7 @@
 """Figure helpers.  Every function draws on an ``ax=`` it is given and returns the artists it made;
 only this package imports matplotlib (computation never does)."""
 
+from .animation import animate_runs, leg_pose, write_example_3_gif
 from .examples import plot_calibration, plot_executions, plot_pareto, plot_plans_panel, plot_time_probability
 from .gait import plot_leg_angles, plot_leg_trajectory
 from .motion import plot_achievable_motion, plot_path
@@ -20,6 +21,9 @@ from .success import plot_chain_check, plot_corridor, plot_cost_vs_clearance, pl
 from .tracking import plot_line_following_geometry, plot_runs, plot_step_response
 
 __all__ = [
+    "animate_runs",
+    "leg_pose",
+    "write_example_3_gif",
     "plot_plans_panel",
     "plot_time_probability",
     "plot_executions",
