@@ -5,7 +5,8 @@ What a reader of the course does by hand, done by Playwright (sync API) in Debia
 1. start JupyterLab on 127.0.0.1 (a free port, a random token, the same Python as the tests);
 2. open the notebook, wait for its kernel, clear every output, and run all cells from the Run menu;
 3. check that no cell shows an error (a traceback or an error rendered on stderr);
-4. move the ipywidgets FloatSlider labelled "μ" (typing a value into its readout, as a reader can);
+4. move the ipywidgets slider labelled "μ" (typing a value into its readout, as a reader can; in the
+   course it is rdkbook.widgets.mu_slider, a FloatLogSlider);
 5. check that the line the widget's callback prints (``plan: ...``) changes, a figure is drawn, and
    still no cell shows an error.
 
@@ -644,7 +645,9 @@ def test_example_1_mu_slider_replans(lab_server_for, lab_page, tmp_path):
     committed = hashlib.sha256(NOTEBOOK_06_PATH.read_bytes()).hexdigest()
     page = lab_page(lab_server_for(REPO))
 
-    run = run_notebook_and_move_slider(page, NOTEBOOK_06, "μ", "plan:", screenshot_dir=tmp_path)
+    # μ is on a log slider (rdkbook.widgets.mu_slider): type a value, not a fraction of the track, far
+    # enough from the default 5 that the plan changes (the safest plans need μ of tens or more)
+    run = run_notebook_and_move_slider(page, NOTEBOOK_06, "μ", "plan:", value=200.0, screenshot_dir=tmp_path)
 
     for line in (run.before, run.after):
         assert re.search(r"time\s*=\s*[-+\d.eE]+", line), f"no plan time in {line!r}"
