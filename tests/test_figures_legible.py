@@ -182,3 +182,16 @@ def test_expansion_map_has_a_colourbar():
     n_axes = len(fig.axes)
     plt.close(fig)
     assert n_axes == 2 and "headings" in artists[-1].ax.get_ylabel()
+
+
+def test_fig2_labels_stay_inside_their_axes():
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 4), gridspec_kw={"width_ratios": [2, 1]})
+    plot_leg_angles(a1, SLOW)
+    plot_leg_trajectory(a2, SLOW)
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    frame = a1.get_window_extent(renderer)
+    for t in a1.texts:
+        box = t.get_window_extent(renderer)
+        assert frame.x0 <= box.x0 and box.x1 <= frame.x1, f"{t.get_text()!r} sticks out of its panel"
+    plt.close(fig)

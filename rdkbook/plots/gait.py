@@ -41,10 +41,12 @@ def plot_leg_angles(ax, gait: GaitParams, cycles: float = 2.0, delta_ts: float =
         for a, b in zip(edges[::2], edges[1::2]):
             artists.append(ax.axvspan(t[a], t[min(b, len(t) - 1)], color=TRIPOD_COLOURS[k], alpha=0.08, lw=0))
     artists.append(ax.axhline(gait.leg_offset, color="gray", lw=0.8, ls=":"))
-    artists.append(ax.text(t[-1], gait.leg_offset, " φ0", va="center", fontsize=9, color="gray"))
+    inside = dict(ha="right", fontsize=9, color="dimgray", bbox=dict(boxstyle="round,pad=0.1", fc="white", ec="none", alpha=0.8))
+    # labels inside the axes, at its right edge: outside they run into a neighbouring panel's ticks
+    artists.append(ax.text(t[-1], gait.leg_offset, "φ0 ", va="center", **inside))
     for y in (gait.leg_offset - gait.stance_angle / 2, gait.leg_offset + gait.stance_angle / 2):
         artists.append(ax.axhline(y, color="gray", lw=0.6, ls="--"))
-    artists.append(ax.text(t[-1], gait.leg_offset + gait.stance_angle / 2, " φ0 ± φs/2", va="bottom", fontsize=9, color="gray"))
+    artists.append(ax.text(t[-1], gait.leg_offset + gait.stance_angle / 2, "φ0 ± φs/2 ", va="bottom", **inside))
     ax.set_xlabel("time t [s]   (shaded: stance, ts of tc)")
     ax.set_ylabel("leg angle φ [rad]")
     ax.set_title(f"{gait.name}: ts = {gait.stance_time} s, tc = {gait.period} s, φs = {gait.stance_angle}, φ0 = {gait.leg_offset}")
