@@ -141,15 +141,17 @@ def test_inflation_buffers_obstacles():
     obstacle[4, 4] = True
     m = Map(obstacle, np.zeros((9, 9), dtype=int), ("carpet",), 0.05)
     assert m.inflated(0.0) is m
-    assert m.inflated(0.05).obstacle.sum() == 5                 # the four neighbours at 5 cm
-    assert m.inflated(0.071).obstacle.sum() == 9                # and the diagonals at 7.07 cm
+    inner = (slice(1, -1), slice(1, -1))                       # the map's edge is buffered too
+    assert m.inflated(0.05).obstacle[inner].sum() == 5          # the four neighbours at 5 cm
+    assert m.inflated(0.071).obstacle[inner].sum() == 9         # and the diagonals at 7.07 cm
+    assert m.inflated(0.05).obstacle[0].all() and not m.inflated(0.04).obstacle[0].any()
     with pytest.raises(ValueError, match="margin"):
         m.inflated(-0.01)
 
 
 def test_simulator_views():
     m = example_map()
-    boxes = m.obstacles()
+    boxes = m.obstacles(edges=False)
     covered = np.zeros(m.shape, dtype=bool)
     for box in boxes:
         (x0, y0), _, (x1, y1), _ = box.vertices
