@@ -51,6 +51,11 @@ Choices this implementation makes where the pseudo-code leaves room (all documen
   free step straight to ``ε = 1`` (it expands nothing: with ``h(goal) = 0`` line 02's test fails at
   once, because ``g(goal) ≤ min (g + h) ≤ min fvalue``), so every complete run ends with an
   ``ε = 1`` solution.
+- The loop of line 07' cannot run forever.  The schedule is checked at the call (``eps ≥ 1``
+  finite, ``eps_step ≥`` :data:`MIN_EPS_STEP`, at most :data:`MAX_SEARCHES` values of ε), and the
+  loop stops after the schedule's ``⌈(ε − 1)/eps_step⌉ + 1`` searches (one more for rounding).  A
+  correct run reaches ``ε = 1`` within them; the bound only turns a broken decrease of ε into a
+  run that ends with ``ε > 1`` (which the tests catch) instead of a hang.
 - ``ε'`` is clamped to at least 1 (line 05' would give 0 when OPEN ∪ INCONS is empty: every state
   is then consistent and the solution optimal).
 - "Publish the solution" follows the back-pointers from the goal.  Its cost is summed along that
@@ -76,9 +81,16 @@ from collections.abc import Callable, Hashable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from itertools import chain
 
-__all__ = ["Solution", "arastar", "arastar_ids"]
+__all__ = ["Solution", "arastar", "arastar_ids", "MAX_SEARCHES", "MIN_EPS_STEP"]
 
 INF = math.inf
+#: The most searches (values of ε) a schedule may ask for, ``eps`` lowered by ``eps_step`` to 1.  Far
+#: above any useful schedule (the default, 3 by 0.5, has 5); it rejects schedules that would run
+#: practically forever (a huge ε, a tiny step).
+MAX_SEARCHES = 10_000
+#: The smallest ``eps_step``.  ε is rounded to 12 decimals after each decrease (so that 3 − 5 × 0.4
+#: is exactly 1); a step near that rounding could leave ε unchanged.
+MIN_EPS_STEP = 1e-6
 #: Read the clock every this many expansions (reading it costs about as much as an expansion).
 _CLOCK_EVERY = 1024
 
@@ -114,7 +126,9 @@ class Solution:
     elapsed: float
 
 
-def _check_schedule(eps: float, eps_step: float, time_budget: float | None) -> tuple[float, float, float | None]:
+def _check_schedule(eps: float, eps_step: float,
+                    time_budget: float | None) -> tuple[float, float, float | None, int]:
+    """Validate a schedule; return it with the most searches the loop of line 07' may make."""
     try:
         eps = float(eps)
         eps_step = float(eps_step)
@@ -122,13 +136,19 @@ def _check_schedule(eps: float, eps_step: float, time_budget: float | None) -> t
         raise ValueError(f"eps={eps!r} and eps_step={eps_step!r} must be numbers") from None
     if not (math.isfinite(eps) and eps >= 1):
         raise ValueError(f"eps={eps!r} must be a finite number ≥ 1 (the heuristic's inflation ε)")
-    if not (math.isfinite(eps_step) and eps_step > 0):
-        raise ValueError(f"eps_step={eps_step!r} must be a finite number > 0 (how much line 08' lowers ε)")
+    if not (math.isfinite(eps_step) and eps_step >= MIN_EPS_STEP):
+        raise ValueError(f"eps_step={eps_step!r} must be a finite number ≥ {MIN_EPS_STEP:g} "
+                         "(how much line 08' lowers ε)")
+    decreases = (eps - 1.0) / eps_step
+    if decreases > MAX_SEARCHES - 1:
+        raise ValueError(f"eps={eps!r} lowered by eps_step={eps_step!r} would take {math.ceil(decreases) + 1:.3g} "
+                         f"searches to reach ε = 1; at most {MAX_SEARCHES} are allowed (raise eps_step)")
     if time_budget is not None:
         time_budget = float(time_budget)
         if not (time_budget >= 0 and math.isfinite(time_budget)):
             raise ValueError(f"time_budget={time_budget!r} s must be None or a finite number ≥ 0")
-    return eps, eps_step, time_budget
+    # ε takes at most ⌈(ε − 1)/step⌉ + 1 values; one more covers the rounding in _decrease
+    return eps, eps_step, time_budget, math.ceil(decreases) + 2
 
 
 def _decrease(eps: float, eps_step: float, eps_prime: float) -> float:
@@ -193,8 +213,9 @@ def arastar(
     Raises
     ------
     ValueError
-        For ``eps < 1``, ``eps_step ≤ 0``, a negative budget (at the call), or a negative edge cost
-        or a negative/NaN heuristic value (when met).
+        For ``eps < 1``, ``eps_step <`` :data:`MIN_EPS_STEP`, a schedule of more than
+        :data:`MAX_SEARCHES` searches, a negative budget (at the call), or a negative edge cost or a
+        negative/NaN heuristic value (when met).
 
     Examples
     --------
@@ -202,11 +223,11 @@ def arastar(
     >>> [s.cost for s in arastar("a", "c", lambda s: graph[s], lambda s: 0.0, eps=1.0)]
     [2.0]
     """
-    eps, eps_step, time_budget = _check_schedule(eps, eps_step, time_budget)
-    return _arastar(start, goal, successors, heuristic, eps, eps_step, time_budget)
+    eps, eps_step, time_budget, max_searches = _check_schedule(eps, eps_step, time_budget)
+    return _arastar(start, goal, successors, heuristic, eps, eps_step, time_budget, max_searches)
 
 
-def _arastar(start, goal, successors, heuristic, eps, eps_step, time_budget) -> Iterator[Solution]:
+def _arastar(start, goal, successors, heuristic, eps, eps_step, time_budget, max_searches) -> Iterator[Solution]:
     t0 = time.perf_counter()
     deadline = None if time_budget is None else t0 + time_budget
     h_of: dict = {}
@@ -290,7 +311,9 @@ def _arastar(start, goal, successors, heuristic, eps, eps_step, time_budget) -> 
         return                               # out of time, or the goal is unreachable
     solution = publish()                     # 05'
     yield solution                           # 06'
-    while eps > 1.0:                         # 07' (runs on to ε = 1, see the module notes)
+    searches = 1
+    while eps > 1.0 and searches < max_searches:  # 07' (on to ε = 1; bounded, see the module notes)
+        searches += 1
         if deadline is not None and time.perf_counter() > deadline:
             return
         eps = _decrease(eps, eps_step, solution.bound)  # 08'
@@ -346,7 +369,7 @@ def arastar_ids(
         For a bad schedule (as :func:`arastar`), a negative or NaN class cost, or a start/goal out of
         range.
     """
-    eps, eps_step, time_budget = _check_schedule(eps, eps_step, time_budget)
+    eps, eps_step, time_budget, max_searches = _check_schedule(eps, eps_step, time_budget)
     n = len(indptr) - 1
     for name, s in (("start", start), ("goal", goal)):
         if not 0 <= s < n:
@@ -354,11 +377,12 @@ def arastar_ids(
     if any(not c >= 0 for c in class_cost):
         bad = next(c for c in class_cost if not c >= 0)
         raise ValueError(f"an edge has cost {bad!r}; ARA* needs edge costs ≥ 0")
-    return _arastar_ids(start, goal, indptr, targets, edge_class, class_cost, h, eps, eps_step, time_budget)
+    return _arastar_ids(start, goal, indptr, targets, edge_class, class_cost, h, eps, eps_step, time_budget,
+                        max_searches)
 
 
 def _arastar_ids(start, goal, indptr, targets, edge_class, class_cost, h, eps, eps_step,
-                 time_budget) -> Iterator[Solution]:
+                 time_budget, max_searches) -> Iterator[Solution]:
     t0 = time.perf_counter()
     deadline = None if time_budget is None else t0 + time_budget
     n = len(indptr) - 1
@@ -436,7 +460,9 @@ def _arastar_ids(start, goal, indptr, targets, edge_class, class_cost, h, eps, e
         return
     solution = publish(eps)                            # 05'
     yield solution                                     # 06'
-    while eps > 1.0:                                   # 07'
+    searches = 1
+    while eps > 1.0 and searches < max_searches:       # 07'
+        searches += 1
         if deadline is not None and time.perf_counter() > deadline:
             return
         eps = _decrease(eps, eps_step, solution.bound)  # 08'
