@@ -93,15 +93,33 @@ def test_a_bad_eps_schedule_raises_value_error_at_the_call(schedule, word):
         arastar_ids(0, 1, [0, 1, 1], [1], [0], [1.0], [0.0, 0.0], **schedule)
 
 
+@pytest.mark.parametrize("eps, step, expected", [(3.0, 0.5, [3.0, 2.5, 2.0, 1.5, 1.0]), (2.5, 1.0, [2.5, 1.5, 1.0]),
+                                                 (1.6, 0.2, [1.6, 1.4, 1.2, 1.0]), (1.0, 0.5, [1.0])])
+def test_eps_actually_decreases_by_its_step_to_exactly_1(eps, step, expected):
+    graph, h, start, goal = grid_with_trap()
+    best = optimum(graph, start, goal)
+    for name, sols in run_both(graph, h, start, goal, eps=eps, eps_step=step).items():
+        assert [s.eps for s in sols] == expected, name
+        assert all(s.bound > 1 for s in sols[:-1]) and sols[-1].bound == 1.0
+        assert sols[-1].cost == pytest.approx(best, rel=1e-12)
+        assert all(b.cost <= a.cost for a, b in zip(sols, sols[1:]))
+
+
 @pytest.mark.timeout(30)
-def test_the_longest_allowed_schedule_still_ends_at_eps_1():
+def test_the_longest_allowed_schedule_runs_every_search_down_to_eps_1():
+    """MAX_SEARCHES values of ε are allowed, and the loop's bound lets all of them run.  Here the
+    bound ε' stays above 1 until the very last search (A, with g + h = 1.999 < g(goal) = 2, waits in
+    OPEN until ε = 1), so ARA* needs every value of the schedule."""
+    graph = {"S": [("G", 2.0), ("A", 1.0)], "A": [("G", 5.0)], "G": []}
+    h = {"S": 0.0, "A": 0.999, "G": 0.0}
     step = 0.5
     eps = 1.0 + (MAX_SEARCHES - 1) * step
-    graph, h, start, goal = grid_with_trap()
-    for sols in run_both(graph, h, start, goal, eps=eps, eps_step=step).values():
-        assert sols[-1].eps == 1.0 and sols[-1].cost == pytest.approx(optimum(graph, start, goal))
+    for sols in run_both(graph, h, "S", "G", eps=eps, eps_step=step).values():
+        assert len(sols) == MAX_SEARCHES
+        assert sols[-2].eps == 1.5 and sols[-2].bound > 1
+        assert sols[-1].eps == 1.0 and sols[-1].bound == 1.0 and sols[-1].cost == 2.0
     with pytest.raises(ValueError, match="searches"):
-        arastar(start, goal, graph.__getitem__, h.__getitem__, eps=eps + step, eps_step=step)
+        arastar("S", "G", graph.__getitem__, h.__getitem__, eps=eps + step, eps_step=step)
 
 
 @pytest.mark.timeout(30)
@@ -113,18 +131,6 @@ def test_a_broken_decrease_of_eps_cannot_make_the_search_run_forever(monkeypatch
     for sols in run_both(graph, h, start, goal, eps=3.0, eps_step=0.5).values():
         assert len(sols) == 6                # ⌈(3 − 1)/0.5⌉ + 1 searches, plus one for rounding
         assert {s.eps for s in sols} == {3.0}
-
-
-@pytest.mark.parametrize("eps, step, expected", [(3.0, 0.5, [3.0, 2.5, 2.0, 1.5, 1.0]), (2.5, 1.0, [2.5, 1.5, 1.0]),
-                                                 (1.6, 0.2, [1.6, 1.4, 1.2, 1.0]), (1.0, 0.5, [1.0])])
-def test_eps_actually_decreases_by_its_step_to_exactly_1(eps, step, expected):
-    graph, h, start, goal = grid_with_trap()
-    best = optimum(graph, start, goal)
-    for name, sols in run_both(graph, h, start, goal, eps=eps, eps_step=step).items():
-        assert [s.eps for s in sols] == expected, name
-        assert all(s.bound > 1 for s in sols[:-1]) and sols[-1].bound == 1.0
-        assert sols[-1].cost == pytest.approx(best, rel=1e-12)
-        assert all(b.cost <= a.cost for a, b in zip(sols, sols[1:]))
 
 
 def test_incons_is_not_dropped_the_final_cost_equals_dijkstra():
