@@ -67,6 +67,9 @@ class Mutation:
         What it becomes.
     breaks : str
         The behaviour the bug breaks, i.e. what the test that catches it should be named after.
+    alternatives : tuple of (str, str)
+        Other ``(original, replacement)`` pairs for the same bug in other versions of the code
+        (the first pair whose original occurs exactly once is applied).
     """
 
     name: str
@@ -74,6 +77,19 @@ class Mutation:
     original: str
     replacement: str
     breaks: str
+    alternatives: tuple[tuple[str, str], ...] = ()
+
+    def edit(self, source: str) -> tuple[str | None, str]:
+        """The mutated source, or ``None`` and why it cannot be applied."""
+        counts = []
+        for original, replacement in ((self.original, self.replacement), *self.alternatives):
+            count = source.count(original)
+            if count == 1:
+                return source.replace(original, replacement), ""
+            counts.append(count)
+        if not any(counts):
+            return None, "original text not found"
+        return None, f"original text occurs {max(counts)} times"
 
 
 MUTATIONS: tuple[Mutation, ...] = (
@@ -149,7 +165,9 @@ MUTATIONS: tuple[Mutation, ...] = (
     # ---------------------------------------------------------------- lattice (§IV)
     Mutation("lattice-turns-free-when-charged", "rdkbook/lattice.py",
              "cost[~straight] = turn_time if self.params.charge_turns else 0.0", "cost[~straight] = 0.0",
-             "charged turns are not free"),
+             "charged turns are not free",
+             # the corner model (a turn in place beyond θ_max and an exit segment)
+             (("extra = self.params.corner_time(self.class_turn[sel]) if is_corner else 0.0", "extra = 0.0"),)),
     Mutation("lattice-clearance-without-half-cell", "rdkbook/lattice.py",
              "(np.sqrt(distance2) - 0.5) * resolution", "np.sqrt(distance2) * resolution",
              "clearance is the distance to the nearest collision cell less half a cell"),
@@ -317,12 +335,11 @@ def apply_and_run(mutation: Mutation, scratch: Path, args: argparse.Namespace) -
     if not path.exists():
         return Result(mutation, "not-applied", f"{mutation.path} does not exist", 0.0)
     source = path.read_text(encoding="utf-8")
-    count = source.count(mutation.original)
-    if count != 1:
-        why = "original text not found" if count == 0 else f"original text occurs {count} times"
+    mutated, why = mutation.edit(source)
+    if mutated is None:
         return Result(mutation, "not-applied", why, 0.0)
     try:
-        path.write_text(source.replace(mutation.original, mutation.replacement), encoding="utf-8")
+        path.write_text(mutated, encoding="utf-8")
         first = None if args.no_focus else f"tests/test_contracts_{Path(mutation.path).stem}.py"
         status, test = run_tests(scratch, args, first)
     finally:
@@ -391,8 +408,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.list:
         for m in chosen:
             path = ROOT / m.path
-            count = path.read_text(encoding="utf-8").count(m.original) if path.exists() else 0
-            note = "" if count == 1 else f"  [not applicable here: original text found {count} times]"
+            why = m.edit(path.read_text(encoding="utf-8"))[1] if path.exists() else f"{m.path} does not exist"
+            note = f"  [not applicable here: {why}]" if why else ""
             print(f"{m.name}{note}\n    {m.path}: {m.original!r}\n    → {m.replacement!r}\n    breaks: {m.breaks}")
         return 0
 
