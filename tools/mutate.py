@@ -19,7 +19,7 @@ as such: the suite noticed *that* something changed, not *what* broke — write 
 Usage (from the repository root, in the project's environment)::
 
     python tools/mutate.py --list              # the mutations and what each breaks
-    python tools/mutate.py                     # all of them (≈ 20-40 min on 2 cores)
+    python tools/mutate.py                     # all of them (20-40 min on 2 cores)
     python tools/mutate.py --jobs 2            # two at a time, each in its own scratch copy
     python tools/mutate.py --only search-eps-never-decreases --only planner-heuristic-cache-by-goal
     python tools/mutate.py --strict            # exit 1 unless every applied mutation is caught by name
