@@ -330,7 +330,8 @@ class LatticeParams:
         Length [m] of the exit segment after a corner: the post-corner trials score the first
         ``exit_length`` metres after the turn (``rdkbook.trials``).  Rounded per heading to whole steps.
     max_corner : int
-        Largest corner, in heading indices (4: 90°).
+        Largest corner, in heading indices (2: 45°, the largest corner the corner trials
+        characterise; a larger change of heading takes two corners an exit apart).
     turn_overhead : float
         Extra time [s] per corner: the controller decides only at half-cycle instants, so a turn in
         place ends up to one half cycle (0.5 s for the Table I turn gait) after the heading error
@@ -342,7 +343,7 @@ class LatticeParams:
     charge_turns: bool = True
     max_heading_error: float = math.radians(15.0)
     exit_length: float = 0.5
-    max_corner: int = 4
+    max_corner: int = 2
     turn_overhead: float = 0.25
 
     def __post_init__(self) -> None:

@@ -94,6 +94,20 @@ class Validation:
         return {"plans": [c.to_dict() for c in self.plans], "turn_rate": self.turn_rate,
                 "summary": self.summary()}
 
+    def frame(self, example: str | None = None):
+        """The checks as a table indexed by label, in the columns of
+        :func:`rdkbook.results.study_summary` (for :func:`rdkbook.plots.plot_calibration`) plus
+        ``example``, ``time_error`` and ``optimistic``."""
+        import pandas as pd
+
+        rows = [{"plan": c.label, "example": c.example, "mu": c.mu, "predicted_p": c.p_predicted,
+                 "success_rate": c.p_executed, "success_low": c.p_executed_ci[0],
+                 "success_high": c.p_executed_ci[1], "runs": c.runs, "predicted_time_s": c.time_planned_s,
+                 "executed_time_s": c.time_executed_s, "time_error": c.time_error,
+                 "length_m": c.length_m, "rough_length_m": c.rough_length_m, "optimistic": c.optimistic}
+                for c in self.plans if example is None or c.example == example]
+        return pd.DataFrame(rows).set_index("plan")
+
 
 def _checks(plans, indices, labels, summary) -> list[PlanCheck]:
     out = []
