@@ -308,6 +308,9 @@ def step_example_3(outdir: Path, seed: int, fresh: bool = False) -> tuple[list[R
     fig.tight_layout()
     paths = [_figure(fig, outdir, "fig9_example_3.png")]
     plt.close(fig)
+    from .plots import write_example_3_gif
+
+    paths.append(write_example_3_gif(outdir, seed))
 
     ex1 = example_plans(example_1())
     summary1 = study_summary(execution_study(ex1, runs=200, seed=seed))
@@ -348,6 +351,24 @@ def step_example_3(outdir: Path, seed: int, fresh: bool = False) -> tuple[list[R
     return rows, paths
 
 
+def step_sensitivity(outdir: Path, seed: int, fresh: bool = False) -> tuple[list[Row], list[Path]]:
+    """How Example 1's plans and their calibration change with the turn-in-place rate
+    (:func:`rdkbook.sensitivity.turn_rate_study`; cached, ``fresh`` recomputes and rewrites it)."""
+    from .sensitivity import turn_rate_study
+
+    table = turn_rate_study(runs=200, seed=seed, fresh=fresh, write=fresh)
+    rows = []
+    for rate, g in table.groupby("rate"):
+        dp = (g["p_predicted"] - g["p_executed"]).abs()
+        dt = ((g["time_planned_s"] - g["time_executed_s"]) / g["time_executed_s"]).abs()
+        rows += [Row(f"turn rate {rate:g} rad/s: measured ω", float(g["turn_rate"].iloc[0]), None, "rad/s"),
+                 Row(f"turn rate {rate:g} rad/s: Example 1 distinct plans", float(len(g)), None, "—"),
+                 Row(f"turn rate {rate:g} rad/s: mean |P(predicted) − P(executed)|", float(dp.mean()), None, "—"),
+                 Row(f"turn rate {rate:g} rad/s: largest |Δt| / t", float(dt.max()), None, "—"),
+                 Row(f"turn rate {rate:g} rad/s: safest plan's planned time", float(g["time_planned_s"].iloc[-1]), None, "s")]
+    return rows, []
+
+
 STEPS: list[tuple[str, Callable[[Path, int, bool], tuple[list[Row], list[Path]]]]] = [
     ("Fig. 1 control structure", step_structure),
     ("Figs. 2-3, Tables I-II gaits", step_gaits),
@@ -356,6 +377,7 @@ STEPS: list[tuple[str, Callable[[Path, int, bool], tuple[list[Row], list[Path]]]
     ("Fig. 7 example 1", step_example_1),
     ("Fig. 8 example 2", step_example_2),
     ("Fig. 9 example 3, executions", step_example_3),
+    ("turn-rate sensitivity", step_sensitivity),
 ]
 
 

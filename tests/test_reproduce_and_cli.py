@@ -22,9 +22,11 @@ def result(tmp_path_factory):
 def test_reproduce_writes_every_figure(result):
     names = {Path(p).name for p in result["figures"]}
     assert {"fig1_control_structure.png", "fig2_gait.png", "fig3_left_achievable_motion.png"} <= names
+    assert "example_3_run.gif" in names
     for p in result["figures"]:
         data = Path(p).read_bytes()
-        assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000
+        magic = b"GIF89a" if p.endswith(".gif") else b"\x89PNG\r\n\x1a\n"
+        assert data[:len(magic)] == magic and len(data) > 10_000
 
 
 def test_reproduce_rows_are_numbers_beside_the_paper(result):
