@@ -236,6 +236,36 @@ def _under(grid: np.ndarray, kernel: np.ndarray, outside: int) -> np.ndarray:
     return ndimage.maximum_filter(grid, footprint=kernel, mode="constant", cval=outside)
 
 
+def _dilate_max(grid: np.ndarray, kernel: np.ndarray, outside: int) -> np.ndarray:
+    """:func:`_under` for small non-negative integer grids (obstacles, terrain indices), fast.
+
+    ``max ≥ v`` under the kernel exactly where some cell ``≥ v`` is, for each level ``v``; each
+    kernel row is a few runs of cells, and the count of marked cells in a run of a grid row is a
+    difference of row-wise cumulative sums — a handful of whole-array operations per kernel row
+    instead of one per kernel cell.
+    """
+    grid = np.asarray(grid)
+    ny, nx = grid.shape
+    size = kernel.shape[0]
+    radius = size // 2
+    top = max(int(grid.max(initial=0)), int(outside))
+    runs = []  # (kernel row, first column, last column + 1)
+    for u in range(size):
+        row = np.concatenate([[False], kernel[u].astype(bool), [False]])
+        edges = np.flatnonzero(row[1:] != row[:-1])
+        runs += [(u, a, b) for a, b in zip(edges[::2], edges[1::2])]
+    out = np.zeros((ny, nx), dtype=grid.dtype)
+    for level in range(1, top + 1):
+        marked = np.pad(grid >= level, radius, constant_values=outside >= level)
+        csum = np.zeros((ny + 2 * radius, nx + 2 * radius + 1), dtype=np.int32)
+        np.cumsum(marked, axis=1, out=csum[:, 1:])
+        hit = np.zeros((ny, nx), dtype=bool)
+        for u, a, b in runs:
+            hit |= csum[u:u + ny, b:b + nx] != csum[u:u + ny, a:a + nx]
+        out[hit] = level
+    return out
+
+
 @dataclass(frozen=True, eq=False)
 class ConfigurationSpace:
     """Collision, clearance and footprint terrain of every state ``(k, row, col)``.
@@ -287,12 +317,12 @@ def configuration_space(m: Map, footprint: Footprint = RDK_FOOTPRINT) -> Configu
     rows, cols = np.indices((ny + 2, nx + 2))
     for k, angle in enumerate(HEADING_ANGLES):
         kernel = footprint_kernel(footprint, angle, m.resolution)
-        collision[k] = _under(obstacle, kernel, 1).astype(bool)
+        collision[k] = _dilate_max(obstacle, kernel, 1).astype(bool)
         # the nearest collision cell of every cell; the ring just outside the map collides too
         free = np.pad(~collision[k], 1, constant_values=False)
         near_r, near_c = ndimage.distance_transform_edt(free, return_distances=False, return_indices=True)
         distance2[k] = ((near_r - rows) ** 2 + (near_c - cols) ** 2)[1:-1, 1:-1]
-        terrain[k] = _under(m.terrain, kernel, 0)
+        terrain[k] = _dilate_max(m.terrain, kernel, 0)
     for a in (collision, distance2, terrain):
         a.flags.writeable = False
     return ConfigurationSpace(m, footprint, collision, distance2, terrain)
@@ -595,7 +625,7 @@ def build_lattice(m: Map, footprint: Footprint = RDK_FOOTPRINT, params: LatticeP
     cell_id = np.arange(n_cells, dtype=np.int32).reshape(ny, nx)
     obstacle = m.obstacle.astype(np.uint8)
     # the area swept turning between k and k + 1 (the same both ways)
-    sweep_up = [_under(obstacle, swept_kernel(footprint, HEADING_ANGLES[k], HEADING_ANGLES[(k + 1) % N_HEADINGS],
+    sweep_up = [_dilate_max(obstacle, swept_kernel(footprint, HEADING_ANGLES[k], HEADING_ANGLES[(k + 1) % N_HEADINGS],
                                               m.resolution), 1).astype(bool) for k in range(N_HEADINGS)]
     exits: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
 
