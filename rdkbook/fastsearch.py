@@ -34,7 +34,7 @@ from .search import Solution, _bound, _check_schedule, _decrease
 __all__ = ["SearchSpace", "arastar_lazy"]
 
 #: Expansions per compiled chunk between two looks at the clock (a few milliseconds).
-CHUNK = 1 << 13
+CHUNK = 1 << 12
 
 
 class SearchSpace:
@@ -137,6 +137,8 @@ def _arastar_lazy(start, goal, lattice, costs, grid, turn, eps, eps_step, time_b
     def improve_path(eps: float) -> bool:             # lines 02–13, compiled, in chunks
         while True:
             check_owner()
+            if deadline is not None and time.perf_counter() > deadline:
+                return False
             status = _kernels.improve_path(goal, eps, grid, turn, lat, cost, space.g, space.parent, space.key_of,
                                            space.flags, space.heap, space.incons, space.touched, space.ctr,
                                            CHUNK, out_t, out_c)
@@ -144,8 +146,6 @@ def _arastar_lazy(start, goal, lattice, costs, grid, turn, eps, eps_step, time_b
                 size, n_incons, n_touched = (int(v) for v in space.ctr[2:5])
                 space.ensure(2 * (size + room), 2 * (n_incons + room), 2 * (n_touched + room))
             elif status == _kernels.PAUSED:
-                if deadline is not None and time.perf_counter() > deadline:
-                    return False
                 if progress is not None:
                     progress(space.expansions)
             else:

@@ -279,13 +279,21 @@ def _window(d2: np.ndarray, terr: np.ndarray, vx: int, vy: int, n: int) -> tuple
 
 
 def build_lazy_lattice(m: Map, footprint: Footprint = RDK_FOOTPRINT, params: LatticeParams = LatticeParams(),
-                       cspace: ConfigurationSpace | None = None) -> LazyLattice:
+                       cspace: ConfigurationSpace | None = None, progress=None) -> LazyLattice:
     """The per-heading step, exit and sweep arrays of a map and robot (vectorised numpy, once).
 
     The shapes and their lengths and angles are those :func:`rdkbook.lattice.build_lattice` gives
-    its cost classes (the same rounding), so the costs come out identical.
+    its cost classes (the same rounding), so the costs come out identical.  ``progress(done,
+    total)``, if given, is called as the stages finish (configuration space, steps, exits, sweeps).
     """
+    total = 4
+
+    def report(done: int) -> None:
+        if progress is not None:
+            progress(done, total)
+
     cs = configuration_space(m, footprint) if cspace is None else cspace
+    report(1)
     if cs.map is not m or cs.footprint != footprint:
         raise ValueError("cspace was computed for another map or footprint")
     ny, nx = m.shape
@@ -302,6 +310,7 @@ def build_lazy_lattice(m: Map, footprint: Footprint = RDK_FOOTPRINT, params: Lat
         cover = supercover(vx, vy)
         step_d2[k] = np.minimum.reduce([_shift(cs.distance2[k], dr, dc, 0) for dr, dc in cover])
         step_terr[k] = np.maximum.reduce([_shift(cs.terrain[k], dr, dc, 0) for dr, dc in cover])
+    report(2)
     if corners:
         exit_d2 = np.empty((N_HEADINGS, ny, nx), dtype=np.int32)
         exit_terr = np.empty((N_HEADINGS, ny, nx), dtype=np.int8)
@@ -310,11 +319,13 @@ def build_lazy_lattice(m: Map, footprint: Footprint = RDK_FOOTPRINT, params: Lat
     else:
         exit_d2 = np.zeros((N_HEADINGS, 1, 1), dtype=np.int32)
         exit_terr = np.zeros((N_HEADINGS, 1, 1), dtype=np.int8)
+    report(3)
     obstacle = m.obstacle.astype(np.uint8)
     sweep = np.zeros((ny, nx), dtype=np.uint16)
     for k in range(N_HEADINGS):
         kernel = swept_kernel(footprint, HEADING_ANGLES[k], HEADING_ANGLES[(k + 1) % N_HEADINGS], m.resolution)
         sweep |= _dilate_max(obstacle, kernel, 1).astype(np.uint16) << k
+    report(4)
 
     # the shapes: (kind, length code, turn code), numbered in order of first appearance
     shapes: dict[tuple[int, int, int], int] = {}

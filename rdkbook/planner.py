@@ -48,7 +48,11 @@ __all__ = [
     "parse_pose",
     "synthetic_model",
     "default_model",
+    "ENGINES",
 ]
+
+#: The planner's engines: the lazy compiled path (default) and the eager reference.
+ENGINES = ("fast", "eager")
 
 
 # ---------------------------------------------------------------------- success models
@@ -238,29 +242,119 @@ class Planner:
         True (default): the 2-D Dijkstra heuristic also charges the least risk term a segment can
         have (:func:`rdkbook.heuristic.cell_rates`), a tighter lower bound.  False: the paper's,
         time at the fastest controller's speed.  Both are admissible; the plans are the same.
+    engine : {"fast", "eager"}
+        ``"fast"`` (default): the lazy lattice (:mod:`rdkbook.lazy`) and the compiled ARA*
+        (:func:`rdkbook.fastsearch.arastar_lazy`) — successors generated when a state is expanded.
+        ``"eager"``: every edge built beforehand (:func:`rdkbook.lattice.build_lattice`) and
+        :func:`rdkbook.search.arastar_ids`, the readable reference.  Both give the same plans (the
+        tests check the same expansions in the same order).
+    progress : callable, optional
+        ``progress(stage, done, total)`` (fast engine): ``("build", headings done, headings in
+        all)`` while the lazy lattice is built, ``("search", expansions, None)`` every few thousand
+        expansions (the CLI draws a bar with it).
     """
 
     def __init__(self, m: Map, footprint: Footprint = RDK_FOOTPRINT, model: SuccessModel | None = None,
-                 params: LatticeParams = LatticeParams(), margin: float = 0.0, risk_heuristic: bool = True) -> None:
+                 params: LatticeParams = LatticeParams(), margin: float = 0.0, risk_heuristic: bool = True,
+                 engine: str = "fast", progress=None) -> None:
+        if engine not in ENGINES:
+            raise ValueError(f"engine={engine!r} must be one of {', '.join(map(repr, ENGINES))}")
+        self.engine = engine
         self.risk_heuristic = bool(risk_heuristic)
+        self.progress = progress
         self.map = m.inflated(margin)
         self.model = default_model() if model is None else model
-        self.lattice: Lattice = build_lattice(self.map, footprint, params)
-        self.lattice.model_terrains(self.model)  # fail early on terrains the model lacks
+        self.params = params
+        self._lattice: Lattice | None = None
+        self._lazy = None
+        self._space = None
+        if engine == "eager":
+            self._lattice = build_lattice(self.map, footprint, params)
+            self.cspace = self._lattice.cspace
+            self._lattice.model_terrains(self.model)  # fail early on terrains the model lacks
+        else:
+            from .lazy import build_lazy_lattice
+
+            build_progress = None if progress is None else (lambda done, total: progress("build", done, total))
+            self._lazy = build_lazy_lattice(self.map, footprint, params, progress=build_progress)
+            self.cspace = self._lazy.cspace
+            self._lazy.model_terrains(self.model)
         self._costs: EdgeCosts | None = None
+        self._table = None
         self._heuristic: tuple[tuple[int, float], list[float]] | None = None
+        self._grid: tuple[tuple[tuple[int, int], float], np.ndarray] | None = None
 
     @property
     def footprint(self) -> Footprint:
-        return self.lattice.cspace.footprint
+        return self.cspace.footprint
+
+    @property
+    def lattice(self) -> Lattice:
+        """The eager lattice (:func:`rdkbook.lattice.build_lattice`); with the fast engine it is built
+        on first access (seconds on a large map) from the planner's configuration space."""
+        if self._lattice is None:
+            self._lattice = build_lattice(self.map, self.footprint, self.params, cspace=self.cspace)
+        return self._lattice
+
+    @property
+    def lazy_lattice(self):
+        """The :class:`rdkbook.lazy.LazyLattice` of the fast engine (built on first access otherwise)."""
+        if self._lazy is None:
+            from .lazy import build_lazy_lattice
+
+            self._lazy = build_lazy_lattice(self.map, self.footprint, self.params, cspace=self.cspace)
+        return self._lazy
+
+    # ------------------------------------------------------------------ state ids
+    def _shape(self) -> tuple[int, int]:
+        return self.map.shape
+
+    def state_id(self, k: int, row: int, col: int) -> int:
+        ny, nx = self.map.shape
+        return (k * ny + row) * nx + col
+
+    def state_of(self, s: int) -> tuple[int, int, int]:
+        """``(k, row, col)`` of lattice state ``s`` (the same ids for both engines)."""
+        ny, nx = self.map.shape
+        k, rest = divmod(int(s), ny * nx)
+        row, col = divmod(rest, nx)
+        return k, row, col
+
+    def pose(self, s: int) -> Pose:
+        """``(x, y, θ)`` of lattice state ``s``: its cell centre and heading angle."""
+        k, row, col = self.state_of(s)
+        x, y = self.map.centre(row, col)
+        return (x, y, float(HEADING_ANGLES[k]))
 
     # ------------------------------------------------------------------ pieces
     def costs(self, mu: float) -> EdgeCosts:
-        """Eq. 9 for every edge class at ``mu`` (the last μ is cached)."""
+        """Eq. 9 for every edge class of the eager :attr:`lattice` at ``mu`` (the last μ is cached)."""
         mu = check_mu(mu)
         if self._costs is None or self._costs.mu != mu:
             self._costs = self.lattice.costs(self.model, mu)
         return self._costs
+
+    def cost_table(self, mu: float):
+        """Eq. 9 for every edge shape, terrain and clearance of the lazy lattice at ``mu``
+        (:meth:`rdkbook.lazy.LazyLattice.costs`; the last μ is cached)."""
+        mu = check_mu(mu)
+        if self._table is None or self._table.mu != mu:
+            self._table = self.lazy_lattice.costs(self.model, mu)
+        return self._table
+
+    def heuristic_grid(self, goal: int, mu: float) -> np.ndarray:
+        """The 2-D heuristic to the goal state's cell at ``mu`` (:func:`rdkbook.heuristic.heuristic_grid`;
+        the last one is cached)."""
+        mu = check_mu(mu) if self.risk_heuristic else 0.0
+        _, row, col = self.state_of(goal)
+        key = ((row, col), mu)
+        if self._grid is None or self._grid[0] != key:
+            if self.engine == "fast":
+                grid = self.lazy_lattice.heuristic_grid(self.model, (row, col), mu)
+            else:
+                grid = heuristic_grid(self.cspace, self.model, (row, col), mu)
+            self._grid = (key, grid)
+        return self._grid[1]
 
     def heuristic(self, goal: int, mu: float) -> list[float]:
         """``h`` of every lattice state for a goal state and μ (the last one is cached): the 2-D
@@ -268,9 +362,8 @@ class Planner:
         mu = check_mu(mu) if self.risk_heuristic else 0.0
         key = (goal, mu)
         if self._heuristic is None or self._heuristic[0] != key:
-            k, row, col = self.lattice.state_of(goal)
-            grid = heuristic_grid(self.lattice.cspace, self.model, (row, col), mu)
-            self._heuristic = (key, lattice_heuristic(grid, k, self.lattice.params).tolist())
+            k = self.state_of(goal)[0]
+            self._heuristic = (key, lattice_heuristic(self.heuristic_grid(goal, mu), k, self.params).tolist())
         return self._heuristic[1]
 
     def state(self, pose: str | Sequence[float], what: str = "start") -> int:
@@ -278,17 +371,25 @@ class Planner:
         x, y, theta = parse_pose(pose, what)
         row, col = self.map.cell(x, y, what)
         k = nearest_heading(theta)
-        if self.lattice.cspace.collision[k, row, col]:
+        if self.cspace.collision[k, row, col]:
             raise ValueError(
                 f"{what} ({x:g}, {y:g}) m at {math.degrees(HEADING_ANGLES[k]):.1f}° is in collision: the "
                 f"robot's footprint ({self.footprint.length:g} × {self.footprint.width:g} m) overlaps an "
                 "obstacle or leaves the map there"
             )
-        return self.lattice.state_id(k, row, col)
+        return self.state_id(k, row, col)
 
     def successors(self, mu: float):
         """``successors(s)`` of the lattice at ``mu`` for the generic :func:`rdkbook.search.arastar`:
         the same graph the fast path searches, as ``(next state, edge cost)`` pairs."""
+        if self.engine == "fast":
+            lazy, table = self.lazy_lattice, self.cost_table(mu)
+
+            def successors(s: int):
+                targets, costs = lazy.successors(s, table)
+                return zip(targets.tolist(), costs.tolist())
+
+            return successors
         lat, cost = self.lattice, self.costs(mu).cost
 
         def successors(s: int):
@@ -304,6 +405,17 @@ class Planner:
 
     def _search(self, s: int, t: int, mu: float, eps: float, eps_step: float,
                 time_budget: float | None) -> Iterator[Solution]:
+        if self.engine == "fast":
+            from .fastsearch import SearchSpace, arastar_lazy
+            from .heuristic import turn_bound
+
+            lazy = self.lazy_lattice
+            if self._space is None:
+                self._space = SearchSpace(lazy.n_states)
+            progress = None if self.progress is None else (lambda n: self.progress("search", n, None))
+            return arastar_lazy(s, t, lazy, self.cost_table(mu), self.heuristic_grid(t, mu),
+                                turn_bound(self.state_of(t)[0], self.params), eps=eps, eps_step=eps_step,
+                                time_budget=time_budget, space=self._space, progress=progress)
         costs = self.costs(mu)
         indptr, target, edge_class = self.lattice.search_lists
         return arastar_ids(s, t, indptr, target, edge_class, costs.cost_list, self.heuristic(t, mu),
@@ -314,6 +426,8 @@ class Planner:
              time_budget: float | None = None) -> Plan:
         """Plan from ``start`` to ``goal`` (poses ``(x, y, θ [rad])`` or ``"x,y,θ°"`` strings).
 
+        ``time_budget`` [s] bounds the whole call: re-costing, heuristic and search.
+
         Raises
         ------
         ValueError
@@ -322,8 +436,18 @@ class Planner:
         t0 = time.perf_counter()
         mu = check_mu(mu)
         s, t = self.state(start, "start"), self.state(goal, "goal")
-        solutions = tuple(self._search(s, t, mu, eps, eps_step, time_budget))
-        poses = (self.lattice.pose(s), self.lattice.pose(t))
+        # the costs and the heuristic count against the budget too: it bounds the whole call
+        if self.engine == "fast":
+            self.cost_table(mu)
+            self.heuristic_grid(t, mu)
+        else:
+            self.costs(mu)
+            self.heuristic(t, mu)
+        search_budget = time_budget
+        if isinstance(time_budget, (int, float)) and time_budget >= 0:
+            search_budget = max(0.0, time_budget - (time.perf_counter() - t0))
+        solutions = tuple(self._search(s, t, mu, eps, eps_step, search_budget))
+        poses = (self.pose(s), self.pose(t))
         elapsed = time.perf_counter() - t0
         if not solutions:
             out_of_time = time_budget is not None and elapsed >= time_budget
@@ -332,7 +456,8 @@ class Planner:
             return Plan(False, (), math.inf, 0.0, math.inf, math.nan, math.nan, 0, elapsed, mu,
                         *poses, (), message)
         best = solutions[-1]
-        segments = self.segments(best.path, self.costs(mu))
+        costs = self.cost_table(mu) if self.engine == "fast" else self.costs(mu)
+        segments = self.segments(best.path, costs)
         log_p = sum(math.log(seg.p) if seg.p > 0 else -math.inf for seg in segments)
         return Plan(
             found=True, segments=segments, time=sum(seg.time for seg in segments),
@@ -342,49 +467,67 @@ class Planner:
             message="" if best.eps == 1 else "stopped by the time budget before ε = 1",
         )
 
-    def segments(self, path: Sequence[int], costs: EdgeCosts) -> tuple[Segment, ...]:
+    def _edges(self, path: Sequence[int], costs) -> Iterator[tuple]:
+        """``(a, b, kind, cost, time, log_p, controller, length, clearance, terrain, turn)`` of each
+        edge of a path: from the eager lattice's classes (``costs`` an :class:`EdgeCosts`) or from
+        the lazy lattice and a :class:`rdkbook.lazy.CostTable` — the same numbers."""
+        if isinstance(costs, EdgeCosts):
+            lat = self.lattice
+            for a, b in zip(path, path[1:]):
+                cls = int(lat.edge_class[lat.edge(a, b)])
+                yield (a, b, int(lat.class_kind[cls]), float(costs.cost[cls]), float(costs.time[cls]),
+                       float(costs.log_p[cls]), int(costs.controller[cls]), float(lat.class_length[cls]),
+                       float(lat.class_clearance[cls]), int(lat.class_terrain[cls]), float(lat.class_turn[cls]))
+            return
+        lazy = self.lazy_lattice
+        d2_rank = lazy.d2_rank
+        for a, b in zip(path, path[1:]):
+            e = lazy.edge(a, b)
+            i = (e["shape"], e["terrain"], int(d2_rank[e["d2"]]))
+            yield (a, b, e["kind"], float(costs.cost[i]), float(costs.time[i]), float(costs.log_p[i]),
+                   int(costs.controller[i]), e["length"], e["clearance"], e["terrain"], e["turn"])
+
+    def segments(self, path: Sequence[int], costs) -> tuple[Segment, ...]:
         """Describe each edge of a lattice path (state ids) as :class:`Segment` s: a straight edge
         as one segment, a free turn as a turn in place, a corner as its turn in place (the time
-        beyond ``θ_max``, P = 1) followed by its exit segment (the post-corner P)."""
-        lat = self.lattice
-        cs = lat.cspace
+        beyond ``θ_max``, P = 1) followed by its exit segment (the post-corner P).
+
+        ``costs``: :meth:`costs` (the eager lattice's classes) or :meth:`cost_table` (the lazy one)."""
+        cs = self.cspace
         terrains = self.map.terrains
         out = []
-        for a, b in zip(path, path[1:]):
-            cls = int(lat.edge_class[lat.edge(a, b)])
-            ctrl = int(costs.controller[cls])
-            kind = int(lat.class_kind[cls])
+        for a, b, kind, cost, time_s, log_p, ctrl, length, clearance, terrain, turn in self._edges(path, costs):
+            (k0, row, col), k1 = self.state_of(a), self.state_of(b)[0]
             if kind == TURN:  # a turn in place: its clearance and terrain are those of its two states
-                (k0, row, col), (k1, _, _) = lat.state_of(a), lat.state_of(b)
-                clearance = float(min(cs.clearance[k0, row, col], cs.clearance[k1, row, col]))
-                terrain = terrains[max(cs.terrain[k0, row, col], cs.terrain[k1, row, col])]
-                out.append(Segment(lat.pose(a), lat.pose(b), TURN_CONTROLLER, terrain, clearance, 0.0,
-                                   float(costs.time[cls]), 1.0, float(costs.cost[cls])))
+                clear = float(min(cs.clearance[k0, row, col], cs.clearance[k1, row, col]))
+                terr = terrains[max(cs.terrain[k0, row, col], cs.terrain[k1, row, col])]
+                out.append(Segment(self.pose(a), self.pose(b), TURN_CONTROLLER, terr, clear, 0.0, time_s, 1.0, cost))
                 continue
-            start = lat.pose(a)
-            time, cost = float(costs.time[cls]), float(costs.cost[cls])
+            start = self.pose(a)
             if kind == CORNER:
-                k0, row, col = lat.state_of(a)
-                k1 = lat.state_of(b)[0]
                 turned = (start[0], start[1], float(HEADING_ANGLES[k1]))
-                turn_time = float(lat.params.corner_time(lat.class_turn[cls]))
-                clearance = float(min(cs.clearance[k0, row, col], cs.clearance[k1, row, col]))
-                terrain = terrains[max(cs.terrain[k0, row, col], cs.terrain[k1, row, col])]
-                out.append(Segment(start, turned, TURN_CONTROLLER, terrain, clearance, 0.0, turn_time, 1.0, turn_time))
-                start, time, cost = turned, time - turn_time, cost - turn_time
-            out.append(Segment(start, lat.pose(b), self.model.controllers[ctrl], terrains[lat.class_terrain[cls]],
-                               float(lat.class_clearance[cls]), float(lat.class_length[cls]), time,
-                               float(math.exp(costs.log_p[cls])), cost))
+                turn_time = float(self.params.corner_time(turn))
+                clear = float(min(cs.clearance[k0, row, col], cs.clearance[k1, row, col]))
+                terr = terrains[max(cs.terrain[k0, row, col], cs.terrain[k1, row, col])]
+                out.append(Segment(start, turned, TURN_CONTROLLER, terr, clear, 0.0, turn_time, 1.0, turn_time))
+                start, time_s, cost = turned, time_s - turn_time, cost - turn_time
+            out.append(Segment(start, self.pose(b), self.model.controllers[ctrl], terrains[terrain], clearance,
+                               length, time_s, float(math.exp(log_p)), cost))
         return tuple(out)
 
 
 def plan(m: Map, start, goal, mu: float, *, footprint: Footprint = RDK_FOOTPRINT,
          model: SuccessModel | None = None, params: LatticeParams = LatticeParams(), margin: float = 0.0,
          risk_heuristic: bool = True, eps: float = 3.0, eps_step: float = 0.5,
-         time_budget: float | None = None) -> Plan:
-    """Plan once: ``Planner(m, footprint, model, params, margin, risk_heuristic).plan(start, goal, mu, …)``.
+         time_budget: float | None = None, engine: str = "fast", progress=None) -> Plan:
+    """Plan once: ``Planner(m, footprint, model, params, margin, risk_heuristic, engine).plan(start, goal, mu, …)``.
 
-    Use a :class:`Planner` to plan many times on one map (it keeps the lattice).
+    ``time_budget`` [s] bounds the whole query, building the lattice included; ``progress`` is
+    passed to the :class:`Planner`.  Use a :class:`Planner` to plan many times on one map (it keeps
+    the lattice).
     """
-    planner = Planner(m, footprint, model, params, margin, risk_heuristic)
+    t0 = time.perf_counter()
+    planner = Planner(m, footprint, model, params, margin, risk_heuristic, engine=engine, progress=progress)
+    if isinstance(time_budget, (int, float)) and time_budget >= 0:
+        time_budget = max(0.0, time_budget - (time.perf_counter() - t0))
     return planner.plan(start, goal, mu, eps=eps, eps_step=eps_step, time_budget=time_budget)
