@@ -9,16 +9,17 @@ The lattice tuple ``lat`` holds, in this order::
     steps         int64 (n_steps,)   straight segment lengths in steps, ascending
     dks           int64 (n_turns,)   heading changes of the turn/corner primitives, in primitive order
     exit_n        int64 (16,)        steps of the exit segment of a corner ending at heading k
-    step_d2       int32 (16, ny, nx) min d² over the supercover of ONE step from each cell (0: blocked)
-    step_terr     int8  (16, ny, nx) max terrain index over those cells
-    exit_d2       int32 (16, ny, nx) the same over a whole exit segment (corners only)
-    exit_terr     int8  (16, ny, nx)
+    step          int32 (ny, nx, 16) ONE step of heading k from each cell: ``d² << 3 | terrain``
+                                     (min d² and max terrain index over its supercover; 0: blocked)
+    exit          int32 (ny, nx, 16) the same over a whole exit segment of heading k (corners only)
     sweep         uint16 (ny, nx)    bit k: turning between k and k + 1 in this cell collides
     shape         int64 (16, n_prim) cost-table row of primitive i at heading k
     d2_rank       int32 (max d² + 1,) cost-table column of a clearance d²
     charge        bool               corners (True) or free turns (False)
 
-and the cost table ``cost[shape, terrain, d2 rank]`` is eq. 9 for one μ.
+and the cost table ``cost[shape, terrain, d2 rank]`` is eq. 9 for one μ.  The per-cell arrays are
+cell-major (the 16 headings of a cell share a cache line): an expansion reads a few lines, not a
+few dozen.
 """
 
 from __future__ import annotations
@@ -38,9 +39,9 @@ DONE, PAUSED, GROW = 0, 1, 2
 def expand(s, lat, cost, out_t, out_c):
     """Write the successors of state ``s`` and their costs to ``out_t``/``out_c`` in primitive order
     (straight segments by length, then the turns/corners in ``dks`` order); return how many."""
-    vx, vy, steps, dks, exit_n, step_d2, step_terr, exit_d2, exit_terr, sweep, shape, d2_rank, charge = lat
-    ny = step_d2.shape[1]
-    nx = step_d2.shape[2]
+    vx, vy, steps, dks, exit_n, step, exit, sweep, shape, d2_rank, charge = lat
+    ny = step.shape[0]
+    nx = step.shape[1]
     ncell = ny * nx
     k = s // ncell
     rest = s - k * ncell
@@ -52,20 +53,17 @@ def expand(s, lat, cost, out_t, out_c):
     n_steps = steps.shape[0]
     i = 0
     mind2 = np.int32(2147483647)
-    maxt = np.int8(0)
+    maxt = np.int32(0)
     for t in range(steps[n_steps - 1]):
         rr = r + t * dy
         cc = c + t * dx
         if rr < 0 or rr >= ny or cc < 0 or cc >= nx:
             break
-        d2 = step_d2[k, rr, cc]
-        if d2 == 0:
+        code = step[rr, cc, k]
+        if code == 0:
             break
-        if d2 < mind2:
-            mind2 = d2
-        te = step_terr[k, rr, cc]
-        if te > maxt:
-            maxt = te
+        mind2 = min(mind2, code >> 3)
+        maxt = max(maxt, code & 7)
         if t + 1 == steps[i]:
             out_t[n] = (k * ny + r + (t + 1) * dy) * nx + c + (t + 1) * dx
             out_c[n] = cost[shape[k, i], maxt, d2_rank[mind2]]
@@ -89,12 +87,12 @@ def expand(s, lat, cost, out_t, out_c):
         if blocked:
             continue
         if charge:
-            e = exit_d2[k1, r, c]
-            if e == 0:
+            code = exit[r, c, k1]
+            if code == 0:
                 continue
             m = exit_n[k1]
             out_t[n] = (k1 * ny + r + m * vy[k1]) * nx + c + m * vx[k1]
-            out_c[n] = cost[shape[k, n_steps + q], exit_terr[k1, r, c], d2_rank[e]]
+            out_c[n] = cost[shape[k, n_steps + q], code & 7, d2_rank[code >> 3]]
         else:
             out_t[n] = (k1 * ny + r) * nx + c
             out_c[n] = cost[shape[k, n_steps + q], 0, 0]
@@ -104,11 +102,10 @@ def expand(s, lat, cost, out_t, out_c):
 
 @njit(cache=True)
 def edge_info(a, b, lat):
-    """``(primitive, d², terrain)`` of the edge ``a → b`` (``(-1, 0, 0)`` if there is none); the
-    cheapest if there were several (there are not on this lattice)."""
-    vx, vy, steps, dks, exit_n, step_d2, step_terr, exit_d2, exit_terr, sweep, shape, d2_rank, charge = lat
-    ny = step_d2.shape[1]
-    nx = step_d2.shape[2]
+    """``(primitive, d², terrain)`` of the edge ``a → b`` (``(-1, 0, 0)`` if there is none)."""
+    vx, vy, steps, dks, exit_n, step, exit, sweep, shape, d2_rank, charge = lat
+    ny = step.shape[0]
+    nx = step.shape[1]
     ncell = ny * nx
     k = a // ncell
     rest = a - k * ncell
@@ -116,18 +113,18 @@ def edge_info(a, b, lat):
     c = rest - r * nx
     n_steps = steps.shape[0]
     mind2 = np.int32(2147483647)
-    maxt = np.int8(0)
+    maxt = np.int32(0)
     i = 0
     for t in range(steps[n_steps - 1]):
         rr = r + t * vy[k]
         cc = c + t * vx[k]
         if rr < 0 or rr >= ny or cc < 0 or cc >= nx:
             break
-        d2 = step_d2[k, rr, cc]
-        if d2 == 0:
+        code = step[rr, cc, k]
+        if code == 0:
             break
-        mind2 = min(mind2, d2)
-        maxt = max(maxt, step_terr[k, rr, cc])
+        mind2 = min(mind2, code >> 3)
+        maxt = max(maxt, code & 7)
         if t + 1 == steps[i]:
             if (k * ny + r + (t + 1) * vy[k]) * nx + c + (t + 1) * vx[k] == b:
                 return i, np.int64(mind2), np.int64(maxt)
@@ -137,74 +134,86 @@ def edge_info(a, b, lat):
         if charge:
             m = exit_n[k1]
             if (k1 * ny + r + m * vy[k1]) * nx + c + m * vx[k1] == b:
-                return n_steps + q, np.int64(exit_d2[k1, r, c]), np.int64(exit_terr[k1, r, c])
+                code = exit[r, c, k1]
+                return n_steps + q, np.int64(code >> 3), np.int64(code & 7)
         elif (k1 * ny + r) * nx + c == b:
             return n_steps + q, np.int64(0), np.int64(0)
     return -1, np.int64(0), np.int64(0)
 
 
 # ---------------------------------------------------------------------- the heap of OPEN
+# OPEN is a binary heap of rows ``(fvalue, h, key number, state)`` of a float64 array (one cache
+# line holds two rows) with each state's position in ``pos`` (index + 1; 0: not in OPEN).  A state
+# whose g improves while in OPEN gets its row re-keyed in place — the same key the reference's lazy
+# deletion pushes, so the pops come in the same order without stale entries to skip.
 @njit(cache=True, inline="always")
-def _less(hf, hh, hc, i, j):
-    """Entry i before entry j: smaller fvalue, then smaller h, then earlier insertion."""
-    if hf[i] != hf[j]:
-        return hf[i] < hf[j]
-    if hh[i] != hh[j]:
-        return hh[i] < hh[j]
-    return hc[i] < hc[j]
-
-
-@njit(cache=True, inline="always")
-def _swap(hf, hh, hc, hs, i, j):
-    hf[i], hf[j] = hf[j], hf[i]
-    hh[i], hh[j] = hh[j], hh[i]
-    hc[i], hc[j] = hc[j], hc[i]
-    hs[i], hs[j] = hs[j], hs[i]
+def _less(heap, i, f, h, c):
+    """Row i before the key (f, h, c): smaller fvalue, then smaller h, then earlier insertion."""
+    if heap[i, 0] != f:
+        return heap[i, 0] < f
+    if heap[i, 1] != h:
+        return heap[i, 1] < h
+    return heap[i, 2] < c
 
 
 @njit(cache=True)
-def _sift_down(hf, hh, hc, hs, i, size):
-    while True:
-        left = 2 * i + 1
-        if left >= size:
-            return
-        best = left
-        right = left + 1
-        if right < size and _less(hf, hh, hc, right, left):
-            best = right
-        if _less(hf, hh, hc, best, i):
-            _swap(hf, hh, hc, hs, i, best)
-            i = best
-        else:
-            return
-
-
-@njit(cache=True)
-def _push(hf, hh, hc, hs, size, f, h, key, s):
-    i = size
-    hf[i] = f
-    hh[i] = h
-    hc[i] = key
-    hs[i] = s
+def _sift_up(heap, pos, i):
+    f, h, c, s = heap[i, 0], heap[i, 1], heap[i, 2], heap[i, 3]
     while i > 0:
-        up = (i - 1) // 2
-        if _less(hf, hh, hc, i, up):
-            _swap(hf, hh, hc, hs, i, up)
-            i = up
-        else:
+        up = (i - 1) >> 1
+        if _less(heap, up, f, h, c):
             break
+        heap[i, 0], heap[i, 1], heap[i, 2], heap[i, 3] = heap[up, 0], heap[up, 1], heap[up, 2], heap[up, 3]
+        pos[np.int64(heap[i, 3])] = i + 1
+        i = up
+    heap[i, 0], heap[i, 1], heap[i, 2], heap[i, 3] = f, h, c, s
+    pos[np.int64(s)] = i + 1
+    return i
+
+
+@njit(cache=True)
+def _sift_down(heap, pos, i, size):
+    f, h, c, s = heap[i, 0], heap[i, 1], heap[i, 2], heap[i, 3]
+    while True:
+        child = 2 * i + 1
+        if child >= size:
+            break
+        right = child + 1
+        if right < size and _less(heap, right, heap[child, 0], heap[child, 1], heap[child, 2]):
+            child = right
+        if not _less(heap, child, f, h, c):
+            break
+        heap[i, 0], heap[i, 1], heap[i, 2], heap[i, 3] = (heap[child, 0], heap[child, 1], heap[child, 2],
+                                                          heap[child, 3])
+        pos[np.int64(heap[i, 3])] = i + 1
+        i = child
+    heap[i, 0], heap[i, 1], heap[i, 2], heap[i, 3] = f, h, c, s
+    pos[np.int64(s)] = i + 1
+
+
+@njit(cache=True)
+def _push(heap, pos, size, f, h, key, s):
+    """Insert ``s`` with key (f, h, key), or re-key it if it is in OPEN already; the new size."""
+    p = pos[s]
+    if p > 0:
+        i = p - 1
+        heap[i, 0], heap[i, 1], heap[i, 2] = f, h, key
+        i = _sift_up(heap, pos, i)
+        _sift_down(heap, pos, i, size)
+        return size
+    heap[size, 0], heap[size, 1], heap[size, 2], heap[size, 3] = f, h, key, s
+    _sift_up(heap, pos, size)
     return size + 1
 
 
 @njit(cache=True)
-def _pop(hf, hh, hc, hs, size):
+def _pop(heap, pos, size):
+    """Remove the first row (its state leaves OPEN); the new size."""
+    pos[np.int64(heap[0, 3])] = 0
     size -= 1
     if size > 0:
-        hf[0] = hf[size]
-        hh[0] = hh[size]
-        hc[0] = hc[size]
-        hs[0] = hs[size]
-        _sift_down(hf, hh, hc, hs, 0, size)
+        heap[0, 0], heap[0, 1], heap[0, 2], heap[0, 3] = heap[size, 0], heap[size, 1], heap[size, 2], heap[size, 3]
+        _sift_down(heap, pos, 0, size)
     return size
 
 
@@ -216,13 +225,12 @@ def _h(s, hgrid, tb, ncell):
 
 
 @njit(cache=True)
-def improve_path(goal, eps, hgrid, tb, lat, cost, g, parent, key_of, flags, heap, incons, touched, ctr,
+def improve_path(goal, eps, hgrid, tb, lat, cost, g, parent, pos, flags, heap, incons, touched, ctr,
                  max_expansions, out_t, out_c):
     """Lines 02–13 of ARA* until OPEN says stop (``DONE``), ``max_expansions`` more states were
     expanded (``PAUSED``: the caller reads the clock and calls again) or a container is nearly
     full (``GROW``: the caller enlarges it and calls again).  ``ctr`` holds
     ``[counter, expansions, heap size, incons size, touched size]``."""
-    hf, hh, hc, hs = heap
     ncell = hgrid.shape[0]
     counter = ctr[0]
     expansions = ctr[1]
@@ -235,20 +243,16 @@ def improve_path(goal, eps, hgrid, tb, lat, cost, g, parent, key_of, flags, heap
     done = 0
     status = DONE
     while size > 0:
-        s = hs[0]
-        if key_of[s] != hc[0]:                          # a stale entry
-            size = _pop(hf, hh, hc, hs, size)
-            continue
-        if not g_goal + eps * h_goal > hf[0]:           # 02
+        if not g_goal + eps * h_goal > heap[0, 0]:      # 02
             break
         if done >= max_expansions:
             status = PAUSED
             break
-        if size + room > hf.shape[0] or n_incons + room > incons.shape[0] or n_touched + room > touched.shape[0]:
+        if size + room > heap.shape[0] or n_incons + room > incons.shape[0] or n_touched + room > touched.shape[0]:
             status = GROW
             break
-        size = _pop(hf, hh, hc, hs, size)               # 03
-        key_of[s] = 0
+        s = np.int64(heap[0, 3])
+        size = _pop(heap, pos, size)                    # 03
         flags[s] |= CLOSED                              # 04
         expansions += 1
         done += 1
@@ -273,9 +277,8 @@ def improve_path(goal, eps, hgrid, tb, lat, cost, g, parent, key_of, flags, heap
                 g_goal = new
             if not ft & CLOSED:                         # 10–11
                 counter += 1
-                key_of[t] = counter
                 h_t = _h(t, hgrid, tb, ncell)
-                size = _push(hf, hh, hc, hs, size, new + eps * h_t, h_t, counter, t)
+                size = _push(heap, pos, size, new + eps * h_t, h_t, counter, t)
             elif not ft & INCONS:                       # 12–13
                 ft |= INCONS
                 incons[n_incons] = t
@@ -290,20 +293,16 @@ def improve_path(goal, eps, hgrid, tb, lat, cost, g, parent, key_of, flags, heap
 
 
 @njit(cache=True)
-def start_search(start, eps, hgrid, tb, g, parent, key_of, flags, heap, touched, ctr):
+def start_search(start, eps, hgrid, tb, g, parent, pos, flags, heap, touched, ctr):
     """Lines 01'–03': g(start) = 0, OPEN = {start}."""
-    hf, hh, hc, hs = heap
     ncell = hgrid.shape[0]
     g[start] = 0.0
     parent[start] = -1
     flags[start] = TOUCHED
     touched[0] = start
-    key_of[start] = 1
     h = _h(start, hgrid, tb, ncell)
-    hf[0] = eps * h
-    hh[0] = h
-    hc[0] = 1
-    hs[0] = start
+    heap[0, 0], heap[0, 1], heap[0, 2], heap[0, 3] = eps * h, h, 1, start
+    pos[start] = 1
     ctr[0] = 1
     ctr[1] = 0
     ctr[2] = 1
@@ -312,27 +311,25 @@ def start_search(start, eps, hgrid, tb, g, parent, key_of, flags, heap, touched,
 
 
 @njit(cache=True)
-def reset(key_of, flags, touched, ctr):
-    """Forget a search: clear the flags and OPEN keys of the states it touched."""
+def reset(pos, flags, touched, ctr):
+    """Forget a search: clear the flags and heap positions of the states it touched."""
     for i in range(ctr[4]):
         s = touched[i]
         flags[s] = 0
-        key_of[s] = 0
+        pos[s] = 0
     ctr[:] = 0
 
 
 @njit(cache=True)
-def lower_bound(hgrid, tb, g, key_of, heap, incons, ctr):
+def lower_bound(hgrid, tb, g, heap, incons, ctr):
     """``min_{s ∈ OPEN ∪ INCONS} (g(s) + h(s))`` (lines 05'/13'); ``inf`` if both are empty."""
-    hf, hh, hc, hs = heap
     ncell = hgrid.shape[0]
     lower = np.inf
     for i in range(ctr[2]):
-        s = hs[i]
-        if key_of[s] == hc[i]:
-            v = g[s] + _h(s, hgrid, tb, ncell)
-            if v < lower:
-                lower = v
+        s = np.int64(heap[i, 3])
+        v = g[s] + _h(s, hgrid, tb, ncell)
+        if v < lower:
+            lower = v
     for i in range(ctr[3]):
         s = incons[i]
         v = g[s] + _h(s, hgrid, tb, ncell)
@@ -367,33 +364,27 @@ def back_path(goal, parent, lat, cost, out_t, out_c):
 
 
 @njit(cache=True)
-def reopen(eps, hgrid, tb, g, key_of, flags, heap, incons, touched, ctr):
+def reopen(eps, hgrid, tb, g, pos, flags, heap, incons, touched, ctr):
     """Lines 09'–11': INCONS into OPEN with new keys, every priority recomputed for the new ε,
-    CLOSED emptied.  The heap must have room for ``heap size + incons size`` entries."""
-    hf, hh, hc, hs = heap
+    CLOSED emptied.  The heap must have room for ``heap size + incons size`` rows."""
     ncell = hgrid.shape[0]
-    m = 0
-    for i in range(ctr[2]):                             # the live entries of OPEN, in heap order
-        s = hs[i]
-        if key_of[s] == hc[i]:
-            hs[m] = s
-            hc[m] = hc[i]
-            m += 1
+    m = ctr[2]
     counter = ctr[0]
     for i in range(ctr[3]):                             # 09'
         s = incons[i]
         counter += 1
-        key_of[s] = counter
         flags[s] &= ~INCONS
-        hs[m] = s
-        hc[m] = counter
+        heap[m, 2] = counter
+        heap[m, 3] = s
         m += 1
     for i in range(m):                                  # 10'
-        h = _h(hs[i], hgrid, tb, ncell)
-        hh[i] = h
-        hf[i] = g[hs[i]] + eps * h
+        s = np.int64(heap[i, 3])
+        h = _h(s, hgrid, tb, ncell)
+        heap[i, 1] = h
+        heap[i, 0] = g[s] + eps * h
+        pos[s] = i + 1
     for i in range(m // 2 - 1, -1, -1):
-        _sift_down(hf, hh, hc, hs, i, m)
+        _sift_down(heap, pos, i, m)
     for i in range(ctr[4]):                             # 11'
         s = touched[i]
         flags[s] &= ~CLOSED
@@ -407,25 +398,28 @@ def reopen(eps, hgrid, tb, g, key_of, flags, heap, incons, touched, ctr):
 def grid_dijkstra(rates, goal, moves, move_len):
     """Dijkstra from cell ``goal`` over the cells of finite ``rates`` (``(ny, nx)``), moving by
     ``moves`` (``(m, 2)`` as ``(drow, dcol)``) at cost ``move_len[i] · max(rate(a), rate(b))`` —
-    :func:`rdkbook.heuristic.grid_graph` and scipy's Dijkstra without the sparse matrix."""
+    :func:`rdkbook.heuristic.grid_graph` and scipy's Dijkstra without the sparse matrix (the same
+    distances: each is the least ``d(a) + w(a, b)`` over its settled neighbours)."""
     ny, nx = rates.shape
     n = ny * nx
     dist = np.full(n, np.inf)
     done = np.zeros(n, dtype=np.bool_)
-    cap = 1 << 12
-    hd = np.empty(cap)
-    hn = np.empty(cap, dtype=np.int64)
-    size = 0
+    pos = np.zeros(n, dtype=np.int32)       # heap index + 1 of a queued cell
+    hd = np.empty(n)
+    hn = np.empty(n, dtype=np.int32)
     dist[goal] = 0.0
     hd[0] = 0.0
     hn[0] = goal
+    pos[goal] = 1
     size = 1
     n_moves = moves.shape[0]
     while size > 0:
         d = hd[0]
-        a = hn[0]
+        a = np.int64(hn[0])
+        pos[a] = 0
+        done[a] = True
         size -= 1
-        if size > 0:                                    # pop: sift the last entry down from the root
+        if size > 0:                                    # the last row sifts down from the root
             ld = hd[size]
             ln = hn[size]
             i = 0
@@ -438,14 +432,13 @@ def grid_dijkstra(rates, goal, moves, move_len):
                 if hd[child] < ld:
                     hd[i] = hd[child]
                     hn[i] = hn[child]
+                    pos[hn[i]] = i + 1
                     i = child
                 else:
                     break
             hd[i] = ld
             hn[i] = ln
-        if done[a]:
-            continue
-        done[a] = True
+            pos[ln] = i + 1
         ra = a // nx
         ca = a - ra * nx
         rate_a = rates[ra, ca]
@@ -463,24 +456,20 @@ def grid_dijkstra(rates, goal, moves, move_len):
             nd = d + move_len[q] * max(rate_a, rate_b)
             if nd < dist[b]:
                 dist[b] = nd
-                if size == cap:
-                    cap *= 2
-                    hd2 = np.empty(cap)
-                    hn2 = np.empty(cap, dtype=np.int64)
-                    hd2[:size] = hd[:size]
-                    hn2[:size] = hn[:size]
-                    hd = hd2
-                    hn = hn2
-                i = size
-                size += 1
-                while i > 0:
-                    up = (i - 1) // 2
+                i = pos[b] - 1
+                if i < 0:
+                    i = size
+                    size += 1
+                while i > 0:                            # sift up
+                    up = (i - 1) >> 1
                     if nd < hd[up]:
                         hd[i] = hd[up]
                         hn[i] = hn[up]
+                        pos[hn[i]] = i + 1
                         i = up
                     else:
                         break
                 hd[i] = nd
                 hn[i] = b
+                pos[b] = i + 1
     return dist.reshape(ny, nx)

@@ -45,18 +45,17 @@ class SearchSpace:
     def __init__(self, n: int, capacity: int = 1 << 15) -> None:
         self.n = int(n)
         self.g = np.zeros(self.n)
-        self.parent = np.zeros(self.n, dtype=np.int64)
-        self.key_of = np.zeros(self.n, dtype=np.int64)
+        self.parent = np.zeros(self.n, dtype=np.int32)
+        self.pos = np.zeros(self.n, dtype=np.int32)
         self.flags = np.zeros(self.n, dtype=np.uint8)
-        self.heap = (np.empty(capacity), np.empty(capacity), np.empty(capacity, dtype=np.int64),
-                     np.empty(capacity, dtype=np.int64))
+        self.heap = np.empty((capacity, 4))
         self.incons = np.empty(capacity, dtype=np.int64)
         self.touched = np.empty(capacity, dtype=np.int64)
         self.ctr = np.zeros(5, dtype=np.int64)  # counter, expansions, heap size, incons size, touched size
         self.owner: object | None = None
 
     def reset(self) -> None:
-        _kernels.reset(self.key_of, self.flags, self.touched, self.ctr)
+        _kernels.reset(self.pos, self.flags, self.touched, self.ctr)
 
     def ensure(self, heap: int, incons: int, touched: int) -> None:
         """Room for at least this many heap entries, INCONS states and touched states."""
@@ -66,7 +65,10 @@ class SearchSpace:
             b = np.empty(max(need, 2 * a.shape[0]), dtype=a.dtype)
             b[:a.shape[0]] = a
             return b
-        self.heap = tuple(grown(a, heap) for a in self.heap)
+        if self.heap.shape[0] < heap:
+            new = np.empty((max(heap, 2 * self.heap.shape[0]), 4))
+            new[:self.heap.shape[0]] = self.heap
+            self.heap = new
         self.incons = grown(self.incons, incons)
         self.touched = grown(self.touched, touched)
 
@@ -126,7 +128,7 @@ def _arastar_lazy(start, goal, lattice, costs, grid, turn, eps, eps_step, time_b
     token = object()
     space.owner = token
     space.reset()                                       # forget the previous search
-    _kernels.start_search(start, eps, grid, turn, space.g, space.parent, space.key_of, space.flags,
+    _kernels.start_search(start, eps, grid, turn, space.g, space.parent, space.pos, space.flags,
                           space.heap, space.touched, space.ctr)  # 01'–03'
     best: Solution | None = None
 
@@ -139,7 +141,7 @@ def _arastar_lazy(start, goal, lattice, costs, grid, turn, eps, eps_step, time_b
             check_owner()
             if deadline is not None and time.perf_counter() > deadline:
                 return False
-            status = _kernels.improve_path(goal, eps, grid, turn, lat, cost, space.g, space.parent, space.key_of,
+            status = _kernels.improve_path(goal, eps, grid, turn, lat, cost, space.g, space.parent, space.pos,
                                            space.flags, space.heap, space.incons, space.touched, space.ctr,
                                            CHUNK, out_t, out_c)
             if status == _kernels.GROW:
@@ -156,7 +158,7 @@ def _arastar_lazy(start, goal, lattice, costs, grid, turn, eps, eps_step, time_b
 
     def publish(eps: float) -> Solution:               # 05'/13' and 06'/14'
         nonlocal best
-        lower = _kernels.lower_bound(grid, turn, space.g, space.key_of, space.heap, space.incons, space.ctr)
+        lower = _kernels.lower_bound(grid, turn, space.g, space.heap, space.incons, space.ctr)
         bound = _bound(eps, g_goal(), float(lower))
         path, path_cost = _kernels.back_path(goal, space.parent, lat, cost, out_t, out_c)
         path, path_cost = tuple(path.tolist()), float(path_cost)
@@ -176,7 +178,7 @@ def _arastar_lazy(start, goal, lattice, costs, grid, turn, eps, eps_step, time_b
         eps = _decrease(eps, eps_step, solution.bound)  # 08'
         size, n_incons = int(space.ctr[2]), int(space.ctr[3])
         space.ensure(size + n_incons + room, n_incons + room, int(space.ctr[4]) + room)
-        _kernels.reopen(eps, grid, turn, space.g, space.key_of, space.flags, space.heap, space.incons,
+        _kernels.reopen(eps, grid, turn, space.g, space.pos, space.flags, space.heap, space.incons,
                         space.touched, space.ctr)      # 09'–11'
         if not improve_path(eps):                      # 12'
             return

@@ -81,10 +81,12 @@ class LazyLattice:
     ----------
     cspace : ConfigurationSpace
     params : LatticeParams
-    step_d2, step_terr : arrays (16, ny, nx)
-        Min ``d²`` (int32, 0 = blocked) and max terrain (int8) over one step's supercover.
-    exit_d2, exit_terr : arrays (16, ny, nx)
-        The same over the exit segment of a corner ending at heading ``k`` (``(16, 1, 1)`` zeros
+    step : int32 array (ny, nx, 16)
+        One step of heading ``k`` from each cell, packed ``d² << 3 | terrain``: the min ``d²`` and
+        the max terrain index over the step's supercover; 0 when it is blocked.  Cell-major, so the
+        16 headings of a cell share a cache line.
+    exit : int32 array (ny, nx, 16)
+        The same over the exit segment of a corner ending at heading ``k`` (``(1, 1, 16)`` zeros
         with free turns).
     exit_n : int64 array (16,)
     sweep : uint16 array (ny, nx)
@@ -105,10 +107,8 @@ class LazyLattice:
 
     cspace: ConfigurationSpace
     params: LatticeParams
-    step_d2: np.ndarray
-    step_terr: np.ndarray
-    exit_d2: np.ndarray
-    exit_terr: np.ndarray
+    step: np.ndarray
+    exit: np.ndarray
     exit_n: np.ndarray
     sweep: np.ndarray
     shape: np.ndarray
@@ -125,7 +125,7 @@ class LazyLattice:
         lat = (np.array([v[0] for v in HEADING_VECTORS], dtype=np.int64),
                np.array([v[1] for v in HEADING_VECTORS], dtype=np.int64),
                np.array(p.steps, dtype=np.int64), np.array(p.corner_turns, dtype=np.int64),
-               self.exit_n, self.step_d2, self.step_terr, self.exit_d2, self.exit_terr, self.sweep,
+               self.exit_n, self.step, self.exit, self.sweep,
                self.shape, self.d2_rank, bool(p.charge_turns))
         object.__setattr__(self, "kernel_args", lat)
 
@@ -278,6 +278,11 @@ def _window(d2: np.ndarray, terr: np.ndarray, vx: int, vy: int, n: int) -> tuple
             np.maximum(win_t, _shift(win_t, off * vy, off * vx, 0)))
 
 
+def _pack(d2: np.ndarray, terr: np.ndarray) -> np.ndarray:
+    """``d² << 3 | terrain``, 0 where ``d² = 0`` (blocked)."""
+    return np.where(d2 > 0, (d2.astype(np.int32) << 3) | terr.astype(np.int32), 0)
+
+
 def build_lazy_lattice(m: Map, footprint: Footprint = RDK_FOOTPRINT, params: LatticeParams = LatticeParams(),
                        cspace: ConfigurationSpace | None = None, progress=None) -> LazyLattice:
     """The per-heading step, exit and sweep arrays of a map and robot (vectorised numpy, once).
@@ -311,14 +316,18 @@ def build_lazy_lattice(m: Map, footprint: Footprint = RDK_FOOTPRINT, params: Lat
         step_d2[k] = np.minimum.reduce([_shift(cs.distance2[k], dr, dc, 0) for dr, dc in cover])
         step_terr[k] = np.maximum.reduce([_shift(cs.terrain[k], dr, dc, 0) for dr, dc in cover])
     report(2)
+    if int(cs.distance2.max()) >= 1 << 28 or len(m.terrains) > 8:
+        raise ValueError("the map is too large (d² ≥ 2²⁸ cells²) or has more than 8 terrains for the lazy lattice")
+    step = np.empty((ny, nx, N_HEADINGS), dtype=np.int32)
+    for k in range(N_HEADINGS):
+        step[:, :, k] = _pack(step_d2[k], step_terr[k])
     if corners:
-        exit_d2 = np.empty((N_HEADINGS, ny, nx), dtype=np.int32)
-        exit_terr = np.empty((N_HEADINGS, ny, nx), dtype=np.int8)
+        exit = np.empty((ny, nx, N_HEADINGS), dtype=np.int32)
         for k, (vx, vy) in enumerate(HEADING_VECTORS):
-            exit_d2[k], exit_terr[k] = _window(step_d2[k], step_terr[k], vx, vy, exit_n[k])
+            exit[:, :, k] = _pack(*_window(step_d2[k], step_terr[k], vx, vy, exit_n[k]))
     else:
-        exit_d2 = np.zeros((N_HEADINGS, 1, 1), dtype=np.int32)
-        exit_terr = np.zeros((N_HEADINGS, 1, 1), dtype=np.int8)
+        exit = np.zeros((1, 1, N_HEADINGS), dtype=np.int32)
+    del step_d2, step_terr
     report(3)
     obstacle = m.obstacle.astype(np.uint8)
     sweep = np.zeros((ny, nx), dtype=np.uint16)
@@ -352,8 +361,7 @@ def build_lazy_lattice(m: Map, footprint: Footprint = RDK_FOOTPRINT, params: Lat
     d2_rank[d2_values] = np.arange(len(d2_values), dtype=np.int32)
     widest_d2 = cs.distance2.max(axis=0)
     smoothest = np.where(cs.collision, len(m.terrains), cs.terrain).min(axis=0).astype(np.int8)
-    arrays = dict(step_d2=step_d2, step_terr=step_terr, exit_d2=exit_d2, exit_terr=exit_terr,
-                  exit_n=np.array(exit_n, dtype=np.int64), sweep=sweep, shape=shape, shape_kind=shape_kind,
+    arrays = dict(step=step, exit=exit, exit_n=np.array(exit_n, dtype=np.int64), sweep=sweep, shape=shape, shape_kind=shape_kind,
                   shape_length=shape_length, shape_turn=shape_turn, d2_values=d2_values, d2_rank=d2_rank,
                   widest_d2=widest_d2, smoothest=smoothest)
     for a in arrays.values():
