@@ -101,6 +101,26 @@ def expand(s, lat, cost, out_t, out_c):
 
 
 @njit(cache=True)
+def expand_all(n_states, lat, cost, n_primitives):
+    """Every state's successors, in compressed sparse rows ``(indptr, targets, costs)`` — the eager
+    lattice's form, for comparing the two."""
+    indptr = np.zeros(n_states + 1, dtype=np.int64)
+    targets = np.empty(n_states * n_primitives, dtype=np.int64)
+    costs = np.empty(n_states * n_primitives)
+    out_t = np.empty(n_primitives, dtype=np.int64)
+    out_c = np.empty(n_primitives)
+    n = 0
+    for s in range(n_states):
+        m = expand(s, lat, cost, out_t, out_c)
+        for j in range(m):
+            targets[n] = out_t[j]
+            costs[n] = out_c[j]
+            n += 1
+        indptr[s + 1] = n
+    return indptr, targets[:n].copy(), costs[:n].copy()
+
+
+@njit(cache=True)
 def edge_info(a, b, lat):
     """``(primitive, d², terrain)`` of the edge ``a → b`` (``(-1, 0, 0)`` if there is none)."""
     vx, vy, steps, dks, exit_n, step, exit, sweep, shape, d2_rank, charge = lat

@@ -213,6 +213,12 @@ class LazyLattice:
         n = _kernels.expand(int(s), self.kernel_args, costs.cost, out_t, out_c)
         return out_t[:n], out_c[:n]
 
+    def all_edges(self, costs: CostTable) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(indptr, targets, costs)`` of every state's successors in compressed sparse rows: what
+        :func:`rdkbook.lattice.build_lattice` stores (``indptr``, ``target``, the edge costs) —
+        for tests and figures, not for planning."""
+        return _kernels.expand_all(self.n_states, self.kernel_args, costs.cost, self.n_primitives)
+
     def edge(self, a: int, b: int) -> dict:
         """What the edge ``a → b`` is: ``primitive``, ``kind``, ``shape``, ``d2``, ``terrain`` (map
         index), ``length`` [m], ``clearance`` [m], ``turn`` [rad]; ``ValueError`` if there is none."""
