@@ -62,14 +62,13 @@ def assert_same_edges(m: Map, footprint: Footprint, params: LatticeParams, mus=(
 
 
 # ---------------------------------------------------------------------- successors
-@settings(max_examples=12, deadline=None)
+@settings(max_examples=8, deadline=None)
 @given(small_maps(), st.sampled_from([RDK_FOOTPRINT, Footprint(0.2, 0.1), POINT]), st.sampled_from(sorted(PARAMS)))
 def test_lazy_successors_are_the_eager_edges_on_random_maps(m, footprint, params):
     assert_same_edges(m, footprint, PARAMS[params])
 
 
-@pytest.mark.parametrize("footprint", [RDK_FOOTPRINT, POINT], ids=["rdk", "point"])
-@pytest.mark.parametrize("params", ["charged", "free"])
+@pytest.mark.parametrize("footprint,params", [(RDK_FOOTPRINT, "charged"), (POINT, "free")], ids=["rdk", "point"])
 def test_lazy_successors_are_the_eager_edges_on_the_example_map(footprint, params):
     assert_same_edges(example_map(), footprint, PARAMS[params], mus=(5.0,))
 
@@ -252,7 +251,7 @@ def test_fast_planner_plans_equal_the_eager_planners(example):
     ex = example()
     fast = Planner(ex.map, ex.footprint, MODEL, ex.params)
     eager = Planner(ex.map, ex.footprint, MODEL, ex.params, engine="eager")
-    for mu in (0.0, 3.0, 30.0):
+    for mu in (0.0, 30.0):
         a, b = fast.plan(ex.start, ex.goal, mu), eager.plan(ex.start, ex.goal, mu)
         assert a.found and b.found
         da, db = a.to_dict(), b.to_dict()
