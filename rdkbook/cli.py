@@ -115,10 +115,12 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     path = Path(args.map)
     if not path.exists() and (MAP_DIR / f"{args.map}.map").exists():
         path = MAP_DIR / f"{args.map}.map"  # a shipped map by name, e.g. example_4x4
-    result = plan(load_map(path), args.start, args.goal, args.mu,
-                  footprint=POINT if args.robot == "point" else RDK_FOOTPRINT,
-                  params=LatticeParams(charge_turns=not args.free_turns), margin=args.margin,
-                  eps=args.eps, eps_step=args.eps_step, time_budget=args.time_budget)
+    with _plan_progress(enabled=not args.json) as progress:
+        result = plan(load_map(path), args.start, args.goal, args.mu,
+                      footprint=POINT if args.robot == "point" else RDK_FOOTPRINT,
+                      params=LatticeParams(charge_turns=not args.free_turns), margin=args.margin,
+                      eps=args.eps, eps_step=args.eps_step, time_budget=_time_budget(args.time_budget),
+                      progress=progress)
     if args.json:
         print(json.dumps(result.to_dict(), indent=2))
         return 0
@@ -140,6 +142,42 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         print(f"{a:>24} {b:>24} {seg.controller:>13} {seg.terrain:>9} {seg.clearance:>7.3f} "
               f"{seg.length:>6.3f} {seg.time:>6.2f} {seg.p:>6.3f}")
     return 0
+
+
+def _time_budget(value: float | None) -> float | None:
+    """``--time-budget``: seconds for the whole query, building the lattice included."""
+    import math
+
+    if value is not None and not (math.isfinite(value) and value >= 0):
+        raise ValueError(f"--time-budget {value!r} must be a number of seconds ≥ 0")
+    return value
+
+
+class _plan_progress:
+    """A context giving ``progress(stage, done, total)`` for :func:`rdkbook.planner.plan`: a tqdm bar
+    on stderr for the build and one for the search, each shown only once it has run about 2 s."""
+
+    def __init__(self, enabled: bool = True, delay: float = 2.0) -> None:
+        self.enabled, self.delay, self.bars = enabled, delay, {}
+
+    def __enter__(self):
+        if not self.enabled:
+            return None
+        return self.update
+
+    def update(self, stage: str, done: int, total: int | None) -> None:
+        from tqdm import tqdm
+
+        bar = self.bars.get(stage)
+        if bar is None:
+            desc = {"build": "building the lattice", "search": "ARA* expansions"}.get(stage, stage)
+            bar = self.bars[stage] = tqdm(total=total, desc=desc, file=sys.stderr, delay=self.delay,
+                                          unit="" if total else " exp", leave=False)
+        bar.update(done - bar.n)
+
+    def __exit__(self, *exc) -> None:
+        for bar in self.bars.values():
+            bar.close()
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -187,7 +225,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--free-turns", action="store_true", help="turns in place cost nothing, as in the paper")
     p.add_argument("--eps", type=float, default=3.0, help="ARA*'s first ε (default 3)")
     p.add_argument("--eps-step", type=float, default=0.5, help="how much each ARA* iteration lowers ε")
-    p.add_argument("--time-budget", type=float, default=None, help="stop ARA* after this many seconds")
+    p.add_argument("--time-budget", type=float, default=None,
+                   help="seconds for the whole query, building the lattice included (ARA* stops with its best plan)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_cmd_plan)
     return parser
