@@ -493,3 +493,69 @@ def grid_dijkstra(rates, goal, moves, move_len):
                 hn[i] = b
                 pos[b] = i + 1
     return dist.reshape(ny, nx)
+
+
+# ---------------------------------------------------------------------- configuration space
+@njit(cache=True)
+def any_in_runs(csum, runs, ny, nx):
+    """``out[i, j]``: some run ``(u, a, b)`` of the kernel covers a marked cell, i.e.
+    ``csum[i + u, j + b] != csum[i + u, j + a]`` (``csum``: row-wise cumulative counts with a leading
+    zero column, of the grid padded by the kernel's radius)."""
+    out = np.zeros((ny, nx), dtype=np.int32)  # OR of count differences: vectorises, unlike bools
+    for q in range(runs.shape[0]):
+        u, a, b = runs[q, 0], runs[q, 1], runs[q, 2]
+        for i in range(ny):
+            ra = csum[i + u, a:a + nx]
+            rb = csum[i + u, b:b + nx]
+            o = out[i]
+            for j in range(nx):
+                o[j] |= rb[j] - ra[j]
+    return out != 0
+
+
+@njit(cache=True)
+def squared_edt(feature):
+    """Exact squared Euclidean distance (cells², int64) from every cell to the nearest ``feature``
+    cell (Felzenszwalb & Huttenlocher's two passes: columns, then the lower envelope of parabolas
+    along rows).  Every column must hold a feature (the caller pads the grid with a ring of them)."""
+    ny, nx = feature.shape
+    big = np.int64(1) << 40
+    col = np.empty((ny, nx), dtype=np.int64)
+    for c in range(nx):
+        last = -big
+        for r in range(ny):
+            if feature[r, c]:
+                last = r
+            col[r, c] = r - last
+        last = big
+        for r in range(ny - 1, -1, -1):
+            if feature[r, c]:
+                last = r
+            if last - r < col[r, c]:
+                col[r, c] = last - r
+    out = np.empty((ny, nx), dtype=np.int64)
+    f = np.empty(nx, dtype=np.int64)
+    v = np.empty(nx, dtype=np.int64)
+    z = np.empty(nx + 1)
+    for r in range(ny):
+        for q in range(nx):
+            f[q] = col[r, q] * col[r, q]
+        k = 0
+        v[0] = 0
+        z[0] = -np.inf
+        z[1] = np.inf
+        for q in range(1, nx):
+            s = ((f[q] + q * q) - (f[v[k]] + v[k] * v[k])) / (2.0 * (q - v[k]))
+            while s <= z[k]:
+                k -= 1
+                s = ((f[q] + q * q) - (f[v[k]] + v[k] * v[k])) / (2.0 * (q - v[k]))
+            k += 1
+            v[k] = q
+            z[k] = s
+            z[k + 1] = np.inf
+        k = 0
+        for p in range(nx):
+            while z[k + 1] < p:
+                k += 1
+            out[r, p] = (p - v[k]) * (p - v[k]) + f[v[k]]
+    return out

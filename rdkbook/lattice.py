@@ -241,9 +241,11 @@ def _dilate_max(grid: np.ndarray, kernel: np.ndarray, outside: int) -> np.ndarra
 
     ``max ≥ v`` under the kernel exactly where some cell ``≥ v`` is, for each level ``v``; each
     kernel row is a few runs of cells, and the count of marked cells in a run of a grid row is a
-    difference of row-wise cumulative sums — a handful of whole-array operations per kernel row
-    instead of one per kernel cell.
+    difference of row-wise cumulative sums — a few lookups per kernel row instead of one per
+    kernel cell (compiled: :func:`rdkbook._kernels.any_in_runs`).
     """
+    from . import _kernels
+
     grid = np.asarray(grid)
     ny, nx = grid.shape
     size = kernel.shape[0]
@@ -254,15 +256,13 @@ def _dilate_max(grid: np.ndarray, kernel: np.ndarray, outside: int) -> np.ndarra
         row = np.concatenate([[False], kernel[u].astype(bool), [False]])
         edges = np.flatnonzero(row[1:] != row[:-1])
         runs += [(u, a, b) for a, b in zip(edges[::2], edges[1::2])]
+    run_table = np.array(runs, dtype=np.int64).reshape(-1, 3)
     out = np.zeros((ny, nx), dtype=grid.dtype)
     for level in range(1, top + 1):
         marked = np.pad(grid >= level, radius, constant_values=outside >= level)
         csum = np.zeros((ny + 2 * radius, nx + 2 * radius + 1), dtype=np.int32)
         np.cumsum(marked, axis=1, out=csum[:, 1:])
-        hit = np.zeros((ny, nx), dtype=bool)
-        for u, a, b in runs:
-            hit |= csum[u:u + ny, b:b + nx] != csum[u:u + ny, a:a + nx]
-        out[hit] = level
+        out[_kernels.any_in_runs(csum, run_table, ny, nx)] = level
     return out
 
 
@@ -314,14 +314,14 @@ def configuration_space(m: Map, footprint: Footprint = RDK_FOOTPRINT) -> Configu
     collision = np.empty((N_HEADINGS, ny, nx), dtype=bool)
     distance2 = np.empty((N_HEADINGS, ny, nx), dtype=np.int32)
     terrain = np.empty((N_HEADINGS, ny, nx), dtype=np.int8)
-    rows, cols = np.indices((ny + 2, nx + 2))
+    from . import _kernels
+
     for k, angle in enumerate(HEADING_ANGLES):
         kernel = footprint_kernel(footprint, angle, m.resolution)
         collision[k] = _dilate_max(obstacle, kernel, 1).astype(bool)
         # the nearest collision cell of every cell; the ring just outside the map collides too
-        free = np.pad(~collision[k], 1, constant_values=False)
-        near_r, near_c = ndimage.distance_transform_edt(free, return_distances=False, return_indices=True)
-        distance2[k] = ((near_r - rows) ** 2 + (near_c - cols) ** 2)[1:-1, 1:-1]
+        colliding = np.pad(collision[k], 1, constant_values=True)
+        distance2[k] = _kernels.squared_edt(colliding)[1:-1, 1:-1]
         terrain[k] = _dilate_max(m.terrain, kernel, 0)
     for a in (collision, distance2, terrain):
         a.flags.writeable = False

@@ -359,14 +359,15 @@ def build_lazy_lattice(m: Map, footprint: Footprint = RDK_FOOTPRINT, params: Lat
     shape_length = np.where(shape_kind != TURN, np.asarray(lengths)[[lc for _, lc, _ in keys]] * m.resolution, 0.0)
     shape_turn = np.where(shape_kind == STRAIGHT, 0.0, np.asarray(turns)[[tc for _, _, tc in keys]])
 
-    present = np.zeros(int(cs.distance2.max()) + 1, dtype=bool)
-    present[cs.distance2.ravel()] = True
+    present = np.bincount(cs.distance2.ravel()) > 0
     present[0] = True
     d2_values = np.flatnonzero(present).astype(np.int64)
     d2_rank = np.zeros(len(present), dtype=np.int32)
     d2_rank[d2_values] = np.arange(len(d2_values), dtype=np.int32)
     widest_d2 = cs.distance2.max(axis=0)
-    smoothest = np.where(cs.collision, len(m.terrains), cs.terrain).min(axis=0).astype(np.int8)
+    smoothest = np.full(m.shape, len(m.terrains), dtype=np.int8)
+    for k in range(N_HEADINGS):
+        np.minimum(smoothest, np.where(cs.collision[k], np.int8(len(m.terrains)), cs.terrain[k]), out=smoothest)
     arrays = dict(step=step, exit=exit, exit_n=np.array(exit_n, dtype=np.int64), sweep=sweep, shape=shape, shape_kind=shape_kind,
                   shape_length=shape_length, shape_turn=shape_turn, d2_values=d2_values, d2_rank=d2_rank,
                   widest_d2=widest_d2, smoothest=smoothest)
