@@ -161,11 +161,31 @@ def edge_info(a, b, lat):
     return -1, np.int64(0), np.int64(0)
 
 
+# ---------------------------------------------------------------------- per-state records
+# Each state has one 16-byte record: g (float64), then two int32 — its back-pointer and
+# ``heap position + 1`` (0: not in OPEN) shifted left by 3 over the flag bits TOUCHED, CLOSED,
+# INCONS.  The caller passes two views of the same zeroed buffer: ``g`` (n,) and ``meta`` (n, 4)
+# int32 (columns 2 and 3).  One record per cache-line quarter: a successor costs one miss, not four.
+@njit(cache=True, inline="always")
+def _flags(meta, s):
+    return meta[s, 3] & 7
+
+
+@njit(cache=True, inline="always")
+def _set_flags(meta, s, f):
+    meta[s, 3] = (meta[s, 3] & ~np.int32(7)) | f
+
+
+@njit(cache=True, inline="always")
+def _set_pos(meta, s, p):
+    meta[s, 3] = (np.int32(p) << 3) | (meta[s, 3] & 7)
+
+
 # ---------------------------------------------------------------------- the heap of OPEN
 # OPEN is a binary heap of rows ``(fvalue, h, key number, state)`` of a float64 array (one cache
-# line holds two rows) with each state's position in ``pos`` (index + 1; 0: not in OPEN).  A state
-# whose g improves while in OPEN gets its row re-keyed in place — the same key the reference's lazy
-# deletion pushes, so the pops come in the same order without stale entries to skip.
+# line holds two rows) with each state's position in its record.  A state whose g improves while in
+# OPEN gets its row re-keyed in place — the same key the reference's lazy deletion pushes, so the
+# pops come in the same order without stale entries to skip.
 @njit(cache=True, inline="always")
 def _less(heap, i, f, h, c):
     """Row i before the key (f, h, c): smaller fvalue, then smaller h, then earlier insertion."""
@@ -177,22 +197,22 @@ def _less(heap, i, f, h, c):
 
 
 @njit(cache=True)
-def _sift_up(heap, pos, i):
+def _sift_up(heap, meta, i):
     f, h, c, s = heap[i, 0], heap[i, 1], heap[i, 2], heap[i, 3]
     while i > 0:
         up = (i - 1) >> 1
         if _less(heap, up, f, h, c):
             break
         heap[i, 0], heap[i, 1], heap[i, 2], heap[i, 3] = heap[up, 0], heap[up, 1], heap[up, 2], heap[up, 3]
-        pos[np.int64(heap[i, 3])] = i + 1
+        _set_pos(meta, np.int64(heap[i, 3]), i + 1)
         i = up
     heap[i, 0], heap[i, 1], heap[i, 2], heap[i, 3] = f, h, c, s
-    pos[np.int64(s)] = i + 1
+    _set_pos(meta, np.int64(s), i + 1)
     return i
 
 
 @njit(cache=True)
-def _sift_down(heap, pos, i, size):
+def _sift_down(heap, meta, i, size):
     f, h, c, s = heap[i, 0], heap[i, 1], heap[i, 2], heap[i, 3]
     while True:
         child = 2 * i + 1
@@ -205,35 +225,35 @@ def _sift_down(heap, pos, i, size):
             break
         heap[i, 0], heap[i, 1], heap[i, 2], heap[i, 3] = (heap[child, 0], heap[child, 1], heap[child, 2],
                                                           heap[child, 3])
-        pos[np.int64(heap[i, 3])] = i + 1
+        _set_pos(meta, np.int64(heap[i, 3]), i + 1)
         i = child
     heap[i, 0], heap[i, 1], heap[i, 2], heap[i, 3] = f, h, c, s
-    pos[np.int64(s)] = i + 1
+    _set_pos(meta, np.int64(s), i + 1)
 
 
 @njit(cache=True)
-def _push(heap, pos, size, f, h, key, s):
+def _push(heap, meta, size, f, h, key, s):
     """Insert ``s`` with key (f, h, key), or re-key it if it is in OPEN already; the new size."""
-    p = pos[s]
+    p = meta[s, 3] >> 3
     if p > 0:
         i = p - 1
         heap[i, 0], heap[i, 1], heap[i, 2] = f, h, key
-        i = _sift_up(heap, pos, i)
-        _sift_down(heap, pos, i, size)
+        i = _sift_up(heap, meta, i)
+        _sift_down(heap, meta, i, size)
         return size
     heap[size, 0], heap[size, 1], heap[size, 2], heap[size, 3] = f, h, key, s
-    _sift_up(heap, pos, size)
+    _sift_up(heap, meta, size)
     return size + 1
 
 
 @njit(cache=True)
-def _pop(heap, pos, size):
+def _pop(heap, meta, size):
     """Remove the first row (its state leaves OPEN); the new size."""
-    pos[np.int64(heap[0, 3])] = 0
+    _set_pos(meta, np.int64(heap[0, 3]), 0)
     size -= 1
     if size > 0:
         heap[0, 0], heap[0, 1], heap[0, 2], heap[0, 3] = heap[size, 0], heap[size, 1], heap[size, 2], heap[size, 3]
-        _sift_down(heap, pos, 0, size)
+        _sift_down(heap, meta, 0, size)
     return size
 
 
@@ -245,7 +265,7 @@ def _h(s, hgrid, tb, ncell):
 
 
 @njit(cache=True)
-def improve_path(goal, eps, hgrid, tb, lat, cost, g, parent, pos, flags, heap, incons, touched, ctr,
+def improve_path(goal, eps, hgrid, tb, lat, cost, g, meta, heap, incons, touched, ctr,
                  max_expansions, out_t, out_c):
     """Lines 02–13 of ARA* until OPEN says stop (``DONE``), ``max_expansions`` more states were
     expanded (``PAUSED``: the caller reads the clock and calls again) or a container is nearly
@@ -259,7 +279,7 @@ def improve_path(goal, eps, hgrid, tb, lat, cost, g, parent, pos, flags, heap, i
     n_touched = ctr[4]
     room = out_t.shape[0]
     h_goal = _h(goal, hgrid, tb, ncell)
-    g_goal = g[goal] if flags[goal] & TOUCHED else np.inf
+    g_goal = g[goal] if _flags(meta, goal) & TOUCHED else np.inf
     done = 0
     status = DONE
     while size > 0:
@@ -272,8 +292,8 @@ def improve_path(goal, eps, hgrid, tb, lat, cost, g, parent, pos, flags, heap, i
             status = GROW
             break
         s = np.int64(heap[0, 3])
-        size = _pop(heap, pos, size)                    # 03
-        flags[s] |= CLOSED                              # 04
+        size = _pop(heap, meta, size)                   # 03
+        meta[s, 3] |= CLOSED                            # 04
         expansions += 1
         done += 1
         g_s = g[s]
@@ -281,7 +301,7 @@ def improve_path(goal, eps, hgrid, tb, lat, cost, g, parent, pos, flags, heap, i
         for j in range(m):
             t = out_t[j]
             new = g_s + out_c[j]
-            ft = flags[t]
+            ft = meta[t, 3]
             if ft & TOUCHED:
                 if not new < g[t]:                      # 06–08
                     continue
@@ -292,18 +312,20 @@ def improve_path(goal, eps, hgrid, tb, lat, cost, g, parent, pos, flags, heap, i
                 touched[n_touched] = t
                 n_touched += 1
             g[t] = new                                  # 09
-            parent[t] = s
+            meta[t, 2] = s
             if t == goal:
                 g_goal = new
             if not ft & CLOSED:                         # 10–11
+                meta[t, 3] = ft
                 counter += 1
                 h_t = _h(t, hgrid, tb, ncell)
-                size = _push(heap, pos, size, new + eps * h_t, h_t, counter, t)
-            elif not ft & INCONS:                       # 12–13
-                ft |= INCONS
-                incons[n_incons] = t
-                n_incons += 1
-            flags[t] = ft
+                size = _push(heap, meta, size, new + eps * h_t, h_t, counter, t)
+            else:
+                if not ft & INCONS:                     # 12–13
+                    ft |= INCONS
+                    incons[n_incons] = t
+                    n_incons += 1
+                meta[t, 3] = ft
     ctr[0] = counter
     ctr[1] = expansions
     ctr[2] = size
@@ -313,16 +335,15 @@ def improve_path(goal, eps, hgrid, tb, lat, cost, g, parent, pos, flags, heap, i
 
 
 @njit(cache=True)
-def start_search(start, eps, hgrid, tb, g, parent, pos, flags, heap, touched, ctr):
+def start_search(start, eps, hgrid, tb, g, meta, heap, touched, ctr):
     """Lines 01'–03': g(start) = 0, OPEN = {start}."""
     ncell = hgrid.shape[0]
     g[start] = 0.0
-    parent[start] = -1
-    flags[start] = TOUCHED
+    meta[start, 2] = -1
+    meta[start, 3] = (1 << 3) | TOUCHED
     touched[0] = start
     h = _h(start, hgrid, tb, ncell)
     heap[0, 0], heap[0, 1], heap[0, 2], heap[0, 3] = eps * h, h, 1, start
-    pos[start] = 1
     ctr[0] = 1
     ctr[1] = 0
     ctr[2] = 1
@@ -331,12 +352,10 @@ def start_search(start, eps, hgrid, tb, g, parent, pos, flags, heap, touched, ct
 
 
 @njit(cache=True)
-def reset(pos, flags, touched, ctr):
+def reset(meta, touched, ctr):
     """Forget a search: clear the flags and heap positions of the states it touched."""
     for i in range(ctr[4]):
-        s = touched[i]
-        flags[s] = 0
-        pos[s] = 0
+        meta[touched[i], 3] = 0
     ctr[:] = 0
 
 
@@ -359,19 +378,19 @@ def lower_bound(hgrid, tb, g, heap, incons, ctr):
 
 
 @njit(cache=True)
-def back_path(goal, parent, lat, cost, out_t, out_c):
+def back_path(goal, meta, lat, cost, out_t, out_c):
     """The path from the start to ``goal`` along the back-pointers and its cost, summed in path order
     with each edge's cost the least of the edges between its two states."""
     n = 1
-    s = goal
-    while parent[s] != -1:
-        s = parent[s]
+    s = np.int64(goal)
+    while meta[s, 2] != -1:
+        s = np.int64(meta[s, 2])
         n += 1
     path = np.empty(n, dtype=np.int64)
-    s = goal
+    s = np.int64(goal)
     for i in range(n - 1, -1, -1):
         path[i] = s
-        s = parent[s]
+        s = np.int64(meta[s, 2])
     total = 0.0
     for i in range(n - 1):
         m = expand(path[i], lat, cost, out_t, out_c)
@@ -384,7 +403,7 @@ def back_path(goal, parent, lat, cost, out_t, out_c):
 
 
 @njit(cache=True)
-def reopen(eps, hgrid, tb, g, pos, flags, heap, incons, touched, ctr):
+def reopen(eps, hgrid, tb, g, meta, heap, incons, touched, ctr):
     """Lines 09'–11': INCONS into OPEN with new keys, every priority recomputed for the new ε,
     CLOSED emptied.  The heap must have room for ``heap size + incons size`` rows."""
     ncell = hgrid.shape[0]
@@ -393,21 +412,20 @@ def reopen(eps, hgrid, tb, g, pos, flags, heap, incons, touched, ctr):
     for i in range(ctr[3]):                             # 09'
         s = incons[i]
         counter += 1
-        flags[s] &= ~INCONS
+        meta[s, 3] &= ~np.int32(INCONS)
         heap[m, 2] = counter
         heap[m, 3] = s
         m += 1
+    for i in range(ctr[4]):                             # 11'
+        meta[touched[i], 3] &= ~np.int32(CLOSED)
     for i in range(m):                                  # 10'
         s = np.int64(heap[i, 3])
         h = _h(s, hgrid, tb, ncell)
         heap[i, 1] = h
         heap[i, 0] = g[s] + eps * h
-        pos[s] = i + 1
+        _set_pos(meta, s, i + 1)
     for i in range(m // 2 - 1, -1, -1):
-        _sift_down(heap, pos, i, m)
-    for i in range(ctr[4]):                             # 11'
-        s = touched[i]
-        flags[s] &= ~CLOSED
+        _sift_down(heap, meta, i, m)
     ctr[0] = counter
     ctr[2] = m
     ctr[3] = 0

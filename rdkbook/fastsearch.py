@@ -14,9 +14,9 @@ expands the same states in the same order with the same costs — but
   Python reads the clock (the time budget), reports progress and enlarges the containers when
   needed.  Lines 01'–14' stay in Python below.
 
-The per-state arrays (:class:`SearchSpace`) are allocated once per planner with ``np.zeros``, so the
-operating system only commits the pages a search writes to, and a new search clears just the states
-the previous one touched.
+The per-state records (:class:`SearchSpace`: g, back-pointer, heap position and flags in 16 bytes)
+are allocated once per planner with ``np.zeros``, so the operating system only commits the pages a
+search writes to, and a new search clears just the states the previous one touched.
 """
 
 from __future__ import annotations
@@ -44,10 +44,12 @@ class SearchSpace:
 
     def __init__(self, n: int, capacity: int = 1 << 15) -> None:
         self.n = int(n)
-        self.g = np.zeros(self.n)
-        self.parent = np.zeros(self.n, dtype=np.int32)
-        self.pos = np.zeros(self.n, dtype=np.int32)
-        self.flags = np.zeros(self.n, dtype=np.uint8)
+        if self.n >= 1 << 31:
+            raise ValueError(f"{self.n} states: the search's records hold state ids below 2³¹")
+        # one 16-byte record per state (see rdkbook._kernels): g, back-pointer, heap position | flags
+        self.records = np.zeros((self.n, 2))
+        self.g = self.records[:, 0]
+        self.meta = self.records.view(np.int32).reshape(self.n, 4)
         self.heap = np.empty((capacity, 4))
         self.incons = np.empty(capacity, dtype=np.int64)
         self.touched = np.empty(capacity, dtype=np.int64)
@@ -55,7 +57,7 @@ class SearchSpace:
         self.owner: object | None = None
 
     def reset(self) -> None:
-        _kernels.reset(self.pos, self.flags, self.touched, self.ctr)
+        _kernels.reset(self.meta, self.touched, self.ctr)
 
     def ensure(self, heap: int, incons: int, touched: int) -> None:
         """Room for at least this many heap entries, INCONS states and touched states."""
@@ -128,8 +130,7 @@ def _arastar_lazy(start, goal, lattice, costs, grid, turn, eps, eps_step, time_b
     token = object()
     space.owner = token
     space.reset()                                       # forget the previous search
-    _kernels.start_search(start, eps, grid, turn, space.g, space.parent, space.pos, space.flags,
-                          space.heap, space.touched, space.ctr)  # 01'–03'
+    _kernels.start_search(start, eps, grid, turn, space.g, space.meta, space.heap, space.touched, space.ctr)  # 01'–03'
     best: Solution | None = None
 
     def check_owner() -> None:
@@ -141,9 +142,8 @@ def _arastar_lazy(start, goal, lattice, costs, grid, turn, eps, eps_step, time_b
             check_owner()
             if deadline is not None and time.perf_counter() > deadline:
                 return False
-            status = _kernels.improve_path(goal, eps, grid, turn, lat, cost, space.g, space.parent, space.pos,
-                                           space.flags, space.heap, space.incons, space.touched, space.ctr,
-                                           CHUNK, out_t, out_c)
+            status = _kernels.improve_path(goal, eps, grid, turn, lat, cost, space.g, space.meta, space.heap,
+                                           space.incons, space.touched, space.ctr, CHUNK, out_t, out_c)
             if status == _kernels.GROW:
                 size, n_incons, n_touched = (int(v) for v in space.ctr[2:5])
                 space.ensure(2 * (size + room), 2 * (n_incons + room), 2 * (n_touched + room))
@@ -154,13 +154,13 @@ def _arastar_lazy(start, goal, lattice, costs, grid, turn, eps, eps_step, time_b
                 return True
 
     def g_goal() -> float:
-        return float(space.g[goal]) if space.flags[goal] & _kernels.TOUCHED else math.inf
+        return float(space.g[goal]) if space.meta[goal, 3] & _kernels.TOUCHED else math.inf
 
     def publish(eps: float) -> Solution:               # 05'/13' and 06'/14'
         nonlocal best
         lower = _kernels.lower_bound(grid, turn, space.g, space.heap, space.incons, space.ctr)
         bound = _bound(eps, g_goal(), float(lower))
-        path, path_cost = _kernels.back_path(goal, space.parent, lat, cost, out_t, out_c)
+        path, path_cost = _kernels.back_path(goal, space.meta, lat, cost, out_t, out_c)
         path, path_cost = tuple(path.tolist()), float(path_cost)
         if best is not None and best.cost <= path_cost:
             path, path_cost = best.path, best.cost
@@ -178,7 +178,7 @@ def _arastar_lazy(start, goal, lattice, costs, grid, turn, eps, eps_step, time_b
         eps = _decrease(eps, eps_step, solution.bound)  # 08'
         size, n_incons = int(space.ctr[2]), int(space.ctr[3])
         space.ensure(size + n_incons + room, n_incons + room, int(space.ctr[4]) + room)
-        _kernels.reopen(eps, grid, turn, space.g, space.pos, space.flags, space.heap, space.incons,
+        _kernels.reopen(eps, grid, turn, space.g, space.meta, space.heap, space.incons,
                         space.touched, space.ctr)      # 09'–11'
         if not improve_path(eps):                      # 12'
             return

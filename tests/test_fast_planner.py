@@ -175,7 +175,7 @@ def test_fast_arastar_expands_the_same_states_in_the_same_order_as_the_generic_a
 
     def look(_=None):
         nonlocal previous
-        closed = {int(x) for x in space.touched[:space.ctr[4]] if space.flags[x] & _kernels.CLOSED}
+        closed = {int(x) for x in space.touched[:space.ctr[4]] if space.meta[x, 3] & _kernels.CLOSED}
         new = closed - previous if previous <= closed else closed  # CLOSED is emptied between iterations
         assert len(new) <= 1
         fast_order.extend(new)
