@@ -117,6 +117,7 @@ def child_cold(case: str) -> dict:
     t0 = time.perf_counter()
     Planner(example_map(), model=model).plan((0.4, 0.875, 0.0), (1.0, 0.875, 0.0), 1.0)  # load the kernels
     load_s = time.perf_counter() - t0
+    rss_loaded = _peak_mb()
 
     t0 = time.perf_counter()
     planner = Planner(m, model=model)
@@ -136,7 +137,7 @@ def child_cold(case: str) -> dict:
         "heuristic_s": t3 - t2, "first_s": solutions[0].elapsed, "eps1_s": solutions[-1].elapsed,
         "search_s": t4 - t3, "cold_s": t4 - t0, "expansions": solutions[-1].expansions,
         "first_expansions": solutions[0].expansions, "cost": solutions[-1].cost,
-        "rss_after_imports_mb": rss_imports, "peak_rss_mb": _peak_mb(),
+        "rss_after_imports_mb": rss_imports, "rss_after_kernel_load_mb": rss_loaded, "peak_rss_mb": _peak_mb(),
     }
 
 
@@ -222,7 +223,8 @@ def main() -> None:
               f"{r['first_s'] * 1e3:.1f} ms ({r['first_expansions']} exp.), ε = 1 {r['eps1_s']:.3f} s "
               f"({r['expansions']} exp., {r['expansions'] / r['eps1_s']:.0f}/s); cold {r['cold_s']:.3f} s "
               f"(+ {r['kernel_load_s']:.3f} s loading the compiled kernels, imports {r['imports_s']:.2f} s); "
-              f"peak RSS {r['peak_rss_mb']:.0f} MB ({r['rss_after_imports_mb']:.0f} MB after imports)")
+              f"peak RSS {r['peak_rss_mb']:.0f} MB ({r['rss_after_imports_mb']:.0f} MB after imports, "
+              f"{r['rss_after_kernel_load_mb']:.0f} MB with the kernels loaded)")
     warm = warm_example_1(5)
     print(f"example_1 warm planner, new μ → ε = 1: {warm['warm_new_mu_s'] * 1e3:.1f} ms ({warm['expansions']} exp.)")
     compile_ = None

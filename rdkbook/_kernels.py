@@ -539,18 +539,20 @@ def squared_edt(feature):
     ny, nx = feature.shape
     big = np.int64(1) << 40
     col = np.empty((ny, nx), dtype=np.int64)
-    for c in range(nx):
-        last = -big
-        for r in range(ny):
+    last = np.full(nx, -big, dtype=np.int64)
+    for r in range(ny):                 # distance along the column to the nearest feature above …
+        for c in range(nx):
             if feature[r, c]:
-                last = r
-            col[r, c] = r - last
-        last = big
-        for r in range(ny - 1, -1, -1):
+                last[c] = r
+            col[r, c] = r - last[c]
+    last[:] = big
+    for r in range(ny - 1, -1, -1):     # … or below
+        for c in range(nx):
             if feature[r, c]:
-                last = r
-            if last - r < col[r, c]:
-                col[r, c] = last - r
+                last[c] = r
+            d = last[c] - r
+            if d < col[r, c]:
+                col[r, c] = d
     out = np.empty((ny, nx), dtype=np.int64)
     f = np.empty(nx, dtype=np.int64)
     v = np.empty(nx, dtype=np.int64)

@@ -271,12 +271,10 @@ def _window(d2: np.ndarray, terr: np.ndarray, vx: int, vy: int, n: int) -> tuple
     """Min ``d²`` / max terrain over the ``n`` consecutive steps ``0 … n − 1`` along ``(vx, vy)``
     from every cell (off the grid: 0), by doubling windows (exact: min and max are idempotent)."""
     win_d2, win_t, size = d2, terr, 1
-    levels = [(win_d2, win_t, size)]
     while 2 * size <= n:
         win_d2 = np.minimum(win_d2, _shift(win_d2, size * vy, size * vx, 0))
         win_t = np.maximum(win_t, _shift(win_t, size * vy, size * vx, 0))
         size *= 2
-        levels.append((win_d2, win_t, size))
     if size == n:
         return win_d2, win_t
     off = n - size  # two overlapping windows of ``size`` steps cover the n steps
@@ -324,13 +322,12 @@ def build_lazy_lattice(m: Map, footprint: Footprint = RDK_FOOTPRINT, params: Lat
     report(2)
     if int(cs.distance2.max()) >= 1 << 28 or len(m.terrains) > 8:
         raise ValueError("the map is too large (d² ≥ 2²⁸ cells²) or has more than 8 terrains for the lazy lattice")
-    step = np.empty((ny, nx, N_HEADINGS), dtype=np.int32)
-    for k in range(N_HEADINGS):
-        step[:, :, k] = _pack(step_d2[k], step_terr[k])
+    step = np.ascontiguousarray(_pack(step_d2, step_terr).transpose(1, 2, 0))  # cell-major
     if corners:
-        exit = np.empty((ny, nx, N_HEADINGS), dtype=np.int32)
+        exit = np.empty((N_HEADINGS, ny, nx), dtype=np.int32)
         for k, (vx, vy) in enumerate(HEADING_VECTORS):
-            exit[:, :, k] = _pack(*_window(step_d2[k], step_terr[k], vx, vy, exit_n[k]))
+            exit[k] = _pack(*_window(step_d2[k], step_terr[k], vx, vy, exit_n[k]))
+        exit = np.ascontiguousarray(exit.transpose(1, 2, 0))
     else:
         exit = np.zeros((1, 1, N_HEADINGS), dtype=np.int32)
     del step_d2, step_terr
