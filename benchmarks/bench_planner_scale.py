@@ -11,8 +11,9 @@ yardstick is measured again after the cases and the mean of the two is used.
 - **Cold queries** run each in a fresh process (imports excluded, reported separately): build the
   lazy lattice (configuration space included), eq. 9 cost table, heuristic, ARA* to ε = 1, with the
   measured success model (``rdkbook.success.load_success_model``), μ = 10, default lattice
-  parameters (corners charged).  The compiled kernels are loaded from numba's cache by a tiny
-  warm-up plan first; that load time is printed too, and the cold query with it.
+  parameters (corners charged).  numba is imported with the rest; the compiled kernels are then
+  loaded from numba's cache by a tiny warm-up plan; that load time is printed too, and the cold
+  query with it.
 - **Compile time**: a fresh process with an empty ``NUMBA_CACHE_DIR`` plans once (compiling every
   kernel), a second process with that cache loads them.
 - **Peak RSS**: ``ru_maxrss`` of the query's process (imports included).
@@ -105,7 +106,7 @@ def child_cold(case: str) -> dict:
     t_import = time.perf_counter()
     import numpy as np  # noqa: F401
 
-    from rdkbook.heuristic import turn_bound
+    import rdkbook._kernels  # noqa: F401  (numba itself: an import)
     from rdkbook.maps import example_map
     from rdkbook.planner import Planner
     from rdkbook.success import load_success_model
@@ -130,7 +131,6 @@ def child_cold(case: str) -> dict:
     solutions = list(planner.search(start, goal, MU))
     t4 = time.perf_counter()
     assert solutions and solutions[-1].eps == 1.0, "no ε = 1 solution"
-    _ = turn_bound
     return {
         "case": case, "cells": list(m.shape), "states": 16 * m.shape[0] * m.shape[1],
         "imports_s": imports_s, "kernel_load_s": load_s, "build_s": t1 - t0, "costs_s": t2 - t1,

@@ -34,6 +34,7 @@ from .lattice import (
     Lattice,
     LatticeParams,
     build_lattice,
+    clearance_of,
     nearest_heading,
 )
 from .maps import Map
@@ -306,9 +307,6 @@ class Planner:
         return self._lazy
 
     # ------------------------------------------------------------------ state ids
-    def _shape(self) -> tuple[int, int]:
-        return self.map.shape
-
     def state_id(self, k: int, row: int, col: int) -> int:
         ny, nx = self.map.shape
         return (k * ny + row) * nx + col
@@ -487,6 +485,11 @@ class Planner:
             yield (a, b, e["kind"], float(costs.cost[i]), float(costs.time[i]), float(costs.log_p[i]),
                    int(costs.controller[i]), e["length"], e["clearance"], e["terrain"], e["turn"])
 
+    def _state_clearance(self, k0: int, k1: int, row: int, col: int) -> float:
+        """The smaller clearance of the states ``(k0, row, col)`` and ``(k1, row, col)`` (a turn in place)."""
+        d2 = self.cspace.distance2
+        return float(clearance_of(min(int(d2[k0, row, col]), int(d2[k1, row, col])), self.map.resolution))
+
     def segments(self, path: Sequence[int], costs) -> tuple[Segment, ...]:
         """Describe each edge of a lattice path (state ids) as :class:`Segment` s: a straight edge
         as one segment, a free turn as a turn in place, a corner as its turn in place (the time
@@ -499,7 +502,7 @@ class Planner:
         for a, b, kind, cost, time_s, log_p, ctrl, length, clearance, terrain, turn in self._edges(path, costs):
             (k0, row, col), k1 = self.state_of(a), self.state_of(b)[0]
             if kind == TURN:  # a turn in place: its clearance and terrain are those of its two states
-                clear = float(min(cs.clearance[k0, row, col], cs.clearance[k1, row, col]))
+                clear = self._state_clearance(k0, k1, row, col)
                 terr = terrains[max(cs.terrain[k0, row, col], cs.terrain[k1, row, col])]
                 out.append(Segment(self.pose(a), self.pose(b), TURN_CONTROLLER, terr, clear, 0.0, time_s, 1.0, cost))
                 continue
@@ -507,7 +510,7 @@ class Planner:
             if kind == CORNER:
                 turned = (start[0], start[1], float(HEADING_ANGLES[k1]))
                 turn_time = float(self.params.corner_time(turn))
-                clear = float(min(cs.clearance[k0, row, col], cs.clearance[k1, row, col]))
+                clear = self._state_clearance(k0, k1, row, col)
                 terr = terrains[max(cs.terrain[k0, row, col], cs.terrain[k1, row, col])]
                 out.append(Segment(start, turned, TURN_CONTROLLER, terr, clear, 0.0, turn_time, 1.0, turn_time))
                 start, time_s, cost = turned, time_s - turn_time, cost - turn_time
