@@ -182,8 +182,8 @@ def _set_pos(meta, s, p):
 
 
 # ---------------------------------------------------------------------- the heap of OPEN
-# OPEN is a binary heap of rows ``(fvalue, h, key number, state)`` of a float64 array (one cache
-# line holds two rows) with each state's position in its record.  A state whose g improves while in
+# OPEN is a 4-ary heap (half the depth of a binary one) of rows ``(fvalue, h, key number, state)``
+# of a float64 array (one cache line holds two rows) with each state's position in its record.  A state whose g improves while in
 # OPEN gets its row re-keyed in place — the same key the reference's lazy deletion pushes, so the
 # pops come in the same order without stale entries to skip.
 @njit(cache=True, inline="always")
@@ -200,7 +200,7 @@ def _less(heap, i, f, h, c):
 def _sift_up(heap, meta, i):
     f, h, c, s = heap[i, 0], heap[i, 1], heap[i, 2], heap[i, 3]
     while i > 0:
-        up = (i - 1) >> 1
+        up = (i - 1) >> 2
         if _less(heap, up, f, h, c):
             break
         heap[i, 0], heap[i, 1], heap[i, 2], heap[i, 3] = heap[up, 0], heap[up, 1], heap[up, 2], heap[up, 3]
@@ -215,12 +215,13 @@ def _sift_up(heap, meta, i):
 def _sift_down(heap, meta, i, size):
     f, h, c, s = heap[i, 0], heap[i, 1], heap[i, 2], heap[i, 3]
     while True:
-        child = 2 * i + 1
-        if child >= size:
+        first = 4 * i + 1
+        if first >= size:
             break
-        right = child + 1
-        if right < size and _less(heap, right, heap[child, 0], heap[child, 1], heap[child, 2]):
-            child = right
+        child = first
+        for other in range(first + 1, min(first + 4, size)):
+            if _less(heap, other, heap[child, 0], heap[child, 1], heap[child, 2]):
+                child = other
         if not _less(heap, child, f, h, c):
             break
         heap[i, 0], heap[i, 1], heap[i, 2], heap[i, 3] = (heap[child, 0], heap[child, 1], heap[child, 2],
@@ -424,7 +425,7 @@ def reopen(eps, hgrid, tb, g, meta, heap, incons, touched, ctr):
         heap[i, 1] = h
         heap[i, 0] = g[s] + eps * h
         _set_pos(meta, s, i + 1)
-    for i in range(m // 2 - 1, -1, -1):
+    for i in range((m - 2) // 4, -1, -1):
         _sift_down(heap, meta, i, m)
     ctr[0] = counter
     ctr[2] = m
