@@ -6,7 +6,8 @@
 
 Times are divided by ``../shared/bench/yardstick.py`` (scipy's Dijkstra over a 16-connected
 400 × 400 grid, median of 5) measured in this same run, so the figures hold on any machine; the
-yardstick is measured again after the cases and the mean of the two is used.
+yardstick is measured in each query's process just before and just after the query (the mean of
+the two), because this machine's load changes from minute to minute.
 
 - **Cold queries** run each in a fresh process (imports excluded, reported separately): build the
   lazy lattice (configuration space included), eq. 9 cost table, heuristic, ARA* to ε = 1, with the
@@ -101,8 +102,10 @@ def _peak_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 
 
-def child_cold(case: str) -> dict:
-    """One cold query in this (fresh) process."""
+def child_cold(case: str, yardstick_path: str, y_before: float) -> dict:
+    """One cold query in this (fresh) process; the yardstick is measured by the parent just before
+    and by this process just after the query (after its peak RSS is read: the yardstick's graph
+    takes memory too), and the query is expressed in their mean."""
     t_import = time.perf_counter()
     import numpy as np  # noqa: F401
 
@@ -131,13 +134,18 @@ def child_cold(case: str) -> dict:
     solutions = list(planner.search(start, goal, MU))
     t4 = time.perf_counter()
     assert solutions and solutions[-1].eps == 1.0, "no ε = 1 solution"
+    peak = _peak_mb()
+    y = (y_before + load_yardstick(Path(yardstick_path))()) / 2
     return {
         "case": case, "cells": list(m.shape), "states": 16 * m.shape[0] * m.shape[1],
         "imports_s": imports_s, "kernel_load_s": load_s, "build_s": t1 - t0, "costs_s": t2 - t1,
         "heuristic_s": t3 - t2, "first_s": solutions[0].elapsed, "eps1_s": solutions[-1].elapsed,
         "search_s": t4 - t3, "cold_s": t4 - t0, "expansions": solutions[-1].expansions,
         "first_expansions": solutions[0].expansions, "cost": solutions[-1].cost,
-        "rss_after_imports_mb": rss_imports, "rss_after_kernel_load_mb": rss_loaded, "peak_rss_mb": _peak_mb(),
+        "rss_after_imports_mb": rss_imports, "rss_after_kernel_load_mb": rss_loaded, "peak_rss_mb": peak,
+        "yardstick_s": y, "cold_x": (t4 - t0) / y, "cold_load_x": (t4 - t0 + load_s) / y,
+        "first_x": solutions[0].elapsed / y, "build_x": (t1 - t0) / y, "heuristic_x": (t3 - t2) / y,
+        "eps1_x": solutions[-1].elapsed / y,
     }
 
 
@@ -200,12 +208,13 @@ def main() -> None:
     parser.add_argument("--skip-compile", action="store_true", help="skip the compile-time measurement")
     parser.add_argument("--yardstick", default=str(YARDSTICK), help="path of yardstick.py")
     parser.add_argument("--child", default=None, help=argparse.SUPPRESS)
+    parser.add_argument("--y-before", type=float, default=None, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.child == "compile":
         print(json.dumps(child_compile()))
         return
     if args.child:
-        print(json.dumps(child_cold(args.child)))
+        print(json.dumps(child_cold(args.child, args.yardstick, args.y_before)))
         return
 
     yardstick = load_yardstick(Path(args.yardstick))
@@ -214,7 +223,8 @@ def main() -> None:
     results = {}
     cases = ["field_20"] + ([] if args.skip_40 else ["field_40"]) + ([] if args.skip_1cm else ["field_6_1cm"])
     for case in cases:
-        runs = [run_child(["--child", case]) for _ in range(args.repeat if case == "field_20" else 1)]
+        runs = [run_child(["--child", case, "--yardstick", args.yardstick, "--y-before", repr(yardstick())])
+                for _ in range(args.repeat if case == "field_20" else 1)]
         results[case] = {k: (statistics.median(r[k] for r in runs) if isinstance(runs[0][k], float) else runs[0][k])
                          for k in runs[0]}
         r = results[case]
@@ -224,8 +234,12 @@ def main() -> None:
               f"({r['expansions']} exp., {r['expansions'] / r['eps1_s']:.0f}/s); cold {r['cold_s']:.3f} s "
               f"(+ {r['kernel_load_s']:.3f} s loading the compiled kernels, imports {r['imports_s']:.2f} s); "
               f"peak RSS {r['peak_rss_mb']:.0f} MB ({r['rss_after_imports_mb']:.0f} MB after imports, "
-              f"{r['rss_after_kernel_load_mb']:.0f} MB with the kernels loaded)")
+              f"{r['rss_after_kernel_load_mb']:.0f} MB with the kernels loaded); yardstick then "
+              f"{r['yardstick_s'] * 1e3:.1f} ms: cold {r['cold_x']:.1f}×, build {r['build_x']:.1f}×, heuristic "
+              f"{r['heuristic_x']:.2f}×, first {r['first_x']:.2f}×, ε = 1 {r['eps1_x']:.1f}×")
+    yw0 = yardstick()
     warm = warm_example_1(5)
+    warm["yardstick_s"] = (yw0 + yardstick()) / 2
     print(f"example_1 warm planner, new μ → ε = 1: {warm['warm_new_mu_s'] * 1e3:.1f} ms ({warm['expansions']} exp.)")
     compile_ = None
     if not args.skip_compile:
@@ -241,29 +255,28 @@ def main() -> None:
 
     f20 = results["field_20"]
     rows = [
-        ("cold query 20×20 (build+heuristic+ARA* ε=1)", f"{f20['cold_s']:.3f} s", f20["cold_s"] / y, "≤ 41×",
-         "≤ 15×", f"{SBPL['cold_x']:g}×", f20["cold_s"] / y / SBPL["cold_x"]),
+        ("cold query 20×20 (build+heuristic+ARA* ε=1)", f"{f20['cold_s']:.3f} s", f20["cold_x"], "≤ 41×",
+         "≤ 15×", f"{SBPL['cold_x']:g}×", f20["cold_x"] / SBPL["cold_x"]),
         ("  … with loading the compiled kernels", f"{f20['cold_s'] + f20['kernel_load_s']:.3f} s",
-         (f20["cold_s"] + f20["kernel_load_s"]) / y, "", "", f"{SBPL['cold_x']:g}×",
-         (f20["cold_s"] + f20["kernel_load_s"]) / y / SBPL["cold_x"]),
-        ("first solution ε=3 (search only)", f"{f20['first_s'] * 1e3:.1f} ms", f20["first_s"] / y, "≤ 1×", "≤ 0.5×",
-         f"{SBPL['first_x']:g}×", f20["first_s"] / y / SBPL["first_x"]),
+         f20["cold_load_x"], "", "", f"{SBPL['cold_x']:g}×", f20["cold_load_x"] / SBPL["cold_x"]),
+        ("first solution ε=3 (search only)", f"{f20['first_s'] * 1e3:.1f} ms", f20["first_x"], "≤ 1×", "≤ 0.5×",
+         f"{SBPL['first_x']:g}×", f20["first_x"] / SBPL["first_x"]),
         ("peak RSS 20×20", f"{f20['peak_rss_mb']:.0f} MB", None, "≤ 400 MB", "≤ 250 MB", f"{SBPL['rss_mb']:g} MB",
          f20["peak_rss_mb"] / SBPL["rss_mb"]),
     ]
     if "field_40" in results:
         f40 = results["field_40"]
-        rows += [("cold query 40×40 / the 20×20 query", f"{f40['cold_s']:.3f} s", f40["cold_s"] / f20["cold_s"],
+        rows += [("cold query 40×40 / the 20×20 query", f"{f40['cold_s']:.3f} s", f40["cold_x"] / f20["cold_x"],
                   "≤ 5× (of 20×20)", "—", f"{SBPL['cold40_s']:g} s", None),
-                 ("  40×40 in yardsticks", "", f40["cold_s"] / y, "", "", "", None),
+                 ("  40×40 in yardsticks", "", f40["cold_x"], "", "", "", None),
                  ("peak RSS 40×40", f"{f40['peak_rss_mb'] / 1024:.2f} GB", None, "≤ 1.5 GB", "—",
                   f"{SBPL['rss40_gb']:g} GB", f40["peak_rss_mb"] / 1024 / SBPL["rss40_gb"])]
     if "field_6_1cm" in results:
         f6 = results["field_6_1cm"]
-        rows += [("cold query 6×6 m at 1 cm", f"{f6['cold_s']:.3f} s", f6["cold_s"] / y, "≤ 400×", "—", "—", None),
+        rows += [("cold query 6×6 m at 1 cm", f"{f6['cold_s']:.3f} s", f6["cold_x"], "≤ 400×", "—", "—", None),
                  ("peak RSS 6×6 m at 1 cm", f"{f6['peak_rss_mb'] / 1024:.2f} GB", None, "≤ 1.5 GB", "—", "—", None)]
     rows.append(("Example 1 warm planner, new μ → ε=1", f"{warm['warm_new_mu_s'] * 1e3:.1f} ms",
-                 warm["warm_new_mu_s"] / y, "≤ 1×", "≤ 0.3×", "—", None))
+                 warm["warm_new_mu_s"] / warm["yardstick_s"], "≤ 1×", "≤ 0.3×", "—", None))
     print(f"\n{'figure':<46} {'measured':>10} {'× yardstick':>12} {'floor':>16} {'goal':>9} {'SBPL':>8} "
           f"{'ours/SBPL':>9}")
     for name, measured, ratio, floor, goal, sbpl, rel in rows:
@@ -272,8 +285,9 @@ def main() -> None:
         print(f"{name:<46} {measured:>10} {ratio_s:>12} {floor:>16} {goal:>9} {sbpl:>8} {rel_s:>9}")
     if "field_40" in results:
         f40 = results["field_40"]
-        print(f"\n40×40 against SBPL's {SBPL['cold40_s']} s: SBPL's 20×20 cold query was {SBPL['cold_x']:g} yardsticks; "
-              f"ours takes {f40['cold_s'] / y:.1f} yardsticks at 40×40 m.")
+        print(f"\n40×40 against SBPL's {SBPL['cold40_s']} s: SBPL's 20×20 cold query was {SBPL['cold_x']:g} yardsticks "
+              f"(1.14 s), so its 40×40 query about {SBPL['cold_x'] * SBPL['cold40_s'] / 1.14:.0f}; ours takes "
+              f"{f40['cold_x']:.1f} yardsticks at 40×40 m.")
     if compile_:
         print(f"compile time (first call ever, cached afterwards): {compile_['compile_s']:.1f} s "
               f"= {compile_['compile_s'] / y:.0f}× yardstick; cache load {compile_['load_s']:.2f} s")
