@@ -46,8 +46,9 @@ class SearchSpace:
         self.n = int(n)
         if self.n >= 1 << 31:
             raise ValueError(f"{self.n} states: the search's records hold state ids below 2³¹")
-        # one 16-byte record per state (see rdkbook._kernels): g, back-pointer, heap position | flags
-        self.records = np.zeros((self.n, 2))
+        # one 16-byte record per state (see rdkbook._kernels): g, back-pointer, heap position | flags;
+        # in small pages, so a search commits (and zeroes) only the pages of the states it touches
+        self.records = _zeros_small_pages((self.n, 2))
         self.g = self.records[:, 0]
         self.meta = self.records.view(np.int32).reshape(self.n, 4)
         self.heap = np.empty((capacity, 4))
@@ -77,6 +78,21 @@ class SearchSpace:
     @property
     def expansions(self) -> int:
         return int(self.ctr[1])
+
+
+def _zeros_small_pages(shape) -> np.ndarray:
+    """``np.zeros(shape)`` without numpy's transparent-huge-page advice: a first touch then zeroes a
+    4 KiB page, not 2 MiB (faster first solutions, and the peak memory is what the search touched)."""
+    try:
+        from numpy._core import multiarray
+        toggle = multiarray._set_madvise_hugepage
+    except (ImportError, AttributeError):
+        return np.zeros(shape)
+    previous = toggle(False)
+    try:
+        return np.zeros(shape)
+    finally:
+        toggle(previous)
 
 
 def arastar_lazy(start: int, goal: int, lattice: LazyLattice, costs: CostTable, grid: np.ndarray,
