@@ -237,6 +237,36 @@ def _under(grid: np.ndarray, kernel: np.ndarray, outside: int) -> np.ndarray:
     return ndimage.maximum_filter(grid, footprint=kernel, mode="constant", cval=outside)
 
 
+def _dilate_max(grid: np.ndarray, kernel: np.ndarray, outside: int) -> np.ndarray:
+    """:func:`_under` for small non-negative integer grids (obstacles, terrain indices), fast.
+
+    ``max ≥ v`` under the kernel exactly where some cell ``≥ v`` is, for each level ``v``; each
+    kernel row is a few runs of cells, and the count of marked cells in a run of a grid row is a
+    difference of row-wise cumulative sums — a few lookups per kernel row instead of one per
+    kernel cell (compiled: :func:`rdkbook._kernels.any_in_runs`).
+    """
+    from . import _kernels
+
+    grid = np.asarray(grid)
+    ny, nx = grid.shape
+    size = kernel.shape[0]
+    radius = size // 2
+    top = max(int(grid.max(initial=0)), int(outside))
+    runs = []  # (kernel row, first column, last column + 1)
+    for u in range(size):
+        row = np.concatenate([[False], kernel[u].astype(bool), [False]])
+        edges = np.flatnonzero(row[1:] != row[:-1])
+        runs += [(u, a, b) for a, b in zip(edges[::2], edges[1::2])]
+    run_table = np.array(runs, dtype=np.int64).reshape(-1, 3)
+    out = np.zeros((ny, nx), dtype=grid.dtype)
+    for level in range(1, top + 1):
+        marked = np.pad(grid >= level, radius, constant_values=outside >= level)
+        csum = np.zeros((ny + 2 * radius, nx + 2 * radius + 1), dtype=np.int32)
+        np.cumsum(marked, axis=1, out=csum[:, 1:])
+        out[_kernels.any_in_runs(csum, run_table, ny, nx)] = level
+    return out
+
+
 @dataclass(frozen=True, eq=False)
 class ConfigurationSpace:
     """Collision, clearance and footprint terrain of every state ``(k, row, col)``.
@@ -286,14 +316,14 @@ def configuration_space(m: Map, footprint: Footprint = RDK_FOOTPRINT) -> Configu
     collision = np.empty((N_HEADINGS, ny, nx), dtype=bool)
     distance2 = np.empty((N_HEADINGS, ny, nx), dtype=np.int32)
     terrain = np.empty((N_HEADINGS, ny, nx), dtype=np.int8)
-    rows, cols = np.indices((ny + 2, nx + 2))
+    from . import _kernels
+
     for k, angle in enumerate(HEADING_ANGLES):
         kernel = footprint_kernel(footprint, angle, m.resolution)
-        collision[k] = _under(obstacle, kernel, 1).astype(bool)
+        collision[k] = _dilate_max(obstacle, kernel, 1).astype(bool)
         # the nearest collision cell of every cell; the ring just outside the map collides too
-        free = np.pad(~collision[k], 1, constant_values=False)
-        near_r, near_c = ndimage.distance_transform_edt(free, return_distances=False, return_indices=True)
-        distance2[k] = ((near_r - rows) ** 2 + (near_c - cols) ** 2)[1:-1, 1:-1]
+        colliding = np.pad(collision[k], 1, constant_values=True)
+        distance2[k] = _kernels.squared_edt(colliding)[1:-1, 1:-1]
         terrain[k] = m.terrain  # the terrain under the centre line (see the module docstring)
     for a in (collision, distance2, terrain):
         a.flags.writeable = False
@@ -598,7 +628,7 @@ def build_lattice(m: Map, footprint: Footprint = RDK_FOOTPRINT, params: LatticeP
     cell_id = np.arange(n_cells, dtype=np.int32).reshape(ny, nx)
     obstacle = m.obstacle.astype(np.uint8)
     # the area swept turning between k and k + 1 (the same both ways)
-    sweep_up = [_under(obstacle, swept_kernel(footprint, HEADING_ANGLES[k], HEADING_ANGLES[(k + 1) % N_HEADINGS],
+    sweep_up = [_dilate_max(obstacle, swept_kernel(footprint, HEADING_ANGLES[k], HEADING_ANGLES[(k + 1) % N_HEADINGS],
                                               m.resolution), 1).astype(bool) for k in range(N_HEADINGS)]
     exits: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
 
