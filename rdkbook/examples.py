@@ -121,7 +121,8 @@ def example_2() -> Example:
         if reach > 0:
             patches.append((terrain, (x0 - 0.3, x1 + 0.3, wall[0] - reach, wall[1] + reach)))
     m = map_from_boxes(6.5, 5.0, 0.05, terrains, obstacles, patches, name="example_2")
-    return Example("example_2", m, m, (0.5, 0.5, 0.0), (0.5, 4.5, 0.0), POINT, LatticeParams(), 0.0,
+    # the goal faces back along the top: every route is a U through one of the gaps
+    return Example("example_2", m, m, (0.5, 0.5, 0.0), (0.5, 4.5, math.pi), POINT, LatticeParams(), 0.0,
                    "6.5 × 5 m, point robot, easy < tough < tougher < toughest; a 1 m thick wall with three gaps "
                    "of easier terrain to the right (toughest, tougher, tough), the last one also wider; the success "
                    "table scored for a point (e′ = |e|)", success_table="success_point.csv")

@@ -120,7 +120,7 @@ def arastar_lazy(start: int, goal: int, lattice: LazyLattice, costs: CostTable, 
     progress : callable, optional
         Called with the cumulative expansions every few thousand expansions.
     """
-    eps, eps_step, time_budget = _check_schedule(eps, eps_step, time_budget)
+    eps, eps_step, time_budget, max_searches = _check_schedule(eps, eps_step, time_budget)
     n = lattice.n_states
     for name, s in (("start", start), ("goal", goal)):
         if not 0 <= s < n:
@@ -132,11 +132,11 @@ def arastar_lazy(start: int, goal: int, lattice: LazyLattice, costs: CostTable, 
     elif space.n != n:
         raise ValueError(f"the search space holds {space.n} states, the lattice {n}")
     return _arastar_lazy(int(start), int(goal), lattice, costs, grid, turn, eps, eps_step, time_budget,
-                         space, progress)
+                         space, progress, max_searches)
 
 
 def _arastar_lazy(start, goal, lattice, costs, grid, turn, eps, eps_step, time_budget, space,
-                  progress) -> Iterator[Solution]:
+                  progress, max_searches) -> Iterator[Solution]:
     t0 = time.perf_counter()
     deadline = None if time_budget is None else t0 + time_budget
     lat, cost = lattice.kernel_args, costs.cost
@@ -187,7 +187,9 @@ def _arastar_lazy(start, goal, lattice, costs, grid, turn, eps, eps_step, time_b
         return
     solution = publish(eps)                            # 05'
     yield solution                                     # 06'
-    while eps > 1.0:                                   # 07'
+    searches = 1
+    while eps > 1.0 and searches < max_searches:       # 07' (bounded as rdkbook.search's)
+        searches += 1
         check_owner()
         if deadline is not None and time.perf_counter() > deadline:
             return

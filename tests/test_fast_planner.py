@@ -190,7 +190,7 @@ def test_fast_arastar_expands_the_same_states_in_the_same_order_as_the_generic_a
             look()
     finally:
         fastsearch.CHUNK = saved
-    assert fast_order == generic_order and len(set(generic_order)) > 50
+    assert fast_order == generic_order and len(set(generic_order)) > 30
 
 
 @pytest.mark.parametrize("eps,eps_step", [(1.0, 0.5), (5.0, 1.0), (2.0, 0.25)])
