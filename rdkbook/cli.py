@@ -1,19 +1,167 @@
 """The ``rdkbook`` command (also ``python -m rdkbook``).
 
 Subcommands print human-readable tables by default and exactly one JSON object with ``--json``.
+Exit status: 0 success, 1 ``plan`` found no plan, 2 bad input (one line on stderr naming it), 130
+interrupted (Ctrl-C; nothing half-written).  Shipped data (``data/``) are read-only: ``success`` and
+``characterize`` write into the current directory unless ``--out`` names a file.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
+import os
+import re
 import sys
 from pathlib import Path
 
-DEFAULT_TRIALS = Path(__file__).resolve().parent.parent / "data" / "trials.csv"
-DEFAULT_SUCCESS = Path(__file__).resolve().parent.parent / "data" / "success.csv"
+from . import __version__
+from .paths import is_shipped, shipped, source_checkout
+
+DEFAULT_TRIALS = shipped("trials.csv")
+DEFAULT_SUCCESS = shipped("success.csv")
+#: Where ``characterize`` and ``success`` write by default: in the current directory.
+DEFAULT_TRIALS_OUT = "trials.csv"
+DEFAULT_SUCCESS_OUT = "success.csv"
+PLOT_FORMATS = ("png", "pdf", "svg")
 
 
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line on stderr (exit status 2), naming the option."""
+
+    def error(self, message: str):  # noqa: D102 - argparse's hook
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+# ---------------------------------------------------------------------- option types
+def _int(value: str) -> int:
+    try:
+        return int(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"invalid int value: {value!r}") from None
+
+
+def _seed(value: str) -> int:
+    n = _int(value)
+    if n < 0:
+        raise argparse.ArgumentTypeError(f"{value!r} must be an integer ≥ 0 (a random seed)")
+    return n
+
+
+def _count(value: str) -> int:
+    n = _int(value)
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"{value!r} must be an integer ≥ 1")
+    return n
+
+
+def _float(value: str) -> float:
+    try:
+        x = float(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"invalid float value: {value!r}") from None
+    if not math.isfinite(x):
+        raise argparse.ArgumentTypeError(f"{value!r} must be a finite number")
+    return x
+
+
+def _positive(value: str) -> float:
+    x = _float(value)
+    if x <= 0:
+        raise argparse.ArgumentTypeError(f"{value!r} must be a number > 0")
+    return x
+
+
+def _non_negative(value: str) -> float:
+    x = _float(value)
+    if x < 0:
+        raise argparse.ArgumentTypeError(f"{value!r} must be a number ≥ 0")
+    return x
+
+
+def _footprint(value: str):
+    """``point`` or ``LENGTHxWIDTH`` in metres (e.g. ``0.5x0.4``) → :class:`rdkbook.lattice.Footprint`."""
+    from .lattice import POINT, Footprint
+
+    if value.strip().lower() == "point":
+        return POINT
+    m = re.fullmatch(r"\s*([0-9.eE+-]+)\s*[x×X*]\s*([0-9.eE+-]+)\s*", value)
+    try:
+        length, width = float(m.group(1)), float(m.group(2))  # type: ignore[union-attr]
+    except (AttributeError, ValueError):
+        raise argparse.ArgumentTypeError(
+            f"{value!r} must be LENGTHxWIDTH in metres (e.g. 0.5x0.4) or 'point'") from None
+    if not (math.isfinite(length) and math.isfinite(width) and length > 0 and width > 0):
+        raise argparse.ArgumentTypeError(f"{value!r}: length and width must be positive metres "
+                                         "(use 'point' for a point robot)")
+    if length > 100 or width > 100:
+        raise argparse.ArgumentTypeError(f"{value!r}: a footprint of more than 100 m; expected metres")
+    return Footprint(length, width)
+
+
+def _names(value: str) -> tuple[str, ...]:
+    """A comma-separated list of names, none empty."""
+    names = tuple(n.strip() for n in value.split(","))
+    if not value.strip() or any(not n for n in names):
+        raise argparse.ArgumentTypeError(f"{value!r} must be comma-separated names, none empty")
+    return names
+
+
+_NEGATIVE_VALUE = re.compile(r"-[0-9.]")
+
+
+def _join_negative_values(argv: list[str]) -> list[str]:
+    """``--start -1,0,0`` → ``--start=-1,0,0``: argparse reads ``-1,0,0`` as an option otherwise."""
+    out: list[str] = []
+    i = 0
+    while i < len(argv):
+        if argv[i] in ("--start", "--goal") and i + 1 < len(argv) and _NEGATIVE_VALUE.match(argv[i + 1]):
+            out.append(f"{argv[i]}={argv[i + 1]}")
+            i += 2
+            continue
+        out.append(argv[i])
+        i += 1
+    return out
+
+
+# ---------------------------------------------------------------------- helpers
+def _warn(command: str, message: str) -> None:
+    print(f"rdkbook {command}: warning: {message}", file=sys.stderr)
+
+
+def _output_file(value: str | None, default: str, option: str = "--out") -> Path:
+    """The file a command writes: ``value`` if given (it may name a shipped file: an explicit
+    regeneration), else ``default`` in the current directory, which must not be shipped data."""
+    path = Path(value if value is not None else default)
+    if value is not None and not value.strip():
+        raise ValueError(f"{option} '' names no file; expected a file name such as {default}")
+    if path.is_dir():
+        raise ValueError(f"{option} {value or default} is a directory; expected a file name such as "
+                         f"{path / default}")
+    if value is None and is_shipped(path):
+        raise ValueError(f"the default output {path.resolve()} is shipped data, which no command overwrites "
+                         f"by default; name the file with {option}")
+    return path.absolute()
+
+
+def _pose(value: str, what: str, command: str):
+    """A command-line pose ``x,y,θ`` (θ in degrees), warning when θ looks like radians."""
+    from .planner import parse_pose
+
+    pose = parse_pose(value, what)
+    theta = float(value.split(",")[2])
+    if 0 < abs(theta) <= 2 * math.pi and theta != round(theta):
+        _warn(command, f"{what} θ = {theta:g} is read as degrees, as --{what} expects; if you meant radians, "
+                       f"give {math.degrees(theta):.1f}")
+    return pose
+
+
+def _fmt_pose(pose) -> str:
+    return f"({pose[0]:.3f}, {pose[1]:.3f}, {math.degrees(pose[2]):.1f}°)"
+
+
+# ---------------------------------------------------------------------- commands
 def _cmd_gaits(args: argparse.Namespace) -> int:
     from .calibration import gaits_report
     from .gait import PAPER_TABLE_I
@@ -38,6 +186,12 @@ def _cmd_gaits(args: argparse.Namespace) -> int:
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
+    if not source_checkout():
+        raise ValueError("reproduce needs the source checkout (the git repository with its data/ and "
+                         "notebooks/); run it there: git clone the project, pip install -r environment.txt")
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--out {args.out} is a file; expected a folder for the figures")
     from .reproduce import format_rows, reproduce, to_json
 
     result = reproduce(args.out, seed=args.seed, progress=not args.json and not args.quiet, fresh=args.fresh)
@@ -54,13 +208,14 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 def _cmd_characterize(args: argparse.Namespace) -> int:
     from .trials import PAPER_TABLE_II, characterize, summarize_trials, write_trials
 
-    terrains = tuple(args.terrains.split(",")) if args.terrains else None
-    kwargs = {"terrains": terrains} if terrains else {}
+    out = _output_file(args.out, DEFAULT_TRIALS_OUT)
+    kwargs = {"terrains": args.terrains} if args.terrains is not None else {}
     df = characterize(args.runs, seed=args.seed, jobs=args.jobs, progress=not args.json, **kwargs)
-    path = write_trials(df, args.out)
+    path = write_trials(df, out)
     summary = summarize_trials(df)
     if args.json:
-        print(json.dumps({k: summary[k] for k in ("runs", "speeds", "rms_cross_track")}, indent=2))
+        print(json.dumps({**{k: summary[k] for k in ("runs", "speeds", "rms_cross_track")}, "out": str(path)},
+                         indent=2))
         return 0
     print(f"{summary['runs']} runs per controller and terrain written to {path} ({len(df)} samples)")
     print("\nTable II: controller speeds [m/s], simulated (paper)")
@@ -83,14 +238,15 @@ def _cmd_success(args: argparse.Namespace) -> int:
     from .success import JSON_DELTAS, estimate_success, write_success
     from .trials import read_trials
 
+    out = _output_file(args.out, DEFAULT_SUCCESS_OUT)
     trials = read_trials(args.trials)
     estimate = estimate_success(trials, length=args.length)
-    path = write_success(estimate, args.out)
+    path = write_success(estimate, out)
     model = estimate.model()
     if args.json:
         p = {c: {t: [round(float(v), 6) for v in model.p_length(c, t, JSON_DELTAS)] for t in model.terrains}
              for c in model.controllers}
-        print(json.dumps({"length": model.length, "delta": list(JSON_DELTAS), "p": p}, indent=2))
+        print(json.dumps({"length": model.length, "delta": list(JSON_DELTAS), "p": p, "out": str(path)}, indent=2))
         return 0
     print(f"P(S~(L = {model.length:g} m); δ) from {args.trials}, model (raw k/n), written to {path}")
     print(f"{'controller/terrain':<18}" + "".join(f"{'δ=' + format(d, 'g') + ' m':>16}" for d in JSON_DELTAS))
@@ -105,71 +261,150 @@ def _cmd_success(args: argparse.Namespace) -> int:
     return 0
 
 
+def _plot_output(value: str | None) -> Path | None:
+    if value is None:
+        return None
+    path = Path(value)
+    if path.is_dir():
+        raise ValueError(f"--plot {value} is a directory; expected a file name such as {path / 'plan.png'}")
+    suffix = path.suffix.lower().lstrip(".")
+    if suffix not in PLOT_FORMATS:
+        raise ValueError(f"--plot {value}: expected a file ending in {', '.join('.' + f for f in PLOT_FORMATS)}")
+    if not path.absolute().parent.is_dir():
+        raise ValueError(f"--plot {value}: the folder {path.absolute().parent} does not exist")
+    return path.absolute()
+
+
 def _cmd_plan(args: argparse.Namespace) -> int:
-    import math
-
     from .lattice import POINT, RDK_FOOTPRINT, LatticeParams
-    from .maps import MAP_DIR, load_map
-    from .planner import plan
+    from .maps import load_map, resolve_map
+    from .planner import Planner
+    from .success import load_success_model
 
-    path = Path(args.map)
-    if not path.exists() and (MAP_DIR / f"{args.map}.map").exists():
-        path = MAP_DIR / f"{args.map}.map"  # a shipped map by name, e.g. example_4x4
-    result = plan(load_map(path), args.start, args.goal, args.mu,
-                  footprint=POINT if args.robot == "point" else RDK_FOOTPRINT,
-                  params=LatticeParams(charge_turns=not args.free_turns), margin=args.margin,
-                  eps=args.eps, eps_step=args.eps_step, time_budget=args.time_budget)
+    plot = _plot_output(args.plot)
+    if args.footprint is not None and args.robot is not None:
+        raise ValueError("give --footprint or --robot, not both (--robot point is --footprint point)")
+    footprint = args.footprint if args.footprint is not None else (POINT if args.robot == "point" else RDK_FOOTPRINT)
+    start = _pose(args.start, "start", "plan")
+    goal = _pose(args.goal, "goal", "plan")
+    path = resolve_map(args.map)
+    m = load_map(path)
+    model = load_success_model(args.success) if args.success is not None else load_success_model(DEFAULT_SUCCESS)
+    params = LatticeParams(charge_turns=not args.free_turns,
+                           **({"turn_rate": args.turn_rate} if args.turn_rate is not None else {}))
+    planner = Planner(m, footprint, model, params, args.margin, terrain_order=args.terrain_order)
+    result = planner.plan(start, goal, args.mu, eps=args.eps, eps_step=args.eps_step, time_budget=args.time_budget)
+    snapped = [(what, asked, got) for what, asked, got in (("start", start, result.start), ("goal", goal, result.goal))
+               if max(abs(asked[0] - got[0]), abs(asked[1] - got[1]), abs(math.remainder(asked[2] - got[2], 2 * math.pi)))
+               > 1e-9]
+    if plot is not None:
+        _write_plot(plot, planner, result, path)
     if args.json:
-        print(json.dumps(result.to_dict(), indent=2))
-        return 0
-    x, y, th = result.start
-    gx, gy, gth = result.goal
-    print(f"plan on {path} from ({x:.3f}, {y:.3f}, {math.degrees(th):.1f}°) to ({gx:.3f}, {gy:.3f}, "
-          f"{math.degrees(gth):.1f}°), μ = {result.mu:g}")
+        d = result.to_dict()
+        d["requested_start"] = [round(start[0], 6), round(start[1], 6), round(math.degrees(start[2]), 6)]
+        d["requested_goal"] = [round(goal[0], 6), round(goal[1], 6), round(math.degrees(goal[2]), 6)]
+        d["map"] = str(path)
+        d["terrain_order"] = list(planner.map.terrains)
+        d["plot"] = str(plot) if plot is not None else None
+        print(json.dumps(d, indent=2))
+        return 0 if result.found else 1
+    print(f"plan on {path} from {_fmt_pose(result.start)} to {_fmt_pose(result.goal)}, μ = {result.mu:g}")
+    for what, asked, got in snapped:
+        print(f"{what} {_fmt_pose(asked)} snapped to the lattice state {_fmt_pose(got)} "
+              f"(cell centres every {planner.map.resolution:g} m, headings every 22.5°)")
+    if plot is not None:
+        print(f"picture written to {plot}")
     if not result.found:
         print(f"no plan: {result.message} ({result.expansions} expansions, {result.planning_s:.3f} s)")
-        return 0
+        return 1
     print(f"time {result.time:.2f} s, P(success) {result.p_success:.3f}, cost {result.cost:.3f}, "
           f"ε = {result.eps:g} (bound {result.bound:.3f}), {result.expansions} expansions, "
           f"{result.planning_s:.3f} s")
-    print(f"{'from (x, y, θ°)':>24} {'to (x, y, θ°)':>24} {'controller':>13} {'terrain':>9} "
+    print(f"{'#':>3} {'from (x, y, θ°)':>24} {'to (x, y, θ°)':>24} {'controller':>13} {'terrain':>9} "
           f"{'δ [m]':>7} {'l [m]':>6} {'t [s]':>6} {'P':>6}")
-    for seg in result.segments:
+    for i, seg in enumerate(result.segments, start=1):
         a = f"({seg.start[0]:.3f}, {seg.start[1]:.3f}, {math.degrees(seg.start[2]):.1f})"
         b = f"({seg.end[0]:.3f}, {seg.end[1]:.3f}, {math.degrees(seg.end[2]):.1f})"
-        print(f"{a:>24} {b:>24} {seg.controller:>13} {seg.terrain:>9} {seg.clearance:>7.3f} "
+        print(f"{i:>3} {a:>24} {b:>24} {seg.controller:>13} {seg.terrain:>9} {seg.clearance:>7.3f} "
               f"{seg.length:>6.3f} {seg.time:>6.2f} {seg.p:>6.3f}")
     return 0
 
 
+def _write_plot(path: Path, planner, result, map_path: Path) -> None:
+    """The plan on its map (paper colours, segments numbered as in the table), written atomically."""
+    import tempfile
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .lattice import TURN_CONTROLLER
+    from .plots.planning import plot_map, plot_plan, plot_segment_numbers
+    from .plots.tracking import CONTROLLER_COLOURS
+
+    m = planner.map
+    fig, ax = plt.subplots(figsize=(7, 7 * min(2.0, max(0.5, m.height / m.width))), layout="constrained")
+    plot_map(ax, m)
+    plot_plan(ax, result, footprint=planner.footprint, footprints=0)
+    plot_segment_numbers(ax, result)
+    ax.plot(*result.start[:2], "o", color="green", ms=7, label="start")
+    ax.plot(*result.goal[:2], "*", color="green", ms=11, label="goal")
+    for name in dict.fromkeys(s.controller for s in result.segments if s.controller != TURN_CONTROLLER):
+        ax.plot([], [], color=CONTROLLER_COLOURS.get(name, "k"), lw=2, label=f"{name} controller")
+    title = (f"{map_path.stem}, μ = {result.mu:g}: time {result.time:.1f} s, P(success) {result.p_success:.3f}"
+             if result.found else f"{map_path.stem}, μ = {result.mu:g}: no plan ({result.message})")
+    ax.set_title(title, fontsize=10)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1), fontsize=8)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
+    os.close(fd)
+    try:
+        fig.savefig(tmp, format=path.suffix.lower().lstrip("."), dpi=120)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    finally:
+        plt.close(fig)
+
+
+# ---------------------------------------------------------------------- the parser
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="rdkbook", description=__doc__.splitlines()[0])
+    parser = _Parser(prog="rdkbook", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=f"rdkbook {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("gaits", help="measure speed, η, turning radius and turn-in-place afresh (Table I, Fig. 3)")
-    p.add_argument("--seed", type=int, default=0, help="base seed of the simulations (default 0)")
+    p.add_argument("--seed", type=_seed, default=0, help="base seed of the simulations (default 0)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_cmd_gaits)
 
-    p = sub.add_parser("characterize", help="run the §III-D line-following trials and write data/trials.csv (Table II, Fig. 4)")
-    p.add_argument("--runs", type=int, default=38, help="runs per controller and terrain (default 38)")
-    p.add_argument("--terrains", default=None, help="comma-separated terrains (default: all six)")
-    p.add_argument("--seed", type=int, default=0, help="base seed (default 0)")
-    p.add_argument("--jobs", type=int, default=1, help="worker processes (the data do not depend on it)")
-    p.add_argument("--out", default=str(DEFAULT_TRIALS), help="output CSV (default data/trials.csv)")
+    p = sub.add_parser("characterize", help="run the §III-D line-following trials into a trial table (Table II, Fig. 4)")
+    p.add_argument("--runs", type=_count, default=38, help="runs per controller and terrain (default 38)")
+    p.add_argument("--terrains", type=_names, default=None,
+                   help="comma-separated simulator terrains (default: all six)")
+    p.add_argument("--seed", type=_seed, default=0, help="base seed (default 0)")
+    p.add_argument("--jobs", type=_count, default=1, help="worker processes (the data do not depend on it)")
+    p.add_argument("--out", default=None,
+                   help=f"output CSV (default {DEFAULT_TRIALS_OUT} in the current directory; the shipped "
+                        "data/trials.csv is rewritten only if you name it)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_cmd_characterize)
 
-    p = sub.add_parser("success", help="estimate P(S~(L); δ) per controller and terrain from trials (Fig. 6) into data/success.csv")
-    p.add_argument("--trials", default=str(DEFAULT_TRIALS), help="trial table (default data/trials.csv)")
-    p.add_argument("--length", type=float, default=1.0, help="characteristic length L in metres (default 1)")
-    p.add_argument("--out", default=str(DEFAULT_SUCCESS), help="output CSV (default data/success.csv)")
+    p = sub.add_parser("success", help="estimate P(S~(L); δ) per controller and terrain from trials (Fig. 6)")
+    p.add_argument("--trials", default=str(DEFAULT_TRIALS), help="trial table (default: the shipped data/trials.csv)")
+    p.add_argument("--length", type=_positive, default=1.0, help="characteristic length L in metres (default 1)")
+    p.add_argument("--out", default=None,
+                   help=f"output CSV (default {DEFAULT_SUCCESS_OUT} in the current directory; the shipped "
+                        "data/success.csv is rewritten only if you name it)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_cmd_success)
 
     p = sub.add_parser("reproduce", help="regenerate every figure into figures/ and compare with the paper")
     p.add_argument("--out", default="figures", help="output folder (default figures/)")
-    p.add_argument("--seed", type=int, default=0, help="base seed (default 0)")
+    p.add_argument("--seed", type=_seed, default=0, help="base seed (default 0)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--fresh", action="store_true",
@@ -181,25 +416,67 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--start", required=True, help="start pose x,y,θ (metres, metres, degrees)")
     p.add_argument("--goal", required=True, help="goal pose x,y,θ (metres, metres, degrees)")
     p.add_argument("--mu", type=float, required=True, help="risk weight μ ≥ 0 of eq. 9")
-    p.add_argument("--robot", choices=("rdk", "point"), default="rdk",
-                   help="the RDK's 0.50 × 0.40 m footprint (default) or a point robot")
-    p.add_argument("--margin", type=float, default=0.0, help="localisation buffer around obstacles [m] (§V-D)")
+    p.add_argument("--success", default=None,
+                   help="success table (CSV, data/SUCCESS.md schema; default: the shipped data/success.csv)")
+    p.add_argument("--footprint", type=_footprint, default=None,
+                   help="the robot: LENGTHxWIDTH in metres (e.g. 0.5x0.4) or 'point' (default: the RDK, 0.50x0.40)")
+    p.add_argument("--robot", choices=("rdk", "point"), default=None,
+                   help="the RDK's 0.50 × 0.40 m footprint (default) or a point robot (see --footprint)")
+    p.add_argument("--turn-rate", type=_positive, default=None,
+                   help="yaw rate of turning in place [rad/s] (default: the simulated RDK's)")
     p.add_argument("--free-turns", action="store_true", help="turns in place cost nothing, as in the paper")
-    p.add_argument("--eps", type=float, default=3.0, help="ARA*'s first ε (default 3)")
-    p.add_argument("--eps-step", type=float, default=0.5, help="how much each ARA* iteration lowers ε")
-    p.add_argument("--time-budget", type=float, default=None, help="stop ARA* after this many seconds")
+    p.add_argument("--terrain-order", type=_names, default=None,
+                   help="terrains smoothest first, e.g. carpet,grass,gravel: which one a segment touching "
+                        "several is on (default: from the success table's data)")
+    p.add_argument("--margin", type=_non_negative, default=0.0,
+                   help="localisation buffer around obstacles [m] (§V-D)")
+    p.add_argument("--eps", type=_float, default=3.0, help="ARA*'s first ε (default 3)")
+    p.add_argument("--eps-step", type=_positive, default=0.5, help="how much each ARA* iteration lowers ε")
+    p.add_argument("--time-budget", type=_positive, default=None, help="stop ARA* after this many seconds")
+    p.add_argument("--plot", default=None, help="draw the plan on its map into FILE.png (or .pdf, .svg)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_cmd_plan)
     return parser
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
+def _one_line(exc: BaseException) -> str:
+    text = str(exc.args[0]) if isinstance(exc, (FileNotFoundError, KeyError)) and len(exc.args) == 1 else str(exc)
+    return " ".join(text.split())
+
+
+def _silence_stdout() -> None:
+    """After a broken pipe: point stdout at /dev/null so the interpreter's final flush stays quiet."""
     try:
-        return args.func(args)
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the command line; returns the exit status (see the module docstring)."""
+    command = "rdkbook"
+    try:
+        parser = build_parser()
+        args = parser.parse_args(_join_negative_values(list(sys.argv[1:] if argv is None else argv)))
+        command = f"rdkbook {args.command}"
+        status = args.func(args)
+        sys.stdout.flush()
+        return status
+    except KeyboardInterrupt:
+        print(f"{command}: interrupted; nothing was written", file=sys.stderr)
+        return 130
+    except BrokenPipeError:
+        _silence_stdout()
+        print(f"{command}: error: the output pipe was closed before all output was written (broken pipe)",
+              file=sys.stderr)
+        return 2
     except (ValueError, FileNotFoundError) as exc:
-        print(f"rdkbook {args.command}: error: {exc}", file=sys.stderr)
+        print(f"{command}: error: {_one_line(exc)}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        name = exc.filename if exc.filename is not None else ""
+        print(f"{command}: error: {name}: {exc.strerror or exc}", file=sys.stderr)
         return 2
 
 

@@ -1,4 +1,4 @@
-"""Writing the shipped data tables (``data/*.csv``) safely."""
+"""Reading users' files with clear errors, and writing data tables (``data/*.csv``) safely."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import os
 import tempfile
 from pathlib import Path
 
-__all__ = ["write_csv_atomic"]
+__all__ = ["write_csv_atomic", "read_text_file", "check_csv_delimiter", "data_line_numbers", "plain"]
 
 
 def write_csv_atomic(df, path: str | Path, float_format: str) -> Path:
@@ -16,6 +16,8 @@ def write_csv_atomic(df, path: str | Path, float_format: str) -> Path:
     file gets mode 0644 and ``\\n`` line ends, so the same table always gives the same bytes.
     """
     path = Path(path)
+    if path.is_dir():
+        raise ValueError(f"{path} is a directory; expected a file name for the table (e.g. {path / 'table.csv'})")
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
     try:
@@ -28,3 +30,70 @@ def write_csv_atomic(df, path: str | Path, float_format: str) -> Path:
             os.unlink(tmp)
         raise
     return path
+
+
+def read_text_file(path: str | Path, what: str = "file") -> str:
+    """The text of a user's input file, or one clear error naming it.
+
+    Raises
+    ------
+    FileNotFoundError
+        No such file.
+    ValueError
+        ``path`` is a directory, cannot be read, or is not UTF-8 text (a binary file).
+    """
+    path = Path(path)
+    if path.is_dir():
+        raise ValueError(f"{path} is a directory; expected a {what}")
+    if not path.exists():
+        raise FileNotFoundError(f"no {what} at {path}")
+    try:
+        data = path.read_bytes()
+    except PermissionError:
+        raise ValueError(f"{path}: permission denied; cannot read this {what}") from None
+    except OSError as exc:
+        raise ValueError(f"{path}: cannot read this {what} ({exc.strerror or exc})") from None
+    if b"\x00" in data:
+        raise ValueError(f"{path} is a binary file (it contains NUL bytes); expected a {what} as text")
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"{path} is not UTF-8 text (byte {exc.start} is 0x{data[exc.start]:02x}); "
+                         f"expected a {what} as text") from None
+
+
+def check_csv_delimiter(header: str, source: str, expected: tuple[str, ...]) -> None:
+    """Raise ``ValueError`` naming the delimiter when a CSV header is separated by something else
+    than ``,`` (``;``, a tab or ``|``) but would hold the ``expected`` columns with it."""
+    names = {";": "';'", "\t": "tab", "|": "'|'"}
+    commas = {c.strip() for c in header.split(",")}
+    if sum(c in commas for c in expected) >= 2:
+        return
+    for sep, label in names.items():
+        fields = {c.strip().strip('"') for c in header.split(sep)}
+        if sum(c in fields for c in expected) >= 2:
+            raise ValueError(f"{source}: the columns are separated by {label}, not commas; "
+                             "expected a comma-separated file (CSV)")
+
+
+def data_line_numbers(text: str) -> list[int]:
+    """The 1-based line of the file each data row of a CSV comes from (header = first non-blank
+    line; blank lines are skipped, as pandas does)."""
+    nonblank = [i for i, line in enumerate(text.splitlines(), start=1) if line.strip()]
+    return nonblank[1:]
+
+
+def plain(value) -> str:
+    """A value as a reader would write it: ``nan``, ``1.5``, ``'abc'`` (not ``np.float64(nan)``)."""
+    if isinstance(value, str):
+        return repr(value)
+    try:
+        import numpy as np
+
+        if isinstance(value, np.generic):
+            value = value.item()
+    except ImportError:  # pragma: no cover
+        pass
+    if value is None:
+        return "nan"
+    return str(value)

@@ -18,26 +18,34 @@ A header, then the grid as it looks from above (first grid line = top of the map
     ..........
     ...##rr...
 
-Every character of the grid must appear in the legend; a meaning is ``obstacle`` or one of the terrain
-names of :data:`rdkbook.terrain.TERRAIN_ORDER`.  Naming the terrain (rather than a colour, as a PNG
-would) says which terrain set the map uses, which matters because carpet and easy share white, and
-rocky and tough share yellow, in the paper's legends.  :func:`format_map` writes ``#`` for obstacles
-and :data:`TERRAIN_CHARS` for the terrains; figures colour cells with each terrain's ``colour``.
+Every character of the grid must appear in the legend; a meaning is ``obstacle`` or a terrain name,
+any word (letters, digits, ``_`` or ``-``, starting with a letter): ``carpet`` and ``rocky`` (§III-D),
+``easy`` … ``toughest`` (§V-C), or your own (``grass``, ``gravel``…).  The planner needs only that its
+success table has every terrain of the map; the simulator only knows the terrains of
+:data:`rdkbook.terrain.TERRAINS`.  Naming the terrain (rather than a colour, as a PNG would) says
+which terrain set the map uses, which matters because carpet and easy share white, and rocky and
+tough share yellow, in the paper's legends.  :func:`format_map` writes ``#`` for obstacles and
+:data:`TERRAIN_CHARS` for the built-in terrains; figures colour cells with each terrain's ``colour``.
 
-Terrain roughness follows :data:`~rdkbook.terrain.TERRAIN_ORDER` (carpet < rocky and easy < tough <
-tougher < toughest): :attr:`Map.terrains` lists the map's terrains in that order, so a larger terrain
-index is rougher, which is how the lattice finds "the roughest terrain a segment touches" (§IV-C).
+Which terrain is "rough" when a segment touches several (§IV-C: "if any part of the segment touches
+rough terrain then that segment is on rough terrain") is an order of :attr:`Map.terrains`, smoothest
+first: the lattice takes the largest terrain index under the footprint.  A parsed map lists the
+built-in terrains in :data:`~rdkbook.terrain.TERRAIN_ORDER` order and others after them in legend
+order; the planner reorders them from its success model (:func:`rdkbook.planner.terrain_roughness`)
+or an order you state (:meth:`Map.with_terrain_order`) before it builds the lattice.
 """
 
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 from scipy import ndimage
 
+from .paths import shipped
 from .terrain import TERRAIN_ORDER, TERRAINS, TerrainMap
 from .vehicle import Obstacle
 
@@ -46,6 +54,9 @@ __all__ = [
     "TERRAIN_CHARS",
     "OBSTACLE_CHAR",
     "MAP_DIR",
+    "TERRAIN_NAME",
+    "shipped_maps",
+    "resolve_map",
     "parse_map",
     "format_map",
     "load_map",
@@ -61,8 +72,10 @@ __all__ = [
 ]
 
 #: The folder of the shipped maps (``data/maps`` at the top of the repository).
-MAP_DIR = Path(__file__).resolve().parent.parent / "data" / "maps"
+MAP_DIR = shipped("maps")
 OBSTACLE_CHAR = "#"
+#: What a terrain name may be: a word.
+TERRAIN_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_-]*\Z")
 #: The character :func:`format_map` writes for each terrain.
 TERRAIN_CHARS: dict[str, str] = {
     "carpet": ".", "rocky": "r", "easy": ",", "tough": "t", "tougher": "g", "toughest": "c",
@@ -81,8 +94,8 @@ class Map:
         Index into ``terrains`` of every cell; set to 0 under obstacles, where no footprint of a
         collision-free state can reach.
     terrains : tuple of str
-        The terrain names the map uses, in :data:`~rdkbook.terrain.TERRAIN_ORDER` order
-        (smoothest first, so a larger index is rougher).
+        The terrain names the map uses (words), distinct, smoothest first: a larger index is
+        rougher, which the lattice uses for "the roughest terrain a segment touches" (§IV-C).
     resolution : float
         Cell size [m] (the paper: 0.05).
     name : str
@@ -108,10 +121,11 @@ class Map:
         if not terrains:
             raise ValueError("a map needs at least one terrain")
         for t in terrains:
-            if t not in TERRAINS:
-                raise ValueError(f"unknown terrain {t!r}; expected one of {', '.join(TERRAIN_ORDER)}")
-        if list(terrains) != sorted(set(terrains), key=TERRAIN_ORDER.index):
-            raise ValueError(f"terrains {terrains} must be distinct and in TERRAIN_ORDER (smoothest first)")
+            if not isinstance(t, str) or not TERRAIN_NAME.match(t) or t == "obstacle":
+                raise ValueError(f"terrain name {t!r} must be a word (letters, digits, _ or -, starting with a "
+                                 "letter) other than 'obstacle'")
+        if len(set(terrains)) != len(terrains):
+            raise ValueError(f"terrains {terrains} must be distinct")
         if terrain.min() < 0 or terrain.max() >= len(terrains):
             raise ValueError(f"terrain indices must lie in [0, {len(terrains) - 1}], "
                              f"found {terrain.min()}..{terrain.max()}")
@@ -175,8 +189,28 @@ class Map:
         return Map(distance <= margin + 1e-9 * self.resolution, self.terrain, self.terrains,
                    self.resolution, self.name)
 
+    def with_terrain_order(self, order) -> "Map":
+        """The same map with its terrains re-indexed smoothest first in ``order`` (a sequence of
+        names that includes every terrain of the map; names the map lacks are ignored)."""
+        order = [t for t in order if t in self.terrains]
+        missing = [t for t in self.terrains if t not in order]
+        if missing:
+            raise ValueError(f"the terrain order {', '.join(order) or '(empty)'} leaves out terrain(s) "
+                             f"{', '.join(missing)} of map {self.name!r}")
+        if tuple(order) == self.terrains:
+            return self
+        new_index = np.array([order.index(t) for t in self.terrains], dtype=np.int8)
+        return Map(self.obstacle, new_index[self.terrain], tuple(order), self.resolution, self.name)
+
     def terrain_map(self) -> TerrainMap:
-        """The terrain grid for the simulator (:class:`rdkbook.terrain.TerrainMap`)."""
+        """The terrain grid for the simulator (:class:`rdkbook.terrain.TerrainMap`).
+
+        Raises ``ValueError`` for a terrain the simulator has no model of (add a
+        :class:`~rdkbook.terrain.Terrain` to :data:`~rdkbook.terrain.TERRAINS`)."""
+        unknown = [t for t in self.terrains if t not in TERRAINS]
+        if unknown:
+            raise ValueError(f"the simulator has no model of terrain(s) {', '.join(unknown)}; it knows "
+                             f"{', '.join(TERRAIN_ORDER)} (add a rdkbook.terrain.Terrain to TERRAINS)")
         return TerrainMap(self.terrain.astype(int), self.resolution, [TERRAINS[t] for t in self.terrains])
 
     def obstacles(self) -> list[Obstacle]:
@@ -231,10 +265,10 @@ def parse_map(text: str, source: str = "<map>", name: str = "") -> Map:
             char, meaning = words[1], words[2]
             if len(words) > 3 and not words[3].startswith("#"):
                 raise ValueError(f"{source} line {number}: unexpected text after the meaning in {raw!r}")
-            if meaning != "obstacle" and meaning not in TERRAINS:
+            if meaning != "obstacle" and not TERRAIN_NAME.match(meaning):
                 raise ValueError(
                     f"{source} line {number}: legend {char!r} means {meaning!r}, which is neither 'obstacle' "
-                    f"nor a terrain ({', '.join(TERRAIN_ORDER)})"
+                    "nor a terrain name (a word: letters, digits, _ or -, starting with a letter)"
                 )
             if char in legend:
                 raise ValueError(f"{source} line {number}: character {char!r} is already in the legend")
@@ -251,7 +285,9 @@ def parse_map(text: str, source: str = "<map>", name: str = "") -> Map:
         rows.pop()
     if not rows:
         raise ValueError(f"{source}: the map is empty (no grid rows after line {grid_start})")
-    terrain_names = sorted({m for m in legend.values() if m != "obstacle"}, key=TERRAIN_ORDER.index)
+    named = list(dict.fromkeys(m for m in legend.values() if m != "obstacle"))
+    terrain_names = sorted(named, key=lambda t: (TERRAIN_ORDER.index(t) if t in TERRAIN_ORDER
+                                                 else len(TERRAIN_ORDER) + named.index(t)))
     if not terrain_names:
         raise ValueError(f"{source}: the legend names no terrain (add e.g. 'legend . carpet')")
     code = {c: (-1 if m == "obstacle" else terrain_names.index(m)) for c, m in legend.items()}
@@ -274,22 +310,59 @@ def parse_map(text: str, source: str = "<map>", name: str = "") -> Map:
 
 def format_map(m: Map, comment: str = "") -> str:
     """The text form of ``m`` (the inverse of :func:`parse_map`)."""
-    chars = np.array([TERRAIN_CHARS[t] for t in m.terrains])[m.terrain]
+    chars = np.array([_chars(m.terrains)[t] for t in m.terrains])[m.terrain]
     chars[m.obstacle] = OBSTACLE_CHAR
     header = ["# rdkbook map (format: see rdkbook.maps)"]
     header += [f"# {line}" for line in comment.splitlines()]
     header.append(f"resolution {m.resolution:g}")
     if m.obstacle.any():
         header.append(f"legend {OBSTACLE_CHAR} obstacle")
-    header += [f"legend {TERRAIN_CHARS[t]} {t}" for t in m.terrains]
+    header += [f"legend {_chars(m.terrains)[t]} {t}" for t in m.terrains]
     header.append("grid")
     return "\n".join(header + ["".join(row) for row in chars[::-1]]) + "\n"
 
 
+def _chars(terrains: tuple[str, ...]) -> dict[str, str]:
+    """The character of each terrain in a written map: :data:`TERRAIN_CHARS` for the built-in
+    ones, else the name's first letter (or another free letter)."""
+    out = {t: TERRAIN_CHARS[t] for t in terrains if t in TERRAIN_CHARS}
+    used = set(out.values()) | {OBSTACLE_CHAR}
+    pool = "abdefhijklmnopqsuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789"
+    for t in terrains:
+        if t in out:
+            continue
+        char = next(c for c in (t[0], t[0].swapcase(), *pool) if c not in used)
+        out[t] = char
+        used.add(char)
+    return out
+
+
+def shipped_maps() -> list[str]:
+    """Names of the maps shipped in ``data/maps`` (``rdkbook plan --map NAME``)."""
+    return sorted(p.stem for p in MAP_DIR.glob("*.map"))
+
+
+def resolve_map(name: str | Path) -> Path:
+    """The file of a map given as a path or as a shipped map's name (``example_4x4``).
+
+    Raises ``FileNotFoundError`` listing the shipped maps when it is neither.
+    """
+    path = Path(name)
+    if path.exists():
+        return path
+    candidate = MAP_DIR / f"{name}.map"
+    if candidate.is_file():
+        return candidate
+    raise FileNotFoundError(f"no map file {str(name)!r} and no shipped map of that name; shipped maps: "
+                            f"{', '.join(shipped_maps())}")
+
+
 def load_map(path: str | Path) -> Map:
     """Read a map file (see the module docstring); its name is the file's stem."""
+    from .io import read_text_file
+
     path = Path(path)
-    return parse_map(path.read_text(encoding="utf-8"), source=str(path), name=path.stem)
+    return parse_map(read_text_file(path, "map file"), source=str(path), name=path.stem)
 
 
 def save_map(m: Map, path: str | Path, comment: str = "") -> Path:

@@ -44,6 +44,9 @@ __all__ = [
     "Planner",
     "plan",
     "parse_pose",
+    "terrain_roughness",
+    "order_terrains",
+    "ROUGHNESS_DELTAS",
     "synthetic_model",
     "default_model",
 ]
@@ -79,6 +82,54 @@ def default_model() -> SuccessModel:
     from .success import load_success_model
 
     return load_success_model()
+
+
+# ---------------------------------------------------------------------- which terrain is rough
+#: The clearances [m] over which :func:`terrain_roughness` averages ``P(S̃(L); δ)``.
+ROUGHNESS_DELTAS = np.linspace(0.005, 0.3, 60)
+
+
+def terrain_roughness(model: SuccessModel, terrains: Sequence[str] | None = None) -> tuple[str, ...]:
+    """Terrains ordered from smoothest to roughest by the data of a success model (§IV-C).
+
+    "If any part of the segment touches rough terrain then that segment is on rough terrain": when
+    a footprint covers several terrains the lattice charges the roughest, so "rough" must be an
+    order.  It is taken from the data, not from a list of names: a terrain is rougher the lower the
+    best controller's mean ``P(S̃(L); δ)`` over :data:`ROUGHNESS_DELTAS` (0.5–30 cm), i.e. the
+    costlier eq. 9's risk term on it; ties go to the terrain where the fastest controller is slower,
+    then to the name.
+
+    Parameters
+    ----------
+    model : SuccessModel
+    terrains : sequence of str, optional
+        The terrains to order (default: the model's); each must be in the model.
+    """
+    terrains = tuple(model.terrains if terrains is None else terrains)
+    missing = [t for t in terrains if t not in model.terrains]
+    if missing:
+        raise ValueError(f"the success model has no data for terrain(s) {', '.join(missing)}; "
+                         f"it covers {', '.join(model.terrains)}")
+
+    def key(t: str):
+        p = max(float(np.mean(model.p_length(c, t, ROUGHNESS_DELTAS))) for c in model.controllers)
+        v = max(model.speed(c, t) for c in model.controllers)
+        return (-round(p, 12), -round(v, 12), t)
+
+    return tuple(sorted(terrains, key=key))
+
+
+def order_terrains(m: Map, model: SuccessModel, order: Sequence[str] | None = None) -> Map:
+    """``m`` with its terrains re-indexed smoothest first: in the stated ``order`` (names,
+    smoothest first) or, by default, by :func:`terrain_roughness` of ``model``."""
+    if order is None:
+        model_terrains = [t for t in m.terrains if t in model.terrains]
+        missing = [t for t in m.terrains if t not in model.terrains]
+        if missing:
+            raise ValueError(f"the success model has no data for terrain(s) {', '.join(missing)} of map "
+                             f"{m.name!r}; it covers {', '.join(model.terrains)}")
+        order = terrain_roughness(model, model_terrains)
+    return m.with_terrain_order(list(order))
 
 
 # ---------------------------------------------------------------------- results
@@ -236,13 +287,17 @@ class Planner:
         True (default): the 2-D Dijkstra heuristic also charges the least risk term a segment can
         have (:func:`rdkbook.heuristic.cell_rates`), a tighter lower bound.  False: the paper's,
         time at the fastest controller's speed.  Both are admissible; the plans are the same.
+    terrain_order : sequence of str, optional
+        Which terrain counts as rougher when a segment's footprint covers several (smoothest
+        first).  Default: from the success model's data (:func:`terrain_roughness`).
     """
 
     def __init__(self, m: Map, footprint: Footprint = RDK_FOOTPRINT, model: SuccessModel | None = None,
-                 params: LatticeParams = LatticeParams(), margin: float = 0.0, risk_heuristic: bool = True) -> None:
+                 params: LatticeParams = LatticeParams(), margin: float = 0.0, risk_heuristic: bool = True,
+                 *, terrain_order: Sequence[str] | None = None) -> None:
         self.risk_heuristic = bool(risk_heuristic)
-        self.map = m.inflated(margin)
         self.model = default_model() if model is None else model
+        self.map = order_terrains(m.inflated(margin), self.model, terrain_order)
         self.lattice: Lattice = build_lattice(self.map, footprint, params)
         self.lattice.model_terrains(self.model)  # fail early on terrains the model lacks
         self._costs: EdgeCosts | None = None
@@ -367,10 +422,11 @@ class Planner:
 def plan(m: Map, start, goal, mu: float, *, footprint: Footprint = RDK_FOOTPRINT,
          model: SuccessModel | None = None, params: LatticeParams = LatticeParams(), margin: float = 0.0,
          risk_heuristic: bool = True, eps: float = 3.0, eps_step: float = 0.5,
-         time_budget: float | None = None) -> Plan:
-    """Plan once: ``Planner(m, footprint, model, params, margin, risk_heuristic).plan(start, goal, mu, …)``.
+         time_budget: float | None = None, terrain_order: Sequence[str] | None = None) -> Plan:
+    """Plan once: ``Planner(m, footprint, model, params, margin, risk_heuristic,
+    terrain_order=…).plan(start, goal, mu, …)``.
 
     Use a :class:`Planner` to plan many times on one map (it keeps the lattice).
     """
-    planner = Planner(m, footprint, model, params, margin, risk_heuristic)
+    planner = Planner(m, footprint, model, params, margin, risk_heuristic, terrain_order=terrain_order)
     return planner.plan(start, goal, mu, eps=eps, eps_step=eps_step, time_budget=time_budget)

@@ -19,13 +19,14 @@ import pandas as pd
 from .examples import Example, distinct_plans, sweep, turning_time, walking_time
 from .execute import monte_carlo
 from .io import write_csv_atomic
+from .paths import data_dir
 from .planner import Plan
 from .success import clopper_pearson
 
 __all__ = ["ExamplePlans", "example_plans", "risk_levels", "execution_study", "study_summary", "DATA_DIR",
            "EXECUTION_COLUMNS"]
 
-DATA_DIR = Path(__file__).resolve().parent.parent / "data"
+DATA_DIR = data_dir()
 EXECUTION_COLUMNS = ("example", "plan", "mu", "plan_key", "predicted_p", "predicted_time_s", "seed",
                      "localisation_sigma", "run", "success", "collided", "completed", "time_s")
 

@@ -17,6 +17,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .paths import shipped
+
 if TYPE_CHECKING:  # pragma: no cover
     import pandas as pd
 
@@ -304,7 +306,7 @@ def raw_success(sections: Sections, controller: str, terrain: str, delta) -> tup
 DELTA_GRID = np.round(np.concatenate([np.arange(0.0025, 0.1, 0.0025), np.arange(0.1, 0.6001, 0.01)]), 6)
 #: The six clearances of ``rdkbook success --json``.
 JSON_DELTAS = (0.02, 0.05, 0.1, 0.15, 0.2, 0.3)
-DEFAULT_SUCCESS_PATH = Path(__file__).resolve().parent.parent / "data" / "success.csv"
+DEFAULT_SUCCESS_PATH = shipped("success.csv")
 SUCCESS_COLUMNS = ("controller", "terrain", "length_m", "delta_m", "n_start", "n_stay", "p_raw",
                    "p_low", "p_high", "p_model", "speed_m_s")
 
@@ -479,16 +481,31 @@ def read_success(path: str | Path = DEFAULT_SUCCESS_PATH) -> SuccessEstimate:
     """Load a success table saved by :func:`write_success` (or written by hand in its schema)."""
     import pandas as pd
 
+    import io
+
+    from .io import check_csv_delimiter, read_text_file
+
     path = Path(path)
-    if not path.exists():
+    if not path.exists() and not path.is_dir():
         raise FileNotFoundError(f"no success table at {path}; run `rdkbook success` to make one")
-    table = pd.read_csv(path)
+    text = read_text_file(path, "success table (CSV)")
+    if not text.strip():
+        raise ValueError(f"{path}: the file is empty; expected a success table (see data/SUCCESS.md)")
+    check_csv_delimiter(text.lstrip().splitlines()[0], str(path), SUCCESS_COLUMNS)
+    try:
+        table = pd.read_csv(io.StringIO(text))
+    except pd.errors.ParserError as exc:
+        detail = str(exc).strip().splitlines()[-1]
+        raise ValueError(f"{path}: not a well-formed CSV table ({detail})") from None
     missing = [c for c in SUCCESS_COLUMNS if c not in table.columns]
     if missing:
         raise ValueError(f"{path}: missing column(s) {', '.join(missing)}; expected {', '.join(SUCCESS_COLUMNS)}")
     if table.empty:
         raise ValueError(f"{path}: the success table has no rows")
-    model = _model_from_table(table)  # validates probabilities, monotonicity and speeds
+    try:
+        model = _model_from_table(table)  # validates probabilities, monotonicity and speeds
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{path}: {exc}") from None
     return SuccessEstimate(model.length, model.delta, table)
 
 

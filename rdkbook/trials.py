@@ -31,7 +31,8 @@ import numpy as np
 import pandas as pd
 
 from .controller import CONTROLLERS, Segment, controller_by_name, follow_line, line_errors
-from .io import write_csv_atomic
+from .io import check_csv_delimiter, data_line_numbers, plain, read_text_file, write_csv_atomic
+from .paths import shipped
 from .terrain import TERRAIN_ORDER, terrain_by_name
 from .vehicle import RDK, Hexapod, VehicleParams
 
@@ -46,6 +47,7 @@ __all__ = [
     "summarize_trials",
     "PAPER_TABLE_II",
     "DEFAULT_TRIALS_PATH",
+    "MAX_PLAUSIBLE_SPEED",
     "representative_runs",
     "offset_trial",
 ]
@@ -61,7 +63,7 @@ PAPER_TABLE_II: dict[str, dict[str, float]] = {
     "slow": {"carpet": 0.391, "rocky": 0.356},
     "fast": {"carpet": 0.623, "rocky": 0.591},
 }
-DEFAULT_TRIALS_PATH = Path(__file__).resolve().parent.parent / "data" / "trials.csv"
+DEFAULT_TRIALS_PATH = shipped("trials.csv")
 #: Logging interval of the characterisation runs [s] (20 Hz motion capture; divides every half
 #: period, so the pose at each decision instant, and at the end of the run, is logged).
 LOG_INTERVAL = 0.05
@@ -120,6 +122,13 @@ def _run_many(specs: list[TrialSpec]) -> list[pd.DataFrame]:
     return [run_trial(s) for s in specs]
 
 
+def _ignore_interrupts() -> None:
+    """Worker initialiser: Ctrl-C is the parent's to handle (it cancels the pool), not each worker's."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def characterize(
     runs: int = 38,
     controllers=("slow", "fast"),
@@ -175,31 +184,57 @@ def characterize(
                 bar.update(len(batch))
         else:
             own = executor is None
-            pool = ProcessPoolExecutor(max_workers=jobs) if own else executor
+            pool = ProcessPoolExecutor(max_workers=jobs, initializer=_ignore_interrupts) if own else executor
+            futures = []
             try:
                 futures = [pool.submit(_run_many, b) for b in batches]
                 for fut, batch in zip(futures, batches):
                     frames += fut.result()
                     bar.update(len(batch))
+            except BaseException:
+                for fut in futures:
+                    fut.cancel()
+                raise
             finally:
                 if own:
-                    pool.shutdown()
+                    pool.shutdown(cancel_futures=True)
     finally:
         bar.close()
     return pd.concat(frames, ignore_index=True)
 
 
 # --------------------------------------------------------------------------- validation and I/O
-def validate_trials(df: pd.DataFrame, *, source: str = "trial table") -> pd.DataFrame:
-    """Check a trial table against the schema; return it with canonical dtypes.
+#: The fastest mean speed [m/s] a run of a ground robot may have before the table is suspected of
+#: holding centimetres or millimetres under a metre column name (the RDK walks at 0.3–0.7 m/s).
+MAX_PLAUSIBLE_SPEED = 5.0
+
+
+def validate_trials(df: pd.DataFrame, *, source: str = "trial table", lines=None) -> pd.DataFrame:
+    """Check a trial table against the schema, as an instrument's log would be; return it with
+    canonical dtypes.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+    source : str
+        Named in the errors (the file's path).
+    lines : sequence of int, optional
+        The file's line number (1-based, header = line 1) of every row; errors then cite lines
+        instead of 0-based row numbers.
 
     Raises
     ------
     ValueError
         Naming the problem: a missing column (or one with the wrong unit in its name), an empty
         table, non-numeric or non-finite values, non-increasing time within a run, a heading
-        error outside [−π, π] (degrees?), duplicate runs.
+        error outside [−π, π] (degrees?), speeds above :data:`MAX_PLAUSIBLE_SPEED` or
+        cross-track errors larger than the run (centimetres or millimetres under an ``_m`` name),
+        duplicate runs.
     """
+
+    def where(i: int) -> str:
+        return f"line {lines[i]}" if lines is not None else f"row {i}"
+
     if not isinstance(df, pd.DataFrame):
         raise ValueError(f"{source}: expected a pandas DataFrame, got {type(df).__name__}")
     missing = [c for c in COLUMNS if c not in df.columns]
@@ -223,21 +258,25 @@ def validate_trials(df: pd.DataFrame, *, source: str = "trial table") -> pd.Data
         bad = values.isna() | ~np.isfinite(values.to_numpy(dtype=float, na_value=np.nan))
         if bad.any():
             row = int(np.flatnonzero(bad.to_numpy())[0])
-            raise ValueError(f"{source}: column {col!r} has a missing or non-numeric value {df[col].iloc[row]!r} at row {row}")
+            raise ValueError(f"{source}: column {col!r} has a missing or non-numeric value "
+                             f"{plain(df[col].iloc[row])} at {where(row)}")
         out[col] = values.astype(float)
     run = pd.to_numeric(out["run"], errors="coerce")
-    if run.isna().any() or (run % 1 != 0).any():
-        raise ValueError(f"{source}: column 'run' must hold integers")
+    bad_run = (run.isna() | (run % 1 != 0)).to_numpy()
+    if bad_run.any():
+        row = int(np.flatnonzero(bad_run)[0])
+        raise ValueError(f"{source}: column 'run' must hold integers, found {plain(df['run'].iloc[row])} "
+                         f"at {where(row)}")
     out["run"] = run.astype(np.int64)
     out["controller"] = out["controller"].astype(str)
     out["terrain"] = out["terrain"].astype(str)
-    if out["heading_error_rad"].abs().max() > math.pi + 1e-6:
+    heading = out["heading_error_rad"].abs().to_numpy()
+    if heading.max() > math.pi + 1e-6:
+        row = int(np.argmax(heading))
         raise ValueError(
-            f"{source}: heading_error_rad reaches {out['heading_error_rad'].abs().max():.3g}, outside [−π, π]: "
+            f"{source}: heading_error_rad reaches {heading.max():.3g} at {where(row)}, outside [−π, π]: "
             "is it in degrees? expected radians"
         )
-    if out["cross_track_m"].abs().max() > 100:
-        raise ValueError(f"{source}: cross_track_m reaches {out['cross_track_m'].abs().max():.3g}: is it in mm or cm? expected metres")
     keys = ["controller", "terrain", "run"]
     dt = out.groupby(keys, sort=False)["time_s"].diff()
     bad_time = dt <= 0
@@ -245,13 +284,60 @@ def validate_trials(df: pd.DataFrame, *, source: str = "trial table") -> pd.Data
         i = int(np.flatnonzero(bad_time.to_numpy())[0])
         c, t, r = out.iloc[i][keys]
         raise ValueError(
-            f"{source}: time_s is not strictly increasing in run {r} ({c}, {t}) at row {i}: "
-            f"{out['time_s'].iloc[i - 1]} then {out['time_s'].iloc[i]} (rows of a run must be consecutive and in time order)"
+            f"{source}: time_s is not strictly increasing in run {r} ({c}, {t}) at {where(i)}: "
+            f"{plain(out['time_s'].iloc[i - 1])} then {plain(out['time_s'].iloc[i])} "
+            "(rows of a run must be consecutive and in time order)"
         )
     blocks = (out[keys] != out[keys].shift()).any(axis=1).cumsum()
     if blocks.nunique() != out.groupby(keys, sort=False).ngroups:
         raise ValueError(f"{source}: the rows of each run must be consecutive (a run appears in two places)")
+    _check_magnitudes(out, source, where)
     return out
+
+
+def _likely_unit(ratio: float) -> str:
+    """The unit a metre column probably holds when its values are ``ratio`` times too large."""
+    return "mm" if ratio > 100 * 3 else "cm"
+
+
+def _check_magnitudes(out: pd.DataFrame, source: str, where) -> None:
+    """Implausible magnitudes for the declared units: a run faster than :data:`MAX_PLAUSIBLE_SPEED`
+    (by ``along_m`` or by the path ``x_m, y_m``), or a cross-track error larger than the run."""
+    keys = ["controller", "terrain", "run"]
+    groups = out.groupby(keys, sort=False)
+    first = groups.cumcount().to_numpy() == 0
+    first_rows = np.flatnonzero(first)
+    t = groups["time_s"]
+    duration = (t.max() - t.min()).to_numpy()
+    step = np.hypot(out["x_m"].diff().to_numpy(), out["y_m"].diff().to_numpy())
+    step[first] = 0.0
+    path = pd.Series(step, index=out.index).groupby([out[k] for k in keys], sort=False).sum().to_numpy()
+    along = (groups["along_m"].max() - groups["along_m"].min()).to_numpy()
+    with np.errstate(divide="ignore", invalid="ignore"):
+        speeds = {"along_m": np.where(duration > 0, along / duration, 0.0),
+                  "x_m, y_m": np.where(duration > 0, path / duration, 0.0)}
+    for column, v in speeds.items():
+        if v.max() > MAX_PLAUSIBLE_SPEED:
+            g = int(np.argmax(v))
+            row = int(first_rows[g])
+            c, tr, r = out.iloc[row][keys]
+            raise ValueError(
+                f"{source}: column(s) {column} give run {r} ({c}, {tr}, from {where(row)}) a speed of "
+                f"{v[g]:.3g} m/s, implausible for a robot (> {MAX_PLAUSIBLE_SPEED:g} m/s): is {column} in "
+                f"{_likely_unit(v[g] / MAX_PLAUSIBLE_SPEED)}? expected metres")
+    extent = np.hypot((groups["x_m"].max() - groups["x_m"].min()).to_numpy(),
+                      (groups["y_m"].max() - groups["y_m"].min()).to_numpy())
+    length = np.maximum(np.maximum(extent, along), 0.5)
+    e = out["cross_track_m"].abs().to_numpy()
+    run_of = groups.ngroup().to_numpy()
+    excess = e / length[run_of]
+    if excess.max() > 1:
+        row = int(np.argmax(excess))
+        c, tr, r = out.iloc[row][keys]
+        raise ValueError(
+            f"{source}: cross_track_m reaches {e[row]:.3g} at {where(row)}, more than run {r} ({c}, {tr}) is "
+            f"long ({length[run_of[row]]:.3g} m): is it in mm or cm? likely {_likely_unit(excess.max())}; "
+            "expected metres")
 
 
 def write_trials(df: pd.DataFrame, path: str | Path) -> Path:
@@ -260,15 +346,28 @@ def write_trials(df: pd.DataFrame, path: str | Path) -> Path:
 
 
 def read_trials(path: str | Path = DEFAULT_TRIALS_PATH) -> pd.DataFrame:
-    """Read and validate a trial table (CSV in the schema of :data:`COLUMNS`)."""
+    """Read and validate a trial table (CSV in the schema of :data:`COLUMNS`).
+
+    Errors name the file and cite its own line numbers (1-based, header = line 1).
+    """
+    import io
+
     path = Path(path)
-    if not path.exists():
+    if not path.exists() and not path.is_dir():
         raise FileNotFoundError(f"no trial table at {path}; run `rdkbook characterize` to make one")
+    text = read_text_file(path, "trial table (CSV)")
+    if not text.strip():
+        raise ValueError(f"{path}: the file is empty")
+    check_csv_delimiter(text.lstrip().splitlines()[0], str(path), COLUMNS)
     try:
-        df = pd.read_csv(path)
+        df = pd.read_csv(io.StringIO(text))
     except pd.errors.EmptyDataError:
         raise ValueError(f"{path}: the file is empty") from None
-    return validate_trials(df, source=str(path))
+    except pd.errors.ParserError as exc:
+        detail = str(exc).strip().splitlines()[-1]
+        raise ValueError(f"{path}: not a well-formed CSV table ({detail})") from None
+    lines = data_line_numbers(text)
+    return validate_trials(df, source=str(path), lines=lines if len(lines) == len(df) else None)
 
 
 def summarize_trials(df: pd.DataFrame) -> dict:

@@ -103,7 +103,7 @@ def test_example_map_has_gaps_about_as_wide_as_the_robot():
     ("resolution 0.05\nlegend . carpet\n", "no 'grid' line"),
     ("resolution 0.05\nlegend . carpet\ngrid\n..\n.x\n", "line 5, column 2: unknown character 'x'"),
     ("resolution 0.05\nlegend . carpet\ngrid\n..\n...\n", "line 5: row has 3 characters, expected 2"),
-    ("resolution 0.05\nlegend . sand\ngrid\n.\n", "line 2: legend '.' means 'sand'"),
+    ("resolution 0.05\nlegend . sand!\ngrid\n.\n", "line 2: legend '.' means 'sand!'"),
     ("resolution 0.05\nlegend . carpet\nlegend . rocky\ngrid\n.\n", "line 3: character '.' is already"),
     ("resolution 0.05\nlegend .. carpet\ngrid\n.\n", "line 2: expected 'legend <one character>"),
     ("resolution 0.05\nlegend # obstacle\ngrid\n#\n", "names no terrain"),
@@ -116,10 +116,10 @@ def test_malformed_maps_name_the_line_and_the_problem(text, message):
 def test_map_validation():
     with pytest.raises(ValueError, match="non-empty"):
         Map(np.zeros((0, 3), dtype=bool), np.zeros((0, 3), dtype=int), ("carpet",), 0.05)
-    with pytest.raises(ValueError, match="TERRAIN_ORDER"):
-        Map(np.zeros((1, 1), dtype=bool), np.zeros((1, 1), dtype=int), ("rocky", "carpet"), 0.05)
-    with pytest.raises(ValueError, match="unknown terrain 'sand'"):
-        Map(np.zeros((1, 1), dtype=bool), np.zeros((1, 1), dtype=int), ("sand",), 0.05)
+    with pytest.raises(ValueError, match="distinct"):
+        Map(np.zeros((1, 1), dtype=bool), np.zeros((1, 1), dtype=int), ("rocky", "rocky"), 0.05)
+    with pytest.raises(ValueError, match="terrain name 'wet sand' must be a word"):
+        Map(np.zeros((1, 1), dtype=bool), np.zeros((1, 1), dtype=int), ("wet sand",), 0.05)
     with pytest.raises(ValueError, match="resolution"):
         Map(np.zeros((1, 1), dtype=bool), np.zeros((1, 1), dtype=int), ("carpet",), 0.0)
     m = example_map()
@@ -162,3 +162,31 @@ def test_simulator_views():
 def test_default_characters_are_distinct():
     assert len(set(TERRAIN_CHARS.values())) == len(TERRAIN_CHARS) == len(TERRAIN_ORDER)
     assert "#" not in TERRAIN_CHARS.values()
+
+
+def test_any_word_is_a_terrain_and_its_order_is_stated():
+    """Terrains are data: a legend may name any word; the order (smoothest first) can be restated."""
+    text = ("resolution 0.1\nlegend # obstacle\nlegend g grass\nlegend . carpet\nlegend s sand\ngrid\n"
+            "gg#s\n..gs\n")
+    m = parse_map(text, source="own.map")
+    assert m.terrains == ("carpet", "grass", "sand")  # built-in terrains first, then legend order
+    assert parse_map(format_map(m)).terrains == m.terrains
+    assert np.array_equal(parse_map(format_map(m)).terrain, m.terrain)
+    r = m.with_terrain_order(["sand", "carpet", "grass"])
+    assert r.terrains == ("sand", "carpet", "grass")
+    names = np.array(m.terrains)[m.terrain]
+    assert np.array_equal(np.array(r.terrains)[r.terrain][~m.obstacle], names[~m.obstacle])
+    assert r.terrain[0, 3] == 0 and m.terrain[0, 3] == 2                 # the sand cell, re-indexed
+    with pytest.raises(ValueError, match="leaves out terrain.*sand"):
+        m.with_terrain_order(["carpet", "grass"])
+    with pytest.raises(ValueError, match="no model of terrain.*grass"):
+        m.terrain_map()
+
+
+def test_misspelt_shipped_map_lists_the_shipped_maps():
+    from rdkbook.maps import resolve_map, shipped_maps
+
+    assert {"example_4x4", "field_20x20"} <= set(shipped_maps())
+    assert resolve_map("example_4x4").name == "example_4x4.map"
+    with pytest.raises(FileNotFoundError, match="shipped maps: .*example_4x4"):
+        resolve_map("exampel_4x4")

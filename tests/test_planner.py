@@ -262,7 +262,7 @@ def test_cli_unreachable(capsys, tmp_path):
     path.write_text("resolution 0.05\nlegend # obstacle\nlegend . carpet\ngrid\n..#..\n..#..\n..#..\n")
     code, out, _ = run_cli(capsys, "--map", str(path), "--start", "0.025,0.025,0", "--goal", "0.225,0.025,0",
                            "--mu", "1", "--robot", "point", "--json")
-    assert code == 0 and json.loads(out)["found"] is False
+    assert code == 1 and json.loads(out)["found"] is False  # exit 1: no plan, the JSON still printed
 
 
 @pytest.mark.parametrize("argv, message", [

@@ -13,6 +13,8 @@ from .planning import (
     plot_map,
     plot_plan,
     plot_primitives,
+    plot_segment_numbers,
+    terrain_colours,
 )
 from .robot import draw_robot
 from .structure import plot_control_structure
@@ -43,6 +45,8 @@ __all__ = [
     "plot_map",
     "plot_plan",
     "plot_primitives",
+    "plot_segment_numbers",
+    "terrain_colours",
     "plot_footprint_kernel",
     "plot_field",
     "plot_expanded",

@@ -19,6 +19,8 @@ __all__ = [
     "map_image",
     "plot_map",
     "plot_plan",
+    "plot_segment_numbers",
+    "terrain_colours",
     "plot_primitives",
     "plot_footprint_kernel",
     "plot_field",
@@ -27,9 +29,21 @@ __all__ = [
 ]
 
 
+#: Colours of terrains the simulator does not know (a user's own), in the order they appear in a map.
+OWN_TERRAIN_COLOURS = ("#b2df8a", "#d8b365", "#cab2d6", "#fdbf6f", "#a6cee3", "#bababa", "#fb9a99")
+
+
+def terrain_colours(terrains: Sequence[str]) -> dict[str, str]:
+    """Colour of each terrain: the built-in terrains' legend colours (white carpet, yellow rocky…),
+    then :data:`OWN_TERRAIN_COLOURS` for the others."""
+    own = iter(OWN_TERRAIN_COLOURS * (1 + len(terrains) // len(OWN_TERRAIN_COLOURS)))
+    return {t: TERRAINS[t].colour if t in TERRAINS else next(own) for t in terrains}
+
+
 def map_image(m: Map, obstacle_colour: str = "black") -> np.ndarray:
     """``(ny, nx, 3)`` RGB image of a map in the paper's legend colours (row 0 at the bottom)."""
-    palette = np.array([to_rgb(TERRAINS[t].colour) for t in m.terrains])
+    colours = terrain_colours(m.terrains)
+    palette = np.array([to_rgb(colours[t]) for t in m.terrains])
     image = palette[m.terrain]
     image[m.obstacle] = to_rgb(obstacle_colour)
     return image
@@ -39,8 +53,9 @@ def plot_map(ax, m: Map, *, obstacle_colour: str = "black", grid: bool = False) 
     """Draw a map: obstacles black, terrains in their colours (Figs. 7–8 legends), axes in metres."""
     artists = [ax.imshow(map_image(m, obstacle_colour), origin="lower", extent=(0, m.width, 0, m.height),
                          interpolation="nearest")]
+    colours = terrain_colours(m.terrains)
     for name in m.terrains:
-        artists.append(ax.add_patch(Rectangle((0, 0), 0, 0, facecolor=TERRAINS[name].colour, edgecolor="0.5",
+        artists.append(ax.add_patch(Rectangle((0, 0), 0, 0, facecolor=colours[name], edgecolor="0.5",
                                               label=name)))
     if m.obstacle.any():
         artists.append(ax.add_patch(Rectangle((0, 0), 0, 0, facecolor=obstacle_colour, label="obstacle")))
@@ -79,6 +94,38 @@ def plot_plan(ax, plan, *, lw: float = 2.0, label: str | None = None, footprints
         for pose in poses[np.linspace(0, len(poses) - 1, footprints).astype(int)]:
             patch = Polygon(footprint.corners(*pose), closed=True, fill=False, edgecolor="0.3", lw=0.6, ls="--")
             artists.append(ax.add_patch(patch))
+    return artists
+
+
+def plot_segment_numbers(ax, plan, *, fontsize: float = 7.0) -> list:
+    """Number a plan's segments, 1-based in the order of ``plan.segments`` (the numbering of
+    ``rdkbook plan``'s table and of its ``--json`` list).
+
+    Consecutive straight segments on one line with one controller form a leg, labelled once at
+    its middle with the range of its numbers (``"5–12"``); turns in place are not labelled.
+    """
+    legs: list[list[int]] = []
+    for i, seg in enumerate(plan.segments):
+        if seg.controller == TURN_CONTROLLER:
+            continue
+        if legs:
+            last = plan.segments[legs[-1][-1]]
+            if (legs[-1][-1] == i - 1 and last.controller == seg.controller
+                    and math.isclose(last.end[2], seg.start[2]) and math.isclose(seg.start[2], seg.end[2])):
+                legs[-1].append(i)
+                continue
+        legs.append([i])
+    artists = []
+    for n, leg in enumerate(legs):
+        a, b = plan.segments[leg[0]], plan.segments[leg[-1]]
+        x, y = (a.start[0] + b.end[0]) / 2, (a.start[1] + b.end[1]) / 2
+        theta = a.start[2]
+        side = 1 if n % 2 == 0 else -1  # alternate sides of the path so neighbouring labels do not collide
+        offset = (-8 * side * math.sin(theta), 8 * side * math.cos(theta))
+        text = str(leg[0] + 1) if len(leg) == 1 else f"{leg[0] + 1}–{leg[-1] + 1}"
+        artists.append(ax.annotate(text, (x, y), xytext=offset, textcoords="offset points", fontsize=fontsize,
+                                   ha="center", va="center", color="k",
+                                   bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="0.6", lw=0.5, alpha=0.85)))
     return artists
 
 
