@@ -436,6 +436,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", default=None, help="draw the plan on its map into FILE.png (or .pdf, .svg)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_cmd_plan)
+    parser.commands = sub.choices  # type: ignore[attr-defined]
     return parser
 
 
@@ -458,8 +459,10 @@ def main(argv: list[str] | None = None) -> int:
     command = "rdkbook"
     try:
         parser = build_parser()
-        args = parser.parse_args(_join_negative_values(list(sys.argv[1:] if argv is None else argv)))
+        args, extra = parser.parse_known_args(_join_negative_values(list(sys.argv[1:] if argv is None else argv)))
         command = f"rdkbook {args.command}"
+        if extra:  # named by the subcommand's parser, so the one line says which command refused them
+            parser.commands[args.command].error(f"unrecognized arguments: {' '.join(extra)}")
         status = args.func(args)
         sys.stdout.flush()
         return status

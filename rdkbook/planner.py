@@ -297,6 +297,9 @@ class Planner:
                  *, terrain_order: Sequence[str] | None = None) -> None:
         self.risk_heuristic = bool(risk_heuristic)
         self.model = default_model() if model is None else model
+        if min(footprint.length, footprint.width) > max(m.width, m.height):
+            raise ValueError(f"the footprint {footprint.length:g} × {footprint.width:g} m fits on map {m.name!r} "
+                             f"({m.width:g} × {m.height:g} m) in no heading: expected metres")
         self.map = order_terrains(m.inflated(margin), self.model, terrain_order)
         self.lattice: Lattice = build_lattice(self.map, footprint, params)
         self.lattice.model_terrains(self.model)  # fail early on terrains the model lacks

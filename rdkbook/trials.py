@@ -295,9 +295,11 @@ def validate_trials(df: pd.DataFrame, *, source: str = "trial table", lines=None
     return out
 
 
-def _likely_unit(ratio: float) -> str:
-    """The unit a metre column probably holds when its values are ``ratio`` times too large."""
-    return "mm" if ratio > 100 * 3 else "cm"
+def _likely_unit(value: float, typical: float) -> str:
+    """The unit a metre column probably holds when a quantity derived from it is ``value`` where
+    ``typical`` is expected: the one of cm (×100) and mm (×1000) nearer on a log scale."""
+    scale = math.log10(max(value / typical, 1e-300))
+    return "cm" if abs(scale - 2) <= abs(scale - 3) else "mm"
 
 
 def _check_magnitudes(out: pd.DataFrame, source: str, where) -> None:
@@ -324,7 +326,7 @@ def _check_magnitudes(out: pd.DataFrame, source: str, where) -> None:
             raise ValueError(
                 f"{source}: column(s) {column} give run {r} ({c}, {tr}, from {where(row)}) a speed of "
                 f"{v[g]:.3g} m/s, implausible for a robot (> {MAX_PLAUSIBLE_SPEED:g} m/s): is {column} in "
-                f"{_likely_unit(v[g] / MAX_PLAUSIBLE_SPEED)}? expected metres")
+                f"{_likely_unit(v[g], 1.0)}? expected metres")
     extent = np.hypot((groups["x_m"].max() - groups["x_m"].min()).to_numpy(),
                       (groups["y_m"].max() - groups["y_m"].min()).to_numpy())
     length = np.maximum(np.maximum(extent, along), 0.5)
@@ -336,7 +338,7 @@ def _check_magnitudes(out: pd.DataFrame, source: str, where) -> None:
         c, tr, r = out.iloc[row][keys]
         raise ValueError(
             f"{source}: cross_track_m reaches {e[row]:.3g} at {where(row)}, more than run {r} ({c}, {tr}) is "
-            f"long ({length[run_of[row]]:.3g} m): is it in mm or cm? likely {_likely_unit(excess.max())}; "
+            f"long ({length[run_of[row]]:.3g} m): is it in mm or cm? likely {_likely_unit(excess.max(), 0.05)}; "
             "expected metres")
 
 
