@@ -344,14 +344,24 @@ def _write_plot(path: Path, planner, result, map_path: Path) -> None:
     from .plots.tracking import CONTROLLER_COLOURS
 
     m = planner.map
+    colours = {c: v for c, v in CONTROLLER_COLOURS.items() if c in planner.model.controllers}
+    if not colours:  # a robot's own controllers: as in Fig. 7, the fastest red and the slowest blue
+        model = planner.model
+        by_speed = sorted(model.controllers, key=lambda c: -sum(model.speed(c, t) for t in model.terrains))
+        colours = {by_speed[0]: CONTROLLER_COLOURS["fast"]}
+        if len(by_speed) > 1:
+            colours[by_speed[-1]] = CONTROLLER_COLOURS["slow"]
+    own = iter(("tab:purple", "tab:orange", "tab:brown", "tab:pink", "tab:olive", "tab:cyan", "tab:grey") * 4)
+    for name in planner.model.controllers:
+        colours.setdefault(name, next(own))
     fig, ax = plt.subplots(figsize=(7, 7 * min(2.0, max(0.5, m.height / m.width))), layout="constrained")
     plot_map(ax, m)
-    plot_plan(ax, result, footprint=planner.footprint, footprints=0)
+    plot_plan(ax, result, colours=colours)
     plot_segment_numbers(ax, result)
-    ax.plot(*result.start[:2], "o", color="green", ms=7, label="start")
-    ax.plot(*result.goal[:2], "*", color="green", ms=11, label="goal")
+    ax.plot(*result.start[:2], "o", color="k", mec="w", ms=8, label="start")
+    ax.plot(*result.goal[:2], "*", color="k", mec="w", ms=13, label="goal")
     for name in dict.fromkeys(s.controller for s in result.segments if s.controller != TURN_CONTROLLER):
-        ax.plot([], [], color=CONTROLLER_COLOURS.get(name, "k"), lw=2, label=f"{name} controller")
+        ax.plot([], [], color=colours[name], lw=2, label=f"{name} controller")
     title = (f"{map_path.stem}, μ = {result.mu:g}: time {result.time:.1f} s, P(success) {result.p_success:.3f}"
              if result.found else f"{map_path.stem}, μ = {result.mu:g}: no plan ({result.message})")
     ax.set_title(title, fontsize=10)
