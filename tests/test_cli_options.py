@@ -1,0 +1,171 @@
+"""The command line covers the Python API's choices (issue 10): plan's success table, footprint, turn
+rate, free turns, picture, exit statuses, warnings; success and characterize write into the current
+directory, never into the shipped data by default."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from rdkbook.cli import main
+from rdkbook.lattice import POINT, Footprint, LatticeParams
+from rdkbook.maps import parse_map
+from rdkbook.planner import Planner
+from rdkbook.success import load_success_model
+
+ROOT = Path(__file__).resolve().parent.parent
+TINY = """resolution 0.05
+legend # obstacle
+legend . carpet
+legend r rocky
+grid
+....................
+....................
+.....##.............
+.....##....rrrr.....
+...........rrrr.....
+....................
+"""
+POSES = ["--start", "0.075,0.075,0", "--goal", "0.925,0.275,0"]
+
+
+def _data_digest() -> str:
+    h = hashlib.sha1()
+    for p in sorted((ROOT / "data").rglob("*")):
+        if p.is_file():
+            h.update(str(p).encode() + p.read_bytes())
+    return h.hexdigest()
+
+
+@pytest.fixture
+def tiny(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "tiny.map").write_text(TINY)
+    return tmp_path
+
+
+def _plan_json(capsys, *argv):
+    code = main(["plan", "--map", "tiny.map", *POSES, "--json", *argv])
+    out, err = capsys.readouterr()
+    return code, json.loads(out), err
+
+
+def test_plan_options_reach_the_planner(tiny, capsys):
+    code, d, err = _plan_json(capsys, "--mu", "1", "--footprint", "point", "--turn-rate", "0.5")
+    assert code == 0 and err == ""
+    expected = Planner(parse_map(TINY, name="tiny"), POINT, load_success_model(),
+                       LatticeParams(turn_rate=0.5)).plan((0.075, 0.075, 0), (0.925, 0.275, 0), 1.0)
+    assert d["cost"] == pytest.approx(expected.cost) and len(d["segments"]) == len(expected.segments)
+    turns = [s for s in d["segments"] if s["controller"] == "turn_in_place"]
+    assert turns, "the plan on the tiny map turns"
+    for s in turns:  # a turn takes |Δθ| / turn rate and costs that time
+        angle = math.radians(abs((s["end"][2] - s["start"][2] + 180) % 360 - 180))
+        assert s["time_s"] == pytest.approx(angle / 0.5) and s["cost"] == pytest.approx(s["time_s"])
+    code, free, _ = _plan_json(capsys, "--mu", "1", "--footprint", "point", "--turn-rate", "0.5", "--free-turns")
+    assert code == 0 and all(s["cost"] == 0 for s in free["segments"] if s["controller"] == "turn_in_place")
+    assert free["cost"] < d["cost"]
+    # --footprint LxW is the Footprint(length, width) of the Python API
+    code = main(["plan", "--map", "tiny.map", "--start", "0.075,0.075,0", "--goal", "0.875,0.225,0", "--mu", "1",
+                 "--footprint", "0.1x0.05", "--json"])
+    box = json.loads(capsys.readouterr().out)
+    p = Planner(parse_map(TINY, name="tiny"), Footprint(0.1, 0.05), load_success_model()).plan(
+        (0.075, 0.075, 0), (0.875, 0.225, 0), 1.0)
+    assert code == 0 and p.found and box["cost"] == pytest.approx(p.cost)
+    point = Planner(parse_map(TINY, name="tiny"), POINT, load_success_model()).plan(
+        (0.075, 0.075, 0), (0.875, 0.225, 0), 1.0)
+    assert point.cost != pytest.approx(p.cost)                         # the footprint matters here
+    assert d["terrain_order"] == ["carpet", "rocky"] and d["requested_start"] == [0.075, 0.075, 0.0]
+
+
+def test_plan_with_another_success_table(tiny, capsys):
+    table = pd.read_csv(ROOT / "data" / "success.csv")
+    table.loc[table.controller == "fast", "speed_m_s"] *= 3     # a much faster fast gait
+    table.to_csv(tiny / "quick.csv", index=False)
+    _, shipped, _ = _plan_json(capsys, "--mu", "0", "--robot", "point")
+    code, quick, _ = _plan_json(capsys, "--mu", "0", "--robot", "point", "--success", "quick.csv")
+    def walking(d):
+        return sum(s["time_s"] for s in d["segments"] if s["controller"] != "turn_in_place")
+
+    assert code == 0 and walking(quick) == pytest.approx(walking(shipped) / 3, rel=0.05)
+
+
+def test_no_plan_is_exit_1_with_json_and_text(tiny, capsys):
+    (tiny / "walled.map").write_text("resolution 0.05\nlegend # obstacle\nlegend . carpet\ngrid\n..#..\n..#..\n")
+    argv = ["plan", "--map", "walled.map", "--start", "0.025,0.025,0", "--goal", "0.225,0.025,0", "--mu", "1",
+            "--robot", "point"]
+    assert main(argv + ["--json"]) == 1
+    d = json.loads(capsys.readouterr().out)
+    assert d["found"] is False and d["time_s"] is None and d["message"]
+    assert main(argv) == 1 and "no plan: the goal cannot be reached" in capsys.readouterr().out
+
+
+def test_radians_warning_and_snapping_report(tiny, capsys):
+    code = main(["plan", "--map", "tiny.map", "--start", "0.06,0.06,1.57", "--goal", "0.925,0.275,0", "--mu", "1",
+                 "--robot", "point"])
+    out, err = capsys.readouterr()
+    assert code == 0
+    assert err.splitlines() == ["rdkbook plan: warning: start θ = 1.57 is read as degrees, as --start expects; if "
+                                "you meant radians, give 90.0"]
+    assert "start (0.060, 0.060, 1.6°) snapped to the lattice state (0.075, 0.075, 0.0°)" in out
+    assert not any(line.startswith("goal (") for line in out.splitlines())    # the goal is a lattice state
+    code = main(["plan", "--map", "tiny.map", "--start", "0.075,0.075,45", "--goal", "0.925,0.275,0", "--mu", "1",
+                 "--robot", "point"])
+    out, err = capsys.readouterr()
+    assert code == 0 and err == "" and "snapped" not in out                  # 45° is a heading, no warning
+
+
+def test_plot_is_the_plan_on_its_map(tiny, capsys):
+    code = main(["plan", "--map", "tiny.map", *POSES, "--mu", "1", "--robot", "point", "--plot", "p.png"])
+    out = capsys.readouterr().out
+    assert code == 0 and f"picture written to {tiny / 'p.png'}" in out
+    assert (tiny / "p.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert sorted(p.name for p in tiny.iterdir()) == ["p.png", "tiny.map"]  # no temporary file left
+
+
+def test_plot_numbers_and_colours():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from rdkbook.plots.planning import map_image, plot_segment_numbers
+
+    m = parse_map(TINY.replace("legend r rocky", "legend r moss"), name="t")
+    image = map_image(m)
+    assert tuple(image[0, 0]) == (1.0, 1.0, 1.0)                      # carpet white
+    assert tuple(image[2, 5]) == (0.0, 0.0, 0.0)                      # obstacles black
+    assert tuple(image[1, 11]) not in {(1.0, 1.0, 1.0), (0.0, 0.0, 0.0)}  # a user's terrain has its own colour
+    rocky = map_image(parse_map(TINY, name="t"))
+    assert tuple(rocky[1, 11]) == pytest.approx(matplotlib.colors.to_rgb("#ffd700"))  # rocky yellow
+    p = Planner(parse_map(TINY, name="t"), POINT, load_success_model()).plan((0.075, 0.075, 0), (0.925, 0.275, 0), 1)
+    fig, ax = plt.subplots()
+    labels = [a.get_text() for a in plot_segment_numbers(ax, p)]
+    plt.close(fig)
+    straight = [i for i, s in enumerate(p.segments, start=1) if s.controller != "turn_in_place"]
+    numbers = []
+    for text in labels:
+        a, _, b = text.partition("–")
+        numbers += list(range(int(a), int(b or a) + 1))
+    assert numbers == straight                                         # every straight segment, in order, once
+
+
+def test_success_and_characterize_write_into_the_current_directory(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    before = _data_digest()
+    assert main(["characterize", "--runs", "1", "--terrains", "carpet", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["out"] == str(tmp_path / "trials.csv") and (tmp_path / "trials.csv").is_file()
+    assert main(["success", "--trials", "trials.csv"]) == 0
+    assert f"written to {tmp_path / 'success.csv'}" in capsys.readouterr().out
+    assert set(pd.read_csv(tmp_path / "success.csv").terrain) == {"carpet"}
+    assert _data_digest() == before
+    # from inside the shipped data folder the default would overwrite it: refused, nothing written
+    monkeypatch.chdir(ROOT / "data")
+    assert main(["success", "--trials", str(tmp_path / "trials.csv")]) == 2
+    assert "shipped data, which no command overwrites by default" in capsys.readouterr().err
+    assert _data_digest() == before
