@@ -333,13 +333,15 @@ def test_broken_pipe_is_one_line(tmp_path):
                                 "(broken pipe)"]
 
 
-def test_ctrl_c_during_characterize_exits_130_and_writes_nothing(tmp_path):
+@pytest.mark.parametrize("jobs", ["1", "2"])
+def test_ctrl_c_during_characterize_exits_130_and_writes_nothing(tmp_path, jobs):
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
-    proc = subprocess.Popen([sys.executable, "-m", "rdkbook", "characterize", "--runs", "38", "--json"],
-                            cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env)
-    time.sleep(2.0)                                        # imports done, trials under way (456 runs: ≥ 6 s)
+    proc = subprocess.Popen([sys.executable, "-m", "rdkbook", "characterize", "--runs", "38", "--jobs", jobs,
+                             "--json"], cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env,
+                            start_new_session=True)
+    time.sleep(2.0 if jobs == "1" else 3.0)                # imports done, trials under way (456 runs: ≥ 6 s)
     assert proc.poll() is None, "characterize finished before it could be interrupted"
-    proc.send_signal(signal.SIGINT)
+    os.killpg(proc.pid, signal.SIGINT)                     # Ctrl-C: the command and its worker processes
     out, err = proc.communicate(timeout=120)
     assert proc.returncode == 130
     assert out == b"" and err.decode().splitlines() == ["rdkbook characterize: interrupted; nothing was written"]
