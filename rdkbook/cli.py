@@ -330,6 +330,45 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_validate(args: argparse.Namespace) -> int:
+    from .validation import validate, validation_json
+
+    if args.runs < 1:
+        raise ValueError(f"--runs {args.runs} must be a positive number of executions per plan")
+    v = validate(args.runs, fresh=args.fresh, seed=args.seed, jobs=args.jobs)
+    if args.json:
+        print(json.dumps(validation_json(v), indent=2))
+        return 0
+    print(f"Predicted against executed, {v.plans[0].runs} executions per plan; corners charged at "
+          f"{v.turn_rate:.3f} rad/s beyond θ_max")
+    print(f"{'example':<10} {'plan':>6} {'μ':>8} {'P planned':>9} {'executed':>8} {'95 % interval':>15} "
+          f"{'t planned':>9} {'executed':>8} {'length':>7} {'rough':>6}")
+    for c in v.plans:
+        lo, hi = c.p_executed_ci
+        flag = "  optimistic" if c.optimistic else ""
+        print(f"{c.example:<10} {c.label:>6} {c.mu:>8.3g} {c.p_predicted:>9.3f} {c.p_executed:>8.3f} "
+              f"{f'[{lo:.3f}, {hi:.3f}]':>15} {c.time_planned_s:>9.2f} {c.time_executed_s:>8.2f} "
+              f"{c.length_m:>7.2f} {c.rough_length_m:>6.2f}{flag}")
+    s = v.summary()
+    print(f"mean |ΔP| {s['mean_abs_dp']:.3f} (target ≤ {s['targets']['mean_abs_dp']}), largest "
+          f"{s['max_abs_dp']:.3f} (≤ {s['targets']['max_abs_dp']}); largest time error "
+          f"{100 * s['max_time_error']:.1f} % (≤ {100 * s['targets']['time_rel']:.0f} %); optimistic plans: "
+          f"{', '.join(s['optimistic']) or 'none'}")
+    return 0
+
+
+def _cmd_course(args: argparse.Namespace) -> int:
+    from .course import copy_course
+
+    copy = copy_course(args.dir, force=args.force, solutions=args.solutions)
+    notebooks = [f for f in copy.files if f.suffix == ".ipynb"]
+    print(f"{len(notebooks)} notebooks and {len(copy.files) - len(notebooks)} other files copied to {copy.folder}/")
+    for f in copy.files:
+        print(f"  {f}")
+    print(f"open the course with: jupyter lab {copy.folder}")
+    return 0
+
+
 def _write_plot(path: Path, planner, result, map_path: Path) -> None:
     """The plan on its map (paper colours, segments numbered as in the table), written atomically."""
     import tempfile
@@ -421,6 +460,15 @@ def build_parser() -> argparse.ArgumentParser:
                    help="recompute the cached Monte Carlo executions (data/executions_*.csv, a few minutes)")
     p.set_defaults(func=_cmd_reproduce)
 
+    p = sub.add_parser("validate", help="predicted against executed success and time for Examples 1 and 3")
+    p.add_argument("--runs", type=_count, default=200, help="executions per plan (default 200)")
+    p.add_argument("--fresh", action="store_true",
+                   help="execute every plan again (nothing is written into data/)")
+    p.add_argument("--seed", type=_seed, default=0, help="base seed (default 0)")
+    p.add_argument("--jobs", type=_count, default=None, help="worker processes (default: all cores)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=_cmd_validate)
+
     p = sub.add_parser("plan", help="plan with ARA* on a map for a risk weight μ (§IV, Fig. 7)")
     p.add_argument("--map", required=True, help="map file (data/maps/*.map format) or a shipped map's name")
     p.add_argument("--start", required=True, help="start pose x,y,θ (metres, metres, degrees)")
@@ -446,6 +494,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", default=None, help="draw the plan on its map into FILE.png (or .pdf, .svg)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_cmd_plan)
+
+    p = sub.add_parser("course", help="copy the notebooks and the maps they read into DIR, a student's own copy")
+    p.add_argument("dir", metavar="DIR", help="folder for the copy (new or empty)")
+    p.add_argument("--force", action="store_true", help="overwrite the course's files in a non-empty DIR")
+    p.add_argument("--solutions", action="store_true", help="also copy the worked solutions (for teachers)")
+    p.set_defaults(func=_cmd_course)
     parser.commands = sub.choices  # type: ignore[attr-defined]
     return parser
 

@@ -12,6 +12,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
+import numpy as np
+
 __all__ = ["Row", "STEPS", "reproduce", "format_rows"]
 
 
@@ -62,12 +64,12 @@ def step_gaits(outdir: Path, seed: int, fresh: bool = False) -> tuple[list[Row],
     plt.close(fig)
 
     sweep = sweep_gait_sets(seed=seed)
+    report = gaits_report(seed=seed)
     fig, ax = plt.subplots(figsize=(6, 4.5))
-    plot_achievable_motion(ax, sweep)
+    plot_achievable_motion(ax, sweep, turn_in_place=report["turn_in_place"]["yaw_rate"])
     paths.append(_figure(fig, outdir, "fig3_left_achievable_motion.png"))
     plt.close(fig)
 
-    report = gaits_report(seed=seed)
     paper_rocky = {"slow": 0.356, "fast": 0.591}
     rows = []
     for gait in ("slow", "fast"):
@@ -163,11 +165,22 @@ def step_success(outdir: Path, seed: int, fresh: bool = False) -> tuple[list[Row
 
     lengths = length_scaling_check(trials)
     chain = chain_check(trials, seed=seed)
+    def worst(df, a, b):  # the controller/terrain with the largest |a − b|: the one the table's row quotes
+        return df.assign(d=(df[a] - df[b]).abs()).groupby(["controller", "terrain"])["d"].max().idxmax()
+
+    def two(first, second, fallback=("fast", "rocky")):
+        return (first, second) if second != first else (first, fallback if fallback != first else ("slow", "rocky"))
+
+    enough = lengths["n"] >= 20
+    top = two(worst(lengths[enough & (lengths["length_m"] == 0.5)], "p_direct", "p_scaled"),
+              worst(lengths[enough & (lengths["length_m"] == 2.0)], "p_direct", "p_scaled"))
+    bottom = two(worst(chain, "p_direct", "p_pooled"), ("fast", "rocky"))
     fig, axes = plt.subplots(2, 2, figsize=(11, 8))
-    for ax, (c, t) in zip(axes[0], (("fast", "carpet"), ("fast", "rocky"))):
+    for ax, (c, t) in zip(axes[0], top):
         plot_length_check(ax, lengths, c, t)
-    for ax, (c, t) in zip(axes[1], (("fast", "carpet"), ("fast", "rocky"))):
+    for ax, (c, t) in zip(axes[1], bottom):
         plot_chain_check(ax, chain, c, t)
+    fig.suptitle("eqs. 5–8 checked where they are worst (the reproduced table's maxima) and on fast/rocky")
     fig.tight_layout()
     paths.append(_figure(fig, outdir, "approximation_checks.png"))
     plt.close(fig)
@@ -207,7 +220,7 @@ def _plans_grid(example_plans, title: str, outdir: Path, name: str, turning: boo
         plan = example_plans.plans[k]
         plot_plans_panel(ax, world, [plan], numbers=[k + 1], legend=(k == 0), lw=1.6,
                          turning=[turning_time(plan)] if turning else None)
-        ax.set_title(ax.get_title() + f"\nμ = {example_plans.mus[k]:.3g}", fontsize=8)
+        ax.set_title(ax.get_title() + f"\nμ = {example_plans.mus[k]:.3g}", fontsize=9)
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     path = _figure(fig, outdir, name)
@@ -216,21 +229,26 @@ def _plans_grid(example_plans, title: str, outdir: Path, name: str, turning: boo
 
 
 def step_example_1(outdir: Path, seed: int, fresh: bool = False) -> tuple[list[Row], list[Path]]:
-    """Fig. 7: the distinct plans of Example 1's μ sweep (§V-B)."""
-    from .examples import example_1, walking_time
-    from .results import example_plans
+    """Fig. 7: the distinct plans of Example 1's μ sweep (§V-B), each with its planned and executed
+    success and time (200 executions per plan, cached; ``fresh`` recomputes and rewrites them)."""
+    from .examples import example_1
+    from .results import example_plans, execution_study, study_summary
 
     plans = example_plans(example_1())
     paths = [_plans_grid(plans, "Fig. 7  Example 1: planned trajectories from fastest (1) to safest; "
                                 "black obstacles, white carpet, yellow rocky, red fast, blue slow",
                          outdir, "fig7_example_1_plans.png", turning=True)]
-    # the paper's (4) is "around 75 percent" (the first plan through gap 2), its safest "100 percent"
-    via_gap_2 = next(i for i, p in enumerate(plans.plans) if p.p_success > 0.7)
+    summary = study_summary(execution_study(plans, runs=200, seed=seed, fresh=fresh, write=fresh))
+    # the paper's (4) is "around 75 percent" (the first plan above 0.7), its safest "100 percent"
+    via_gap_2 = next((i for i, p in enumerate(plans.plans) if p.p_success > 0.7), None)
     rows = [Row("Fig. 7   number of distinct plans (μ sweep)", float(len(plans.plans)), 5.0, "—")]
     for i, (mu, p) in enumerate(zip(plans.mus, plans.plans)):
+        r = summary.loc[i + 1]
         paper = 0.75 if i == via_gap_2 else (1.0 if i == len(plans.plans) - 1 else None)
         rows.append(Row(f"Fig. 7   plan ({i + 1}) P(success), from μ = {mu:.3g}", p.p_success, paper, "—"))
-        rows.append(Row(f"Fig. 7   plan ({i + 1}) walking time", walking_time(p), None, "s"))
+        rows.append(Row(f"Fig. 7   plan ({i + 1}) executed success ({int(r['runs'])} runs)", r["success_rate"], None, "—"))
+        rows.append(Row(f"Fig. 7   plan ({i + 1}) planned time", p.time, None, "s"))
+        rows.append(Row(f"Fig. 7   plan ({i + 1}) executed time", r["executed_time_s"], None, "s"))
     return rows, paths
 
 
@@ -238,16 +256,17 @@ def step_example_2(outdir: Path, seed: int, fresh: bool = False) -> tuple[list[R
     """Fig. 8: many trajectories of Example 2 (§V-C) and their P against time."""
     import matplotlib.pyplot as plt
 
-    from .examples import example_2, walking_time
+    from .examples import example_2
     from .plots import plot_plans_panel, plot_time_probability
     from .results import example_plans
 
     plans = example_plans(example_2())
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(13, 5), gridspec_kw={"width_ratios": [1.5, 1]})
-    plot_plans_panel(a1, plans.example.world, list(plans.plans), lw=1.2, legend=True,
-                     title="Example 2: plans from a μ sweep (white easy, yellow tough, green tougher, cyan toughest)")
-    a1.legend(fontsize=7, loc="lower right", framealpha=0.9)
-    plot_time_probability(a2, list(plans.plans), time=walking_time, xlabel="planned walking time [s] (turns free, §IV-C)")
+    plot_plans_panel(a1, plans.example.world, list(plans.plans), lw=1.4, legend=True,
+                     title="Example 2: plans (1)–({}) of a μ sweep\n(white easy, yellow tough, green tougher, cyan toughest)"
+                     .format(len(plans.plans)))
+    a1.legend(fontsize=9, loc="lower right", framealpha=0.9)
+    plot_time_probability(a2, list(plans.plans), time=lambda p: p.time, xlabel="planned time [s] (corners included)")
     a2.set_title("P(success) against time")
     fig.suptitle("Fig. 8  Multiple trajectories for a complex scenario with four terrain types")
     fig.tight_layout()
@@ -273,15 +292,17 @@ def step_example_3(outdir: Path, seed: int, fresh: bool = False) -> tuple[list[R
     ex = plans.example
     levels = risk_levels(plans)
     chosen = [levels["high"], levels["medium"], levels["low"]]
-    summary = study_summary(execution_study(plans, runs=200, seed=seed, fresh=fresh))
+    summary = study_summary(execution_study(plans, runs=200, seed=seed, fresh=fresh, write=fresh))
     fig, axes = plt.subplots(2, 2, figsize=(12, 8.4))
     for k, (ax, idx) in enumerate(zip(axes.flat, chosen)):
         risk = ("high", "medium", "low")[k]
         plot_plans_panel(ax, ex.world, [plans.plans[idx]], numbers=[k + 1], legend=(k == 0))
         ax.set_title(f"({k + 1}) {risk} risk: " + ax.get_title()[4:], fontsize=9)
-    runs = [[execute_plan(plans.plans[idx], ex.world, seed=seed + 1000 * idx, run=r,
-                          localisation_sigma=ex.localisation_sigma).trajectory for r in range(3)] for idx in chosen]
-    plot_executions(axes[1, 1], ex.world, runs, labels=["(1) high risk", "(2) medium risk", "(3) low risk"])
+    executed = [[execute_plan(plans.plans[idx], ex.world, seed=seed + 1000 * idx, run=r,
+                              localisation_sigma=ex.localisation_sigma) for r in range(3)] for idx in chosen]
+    plot_executions(axes[1, 1], ex.world, [[e.trajectory for e in runs] for runs in executed],
+                    labels=["(1) high risk", "(2) medium risk", "(3) low risk"],
+                    collided=[[e.collided for e in runs] for runs in executed])
     axes[1, 1].set_title("(4) executed: 3 runs of each plan (5 cm localisation error)", fontsize=9)
     fig.suptitle("Fig. 9  Example 3: planned trajectories from high (1) to low risk (3) and their execution")
     fig.tight_layout()
@@ -289,15 +310,15 @@ def step_example_3(outdir: Path, seed: int, fresh: bool = False) -> tuple[list[R
     plt.close(fig)
 
     ex1 = example_plans(example_1())
-    summary1 = study_summary(execution_study(ex1, runs=200, seed=seed, fresh=fresh))
+    summary1 = study_summary(execution_study(ex1, runs=200, seed=seed))
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 5))
     plot_calibration(a1, summary1, label="Example 1 (ground truth pose)", color="tab:blue")
-    plot_calibration(a1, summary, label="Example 3 (5 cm localisation, 5 cm buffer)", color="tab:red")
-    a1.legend(fontsize=8, loc="upper left")
+    plot_calibration(a1, summary, label="Example 3 (5 cm laser localisation)", color="tab:red")
+    a1.legend(fontsize=9, loc="upper left")
     a1.set_title("Predicted against executed (200 runs per plan, 95 % intervals)")
     plot_pareto(a2, ex1.sweep, list(ex1.plans), label="Example 1", color="tab:blue")
     plot_pareto(a2, plans.sweep, list(plans.plans), label="Example 3", color="tab:red")
-    a2.legend(fontsize=8, loc="lower right")
+    a2.legend(fontsize=9, loc="lower right")
     a2.set_title("Time–safety fronts of the μ sweeps")
     fig.tight_layout()
     paths.append(_figure(fig, outdir, "calibration_and_pareto.png"))
@@ -311,12 +332,19 @@ def step_example_3(outdir: Path, seed: int, fresh: bool = False) -> tuple[list[R
             Row(f"Fig. 9   {risk} risk: planned P(success)", r["predicted_p"], None, "—"),
             Row(f"Fig. 9   {risk} risk: executed success rate ({int(r['runs'])} runs)", r["success_rate"],
                 1.0 if risk == "low" else None, "—"),
+            Row(f"Fig. 9   {risk} risk: planned time", r["predicted_time_s"], None, "s"),
             Row(f"Fig. 9   {risk} risk: executed time", r["executed_time_s"], paper_time[risk], "s"),
         ]
-    worst = float((summary1["predicted_p"] - summary1["success_rate"]).max())
-    rows.append(Row("eq. 7    Example 1: largest P(predicted) − P(executed)", worst, None, "—"))
-    rows.append(Row("eq. 7    Example 3: largest |P(predicted) − P(executed)|",
-                    float((summary["predicted_p"] - summary["success_rate"]).abs().max()), None, "—"))
+    high = summary.loc[chosen[0] + 1, "executed_time_s"]
+    for risk, idx in zip(("medium", "low"), chosen[1:]):
+        rows.append(Row(f"Fig. 9   {risk}/high executed time", summary.loc[idx + 1, "executed_time_s"] / high,
+                        paper_time[risk] / paper_time["high"], "—"))
+    both = [(summary1, "Example 1"), (summary.loc[[i + 1 for i in chosen]], "Example 3")]
+    dp = np.concatenate([(s["predicted_p"] - s["success_rate"]).to_numpy() for s, _ in both])
+    dt = np.concatenate([((s["predicted_time_s"] - s["executed_time_s"]) / s["executed_time_s"]).to_numpy() for s, _ in both])
+    rows.append(Row("eq. 7    Examples 1+3: mean |P(predicted) − P(executed)|", float(np.abs(dp).mean()), None, "—"))
+    rows.append(Row("eq. 7    Examples 1+3: largest |P(predicted) − P(executed)|", float(np.abs(dp).max()), None, "—"))
+    rows.append(Row("eq. 9    Examples 1+3: largest |t(planned) − t(executed)| / t", float(np.nanmax(np.abs(dt))), None, "—"))
     return rows, paths
 
 

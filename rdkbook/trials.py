@@ -1,8 +1,20 @@
 """Characterisation trials (paper §III-D, Fig. 4, Table II): runs, the trial table, CSV I/O.
 
-For each controller κ on each terrain ρ the robot follows a 2 m straight line 38 times, starting on
-the line and aligned with it; its ground-truth pose is logged at a fixed rate (the paper's Vicon
-motion capture).  The result is a *tidy* table, one row per logged sample, whose schema is written
+For each controller κ on each terrain ρ the robot follows a 2 m straight line 38 times; its
+ground-truth pose is logged at a fixed rate (the paper's Vicon motion capture).  Two protocols
+(column ``protocol``), so that every section is scored the way the plan will use it (§V-A):
+
+- ``steady`` — the paper's 38 runs × 2 m, but with a :data:`RUN_UP` of 1 m before the measured
+  line, so that the robot enters it walking, with the cross-track and heading errors it has in
+  the middle of a plan.  (Started from rest on the line, the first metre is far easier: at
+  δ = 5 cm fast/carpet sections succeed 0.92 of the time from rest against 0.63 later on.)  The
+  log starts with the last sample before ``along = 0``.
+- ``corner`` — 38 more runs that start the way a line after a corner starts in a plan: the robot
+  walks a 1 m run-up that meets the measured line at 22.5° or 45° (alternating sides), turns in
+  place at the corner until the heading error is below ``θ_max`` (the hybrid law), and walks on.
+  The robot arrives walking, and its momentum carries it on through the turn — the main reason
+  a line after a corner is harder than one in the middle of a plan.  These runs measure the
+  post-corner section (:mod:`rdkbook.success`) and the time the corner takes.  The result is a *tidy* table, one row per logged sample, whose schema is written
 down in ``data/TRIALS.md`` so that a researcher can bring their own robot's logs instead.
 
 Columns (units are part of the names):
@@ -17,6 +29,7 @@ Columns (units are part of the names):
 ``along_m``            distance along the run's line from its start [m]
 ``cross_track_m``      signed distance from the line [m], positive to the left (``e``, Fig. 3)
 ``heading_error_rad``  ``θ − θ_des`` wrapped to [−π, π) [rad]
+``protocol``           optional: ``steady`` (default when absent) or ``corner``
 =====================  =====================================================================
 """
 
@@ -30,7 +43,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .controller import CONTROLLERS, Segment, controller_by_name, follow_line, line_errors
+from .controller import CONTROLLERS, Localisation, Segment, controller_by_name, follow_line, follow_segments, line_errors
 from .io import check_csv_delimiter, data_line_numbers, plain, read_text_file, write_csv_atomic
 from .paths import shipped
 from .terrain import TERRAIN_ORDER, terrain_by_name
@@ -50,6 +63,10 @@ __all__ = [
     "MAX_PLAUSIBLE_SPEED",
     "representative_runs",
     "offset_trial",
+    "PROTOCOLS",
+    "RUN_UP",
+    "CORNER_OFFSETS",
+    "steady_runs",
 ]
 
 COLUMNS: tuple[str, ...] = (
@@ -69,6 +86,13 @@ DEFAULT_TRIALS_PATH = shipped("trials.csv")
 LOG_INTERVAL = 0.05
 #: The robot starts from rest; its speed is measured after this long [s].
 SPEED_SETTLE_TIME = 1.0
+#: The trial protocols: runs entering the line walking, runs starting after a corner, and (for
+#: comparison only, not run by default) the paper's runs from rest on the line.
+PROTOCOLS: tuple[str, ...] = ("steady", "corner", "rest")
+#: Length [m] of the run-up before the measured line of a ``steady`` run.
+RUN_UP = 1.0
+#: Initial heading offsets [rad] of the ``corner`` runs, used in turn (run r takes entry r mod 4).
+CORNER_OFFSETS: tuple[float, ...] = (math.radians(22.5), -math.radians(22.5), math.radians(45.0), -math.radians(45.0))
 
 
 @dataclass(frozen=True)
@@ -80,6 +104,10 @@ class TrialSpec:
     run: int
     seed: int
     length: float = 2.0
+    protocol: str = "steady"
+    heading_offset: float = 0.0
+    localisation_sigma: float = 0.0
+    turn_gait: "GaitParams | None" = None
 
 
 def _run_seed(seed: int, controller: str, terrain: str, run: int) -> np.random.SeedSequence:
@@ -88,33 +116,72 @@ def _run_seed(seed: int, controller: str, terrain: str, run: int) -> np.random.S
 
 
 def run_trial(spec: TrialSpec, params: VehicleParams = RDK) -> pd.DataFrame:
-    """Run one trial: follow a straight line of ``spec.length`` metres from rest, on the line.
+    """Run one trial and return its rows in the schema of :data:`COLUMNS` (plus ``protocol``).
 
-    Returns the trial's rows in the schema of :data:`COLUMNS`.
+    ``steady``: start from rest :data:`RUN_UP` metres before the line's start, aligned, and follow
+    the line through it; the log keeps the last sample before ``along = 0`` and everything after.
+    ``corner``: start from rest :data:`RUN_UP` metres before the line's start on a line that
+    meets it at ``spec.heading_offset``, and follow the two as a plan is followed
+    (:func:`rdkbook.controller.follow_segments`: turn in place at the corner beyond ``θ_max``);
+    the log starts with the last sample before the corner.
+    ``rest``: the paper's protocol, from rest on the line's start (for comparison).
     """
     import dataclasses
 
+    if spec.protocol not in PROTOCOLS:
+        raise ValueError(f"protocol {spec.protocol!r} must be one of {', '.join(PROTOCOLS)}")
     terrain = terrain_by_name(spec.terrain)
     controller = controller_by_name(spec.controller)
+    if spec.turn_gait is not None:
+        controller = dataclasses.replace(controller, turn_gait=spec.turn_gait)
     logged = dataclasses.replace(params, log_interval=LOG_INTERVAL)
-    rng = np.random.default_rng(_run_seed(spec.seed, spec.controller, spec.terrain, spec.run))
-    robot = Hexapod(rng, logged, terrain)
+    run_seed = _run_seed(spec.seed, spec.controller, spec.terrain, spec.run)
+    rng = np.random.default_rng(run_seed)
+    # the localisation error's own stream, independent of the dynamics noise
+    pose_rng = np.random.default_rng(run_seed.spawn(1)[0]) if spec.localisation_sigma > 0 else None
+    estimate = Localisation(spec.localisation_sigma, pose_rng) if pose_rng is not None else None
     segment = Segment((0.0, 0.0), (spec.length, 0.0), spec.controller)
-    follow_line(robot, segment, controller)
-    traj = robot.trajectory()
-    along, e, heading_error = line_errors(segment, traj.x, traj.y, traj.theta)
-    n = len(traj.t)
+    if spec.protocol == "rest":
+        robot = Hexapod(rng, logged, terrain)
+        follow_line(robot, segment, controller, localisation=estimate)
+        traj = robot.trajectory()
+        along, e, heading_error = line_errors(segment, traj.x, traj.y, traj.theta)
+        first = 0
+    elif spec.protocol == "steady":
+        robot = Hexapod(rng, logged, terrain, start=(-RUN_UP, 0.0, 0.0))
+        follow_line(robot, Segment((-RUN_UP, 0.0), (spec.length, 0.0), spec.controller), controller,
+                    localisation=estimate)
+        traj = robot.trajectory()
+        along, e, heading_error = line_errors(segment, traj.x, traj.y, traj.theta)
+        entered = np.flatnonzero(along >= 0)
+        first = max(0, int(entered[0]) - 1) if entered.size else len(along)
+    else:
+        # walk RUN_UP metres towards the corner at the line's start, arriving at heading
+        # ``heading_offset``, then the corner and the line, exactly as a plan is followed
+        phi = spec.heading_offset
+        origin = (-RUN_UP * math.cos(phi), -RUN_UP * math.sin(phi))
+        robot = Hexapod(rng, logged, terrain, start=(origin[0], origin[1], phi))
+        run = follow_segments(robot, [Segment(origin, (0.0, 0.0), spec.controller), segment],
+                              controllers={spec.controller: controller}, stop_on_contact=False,
+                              localisation_sigma=spec.localisation_sigma, pose_rng=pose_rng)
+        traj = robot.trajectory()
+        along, e, heading_error = line_errors(segment, traj.x, traj.y, traj.theta)
+        corner_time = run.segments[1].start_time if len(run.segments) > 1 else math.inf
+        first = max(0, int(np.searchsorted(traj.t, corner_time - 1e-9)) - 1)
+    keep = slice(first, None)
+    n = len(traj.t[keep])
     return pd.DataFrame({
         "run": np.full(n, spec.run, dtype=np.int64),
         "controller": spec.controller,
         "terrain": spec.terrain,
-        "time_s": traj.t,
-        "x_m": traj.x,
-        "y_m": traj.y,
-        "theta_rad": traj.theta,
-        "along_m": along,
-        "cross_track_m": e,
-        "heading_error_rad": heading_error,
+        "time_s": traj.t[keep],
+        "x_m": traj.x[keep],
+        "y_m": traj.y[keep],
+        "theta_rad": traj.theta[keep],
+        "along_m": along[keep],
+        "cross_track_m": e[keep],
+        "heading_error_rad": heading_error[keep],
+        "protocol": spec.protocol,
     })
 
 
@@ -139,13 +206,17 @@ def characterize(
     jobs: int = 1,
     executor: Executor | None = None,
     progress: bool = False,
+    localisation_sigma: float = 0.0,
+    turn_gait=None,
+    protocols=("steady", "corner"),
 ) -> pd.DataFrame:
-    """The §III-D experiment: ``runs`` trials per (controller, terrain), as one trial table.
+    """The §III-D experiment: ``runs`` trials per (controller, terrain) and protocol, as one trial table.
 
     Parameters
     ----------
     runs : int
-        Runs per combination (the paper: 38).
+        Runs per combination and protocol (the paper: 38): ids ``0 … runs − 1`` are ``steady``
+        runs (with a run-up), ``runs … 2 runs − 1`` ``corner`` runs.
     controllers, terrains : sequence of str
         Which combinations.
     seed : int
@@ -159,7 +230,17 @@ def characterize(
         Where to run the trials (e.g. a Dask client's executor).
     progress : bool
         Show a progress bar.
+    localisation_sigma : float
+        The controllers steer by a position estimate with this error [m] (the laser localisation
+        of §V-D, :class:`rdkbook.controller.Localisation`); 0: ground truth, as with the paper's
+        Vicon.  The logged poses are always the ground truth.
+    turn_gait : GaitParams, optional
+        Another turn-in-place gait for the controllers (a sensitivity study).
+    protocols : sequence of str
+        Which of :data:`PROTOCOLS` to run.
     """
+    if not (math.isfinite(localisation_sigma) and localisation_sigma >= 0):
+        raise ValueError(f"localisation_sigma={localisation_sigma!r} m must be ≥ 0")
     if runs < 1:
         raise ValueError(f"runs={runs} must be at least 1")
     if jobs < 1:
@@ -170,7 +251,21 @@ def characterize(
         terrain_by_name(t)
     for c in controllers:
         controller_by_name(c)
-    specs = [TrialSpec(c, t, r, seed, length) for t in terrains for c in controllers for r in range(runs)]
+    controllers, terrains = tuple(controllers), tuple(terrains)
+    bad = [p for p in protocols if p not in PROTOCOLS]
+    if bad or not protocols:
+        raise ValueError(f"protocols {list(protocols)!r} must be some of {', '.join(PROTOCOLS)}")
+    specs = []
+    if "steady" in protocols:
+        specs += [TrialSpec(c, t, r, seed, length, localisation_sigma=localisation_sigma, turn_gait=turn_gait)
+                  for t in terrains for c in controllers for r in range(runs)]
+    if "rest" in protocols:
+        specs += [TrialSpec(c, t, 2 * runs + r, seed, length, "rest", localisation_sigma=localisation_sigma,
+                            turn_gait=turn_gait) for t in terrains for c in controllers for r in range(runs)]
+    if "corner" in protocols:
+        specs += [TrialSpec(c, t, runs + r, seed, length, "corner", CORNER_OFFSETS[r % len(CORNER_OFFSETS)],
+                            localisation_sigma, turn_gait) for t in terrains for c in controllers for r in range(runs)]
+    specs.sort(key=lambda s: (terrains.index(s.terrain), controllers.index(s.controller), s.run))
     chunk = max(1, runs // 2)
     batches = [specs[i:i + chunk] for i in range(0, len(specs), chunk)]
     from tqdm.auto import tqdm
@@ -253,6 +348,16 @@ def validate_trials(df: pd.DataFrame, *, source: str = "trial table", lines=None
     if len(df) == 0:
         raise ValueError(f"{source}: the table has no rows (no runs)")
     out = df.loc[:, list(COLUMNS)].copy()
+    if "protocol" in df.columns:
+        protocol = df["protocol"].astype(str)
+        bad = ~protocol.isin(PROTOCOLS)
+        if bad.any():
+            row = int(np.flatnonzero(bad.to_numpy())[0])
+            raise ValueError(f"{source}: column 'protocol' has {protocol.iloc[row]!r} at {where(row)}; "
+                             f"expected one of {', '.join(PROTOCOLS)}")
+        out["protocol"] = protocol.to_numpy()
+    else:
+        out["protocol"] = "steady"
     for col in _UNITS:
         values = pd.to_numeric(out[col], errors="coerce")
         bad = values.isna() | ~np.isfinite(values.to_numpy(dtype=float, na_value=np.nan))
@@ -372,12 +477,20 @@ def read_trials(path: str | Path = DEFAULT_TRIALS_PATH) -> pd.DataFrame:
     return validate_trials(df, source=str(path), lines=lines if len(lines) == len(df) else None)
 
 
+def steady_runs(df: pd.DataFrame) -> pd.DataFrame:
+    """The rows of the ``steady`` runs (all rows of a table without a ``protocol`` column)."""
+    if "protocol" not in df.columns:
+        return df
+    return df[df["protocol"].astype(str) == "steady"]
+
+
 def summarize_trials(df: pd.DataFrame) -> dict:
     """Table II and the tracking error per (controller, terrain).
 
-    The speed of a run is its progress along the line per second after the first
-    :data:`SPEED_SETTLE_TIME` seconds (the robot starts from rest), averaged over runs.  The RMS
-    cross-track error is over every logged sample of every run.
+    Only the ``steady`` runs count.  The speed of a run is its progress along the line per second
+    after the first :data:`SPEED_SETTLE_TIME` seconds of its log (for runs with a run-up, the log
+    starts at the line, so this is a steady speed), averaged over runs.  The RMS cross-track error
+    is over every logged sample of every run.
 
     Returns
     -------
@@ -386,7 +499,7 @@ def summarize_trials(df: pd.DataFrame) -> dict:
         {controller: {terrain: m}}, "max_cross_track": {…}}`` (``runs`` is the smallest number of
         runs of any combination).
     """
-    df = validate_trials(df)
+    df = steady_runs(validate_trials(df))
     speeds: dict = {}
     rms: dict = {}
     worst: dict = {}
@@ -415,6 +528,7 @@ def representative_runs(df: pd.DataFrame, controller: str, terrain: str, n: int 
     quantiles ``(i + ½)/n`` are taken (for ``n = 10``: the 5th, 15th, …, 95th percentile), so the
     ten show the whole spread, from the tidiest runs to the wildest, in proportion.
     """
+    df = steady_runs(df)
     g = df[(df["controller"] == controller) & (df["terrain"] == terrain)]
     if g.empty:
         raise ValueError(f"no runs of controller {controller!r} on terrain {terrain!r} in the table")
