@@ -19,19 +19,20 @@ from rdkbook.planner import Planner
 from rdkbook.success import load_success_model
 
 ROOT = Path(__file__).resolve().parent.parent
-TINY = """resolution 0.05
-legend # obstacle
-legend . carpet
-legend r rocky
-grid
-....................
-....................
-.....##.............
-.....##....rrrr.....
-...........rrrr.....
-....................
-"""
-POSES = ["--start", "0.075,0.075,0", "--goal", "0.925,0.275,0"]
+
+
+def _tiny_map() -> str:
+    """2 × 1 m at 5 cm: a small block, then a rocky patch, open carpet around them."""
+    rows = []
+    for r in range(20):
+        rows.append("".join("#" if 10 <= c <= 11 and 8 <= r <= 11 else "r" if 20 <= c <= 27 and 6 <= r <= 13 else "."
+                            for c in range(40)))
+    return "resolution 0.05\nlegend # obstacle\nlegend . carpet\nlegend r rocky\ngrid\n" + "\n".join(rows[::-1]) + "\n"
+
+
+TINY = _tiny_map()
+START, GOAL = (0.325, 0.475, 0.0), (1.675, 0.725, 0.0)
+POSES = ["--start", "0.325,0.475,0", "--goal", "1.675,0.725,0"]
 
 
 def _data_digest() -> str:
@@ -59,27 +60,30 @@ def test_plan_options_reach_the_planner(tiny, capsys):
     code, d, err = _plan_json(capsys, "--mu", "1", "--footprint", "point", "--turn-rate", "0.5")
     assert code == 0 and err == ""
     expected = Planner(parse_map(TINY, name="tiny"), POINT, load_success_model(),
-                       LatticeParams(turn_rate=0.5)).plan((0.075, 0.075, 0), (0.925, 0.275, 0), 1.0)
+                       LatticeParams(turn_rate=0.5)).plan(START, GOAL, 1.0)
     assert d["cost"] == pytest.approx(expected.cost) and len(d["segments"]) == len(expected.segments)
     turns = [s for s in d["segments"] if s["controller"] == "turn_in_place"]
     assert turns, "the plan on the tiny map turns"
-    for s in turns:  # a turn takes |Δθ| / turn rate and costs that time
+    _, fast_turns, _ = _plan_json(capsys, "--mu", "1", "--footprint", "point", "--turn-rate", "1.0")
+    for s in turns:  # a charged turn costs its time, at most |Δθ| / turn rate
         angle = math.radians(abs((s["end"][2] - s["start"][2] + 180) % 360 - 180))
-        assert s["time_s"] == pytest.approx(angle / 0.5) and s["cost"] == pytest.approx(s["time_s"])
+        assert 0 < s["time_s"] <= angle / 0.5 + 1e-9 and s["cost"] == pytest.approx(s["time_s"])
+    quick = Planner(parse_map(TINY, name="tiny"), POINT, load_success_model(),
+                    LatticeParams(turn_rate=1.0)).plan(START, GOAL, 1.0)
+    assert fast_turns["cost"] == pytest.approx(quick.cost) and quick.cost != pytest.approx(expected.cost)
     code, free, _ = _plan_json(capsys, "--mu", "1", "--footprint", "point", "--turn-rate", "0.5", "--free-turns")
     assert code == 0 and all(s["cost"] == 0 for s in free["segments"] if s["controller"] == "turn_in_place")
     assert free["cost"] < d["cost"]
     # --footprint LxW is the Footprint(length, width) of the Python API
-    code = main(["plan", "--map", "tiny.map", "--start", "0.075,0.075,0", "--goal", "0.875,0.225,0", "--mu", "1",
-                 "--footprint", "0.1x0.05", "--json"])
+    code = main(["plan", "--map", "tiny.map", *POSES, "--mu", "1", "--footprint", "0.1x0.05", "--json"])
     box = json.loads(capsys.readouterr().out)
     p = Planner(parse_map(TINY, name="tiny"), Footprint(0.1, 0.05), load_success_model()).plan(
-        (0.075, 0.075, 0), (0.875, 0.225, 0), 1.0)
+        START, GOAL, 1.0)
     assert code == 0 and p.found and box["cost"] == pytest.approx(p.cost)
     point = Planner(parse_map(TINY, name="tiny"), POINT, load_success_model()).plan(
-        (0.075, 0.075, 0), (0.875, 0.225, 0), 1.0)
+        START, GOAL, 1.0)
     assert point.cost != pytest.approx(p.cost)                         # the footprint matters here
-    assert d["terrain_order"] == ["carpet", "rocky"] and d["requested_start"] == [0.075, 0.075, 0.0]
+    assert d["terrain_order"] == ["carpet", "rocky"] and d["requested_start"] == [0.325, 0.475, 0.0]
 
 
 def test_plan_with_another_success_table(tiny, capsys):
@@ -105,15 +109,15 @@ def test_no_plan_is_exit_1_with_json_and_text(tiny, capsys):
 
 
 def test_radians_warning_and_snapping_report(tiny, capsys):
-    code = main(["plan", "--map", "tiny.map", "--start", "0.06,0.06,1.57", "--goal", "0.925,0.275,0", "--mu", "1",
+    code = main(["plan", "--map", "tiny.map", "--start", "0.31,0.46,1.57", "--goal", "1.675,0.725,0", "--mu", "1",
                  "--robot", "point"])
     out, err = capsys.readouterr()
     assert code == 0
     assert err.splitlines() == ["rdkbook plan: warning: start θ = 1.57 is read as degrees, as --start expects; if "
                                 "you meant radians, give 90.0"]
-    assert "start (0.060, 0.060, 1.6°) snapped to the lattice state (0.075, 0.075, 0.0°)" in out
+    assert "start (0.310, 0.460, 1.6°) snapped to the lattice state (0.325, 0.475, 0.0°)" in out
     assert not any(line.startswith("goal (") for line in out.splitlines())    # the goal is a lattice state
-    code = main(["plan", "--map", "tiny.map", "--start", "0.075,0.075,45", "--goal", "0.925,0.275,0", "--mu", "1",
+    code = main(["plan", "--map", "tiny.map", "--start", "0.325,0.475,45", "--goal", "1.675,0.725,0", "--mu", "1",
                  "--robot", "point"])
     out, err = capsys.readouterr()
     assert code == 0 and err == "" and "snapped" not in out                  # 45° is a heading, no warning
@@ -138,11 +142,11 @@ def test_plot_numbers_and_colours():
     m = parse_map(TINY.replace("legend r rocky", "legend r moss"), name="t")
     image = map_image(m)
     assert tuple(image[0, 0]) == (1.0, 1.0, 1.0)                      # carpet white
-    assert tuple(image[2, 5]) == (0.0, 0.0, 0.0)                      # obstacles black
-    assert tuple(image[1, 11]) not in {(1.0, 1.0, 1.0), (0.0, 0.0, 0.0)}  # a user's terrain has its own colour
+    assert tuple(image[9, 10]) == (0.0, 0.0, 0.0)                     # obstacles black
+    assert tuple(image[7, 21]) not in {(1.0, 1.0, 1.0), (0.0, 0.0, 0.0)}  # a user's terrain has its own colour
     rocky = map_image(parse_map(TINY, name="t"))
-    assert tuple(rocky[1, 11]) == pytest.approx(matplotlib.colors.to_rgb("#ffd700"))  # rocky yellow
-    p = Planner(parse_map(TINY, name="t"), POINT, load_success_model()).plan((0.075, 0.075, 0), (0.925, 0.275, 0), 1)
+    assert tuple(rocky[7, 21]) == pytest.approx(matplotlib.colors.to_rgb("#ffd700"))  # rocky yellow
+    p = Planner(parse_map(TINY, name="t"), POINT, load_success_model()).plan(START, GOAL, 1)
     fig, ax = plt.subplots()
     labels = [a.get_text() for a in plot_segment_numbers(ax, p)]
     plt.close(fig)
