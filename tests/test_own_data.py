@@ -62,9 +62,9 @@ def _model(p_smooth: float, p_rough: float, smooth: str, rough: str) -> SuccessM
     return SuccessModel(1.0, delta, p, {("walk", smooth): 0.5, ("walk", rough): 0.5})
 
 
-# a 1 x 0.5 m map, "moss" above y = 0.25 m and "grit" below; a 10 x 10 cm robot centred on the top
-# grit row (y = 0.225 m) covers both terrains
-STRADDLE = ("resolution 0.05\nlegend m moss\nlegend g grit\ngrid\n" + ("m" * 20 + "\n") * 5 + ("g" * 20 + "\n") * 5)
+# a 2 x 1 m map, "moss" above y = 0.5 m and "grit" below: a plan from the grit to the moss crosses the
+# boundary, and the segment that crosses it touches both terrains
+STRADDLE = ("resolution 0.05\nlegend m moss\nlegend g grit\ngrid\n" + ("m" * 40 + "\n") * 10 + ("g" * 40 + "\n") * 10)
 
 
 @pytest.mark.parametrize("rough", ["moss", "grit"])
@@ -74,18 +74,14 @@ def test_the_roughest_terrain_under_a_segment_comes_from_the_data(rough):
     assert terrain_roughness(model) == (smooth, rough)
     m = parse_map(STRADDLE, name="straddle")
     robot = Footprint(0.1, 0.1)
-    pl = Planner(m, robot, model)
-    assert pl.map.terrains == (smooth, rough)
-    p = pl.plan((0.125, 0.225, 0.0), (0.875, 0.225, 0.0), mu=1.0)
-    straight = [s for s in p.segments if s.controller != "turn_in_place"]
-    assert p.found and straight
-    # the first segment leaves a pose whose footprint covers both: it is on the data's rougher terrain
-    assert straight[0].terrain == rough
-    # an order the user states overrides the data
-    stated = Planner(m, robot, model, terrain_order=[rough, smooth])
-    assert stated.map.terrains == (rough, smooth)
-    q = stated.plan((0.125, 0.225, 0.0), (0.875, 0.225, 0.0), mu=1.0)
-    assert [s for s in q.segments if s.controller != "turn_in_place"][0].terrain == smooth
+    for order, expected in ((None, rough), ([rough, smooth], smooth)):  # from the data, or as the user states
+        pl = Planner(m, robot, model, terrain_order=order)
+        assert pl.map.terrains == ((smooth, rough) if order is None else tuple(order))
+        p = pl.plan((0.375, 0.275, 0.0), (1.625, 0.725, 0.0), mu=1.0)
+        crossing = [s for s in p.segments if s.controller != "turn_in_place"
+                    and min(s.start[1], s.end[1]) < 0.5 < max(s.start[1], s.end[1])]
+        assert p.found and crossing
+        assert {s.terrain for s in crossing} == {expected}
 
 
 def test_shipped_terrains_keep_their_order_under_the_shipped_table():
