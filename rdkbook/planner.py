@@ -47,6 +47,9 @@ __all__ = [
     "Planner",
     "plan",
     "parse_pose",
+    "terrain_roughness",
+    "order_terrains",
+    "ROUGHNESS_DELTAS",
     "synthetic_model",
     "default_model",
     "ENGINES",
@@ -86,6 +89,54 @@ def default_model() -> SuccessModel:
     from .success import load_success_model
 
     return load_success_model()
+
+
+# ---------------------------------------------------------------------- which terrain is rough
+#: The clearances [m] over which :func:`terrain_roughness` averages ``P(S̃(L); δ)``.
+ROUGHNESS_DELTAS = np.linspace(0.005, 0.3, 60)
+
+
+def terrain_roughness(model: SuccessModel, terrains: Sequence[str] | None = None) -> tuple[str, ...]:
+    """Terrains ordered from smoothest to roughest by the data of a success model (§IV-C).
+
+    "If any part of the segment touches rough terrain then that segment is on rough terrain": when
+    a footprint covers several terrains the lattice charges the roughest, so "rough" must be an
+    order.  It is taken from the data, not from a list of names: a terrain is rougher the lower the
+    best controller's mean ``P(S̃(L); δ)`` over :data:`ROUGHNESS_DELTAS` (0.5–30 cm), i.e. the
+    costlier eq. 9's risk term on it; ties go to the terrain where the fastest controller is slower,
+    then to the name.
+
+    Parameters
+    ----------
+    model : SuccessModel
+    terrains : sequence of str, optional
+        The terrains to order (default: the model's); each must be in the model.
+    """
+    terrains = tuple(model.terrains if terrains is None else terrains)
+    missing = [t for t in terrains if t not in model.terrains]
+    if missing:
+        raise ValueError(f"the success model has no data for terrain(s) {', '.join(missing)}; "
+                         f"it covers {', '.join(model.terrains)}")
+
+    def key(t: str):
+        p = max(float(np.mean(model.p_length(c, t, ROUGHNESS_DELTAS))) for c in model.controllers)
+        v = max(model.speed(c, t) for c in model.controllers)
+        return (-round(p, 12), -round(v, 12), t)
+
+    return tuple(sorted(terrains, key=key))
+
+
+def order_terrains(m: Map, model: SuccessModel, order: Sequence[str] | None = None) -> Map:
+    """``m`` with its terrains re-indexed smoothest first: in the stated ``order`` (names,
+    smoothest first) or, by default, by :func:`terrain_roughness` of ``model``."""
+    if order is None:
+        model_terrains = [t for t in m.terrains if t in model.terrains]
+        missing = [t for t in m.terrains if t not in model.terrains]
+        if missing:
+            raise ValueError(f"the success model has no data for terrain(s) {', '.join(missing)} of map "
+                             f"{m.name!r}; it covers {', '.join(model.terrains)}")
+        order = terrain_roughness(model, model_terrains)
+    return m.with_terrain_order(list(order))
 
 
 # ---------------------------------------------------------------------- results
@@ -253,18 +304,24 @@ class Planner:
         ``progress(stage, done, total)`` (fast engine): ``("build", headings done, headings in
         all)`` while the lazy lattice is built, ``("search", expansions, None)`` every few thousand
         expansions (the CLI draws a bar with it).
+    terrain_order : sequence of str, optional
+        Which terrain counts as rougher when a segment's footprint covers several (smoothest
+        first).  Default: from the success model's data (:func:`terrain_roughness`).
     """
 
     def __init__(self, m: Map, footprint: Footprint = RDK_FOOTPRINT, model: SuccessModel | None = None,
                  params: LatticeParams = LatticeParams(), margin: float = 0.0, risk_heuristic: bool = True,
-                 engine: str = "fast", progress=None) -> None:
+                 engine: str = "fast", progress=None, *, terrain_order: Sequence[str] | None = None) -> None:
         if engine not in ENGINES:
             raise ValueError(f"engine={engine!r} must be one of {', '.join(map(repr, ENGINES))}")
         self.engine = engine
         self.risk_heuristic = bool(risk_heuristic)
         self.progress = progress
-        self.map = m.inflated(margin)
         self.model = default_model() if model is None else model
+        if min(footprint.length, footprint.width) > max(m.width, m.height):
+            raise ValueError(f"the footprint {footprint.length:g} × {footprint.width:g} m fits on map {m.name!r} "
+                             f"({m.width:g} × {m.height:g} m) in no heading: expected metres")
+        self.map = order_terrains(m.inflated(margin), self.model, terrain_order)
         self.params = params
         self._lattice: Lattice | None = None
         self._lazy = None
@@ -522,15 +579,18 @@ class Planner:
 def plan(m: Map, start, goal, mu: float, *, footprint: Footprint = RDK_FOOTPRINT,
          model: SuccessModel | None = None, params: LatticeParams = LatticeParams(), margin: float = 0.0,
          risk_heuristic: bool = True, eps: float = 3.0, eps_step: float = 0.5,
-         time_budget: float | None = None, engine: str = "fast", progress=None) -> Plan:
-    """Plan once: ``Planner(m, footprint, model, params, margin, risk_heuristic, engine).plan(start, goal, mu, …)``.
+         time_budget: float | None = None, engine: str = "fast", progress=None,
+         terrain_order: Sequence[str] | None = None) -> Plan:
+    """Plan once: ``Planner(m, footprint, model, params, margin, risk_heuristic, engine,
+    terrain_order=…).plan(start, goal, mu, …)``.
 
     ``time_budget`` [s] bounds the whole query, building the lattice included; ``progress`` is
     passed to the :class:`Planner`.  Use a :class:`Planner` to plan many times on one map (it keeps
     the lattice).
     """
     t0 = time.perf_counter()
-    planner = Planner(m, footprint, model, params, margin, risk_heuristic, engine=engine, progress=progress)
+    planner = Planner(m, footprint, model, params, margin, risk_heuristic, engine=engine, progress=progress,
+                      terrain_order=terrain_order)
     if isinstance(time_budget, (int, float)) and time_budget >= 0:
         time_budget = max(0.0, time_budget - (time.perf_counter() - t0))
     return planner.plan(start, goal, mu, eps=eps, eps_step=eps_step, time_budget=time_budget)

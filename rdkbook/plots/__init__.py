@@ -14,6 +14,8 @@ from .planning import (
     plot_map,
     plot_plan,
     plot_primitives,
+    plot_segment_numbers,
+    terrain_colours,
 )
 from .robot import draw_robot, draw_snapshots
 from .structure import plot_control_structure
@@ -48,6 +50,8 @@ __all__ = [
     "plot_map",
     "plot_plan",
     "plot_primitives",
+    "plot_segment_numbers",
+    "terrain_colours",
     "plot_footprint_kernel",
     "plot_field",
     "plot_expanded",
