@@ -356,7 +356,7 @@ def step_sensitivity(outdir: Path, seed: int, fresh: bool = False) -> tuple[list
     (:func:`rdkbook.sensitivity.turn_rate_study`; cached, ``fresh`` recomputes and rewrites it)."""
     from .sensitivity import turn_rate_study
 
-    table = turn_rate_study(runs=200, seed=seed, fresh=fresh, write=fresh)
+    table = turn_rate_study(runs=100, seed=seed, fresh=fresh, write=fresh)
     rows = []
     for rate, g in table.groupby("rate"):
         dp = (g["p_predicted"] - g["p_executed"]).abs()

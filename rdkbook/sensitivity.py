@@ -21,6 +21,7 @@ import numpy as np
 import pandas as pd
 
 from .gait import TURN_IN_PLACE, GaitParams
+from .paths import data_dir
 
 __all__ = ["TURN_GAITS", "turn_rate_study", "SENSITIVITY_PATH"]
 
@@ -31,7 +32,7 @@ TURN_GAITS: dict[float, GaitParams] = {
     0.6: GaitParams("turn_in_place_0.6", stance_time=0.36, period=0.6, stance_angle=0.68, leg_offset=-0.2),
     1.2: GaitParams("turn_in_place_1.2", stance_time=0.36, period=0.6, stance_angle=1.11, leg_offset=-0.2),
 }
-SENSITIVITY_PATH = Path(__file__).resolve().parent.parent / "data" / "sensitivity_turn_rate.csv"
+SENSITIVITY_PATH = data_dir() / "sensitivity_turn_rate.csv"
 
 
 def _model_with_corners(turn_gait: GaitParams, seed: int, runs: int):

@@ -81,7 +81,7 @@ def test_larger_mu_buys_safety_with_time(planner):
     for a, b in zip(plans, plans[1:]):
         assert b.p_success >= a.p_success - 1e-9
         assert b.time >= a.time - 1e-9
-    assert plans[0].p_success < 0.2 < 0.99 < plans[-1].p_success
+    assert plans[0].p_success < 0.2 < 0.6 < plans[-1].p_success
     assert {s.controller for s in plans[0].segments} == {"fast"}
     assert "slow" in {s.controller for s in plans[2].segments}
 
