@@ -5,15 +5,14 @@ keeping the plans whose probability of success differs gives the distinct trade-
 time and safety, from fastest to safest; nothing is chosen by hand but the map.
 
 - **Example 1** (Fig. 7): 4 × 4 m at 5 cm, the RDK's 0.50 × 0.40 m footprint, carpet and rocky
-  terrain.  A wall with two gaps, both 0.55 m wide: gap 1, in line with start and goal, has a 1.6 m
-  rocky stretch and the straight line grazes its lower side (the leftmost obstacle); gap 2, higher
-  up, is rocky only in its 0.4 m throat; above the wall a 0.6 m passage of carpet leads round.  As in
-  the paper, turns are free for the planner (§IV-C); each plan also reports the time its turns in
-  place take.
+  terrain.  A wall with two gaps: gap 1 low down, rocky all through, whose lower side is the leftmost
+  obstacle; gap 2 higher up, rocky only in its 0.4 m throat; and the way round above the wall.
 - **Example 2** (Fig. 8): 6.5 × 5 m, a point robot, the four graded terrains; a thick wall with
   three gaps whose terrain gets easier to the right (toughest, tougher, tough); the last is also wider.
-- **Example 3** (Fig. 9): 5 × 4 m, the RDK, obstacles buffered by the 5 cm localisation accuracy
-  (§V-D); three plans of high, medium and low risk, executed on the simulator.
+- **Example 3** (Fig. 9): 5 × 4 m, the RDK, executed with the 5 cm laser localisation (§V-D); three
+  plans of high, medium and low risk, executed on the simulator.
+
+Every example charges corners as the controller executes them (:class:`rdkbook.lattice.LatticeParams`).
 """
 
 from __future__ import annotations
@@ -24,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .execute import LOCALISATION_SIGMA
-from .lattice import POINT, RDK_FOOTPRINT, TURN_CONTROLLER, Footprint, LatticeParams
+from .lattice import HEADING_ANGLES, POINT, RDK_FOOTPRINT, TURN_CONTROLLER, Footprint, LatticeParams
 from .maps import Map, map_from_boxes
 from .planner import Plan, Planner
 from .success import SuccessModel, load_success_model
@@ -88,21 +87,28 @@ class Example:
 
 
 def example_1() -> Example:
-    """Example 1 (§V-B, Fig. 7): 4 × 4 m, RDK footprint, carpet and rocky, five kinds of plan."""
+    """Example 1 (§V-B, Fig. 7): 4 × 4 m, RDK footprint, carpet and rocky, plans from fastest to safest.
+
+    A wall (x = 1.3–2.7 m) with gap 1 (y = 0.95–1.6 m), rocky all along, and gap 2 (y = 2.2–2.8 m),
+    rocky only in its 0.4 m throat; the way round lies above the wall.  Start and goal face 45° up
+    and 45° down, so every route has corners.
+    """
     obstacles = [
-        (1.0, 2.6, 0.0, 0.74),    # lower side of gap 1: the leftmost obstacle
-        (1.5, 2.6, 1.31, 2.26),   # between gap 1 and gap 2
-        (1.8, 2.2, 2.79, 3.4),    # above gap 2; the way above (y > 3.4 m) is open
+        (1.3, 2.7, 0.0, 0.95),    # below gap 1: the leftmost obstacle
+        (1.3, 2.7, 1.6, 2.2),     # between gap 1 and gap 2
+        (1.8, 2.2, 2.8, 3.2),     # above gap 2; the way round (y > 3.2 m) is open
     ]
     patches = [
-        ("rocky", (1.0, 2.6, 0.74, 1.31)),  # gap 1: a long rocky stretch
-        ("rocky", (1.8, 2.2, 2.26, 2.79)),  # gap 2: only its throat is rocky
+        ("rocky", (1.3, 2.7, 0.95, 1.6)),   # gap 1: a 1.4 m rocky stretch
+        ("rocky", (1.8, 2.2, 2.2, 2.8)),    # gap 2: only its throat is rocky
     ]
     m = map_from_boxes(4.0, 4.0, 0.05, ("carpet", "rocky"), obstacles, patches, name="example_1")
-    return Example("example_1", m, m, (0.4, 0.975, 0.0), (3.6, 0.975, 0.0), RDK_FOOTPRINT,
+    up, down = float(HEADING_ANGLES[2]), float(HEADING_ANGLES[-2])
+    return Example("example_1", m, m, (0.475, 0.725, up), (3.525, 0.725, down), RDK_FOOTPRINT,
                    LatticeParams(), 0.0,
-                   "4 × 4 m, 5 cm, 22.5°, RDK footprint; two 0.55 m gaps: gap 1 with a long rocky stretch, gap 2 "
-                   "with a short rocky throat; a 0.6 m carpet passage above; corners cost what the controller does")
+                   "4 × 4 m, 5 cm, 22.5°, RDK footprint; a wall with gap 1 (0.65 m, rocky all through) and gap 2 "
+                   "(0.6 m, rocky in its 0.4 m throat), the way round above; start and goal at ±45°; corners cost "
+                   "what the controller does")
 
 
 def example_2() -> Example:
@@ -129,23 +135,27 @@ def example_2() -> Example:
 
 
 def example_3() -> Example:
-    """Example 3 (§V-D, Fig. 9): 5 × 4 m, RDK footprint, obstacles buffered by 5 cm.
+    """Example 3 (§V-D, Fig. 9): 5 × 4 m, RDK footprint, executed with the 5 cm laser localisation.
 
-    A wall across the middle: gap A in line with start and goal with a long rocky stretch, gap B
-    higher up with a short rocky throat, and a carpet passage under the wall — the long way round
-    that avoids rocky terrain entirely.
+    A wall (x = 2.4–2.9 m) with gap A (y = 1.15–1.8 m), rocky, low and so on the shortest route, and
+    gap B (y = 1.9–2.8 m), carpet, a little higher; start and goal face 45° up and 45° down, so every
+    route climbs, crosses the wall and descends through two corners.  Planned on the world itself with
+    the success table of trials steered by the same localisation (``success_laser.csv``) instead of the
+    paper's 5 cm obstacle buffer and ground-truth trials (notebook 08 compares the two).
     """
     obstacles = [
-        (2.3, 2.7, 0.9, 1.3),     # W1: above the bottom passage, below gap A
-        (2.3, 2.7, 1.95, 2.6),    # W2: between gap A and gap B
-        (2.3, 2.7, 3.25, 4.0),    # W3: above gap B
+        (2.4, 2.9, 0.0, 1.15),    # below gap A
+        (2.4, 2.9, 1.8, 1.9),     # between gap A and gap B
+        (2.4, 2.9, 2.8, 4.0),     # above gap B
     ]
-    patches = [("rocky", (1.5, 3.5, 1.3, 1.95)), ("rocky", (2.3, 2.7, 2.6, 3.25))]
+    patches = [("rocky", (2.4, 2.9, 1.15, 1.8))]   # gap A is rocky
     world = map_from_boxes(5.0, 4.0, 0.05, ("carpet", "rocky"), obstacles, patches, name="example_3")
-    return Example("example_3", world, world, (0.4, 1.625, 0.0), (4.6, 1.625, 0.0), RDK_FOOTPRINT,
+    up, down = float(HEADING_ANGLES[2]), float(HEADING_ANGLES[-2])
+    return Example("example_3", world, world, (0.525, 0.975, up), (4.475, 0.975, down), RDK_FOOTPRINT,
                    LatticeParams(), 0.0,
-                   "5 × 4 m, 5 cm, RDK footprint, executed with the 5 cm laser localisation and planned with the "
-                   "success table of trials steered by it; corners cost what the controller does",
+                   "5 × 4 m, 5 cm, RDK footprint; a wall with a rocky gap A low down and a carpet gap B above it; "
+                   "executed with the 5 cm laser localisation and planned with the success table of trials "
+                   "steered by it; corners cost what the controller does",
                    localisation_sigma=LOCALISATION_SIGMA, success_table="success_laser.csv")
 
 

@@ -10,8 +10,9 @@ ground-truth pose is logged at a fixed rate (the paper's Vicon motion capture). 
   δ = 5 cm fast/carpet sections succeed 0.92 of the time from rest against 0.63 later on.)  The
   log starts with the last sample before ``along = 0``.
 - ``corner`` — 38 more runs that start the way a line after a corner starts in a plan: the robot
-  walks a 1 m run-up that meets the measured line at 22.5° or 45° (alternating sides), turns in
-  place at the corner until the heading error is below ``θ_max`` (the hybrid law), and walks on.
+  walks a 1 m run-up (with the fastest controller: the worst arrival) that meets the measured line
+  at 22.5° or 45° (alternating sides), turns in place at the corner until the heading error is
+  below ``θ_max`` (the hybrid law), and walks on with the run's controller.
   The robot arrives walking, and its momentum carries it on through the turn — the main reason
   a line after a corner is harder than one in the middle of a plan.  These runs measure the
   post-corner section (:mod:`rdkbook.success`) and the time the corner takes.  The result is a *tidy* table, one row per logged sample, whose schema is written
@@ -158,11 +159,18 @@ def run_trial(spec: TrialSpec, params: VehicleParams = RDK) -> pd.DataFrame:
     else:
         # walk RUN_UP metres towards the corner at the line's start, arriving at heading
         # ``heading_offset``, then the corner and the line, exactly as a plan is followed
+        # the run-up is walked with the fastest controller, whatever the line after it: a plan
+        # may arrive at a corner fast, and the momentum it carries through the turn is the
+        # corner's main risk, so the corner table is the worst case over the arrival speed
         phi = spec.heading_offset
         origin = (-RUN_UP * math.cos(phi), -RUN_UP * math.sin(phi))
         robot = Hexapod(rng, logged, terrain, start=(origin[0], origin[1], phi))
-        run = follow_segments(robot, [Segment(origin, (0.0, 0.0), spec.controller), segment],
-                              controllers={spec.controller: controller}, stop_on_contact=False,
+        fastest = max(CONTROLLERS.values(), key=lambda c: c.speed)
+        if spec.turn_gait is not None:
+            fastest = dataclasses.replace(fastest, turn_gait=spec.turn_gait)
+        table = {spec.controller: controller, "run-up": fastest}
+        run = follow_segments(robot, [Segment(origin, (0.0, 0.0), "run-up"), segment],
+                              controllers=table, stop_on_contact=False,
                               localisation_sigma=spec.localisation_sigma, pose_rng=pose_rng)
         traj = robot.trajectory()
         along, e, heading_error = line_errors(segment, traj.x, traj.y, traj.theta)
