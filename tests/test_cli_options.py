@@ -31,8 +31,8 @@ def _tiny_map() -> str:
 
 
 TINY = _tiny_map()
-START, GOAL = (0.325, 0.475, 0.0), (1.675, 0.725, 0.0)
-POSES = ["--start", "0.325,0.475,0", "--goal", "1.675,0.725,0"]
+START, GOAL = (0.325, 0.475, 0.0), (1.825, 0.825, 0.0)
+POSES = ["--start", "0.325,0.475,0", "--goal", "1.825,0.825,0"]
 
 
 def _data_digest() -> str:
@@ -75,10 +75,13 @@ def test_plan_options_reach_the_planner(tiny, capsys):
     assert code == 0 and all(s["cost"] == 0 for s in free["segments"] if s["controller"] == "turn_in_place")
     assert free["cost"] < d["cost"]
     # --footprint LxW is the Footprint(length, width) of the Python API
-    code = main(["plan", "--map", "tiny.map", *POSES, "--mu", "1", "--footprint", "0.1x0.05", "--json"])
+    # a small rectangle (with the paper's free turns: on this 1 m tall map the corners' exits leave
+    # a rectangle no way round the block)
+    code = main(["plan", "--map", "tiny.map", *POSES, "--mu", "1", "--footprint", "0.1x0.05", "--free-turns",
+                 "--json"])
     box = json.loads(capsys.readouterr().out)
-    p = Planner(parse_map(TINY, name="tiny"), Footprint(0.1, 0.05), load_success_model()).plan(
-        START, GOAL, 1.0)
+    p = Planner(parse_map(TINY, name="tiny"), Footprint(0.1, 0.05), load_success_model(),
+                LatticeParams(charge_turns=False)).plan(START, GOAL, 1.0)
     assert code == 0 and p.found and box["cost"] == pytest.approx(p.cost)
     point = Planner(parse_map(TINY, name="tiny"), POINT, load_success_model()).plan(
         START, GOAL, 1.0)
@@ -109,7 +112,7 @@ def test_no_plan_is_exit_1_with_json_and_text(tiny, capsys):
 
 
 def test_radians_warning_and_snapping_report(tiny, capsys):
-    code = main(["plan", "--map", "tiny.map", "--start", "0.31,0.46,1.57", "--goal", "1.675,0.725,0", "--mu", "1",
+    code = main(["plan", "--map", "tiny.map", "--start", "0.31,0.46,1.57", "--goal", "1.825,0.825,0", "--mu", "1",
                  "--robot", "point"])
     out, err = capsys.readouterr()
     assert code == 0
@@ -117,7 +120,7 @@ def test_radians_warning_and_snapping_report(tiny, capsys):
                                 "you meant radians, give 90.0"]
     assert "start (0.310, 0.460, 1.6°) snapped to the lattice state (0.325, 0.475, 0.0°)" in out
     assert not any(line.startswith("goal (") for line in out.splitlines())    # the goal is a lattice state
-    code = main(["plan", "--map", "tiny.map", "--start", "0.325,0.475,45", "--goal", "1.675,0.725,0", "--mu", "1",
+    code = main(["plan", "--map", "tiny.map", "--start", "0.325,0.475,45", "--goal", "1.825,0.825,0", "--mu", "1",
                  "--robot", "point"])
     out, err = capsys.readouterr()
     assert code == 0 and err == "" and "snapped" not in out                  # 45° is a heading, no warning
