@@ -76,13 +76,20 @@ def example_plans(example: Example, mus=None, planner=None) -> ExamplePlans:
 
 
 def risk_levels(plans: ExamplePlans) -> dict[str, int]:
-    """Indices of the high-, medium- and low-risk plans (Fig. 9): the fastest, the safest, and the
-    distinct plan whose probability of success lies closest to halfway between them."""
+    """Indices of the high-, medium- and low-risk plans (Fig. 9) as the paper describes them (§V-D):
+    **high** the fastest ("the fast controller is used throughout"), **low** the safest, and
+    **medium** the first plan in between that uses the slow controller ("the slow controller is used
+    when moving close to obstacles"); where none does, the one whose P lies closest to halfway
+    between the other two."""
     p = np.array([q.p_success for q in plans.plans])
     if len(p) < 3:
         raise ValueError(f"{plans.example.name}: the sweep found {len(p)} distinct plans; three are needed")
-    target = (p[0] + p[-1]) / 2
-    middle = 1 + int(np.argmin(np.abs(p[1:-1] - target)))
+    slow = [i for i in range(1, len(p) - 1) if any(s.controller == "slow" for s in plans.plans[i].segments)]
+    if slow:
+        middle = slow[0]
+    else:
+        target = (p[0] + p[-1]) / 2
+        middle = 1 + int(np.argmin(np.abs(p[1:-1] - target)))
     return {"high": 0, "medium": middle, "low": len(p) - 1}
 
 

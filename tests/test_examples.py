@@ -66,14 +66,14 @@ def test_example_3_risk_levels_and_execution_ordering(ex3):
     levels = risk_levels(ex3)
     high, medium, low = (ex3.plans[levels[k]] for k in ("high", "medium", "low"))
     assert {s.controller for s in high.segments} - {"turn_in_place"} == {"fast"}
-    assert slow_length(medium) > 0.3
+    assert slow_length(medium) > 0 and medium.time > high.time  # slow near obstacles, a longer way
     assert all(s.terrain == "carpet" for s in low.segments)  # avoids rocky terrain entirely
     assert high.time < medium.time < low.time
     # every route turns (start and goal are not on one line)
     assert all(any(s.controller == "turn_in_place" for s in q.segments) for q in (high, medium, low))
     summary = study_summary(execution_study(ex3, runs=200))  # data/executions_example_3.csv
     rates = summary.loc[[levels["high"] + 1, levels["medium"] + 1, levels["low"] + 1], "success_rate"].to_numpy()
-    assert rates[0] < rates[2] and rates[1] < rates[2] and rates[2] >= 0.95
+    assert rates[0] < rates[1] < rates[2] and rates[2] >= 0.95
     assert (summary["runs"] >= 200).all()
 
 
