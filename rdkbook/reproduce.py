@@ -244,7 +244,7 @@ def step_example_1(outdir: Path, seed: int, fresh: bool = False) -> tuple[list[R
     rows = [Row("Fig. 7   number of distinct plans (μ sweep)", float(len(plans.plans)), 5.0, "—")]
     for i, (mu, p) in enumerate(zip(plans.mus, plans.plans)):
         r = summary.loc[i + 1]
-        paper = 0.75 if i == via_gap_2 else (1.0 if i == len(plans.plans) - 1 else None)
+        paper = 1.0 if i == len(plans.plans) - 1 else (0.75 if i == via_gap_2 else None)
         rows.append(Row(f"Fig. 7   plan ({i + 1}) P(success), from μ = {mu:.3g}", p.p_success, paper, "—"))
         rows.append(Row(f"Fig. 7   plan ({i + 1}) executed success ({int(r['runs'])} runs)", r["success_rate"], None, "—"))
         rows.append(Row(f"Fig. 7   plan ({i + 1}) planned time", p.time, None, "s"))
