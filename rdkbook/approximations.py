@@ -15,6 +15,8 @@ Direct estimates carry Clopper–Pearson intervals; products carry bootstrap int
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pandas as pd
 
@@ -114,8 +116,10 @@ def chain_check(trials, length: float = 1.0, delta=CHECK_DELTAS, *, seed: int = 
         product, pooled, direct = products(np.arange(len(complete)))
         boot = rng.integers(0, len(complete), size=(resamples, len(complete)))
         bp = np.array([products(b)[:2] for b in boot])  # (B, 2, δ)
-        lo_prod, hi_prod = np.nanpercentile(bp[:, 0], [100 * alpha / 2, 100 * (1 - alpha / 2)], axis=0)
-        lo_pool, hi_pool = np.nanpercentile(bp[:, 1], [100 * alpha / 2, 100 * (1 - alpha / 2)], axis=0)
+        with warnings.catch_warnings():  # a δ at which no resample has a section that starts within it
+            warnings.simplefilter("ignore", RuntimeWarning)
+            lo_prod, hi_prod = np.nanpercentile(bp[:, 0], [100 * alpha / 2, 100 * (1 - alpha / 2)], axis=0)
+            lo_pool, hi_pool = np.nanpercentile(bp[:, 1], [100 * alpha / 2, 100 * (1 - alpha / 2)], axis=0)
         k_direct = np.round(direct * len(complete))
         lo_d, hi_d = clopper_pearson(k_direct, np.full_like(k_direct, len(complete)), confidence)
         # exact chain: P(S_1) P(S_2 | S_1) ...: the same runs counted step by step

@@ -39,7 +39,9 @@ def test_example_1_tells_the_papers_story(ex1):
     assert min(s.clearance for s in first.segments if s.length > 0) < 0.06
     # the slow controller appears on the way to safety, and the safest plan is all but certain
     assert any(slow_length(q) > 0.3 for q in plans[1:])
-    assert plans[-1].p_success >= 0.95
+    assert plans[-1].p_success >= 0.9
+    executed = study_summary(execution_study(ex1, runs=200))  # data/executions_example_1.csv
+    assert executed.loc[len(plans), "success_rate"] >= 0.95  # the safest plan, executed
     # the plans use more than one way through the wall
     x_wall = 2.0
     openings = wall_gaps(ex1.example.world, x=x_wall)
