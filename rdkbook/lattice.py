@@ -85,6 +85,9 @@ __all__ = [
     "EdgeCosts",
     "build_lattice",
     "nearest_heading",
+    "state_id",
+    "state_of",
+    "state_pose",
 ]
 
 N_HEADINGS = 16
@@ -104,6 +107,28 @@ TURN_IN_PLACE_RATE = 0.2096
 TURN_CONTROLLER = "turn_in_place"
 #: :attr:`Lattice.class_kind` of a straight segment, a free turn in place, and a corner.
 STRAIGHT, TURN, CORNER = 0, 1, 2
+
+
+def state_id(shape: tuple[int, int], k: int, row: int, col: int) -> int:
+    """State id ``(k · ny + row) · nx + col`` of ``(k, row, col)`` on a map of ``shape = (ny, nx)``
+    (heading-major; the same ids for the eager and the lazy lattice)."""
+    ny, nx = shape
+    return (k * ny + row) * nx + col
+
+
+def state_of(shape: tuple[int, int], s: int) -> tuple[int, int, int]:
+    """``(k, row, col)`` of state id ``s`` on a map of ``shape = (ny, nx)``."""
+    ny, nx = shape
+    k, rest = divmod(int(s), ny * nx)
+    row, col = divmod(rest, nx)
+    return k, row, col
+
+
+def state_pose(m: Map, s: int) -> tuple[float, float, float]:
+    """``(x, y, θ)`` [m, m, rad] of state ``s`` of map ``m``: its cell centre and heading angle."""
+    k, row, col = state_of(m.shape, s)
+    x, y = m.centre(row, col)
+    return (x, y, float(HEADING_ANGLES[k]))
 
 
 def nearest_heading(theta: float) -> int:
@@ -517,21 +542,15 @@ class Lattice:
         return self._lists
 
     def state_id(self, k: int, row: int, col: int) -> int:
-        ny, nx = self.map.shape
-        return (k * ny + row) * nx + col
+        return state_id(self.map.shape, k, row, col)
 
     def state_of(self, s: int) -> tuple[int, int, int]:
         """``(k, row, col)`` of state ``s``."""
-        ny, nx = self.map.shape
-        k, rest = divmod(int(s), ny * nx)
-        row, col = divmod(rest, nx)
-        return k, row, col
+        return state_of(self.map.shape, s)
 
     def pose(self, s: int) -> tuple[float, float, float]:
         """``(x, y, θ)`` [m, m, rad] of state ``s``: its cell centre and heading angle."""
-        k, row, col = self.state_of(s)
-        x, y = self.map.centre(row, col)
-        return (x, y, float(HEADING_ANGLES[k]))
+        return state_pose(self.map, s)
 
     def edge(self, s: int, t: int) -> int:
         """Index of the edge ``s → t``; ``ValueError`` if there is none."""

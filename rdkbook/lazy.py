@@ -49,6 +49,9 @@ from .lattice import (
     _turn_angle,
     clearance_of,
     configuration_space,
+    state_id,
+    state_of,
+    state_pose,
     supercover,
     swept_kernel,
 )
@@ -144,19 +147,13 @@ class LazyLattice:
         return self.params.n_primitives
 
     def state_id(self, k: int, row: int, col: int) -> int:
-        ny, nx = self.map.shape
-        return (k * ny + row) * nx + col
+        return state_id(self.map.shape, k, row, col)
 
     def state_of(self, s: int) -> tuple[int, int, int]:
-        ny, nx = self.map.shape
-        k, rest = divmod(int(s), ny * nx)
-        row, col = divmod(rest, nx)
-        return k, row, col
+        return state_of(self.map.shape, s)
 
     def pose(self, s: int) -> tuple[float, float, float]:
-        k, row, col = self.state_of(s)
-        x, y = self.map.centre(row, col)
-        return (x, y, float(HEADING_ANGLES[k]))
+        return state_pose(self.map, s)
 
     # ------------------------------------------------------------------ costs and successors
     def model_terrains(self, model: SuccessModel) -> np.ndarray:

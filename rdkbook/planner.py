@@ -36,7 +36,10 @@ from .lattice import (
     build_lattice,
     clearance_of,
     nearest_heading,
+    state_pose,
 )
+from .lattice import state_id as lattice_state_id
+from .lattice import state_of as lattice_state_of
 from .maps import Map
 from .search import Solution, arastar_ids
 from .success import SuccessModel, check_mu
@@ -365,21 +368,15 @@ class Planner:
 
     # ------------------------------------------------------------------ state ids
     def state_id(self, k: int, row: int, col: int) -> int:
-        ny, nx = self.map.shape
-        return (k * ny + row) * nx + col
+        return lattice_state_id(self.map.shape, k, row, col)
 
     def state_of(self, s: int) -> tuple[int, int, int]:
         """``(k, row, col)`` of lattice state ``s`` (the same ids for both engines)."""
-        ny, nx = self.map.shape
-        k, rest = divmod(int(s), ny * nx)
-        row, col = divmod(rest, nx)
-        return k, row, col
+        return lattice_state_of(self.map.shape, s)
 
     def pose(self, s: int) -> Pose:
         """``(x, y, θ)`` of lattice state ``s``: its cell centre and heading angle."""
-        k, row, col = self.state_of(s)
-        x, y = self.map.centre(row, col)
-        return (x, y, float(HEADING_ANGLES[k]))
+        return state_pose(self.map, s)
 
     # ------------------------------------------------------------------ pieces
     def costs(self, mu: float) -> EdgeCosts:
