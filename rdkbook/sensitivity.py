@@ -50,16 +50,16 @@ def _model_with_corners(turn_gait: GaitParams, seed: int, runs: int):
 
 def _fingerprint(rates, runs: int, seed: int, trial_runs: int) -> str:
     """What the whole study depends on: the simulator (:func:`rdkbook.results.simulator_fingerprint`),
-    the planner's code, the shipped trials, the turn gaits and the study's sizes."""
+    the planner's code (both engines), the shipped trials, the turn gaits and the study's sizes."""
     import hashlib
     import inspect
 
-    from . import examples, heuristic, lattice, planner, search, success, trials
+    from . import _kernels, examples, fastsearch, heuristic, lattice, lazy, planner, search, success, trials
     from .results import simulator_fingerprint
     from .trials import DEFAULT_TRIALS_PATH
 
     h = hashlib.sha256(simulator_fingerprint().encode())
-    for module in (examples, heuristic, lattice, planner, search, success, trials):
+    for module in (examples, heuristic, lattice, lazy, _kernels, fastsearch, planner, search, success, trials):
         h.update(inspect.getsource(module).encode())
     h.update(Path(DEFAULT_TRIALS_PATH).read_bytes())
     h.update(repr(([TURN_GAITS[r] for r in rates], tuple(rates), runs, seed, trial_runs)).encode())
