@@ -92,6 +92,11 @@ SPEED_SETTLE_TIME = 1.0
 PROTOCOLS: tuple[str, ...] = ("steady", "corner", "rest")
 #: Length [m] of the run-up before the measured line of a ``steady`` run.
 RUN_UP = 1.0
+#: The controller decides only at half-cycle instants, so how far the robot overshoots a corner
+#: depends on the gait phase it arrives in, which the distance walked from rest sets.  The corner
+#: runs all walk ``RUN_UP`` = 1 m, and from exactly 1 m the phase is an unlucky one (slow/carpet,
+#: 45°: over a third more deviation over the next metre than from 0.78 m, ``tests/test_trials.py``):
+#: the corner table is on the safe side for a plan whose corners come after other distances.
 #: Initial heading offsets [rad] of the ``corner`` runs, used in turn (run r takes entry r mod 4).
 CORNER_OFFSETS: tuple[float, ...] = (math.radians(22.5), -math.radians(22.5), math.radians(45.0), -math.radians(45.0))
 
@@ -109,6 +114,7 @@ class TrialSpec:
     heading_offset: float = 0.0
     localisation_sigma: float = 0.0
     turn_gait: "GaitParams | None" = None
+    run_up: float | None = None
 
 
 def _run_seed(seed: int, controller: str, terrain: str, run: int) -> np.random.SeedSequence:
@@ -121,7 +127,8 @@ def run_trial(spec: TrialSpec, params: VehicleParams = RDK) -> pd.DataFrame:
 
     ``steady``: start from rest :data:`RUN_UP` metres before the line's start, aligned, and follow
     the line through it; the log keeps the last sample before ``along = 0`` and everything after.
-    ``corner``: start from rest :data:`RUN_UP` metres before the line's start on a line that
+    ``corner``: start from rest ``spec.run_up`` (default :data:`RUN_UP`) metres before the line's
+    start on a line that
     meets it at ``spec.heading_offset``, and follow the two as a plan is followed
     (:func:`rdkbook.controller.follow_segments`: turn in place at the corner beyond ``θ_max``);
     the log starts with the last sample before the corner.
@@ -163,7 +170,10 @@ def run_trial(spec: TrialSpec, params: VehicleParams = RDK) -> pd.DataFrame:
         # may arrive at a corner fast, and the momentum it carries through the turn is the
         # corner's main risk, so the corner table is the worst case over the arrival speed
         phi = spec.heading_offset
-        origin = (-RUN_UP * math.cos(phi), -RUN_UP * math.sin(phi))
+        run_up = RUN_UP if spec.run_up is None else spec.run_up
+        if not (math.isfinite(run_up) and run_up > 0):
+            raise ValueError(f"run_up={run_up!r} m must be a positive distance")
+        origin = (-run_up * math.cos(phi), -run_up * math.sin(phi))
         robot = Hexapod(rng, logged, terrain, start=(origin[0], origin[1], phi))
         fastest = max(CONTROLLERS.values(), key=lambda c: c.speed)
         if spec.turn_gait is not None:
