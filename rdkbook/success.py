@@ -26,7 +26,7 @@ __all__ = [
     "SuccessModel", "SegmentCosts", "segment_costs", "check_mu", "Sections", "cut_sections", "raw_success",
     "DELTA_GRID", "JSON_DELTAS", "DEFAULT_SUCCESS_PATH", "SUCCESS_COLUMNS", "clopper_pearson",
     "isotonic_increasing", "fit_success_curve", "SuccessEstimate", "estimate_success", "write_success",
-    "read_success", "load_success_model", "trajectory_success", "controller_crossover",
+    "read_success", "load_success_model", "trajectory_success", "controller_crossover", "corner_transient",
 ]
 
 
@@ -683,3 +683,54 @@ def controller_crossover(model: SuccessModel, mu: float, terrain: str, length: f
         j[c] = length / model.speed(c, terrain) - mu * model.log_p(c, terrain, delta, np.full_like(delta, length))
     better = np.flatnonzero(j[slow] < j[fast])
     return float(delta[better[-1]]) if better.size else None
+
+
+def corner_transient(trials, split: float = 0.5, length: float = 1.0, footprint=None,
+                     max_heading_error: float = MAX_HEADING_ERROR) -> "pd.DataFrame":
+    """How long a corner lasts: the median largest ``e′`` [m] over the first ``split`` metres after
+    the turn in place (``corner_first``), over the next ``length − split`` metres (``corner_second``),
+    and over the same stretch ``[split, length]`` of the steady runs (``steady``), per controller
+    and terrain.
+
+    The planner prices a corner's exit (about ``split`` = 0.5 m, :class:`rdkbook.lattice.LatticeParams`)
+    with the post-corner table and everything after it with the steady one; where ``corner_second``
+    is well above ``steady`` the corner's deviation outlasts the exit (the controller's rise time is
+    3 s, §III-C), and a passage that narrows within ``length`` of a corner is riskier than planned.
+
+    Raises
+    ------
+    ValueError
+        ``0 < split < length`` does not hold, or the table has no corner runs.
+    """
+    import pandas as pd
+
+    from .trials import validate_trials
+
+    if not (0 < split < length and math.isfinite(length)):
+        raise ValueError(f"need 0 < split < length, got split={split!r} m, length={length!r} m")
+    df = validate_trials(trials)
+    if "corner" not in set(df["protocol"]):
+        raise ValueError("the trial table has no corner runs (protocol 'corner')")
+    worst: dict = {}
+    for (c, t, r), g in df.groupby(["controller", "terrain", "run"], sort=False):
+        along = g["along_m"].to_numpy()
+        heading = g["heading_error_rad"].to_numpy()
+        dev = lateral_deviation(np.abs(g["cross_track_m"].to_numpy()), heading, footprint)
+        entry = worst.setdefault((c, t), {"corner_first": [], "corner_second": [], "steady": []})
+        if str(g["protocol"].iloc[0]) == "corner":
+            walking = np.flatnonzero(np.abs(heading) <= max_heading_error + 1e-9)
+            if walking.size == 0:
+                continue
+            a = along - along[walking[0]]
+            after = np.arange(len(a)) >= walking[0]
+            first, second = after & (a <= split), after & (a >= split) & (a <= length)
+            if first.any() and second.any() and a[after].max() >= length - 1e-9:
+                entry["corner_first"].append(dev[first].max())
+                entry["corner_second"].append(dev[second].max())
+        elif str(g["protocol"].iloc[0]) == "steady":
+            stretch = (along >= split) & (along <= length)
+            if stretch.any():
+                entry["steady"].append(dev[stretch].max())
+    rows = [{"controller": c, "terrain": t, **{k: float(np.median(v)) if v else math.nan for k, v in e.items()}}
+            for (c, t), e in worst.items()]
+    return pd.DataFrame(rows)

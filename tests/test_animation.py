@@ -5,6 +5,7 @@ from __future__ import annotations
 from types import SimpleNamespace
 
 import matplotlib
+import matplotlib.animation
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -74,3 +75,37 @@ def test_animate_runs_rejects_mismatched_inputs():
     with pytest.raises(ValueError, match="2 plans for 1"):
         animate_runs(fig, ax, example_map(), [_plan(), _plan()], [_run(1.0)])
     plt.close(fig)
+
+
+def test_save_gif_writes_what_matplotlib_writes_drawing_each_frame_once(tmp_path, monkeypatch):
+    from matplotlib.animation import PillowWriter
+    from PIL import Image, ImageChops
+
+    from rdkbook.plots import run_frames, save_gif
+
+    def figure():
+        fig, ax = plt.subplots(figsize=(3, 3), dpi=40)
+        frame, times = run_frames(ax, example_map(), [_plan(), _plan()], [_run(1.0, end=1.5), _run(2.0, end=1.0)],
+                                  collided=[False, True], fps=4, speedup=1)
+        return fig, frame, times
+
+    fig, frame, times = figure()
+    FuncAnimation = matplotlib.animation.FuncAnimation
+    FuncAnimation(fig, frame, frames=times, interval=250).save(tmp_path / "mpl.gif", writer=PillowWriter(fps=4))
+    plt.close(fig)
+    fig, frame, times = figure()
+    draws = []
+    original = fig.canvas.draw
+    monkeypatch.setattr(fig.canvas, "draw", lambda *a, **k: (draws.append(1), original(*a, **k)))
+    save_gif(fig, frame, times, tmp_path / "ours.gif", fps=4)
+    plt.close(fig)
+    assert len(draws) == len(times) == 7
+    assert (tmp_path / "mpl.gif").read_bytes() == (tmp_path / "ours.gif").read_bytes()
+    mpl, ours = Image.open(tmp_path / "mpl.gif"), Image.open(tmp_path / "ours.gif")
+    assert mpl.n_frames == ours.n_frames == 7 and mpl.info["duration"] == ours.info["duration"] == 250
+    for k in range(7):
+        mpl.seek(k)
+        ours.seek(k)
+        assert ImageChops.difference(mpl.convert("RGB"), ours.convert("RGB")).getbbox() is None, k
+    with pytest.raises(ValueError, match="fps"):
+        save_gif(fig, frame, times, tmp_path / "x.gif", fps=0)

@@ -135,3 +135,13 @@ def test_distinct_plans_move_differently(ex1, ex3):
         assert len(set(motions)) == len(motions)
         mus = list(plans.mus)
         assert mus == sorted(mus)
+
+
+def test_exits_a_metre_long_close_example_1():
+    """Notebook 04's reason for the 0.5 m exit: corners a metre apart leave Example 1 no route."""
+    import dataclasses
+
+    ex = example_1()
+    assert ex.planner().plan(ex.start, ex.goal, 1.0).found
+    longer = ex.planner(params=dataclasses.replace(ex.params, exit_length=1.0)).plan(ex.start, ex.goal, 1.0)
+    assert not longer.found and "cannot be reached" in longer.message

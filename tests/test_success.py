@@ -254,3 +254,22 @@ def test_corridor_geometry_and_run():
     assert run.clearance.min() == pytest.approx(0.45, abs=0.01)
     assert np.all(np.isfinite(run.error))
     assert run.stayed_in_corridor == bool(np.all(np.abs(run.error) < run.clearance))
+
+
+def test_a_corner_outlasts_its_exit():
+    """The known limitation notebook 04 states: the second half-metre after a corner still deviates far
+    more than a line's middle, yet the planner prices it with the steady table."""
+    from rdkbook.success import corner_transient
+    from rdkbook.trials import read_trials
+
+    table = corner_transient(read_trials()).set_index(["controller", "terrain"])
+    for key in [("slow", "carpet"), ("fast", "carpet"), ("slow", "rocky"), ("fast", "rocky")]:
+        row = table.loc[key]
+        assert row["corner_second"] > row["steady"], key
+        assert row["corner_first"] >= 0.8 * row["corner_second"], key
+    assert table.loc[("slow", "carpet"), "corner_second"] > 3 * table.loc[("slow", "carpet"), "steady"]
+    # a stretch further from the corner is calmer: the transient decays
+    late = corner_transient(read_trials(), split=1.0, length=1.8).set_index(["controller", "terrain"])
+    assert late.loc[("slow", "carpet"), "corner_second"] < table.loc[("slow", "carpet"), "corner_first"]
+    with pytest.raises(ValueError, match="split"):
+        corner_transient(read_trials(), split=1.0, length=0.5)

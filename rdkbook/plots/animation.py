@@ -20,7 +20,7 @@ from ..gait import FAST, SLOW, TRIPOD_A, TURN_IN_PLACE, in_stance, leg_angle
 from .planning import plot_map, plot_plan
 from .robot import draw_robot
 
-__all__ = ["leg_pose", "animate_runs", "write_example_3_gif"]
+__all__ = ["leg_pose", "run_frames", "animate_runs", "save_gif", "write_example_3_gif"]
 
 COLOURS = ("tab:red", "tab:blue", "tab:green", "tab:purple", "tab:orange")
 
@@ -44,17 +44,12 @@ def _speeds(trajectory) -> np.ndarray:
     return np.convolve(v, np.ones(5) / 5, mode="same")  # smooth the logged 50 Hz differences
 
 
-def animate_runs(fig, ax, world, plans, trajectories, *, labels=None, collided=None, fps: float = 8.0,
-                 speedup: float = 3.0, lw: float = 1.2, title: str = ""):
-    """Animate executed ``trajectories`` (one per plan in ``plans``) on ``world``; all start together.
-
-    Each robot is drawn with its legs (:func:`leg_pose`) in its plan's colour, with the path it has
-    walked so far; a run that ``collided`` ends with a black robot and a red ×. ``speedup`` is simulated
-    seconds per second of animation; the axes' title is ``title`` followed by the time. Returns the
-    ``matplotlib.animation.FuncAnimation`` (its frames are the simulated times shown).
-    """
-    from matplotlib.animation import FuncAnimation
-
+def run_frames(ax, world, plans, trajectories, *, labels=None, collided=None, fps: float = 8.0,
+               speedup: float = 3.0, lw: float = 1.2, title: str = ""):
+    """Draw the map and plans on ``ax`` and return ``(frame, times)``: ``frame(t)`` draws the
+    robots at simulated time ``t`` and returns the artists it changed; ``times`` are the frames'
+    simulated times (``speedup / fps`` apart, and the end).  :func:`animate_runs` animates them,
+    :func:`save_gif` writes them; the arguments are those of :func:`animate_runs`."""
     if len(plans) != len(trajectories):
         raise ValueError(f"{len(plans)} plans for {len(trajectories)} trajectories")
     if fps <= 0 or speedup <= 0:
@@ -88,7 +83,49 @@ def animate_runs(fig, ax, world, plans, trajectories, *, labels=None, collided=N
         heading.set_text(f"{title}t = {t:4.1f} s")
         return robots + trails + [heading]
 
+    return frame, times
+
+
+def animate_runs(fig, ax, world, plans, trajectories, *, labels=None, collided=None, fps: float = 8.0,
+                 speedup: float = 3.0, lw: float = 1.2, title: str = ""):
+    """Animate executed ``trajectories`` (one per plan in ``plans``) on ``world``; all start together.
+
+    Each robot is drawn with its legs (:func:`leg_pose`) in its plan's colour, with the path it has
+    walked so far; a run that ``collided`` ends with a black robot and a red ×. ``speedup`` is simulated
+    seconds per second of animation; the axes' title is ``title`` followed by the time. Returns the
+    ``matplotlib.animation.FuncAnimation`` (its frames are the simulated times shown).
+    """
+    from matplotlib.animation import FuncAnimation
+
+    frame, times = run_frames(ax, world, plans, trajectories, labels=labels, collided=collided, fps=fps,
+                              speedup=speedup, lw=lw, title=title)
     return FuncAnimation(fig, frame, frames=times, interval=1000.0 / fps, blit=False, repeat=True)
+
+
+def save_gif(fig, frame, times, path: str | Path, fps: float = 8.0) -> Path:
+    """Write the frames ``frame(t)`` for ``t`` in ``times`` (:func:`run_frames`) as a looping GIF.
+
+    The same file matplotlib's ``FuncAnimation.save(path, writer=PillowWriter(fps))`` writes, but each
+    frame is drawn once instead of three times (the figure's own dpi is used).
+    """
+    from PIL import Image
+
+    if fps <= 0:
+        raise ValueError(f"fps must be > 0, got {fps!r}")
+    images = []
+    for t in times:
+        frame(t)
+        fig.canvas.draw()
+        width, height = fig.canvas.get_width_height(physical=True)
+        image = Image.frombuffer("RGBA", (width, height), bytes(fig.canvas.buffer_rgba()), "raw", "RGBA", 0, 1)
+        # as matplotlib's PillowWriter: opaque frames go to GIF's palette better from RGB
+        images.append(image if image.getextrema()[3][0] < 255 else image.convert("RGB"))
+    if not images:
+        raise ValueError("no frames to write")
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    images[0].save(path, save_all=True, append_images=images[1:], duration=int(1000 / fps), loop=0)
+    return path
 
 
 def write_example_3_gif(outdir: str | Path = "figures", seed: int = 0, run: int = 0, *, fps: float = 8.0,
@@ -101,7 +138,6 @@ def write_example_3_gif(outdir: str | Path = "figures", seed: int = 0, run: int 
     Returns the path written.
     """
     import matplotlib.pyplot as plt
-    from matplotlib.animation import PillowWriter
 
     from ..examples import example_3
     from ..execute import execute_plan
@@ -113,13 +149,12 @@ def write_example_3_gif(outdir: str | Path = "figures", seed: int = 0, run: int 
     runs = [execute_plan(plans.plans[i], ex.world, seed=seed + 1000 * i, run=run,
                          localisation_sigma=ex.localisation_sigma) for i in levels.values()]
     fig, ax = plt.subplots(figsize=(7, 6), dpi=dpi)
-    animation = animate_runs(fig, ax, ex.world, [plans.plans[i] for i in levels.values()], [e.trajectory for e in runs],
-                             labels=[f"({k + 1}) {risk} risk" for k, risk in enumerate(levels)],
-                             collided=[e.collided for e in runs], fps=fps, speedup=speedup,
-                             title=f"Example 3, run {run} of each plan (5 cm localisation error): ")
+    frame, times = run_frames(ax, ex.world, [plans.plans[i] for i in levels.values()], [e.trajectory for e in runs],
+                              labels=[f"({k + 1}) {risk} risk" for k, risk in enumerate(levels)],
+                              collided=[e.collided for e in runs], fps=fps, speedup=speedup,
+                              title=f"Example 3, run {run} of each plan (5 cm localisation error): ")
     fig.tight_layout()
-    path = Path(outdir) / "example_3_run.gif"
-    path.parent.mkdir(parents=True, exist_ok=True)
-    animation.save(path, writer=PillowWriter(fps=fps), dpi=dpi)
-    plt.close(fig)
-    return path
+    try:
+        return save_gif(fig, frame, times, Path(outdir) / "example_3_run.gif", fps)
+    finally:
+        plt.close(fig)
