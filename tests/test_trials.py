@@ -135,21 +135,10 @@ def test_characterize_bad_input(capsys):
 def test_a_fixed_run_up_fixes_the_phase_the_robot_reaches_a_corner_in():
     """From rest, the distance walked sets the gait phase at the corner, and from exactly the corner
     runs' 1 m it is an unlucky one (data/TRIALS.md: the corner table is on the safe side)."""
-    import math
-
-    from rdkbook.controller import line_errors
-    from rdkbook.success import lateral_deviation
+    from rdkbook.analysis import corner_overshoot
     from rdkbook.trials import TrialSpec, run_trial
 
-    def mean_deviation(run_up):
-        worst = []
-        for r in range(38, 46):
-            df = run_trial(TrialSpec("slow", "carpet", r, 0, 1.2, "corner", math.radians(45), run_up=run_up))
-            h = df["heading_error_rad"].to_numpy()
-            i0 = int(np.flatnonzero(np.abs(h) <= math.radians(15) + 1e-9)[0])
-            worst.append(lateral_deviation(df["cross_track_m"].to_numpy()[i0:], h[i0:]).max())
-        return float(np.mean(worst))
-
-    assert mean_deviation(1.0) > 1.3 * mean_deviation(0.78)
+    overshoot = corner_overshoot((1.0, 0.78))
+    assert overshoot[1.0] > 1.3 * overshoot[0.78]
     with pytest.raises(ValueError, match="run_up"):
         run_trial(TrialSpec("fast", "carpet", 40, 0, 2.0, "corner", 0.5, run_up=-1.0))
