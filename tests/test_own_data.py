@@ -21,9 +21,12 @@ from rdkbook.success import SuccessModel, load_success_model
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def _git_status_data() -> str:
-    return subprocess.run(["git", "status", "--porcelain", "--", "data"], cwd=ROOT, capture_output=True,
-                          text=True, check=True).stdout
+def _data_fingerprint() -> dict:
+    """Every file under data/ with its bytes' hash (works without git, e.g. in tools/mutate.py's copies)."""
+    import hashlib
+
+    return {str(f.relative_to(ROOT)): hashlib.sha256(f.read_bytes()).hexdigest()
+            for f in sorted((ROOT / "data").rglob("*")) if f.is_file()}
 
 
 def _walkthrough() -> str:
@@ -36,7 +39,7 @@ def test_readme_walkthrough_runs_end_to_end(tmp_path):
     script = _walkthrough()
     assert "mkdir -p /tmp/my-robot && cd /tmp/my-robot" in script
     script = script.replace("/tmp/my-robot", str(tmp_path / "my-robot"))
-    status = _git_status_data()
+    status = _data_fingerprint()
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
     prelude = f'set -euo pipefail\nrdkbook() {{ "{sys.executable}" -m rdkbook "$@"; }}\n'
     proc = subprocess.run(["bash", "-c", prelude + script], capture_output=True, text=True, env=env, timeout=600)
@@ -51,7 +54,7 @@ def test_readme_walkthrough_runs_end_to_end(tmp_path):
     assert {r[-6] for r in rows} <= {"walk", "trot", "turn_in_place"} and {r[-6] for r in rows} & {"walk", "trot"}
     assert (folder / "mine.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert "picture written to " + str(folder / "mine.png") in proc.stdout
-    assert _git_status_data() == status                      # the shipped data untouched
+    assert _data_fingerprint() == status                     # the shipped data untouched
 
 
 def _model(p_smooth: float, p_rough: float, smooth: str, rough: str) -> SuccessModel:
