@@ -17,6 +17,7 @@ the lean exponent and the rolling resistance, then over each terrain's traction 
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -122,6 +123,16 @@ def measure_gait(
     """
     if steps < 1 or runs < 1:
         raise ValueError(f"steps={steps} and runs={runs} must both be at least 1")
+    return _measure_gait(gait, float(delta_ts), int(direction), terrain, int(steps), int(seed), int(runs), params,
+                         bool(noise))
+
+
+@functools.lru_cache(maxsize=4096)
+def _measure_gait(gait: GaitParams, delta_ts: float, direction: int, terrain: Terrain, steps: int, seed: int,
+                  runs: int, params: VehicleParams, noise: bool) -> GaitMeasurement:
+    """:func:`measure_gait`, remembered in this process: its result depends only on these arguments
+    (frozen, hashable; every draw from the seeded generators), and Fig. 3's sweep, ``gaits_report``,
+    ``rdkbook gaits`` and ``rdkbook reproduce`` measure the same gait sets."""
     command = GaitCommand(gait, delta_ts, GaitMode.WALK, direction)
     speeds, rates = [], []
     for i in range(runs):

@@ -173,3 +173,21 @@ def test_bad_inputs():
         TerrainMap(np.array([[0, 3]]), 0.05, [CARPET])
     with pytest.raises(ValueError, match="duration"):
         Hexapod(np.random.default_rng(0)).stand(0.0123)
+
+
+def test_remembered_gait_measurements_are_keyed_by_every_argument():
+    import dataclasses
+
+    from rdkbook.calibration import _measure_gait
+
+    base = dict(delta_ts=0.05, direction=1, steps=4, seed=3, runs=1)
+    first = measure_gait(SLOW, **base)
+    assert measure_gait(SLOW, **base) is first                       # remembered
+    assert first == _measure_gait.__wrapped__(SLOW, 0.05, 1, CARPET, 4, 3, 1, RDK, True)
+    variants = [measure_gait(FAST, **base), measure_gait(SLOW, **{**base, "delta_ts": -0.05}),
+                measure_gait(SLOW, **{**base, "direction": -1}), measure_gait(SLOW, **base, terrain=ROCKY),
+                measure_gait(SLOW, **{**base, "steps": 5}), measure_gait(SLOW, **{**base, "seed": 4}),
+                measure_gait(SLOW, **{**base, "runs": 2}), measure_gait(SLOW, **base, noise=False),
+                measure_gait(SLOW, **base, params=dataclasses.replace(RDK, mass=5.0))]
+    for v in variants:
+        assert (v.speed, v.yaw_rate) != (first.speed, first.yaw_rate)
