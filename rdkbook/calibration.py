@@ -18,8 +18,13 @@ the lean exponent and the rolling resistance, then over each terrain's traction 
 from __future__ import annotations
 
 import functools
+import hashlib
+import json
 import math
+import os
+import sys
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -127,12 +132,63 @@ def measure_gait(
                          bool(noise))
 
 
+def gait_cache_dir() -> Path | None:
+    """Where measured gaits are remembered between processes: ``$RDKBOOK_CACHE_DIR`` (empty: nowhere),
+    else ``$XDG_CACHE_HOME/rdkbook`` or ``~/.cache/rdkbook`` — never ``data/``."""
+    env = os.environ.get("RDKBOOK_CACHE_DIR")
+    if env is not None:
+        return Path(env) / "gait-measurements" if env else None
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "rdkbook" / "gait-measurements"
+
+
+@functools.lru_cache(maxsize=1)
+def _simulator_source_key() -> str:
+    """Hash of everything a gait measurement depends on besides its arguments: the source of the
+    simulator's modules and the versions of pymunk and numpy."""
+    import pymunk
+
+    from . import gait as gait_module, terrain as terrain_module, vehicle as vehicle_module
+
+    h = hashlib.sha256()
+    for module in (gait_module, terrain_module, vehicle_module, sys.modules[__name__]):
+        h.update(Path(module.__file__).read_bytes())
+    h.update(f"pymunk {pymunk.version} numpy {np.__version__}".encode())
+    return h.hexdigest()
+
+
 @functools.lru_cache(maxsize=4096)
 def _measure_gait(gait: GaitParams, delta_ts: float, direction: int, terrain: Terrain, steps: int, seed: int,
                   runs: int, params: VehicleParams, noise: bool) -> GaitMeasurement:
-    """:func:`measure_gait`, remembered in this process: its result depends only on these arguments
-    (frozen, hashable; every draw from the seeded generators), and Fig. 3's sweep, ``gaits_report``,
-    ``rdkbook gaits`` and ``rdkbook reproduce`` measure the same gait sets."""
+    """:func:`measure_gait`, remembered in this process and in :func:`gait_cache_dir`: its result
+    depends only on these arguments (frozen; every draw from the seeded generators) and on the
+    simulator's source (:func:`_simulator_source_key`), which key the cache.  Fig. 3's sweep,
+    ``gaits_report``, ``rdkbook gaits``, ``rdkbook reproduce`` and notebook 02 measure the same gait sets."""
+    args = (gait, delta_ts, direction, terrain, steps, seed, runs, params, noise)
+    folder = gait_cache_dir()
+    path = None
+    if folder is not None:
+        key = hashlib.sha256((_simulator_source_key() + repr(args)).encode()).hexdigest()
+        path = folder / f"{key}.json"
+        try:
+            cached = json.loads(path.read_text())
+            return GaitMeasurement(gait.name, delta_ts, direction, float(cached["speed"]), float(cached["yaw_rate"]))
+        except (OSError, ValueError, KeyError, TypeError):
+            pass
+    result = _measure_gait_afresh(*args)
+    if path is not None:
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
+            tmp.write_text(json.dumps({"speed": result.speed, "yaw_rate": result.yaw_rate}))
+            os.replace(tmp, path)
+        except OSError:
+            pass  # a read-only cache only costs time
+    return result
+
+
+def _measure_gait_afresh(gait: GaitParams, delta_ts: float, direction: int, terrain: Terrain, steps: int, seed: int,
+                         runs: int, params: VehicleParams, noise: bool) -> GaitMeasurement:
     command = GaitCommand(gait, delta_ts, GaitMode.WALK, direction)
     speeds, rates = [], []
     for i in range(runs):

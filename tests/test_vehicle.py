@@ -191,3 +191,32 @@ def test_remembered_gait_measurements_are_keyed_by_every_argument():
                 measure_gait(SLOW, **base, params=dataclasses.replace(RDK, mass=5.0))]
     for v in variants:
         assert (v.speed, v.yaw_rate) != (first.speed, first.yaw_rate)
+
+
+def test_gait_measurements_are_remembered_on_disk_keyed_by_the_simulator_source(tmp_path, monkeypatch):
+    import json
+
+    from rdkbook import calibration
+
+    monkeypatch.setenv("RDKBOOK_CACHE_DIR", str(tmp_path))
+    calibration._measure_gait.cache_clear()
+    first = measure_gait(SLOW, 0.03, steps=3, seed=11)
+    files = list((tmp_path / "gait-measurements").glob("*.json"))
+    assert len(files) == 1 and not list(tmp_path.rglob("*.tmp"))
+    # a new process (here: a cleared memory) reads the file instead of simulating
+    files[0].write_text(json.dumps({"speed": 9.0, "yaw_rate": 1.0}))
+    calibration._measure_gait.cache_clear()
+    assert measure_gait(SLOW, 0.03, steps=3, seed=11).speed == 9.0
+    # another simulator (its source changed) does not see it
+    calibration._measure_gait.cache_clear()
+    monkeypatch.setattr(calibration, "_simulator_source_key", lambda: "another simulator")
+    again = measure_gait(SLOW, 0.03, steps=3, seed=11)
+    assert again == first and len(list((tmp_path / "gait-measurements").glob("*.json"))) == 2
+    # a broken file is measured again; an empty RDKBOOK_CACHE_DIR remembers nothing on disk
+    for f in (tmp_path / "gait-measurements").glob("*.json"):
+        f.write_text("not json")
+    calibration._measure_gait.cache_clear()
+    assert measure_gait(SLOW, 0.03, steps=3, seed=11) == first
+    monkeypatch.setenv("RDKBOOK_CACHE_DIR", "")
+    assert calibration.gait_cache_dir() is None
+    calibration._measure_gait.cache_clear()
