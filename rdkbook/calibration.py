@@ -138,7 +138,12 @@ def gait_cache_dir() -> Path | None:
     env = os.environ.get("RDKBOOK_CACHE_DIR")
     if env is not None:
         return Path(env) / "gait-measurements" if env else None
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    base = os.environ.get("XDG_CACHE_HOME")
+    if not base:
+        try:
+            base = str(Path.home() / ".cache")
+        except RuntimeError:  # no home directory: remember in memory only
+            return None
     return Path(base) / "rdkbook" / "gait-measurements"
 
 
@@ -177,11 +182,12 @@ def _measure_gait(gait: GaitParams, delta_ts: float, direction: int, terrain: Te
             pass
     result = _measure_gait_afresh(*args)
     if path is not None:
+        from .io import write_atomic
+
+        text = json.dumps({"speed": result.speed, "yaw_rate": result.yaw_rate})
         try:
             path.parent.mkdir(parents=True, exist_ok=True)
-            tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
-            tmp.write_text(json.dumps({"speed": result.speed, "yaw_rate": result.yaw_rate}))
-            os.replace(tmp, path)
+            write_atomic(path, lambda tmp: Path(tmp).write_text(text))
         except OSError:
             pass  # a read-only cache only costs time
     return result

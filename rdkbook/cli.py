@@ -414,13 +414,12 @@ class _plan_progress:
 
 def _write_plot(path: Path, planner, result, map_path: Path) -> None:
     """The plan on its map (paper colours, segments numbered as in the table), written atomically."""
-    import tempfile
-
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from .io import write_atomic
     from .lattice import TURN_CONTROLLER
     from .plots.planning import plot_map, plot_plan, plot_segment_numbers
     from .plots.tracking import CONTROLLER_COLOURS
@@ -448,16 +447,8 @@ def _write_plot(path: Path, planner, result, map_path: Path) -> None:
              if result.found else f"{map_path.stem}, μ = {result.mu:g}: no plan ({result.message})")
     ax.set_title(title, fontsize=10)
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1), fontsize=8)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
-    os.close(fd)
     try:
-        fig.savefig(tmp, format=path.suffix.lower().lstrip("."), dpi=120)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+        write_atomic(path, lambda tmp: fig.savefig(tmp, format=path.suffix.lower().lstrip("."), dpi=120))
     finally:
         plt.close(fig)
 

@@ -6,7 +6,27 @@ import os
 import tempfile
 from pathlib import Path
 
-__all__ = ["write_csv_atomic", "read_text_file", "check_csv_delimiter", "data_line_numbers", "plain"]
+__all__ = ["write_atomic", "write_csv_atomic", "read_text_file", "check_csv_delimiter", "data_line_numbers", "plain"]
+
+
+def write_atomic(path: str | Path, write) -> Path:
+    """Write a file atomically: ``write(tmp)`` fills a temporary file beside ``path`` (same
+    directory, so the rename cannot cross file systems), which then gets mode 0644 and replaces
+    ``path``.  A reader never sees a half-written file; an interrupted or failed write leaves the old
+    one and no temporary file.
+    """
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
+    os.close(fd)
+    try:
+        write(tmp)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return path
 
 
 def write_csv_atomic(df, path: str | Path, float_format: str) -> Path:
@@ -19,17 +39,12 @@ def write_csv_atomic(df, path: str | Path, float_format: str) -> Path:
     if path.is_dir():
         raise ValueError(f"{path} is a directory; expected a file name for the table (e.g. {path / 'table.csv'})")
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", newline="") as fh:
+
+    def write(tmp: str) -> None:
+        with open(tmp, "w", newline="") as fh:
             df.to_csv(fh, index=False, float_format=float_format, lineterminator="\n")
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    return path
+
+    return write_atomic(path, write)
 
 
 def read_text_file(path: str | Path, what: str = "file") -> str:

@@ -124,6 +124,16 @@ def state_of(shape: tuple[int, int], s: int) -> tuple[int, int, int]:
     return k, row, col
 
 
+def model_terrains(m: Map, model: SuccessModel) -> np.ndarray:
+    """Index into ``model.terrains`` of each of the map's terrains (``ValueError`` naming the
+    terrains the model lacks)."""
+    missing = [t for t in m.terrains if t not in model.terrains]
+    if missing:
+        raise ValueError(f"the success model has no data for terrain(s) {', '.join(missing)} of map "
+                         f"{m.name!r}; it covers {', '.join(model.terrains)}")
+    return np.array([model.terrains.index(t) for t in m.terrains])
+
+
 def state_pose(m: Map, s: int) -> tuple[float, float, float]:
     """``(x, y, θ)`` [m, m, rad] of state ``s`` of map ``m``: its cell centre and heading angle."""
     k, row, col = state_of(m.shape, s)
@@ -563,11 +573,7 @@ class Lattice:
     # ------------------------------------------------------------------ costs
     def model_terrains(self, model: SuccessModel) -> np.ndarray:
         """Index into ``model.terrains`` of each of the map's terrains."""
-        missing = [t for t in self.map.terrains if t not in model.terrains]
-        if missing:
-            raise ValueError(f"the success model has no data for terrain(s) {', '.join(missing)} of map "
-                             f"{self.map.name!r}; it covers {', '.join(model.terrains)}")
-        return np.array([model.terrains.index(t) for t in self.map.terrains])
+        return model_terrains(self.map, model)
 
     def costs(self, model: SuccessModel, mu: float) -> EdgeCosts:
         """Eq. 9 for every cost class at once (vectorised; milliseconds, no rebuild).

@@ -49,6 +49,7 @@ from .lattice import (
     _turn_angle,
     clearance_of,
     configuration_space,
+    model_terrains,
     state_id,
     state_of,
     state_pose,
@@ -158,11 +159,7 @@ class LazyLattice:
     # ------------------------------------------------------------------ costs and successors
     def model_terrains(self, model: SuccessModel) -> np.ndarray:
         """Index into ``model.terrains`` of each of the map's terrains (``ValueError`` if missing)."""
-        missing = [t for t in self.map.terrains if t not in model.terrains]
-        if missing:
-            raise ValueError(f"the success model has no data for terrain(s) {', '.join(missing)} of map "
-                             f"{self.map.name!r}; it covers {', '.join(model.terrains)}")
-        return np.array([model.terrains.index(t) for t in self.map.terrains])
+        return model_terrains(self.map, model)
 
     def costs(self, model: SuccessModel, mu: float) -> CostTable:
         """Eq. 9 for every (shape, terrain, clearance) at ``mu``, priced as :meth:`Lattice.costs`

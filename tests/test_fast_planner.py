@@ -28,19 +28,11 @@ from rdkbook.maps import Map, example_map
 from rdkbook.planner import Planner, synthetic_model
 from rdkbook.search import arastar, arastar_ids
 
+from strategies import small_maps
+
 MODEL = synthetic_model()
 PARAMS = {"charged": LatticeParams(), "free": LatticeParams(charge_turns=False),
           "short exits": LatticeParams(exit_length=0.12, max_corner=8)}
-
-
-@st.composite
-def small_maps(draw, max_cells: int = 12):
-    ny, nx = draw(st.integers(3, max_cells)), draw(st.integers(3, max_cells))
-    cells = ny * nx
-    obstacle = np.array(draw(st.lists(st.sampled_from([False, False, False, True]), min_size=cells,
-                                      max_size=cells))).reshape(ny, nx)
-    terrain = np.array(draw(st.lists(st.integers(0, 2), min_size=cells, max_size=cells))).reshape(ny, nx)
-    return Map(obstacle, terrain, ("easy", "tough", "toughest"), 0.05)
 
 
 def assert_same_edges(m: Map, footprint: Footprint, params: LatticeParams, mus=(0.0, 3.0)) -> None:
@@ -63,7 +55,7 @@ def assert_same_edges(m: Map, footprint: Footprint, params: LatticeParams, mus=(
 
 # ---------------------------------------------------------------------- successors
 @settings(max_examples=8, deadline=None)
-@given(small_maps(), st.sampled_from([RDK_FOOTPRINT, Footprint(0.2, 0.1), POINT]), st.sampled_from(sorted(PARAMS)))
+@given(small_maps(max_cells=12), st.sampled_from([RDK_FOOTPRINT, Footprint(0.2, 0.1), POINT]), st.sampled_from(sorted(PARAMS)))
 def test_lazy_successors_are_the_eager_edges_on_random_maps(m, footprint, params):
     assert_same_edges(m, footprint, PARAMS[params])
 

@@ -31,6 +31,8 @@ from rdkbook.maps import Map, example_map
 from rdkbook.planner import synthetic_model
 from rdkbook.success import segment_costs
 
+from strategies import small_maps
+
 
 # ---------------------------------------------------------------------- brute-force geometry
 def clip_area(polygon: list[tuple[float, float]], x0: float, x1: float, y0: float, y1: float) -> float:
@@ -100,16 +102,6 @@ def brute_clearance(collision: np.ndarray, res: float) -> np.ndarray:
                 if not collision[k, row, col]:
                     out[k, row, col] = (np.hypot(bad[:, 0] - row, bad[:, 1] - col).min() - 0.5) * res
     return out
-
-
-@st.composite
-def small_maps(draw, max_cells: int = 14):
-    ny, nx = draw(st.integers(3, max_cells)), draw(st.integers(3, max_cells))
-    cells = ny * nx
-    obstacle = np.array(draw(st.lists(st.sampled_from([False, False, False, True]), min_size=cells,
-                                      max_size=cells))).reshape(ny, nx)
-    terrain = np.array(draw(st.lists(st.integers(0, 2), min_size=cells, max_size=cells))).reshape(ny, nx)
-    return Map(obstacle, terrain, ("easy", "tough", "toughest"), 0.05)
 
 
 # ---------------------------------------------------------------------- headings, supercover

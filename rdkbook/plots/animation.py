@@ -106,7 +106,7 @@ def save_gif(fig, frame, times, path: str | Path, fps: float = 8.0) -> Path:
     """Write the frames ``frame(t)`` for ``t`` in ``times`` (:func:`run_frames`) as a looping GIF.
 
     The same file matplotlib's ``FuncAnimation.save(path, writer=PillowWriter(fps))`` writes, but each
-    frame is drawn once instead of three times (the figure's own dpi is used).
+    frame is drawn once instead of three times (the figure's own dpi is used), and atomically.
     """
     from PIL import Image
 
@@ -122,10 +122,12 @@ def save_gif(fig, frame, times, path: str | Path, fps: float = 8.0) -> Path:
         images.append(image if image.getextrema()[3][0] < 255 else image.convert("RGB"))
     if not images:
         raise ValueError("no frames to write")
+    from ..io import write_atomic
+
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    images[0].save(path, save_all=True, append_images=images[1:], duration=int(1000 / fps), loop=0)
-    return path
+    return write_atomic(path, lambda tmp: images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:],
+                                                         duration=int(1000 / fps), loop=0))
 
 
 def write_example_3_gif(outdir: str | Path = "figures", seed: int = 0, run: int = 0, *, fps: float = 8.0,
