@@ -145,14 +145,16 @@ def turn_beyond_theta_max(plan, max_heading_error: float, turn_rate: float) -> T
 
 def corner_overshoot(run_ups: Sequence[float] = (1.0, 0.78), controller: str = "slow", terrain: str = "carpet",
                      heading_offset: float = math.radians(45.0), runs: int = 8, seed: int = 0,
-                     length: float = 1.2) -> dict[float, float]:
+                     length: float = 1.2, land_on_corners: bool = False) -> dict[float, float]:
     """Mean largest ``e′`` [m] over the line after a corner, by the distance walked from rest to it.
 
     Each run is a ``corner`` trial (:func:`rdkbook.trials.run_trial`: a run-up with the fastest
     controller meeting a ``length``-metre line at ``heading_offset``, the turn in place, the line with
     ``controller``), runs ``38 … 38 + runs − 1`` of ``seed``, scored from the end of the turn.  The
     controller decides only at half-cycle instants, so the distance walked from rest sets the gait phase
-    the robot reaches the corner in, and with it how far it overshoots.
+    the robot reaches the corner in, and with it how far it overshoots; ``land_on_corners`` lets the
+    follower mix slow and fast steps to stop on the corner instead
+    (:func:`rdkbook.controller.landing_step`).
     """
     from .success import MAX_HEADING_ERROR, lateral_deviation
     from .trials import TrialSpec, run_trial
@@ -163,7 +165,8 @@ def corner_overshoot(run_ups: Sequence[float] = (1.0, 0.78), controller: str = "
     for run_up in run_ups:
         worst = []
         for r in range(38, 38 + runs):
-            df = run_trial(TrialSpec(controller, terrain, r, seed, length, "corner", heading_offset, run_up=run_up))
+            df = run_trial(TrialSpec(controller, terrain, r, seed, length, "corner", heading_offset, run_up=run_up,
+                                     land_on_corners=land_on_corners))
             h = df["heading_error_rad"].to_numpy()
             i0 = int(np.flatnonzero(np.abs(h) <= MAX_HEADING_ERROR + 1e-9)[0])
             worst.append(float(lateral_deviation(df["cross_track_m"].to_numpy()[i0:], h[i0:]).max()))

@@ -39,6 +39,8 @@ __all__ = [
     "line_errors",
     "SegmentRun",
     "follow_line",
+    "landing_step",
+    "LANDING_HORIZON",
     "PlanRun",
     "follow_segments",
 ]
@@ -271,6 +273,7 @@ def follow_line(
     localisation: Localisation | None = None,
     stop_on_contact: bool = False,
     end_tolerance: float = 0.0,
+    landing: tuple[LineController, ...] = (),
 ) -> SegmentRun:
     """Follow ``segment`` with ``controller`` until the robot passes its end.
 
@@ -298,6 +301,12 @@ def follow_line(
         passes the end).  Decisions come only every half cycle, so a robot that walks until it
         passes a corner overshoots it by up to one step; plan execution ends a segment half a
         step early, which centres the overshoot on the corner.
+    landing : tuple of LineController
+        Walking controllers whose steps may be mixed to **land on the segment's end** (a corner):
+        over the last few half cycles the follower picks, at each decision, the gait of the step
+        sequence that ends closest to the corner (:func:`landing_step`), and ends the segment when
+        no step brings it closer.  Empty (default): walk with ``controller`` and end within
+        ``end_tolerance``.
     """
     ctrl = controller if controller is not None else controller_by_name(segment.controller)
     if localisation is None:
@@ -309,21 +318,82 @@ def follow_line(
     turn_time = 0.0
     n = 0
     completed = False
+    steps = {c.name: c.speed * c.walk_gait.period / 2 for c in (ctrl, *landing)}
+    by_name = {c.name: c for c in (ctrl, *landing)}
+    last = None  # (controller name, along) of the last walking half cycle, while landing
     while True:
         x, y, theta = localisation(robot)
         along, e, theta_error = line_errors(segment, x, y, theta)
-        if along >= segment.length - end_tolerance:
+        if last is not None and along > last[1]:
+            steps[last[0]] = float(along) - last[1]  # how far this gait really steps here
+        last = None
+        step_ctrl = ctrl
+        if landing:
+            name = landing_step(segment.length - float(along), steps, ctrl.name)
+            if name is None:
+                completed = True
+                break
+            step_ctrl = by_name[name]
+        elif along >= segment.length - end_tolerance:
             completed = True
             break
         if robot.time - start >= limit or (stop_on_contact and robot.collided):
             break
-        command = ctrl.command(float(e), float(theta_error))
+        command = step_ctrl.command(float(e), float(theta_error))
         before = robot.time
         robot.half_cycle(command)
         if command.mode is GaitMode.TURN:
             turn_time += robot.time - before
+        elif landing:
+            last = (step_ctrl.name, float(along))
         n += 1
     return SegmentRun(segment, completed, start, robot.time, turn_time, n)
+
+
+#: Half cycles over which :func:`landing_step` plans the approach to a corner.
+LANDING_HORIZON = 4
+
+
+def landing_step(remaining: float, steps: dict, own: str, horizon: int = LANDING_HORIZON) -> str | None:
+    """Which gait's step to take next so that the robot stops as close to a corner as it can.
+
+    The controller decides only at half-cycle instants (§III-B), so a robot walking one gait
+    reaches a corner up to half a step early or late, depending on the gait phase it arrives in,
+    and that offset becomes a cross-track error on the next line.  Mixing the walking gaits'
+    steps over the last ``horizon`` half cycles lands it within a centimetre or two instead.
+
+    Parameters
+    ----------
+    remaining : float
+        Distance [m] still to go along the line to the corner.
+    steps : dict[str, float]
+        Step [m] per half cycle of each walking controller, by name.
+    own : str
+        The segment's controller: preferred on ties, and used while the corner is out of reach.
+
+    Returns
+    -------
+    str or None
+        The controller for the next half cycle, or ``None`` to stop here (no step sequence ends
+        closer to the corner than standing still).
+    """
+    longest = max(steps.values())
+    if remaining > horizon * longest:
+        return own
+    names = [own] + sorted(n for n in steps if n != own)
+    best, best_first = abs(remaining), None
+    # every multiset of at most `horizon` steps; the first step taken is one of its members
+    def search(i: int, left: int, total: float, first: str | None) -> None:
+        nonlocal best, best_first
+        if i == len(names):
+            err = abs(remaining - total)
+            if err < best - 1e-9:
+                best, best_first = err, first
+            return
+        for k in range(left + 1):
+            search(i + 1, left - k, total + k * steps[names[i]], first if (first is not None or k == 0) else names[i])
+    search(0, horizon, 0.0, None)
+    return best_first
 
 
 @dataclass(frozen=True)
@@ -357,6 +427,7 @@ def follow_segments(
     localisation_sigma: float = 0.0,
     pose_rng: np.random.Generator | None = None,
     stop_on_contact: bool = True,
+    land_on_corners: bool = False,
 ) -> PlanRun:
     """Follow a plan: segment after segment, each with its own controller, turning in place at
     corners (the hybrid law turns whenever the heading error exceeds ``θ_max``).  Each segment
@@ -373,6 +444,13 @@ def follow_segments(
         See :func:`follow_line`.
     stop_on_contact : bool
         End the run at the first touch of an obstacle (the run has failed).
+    land_on_corners : bool
+        Mix the walking controllers' steps over the last half cycles before a corner to stop on it
+        (:func:`landing_step`) instead of within half a step of it.  Off by default, and off for the
+        shipped trials and executions: it takes the gait phase out of a corner (slow/carpet, 45°:
+        the deviation after the corner no longer depends on the distance walked to it), but with
+        the post-corner table measured that way the present corner model turns Example 1's most
+        pessimistic plan into an optimistic one (``rdkbook.analysis.corner_overshoot``, README).
     """
     table = CONTROLLERS if controllers is None else controllers
     for segment in segments:
@@ -382,11 +460,14 @@ def follow_segments(
         raise ValueError("localisation_sigma > 0 needs a numpy.random.Generator as pose_rng")
     estimator = Localisation(localisation_sigma, pose_rng) if localisation_sigma > 0 else None
     runs = []
-    for segment in segments:
+    walking = tuple({c.name: c for c in table.values()}.values())
+    for i, segment in enumerate(segments):
         ctrl = table[segment.controller]
         half_step = 0.5 * ctrl.speed * ctrl.walk_gait.period / 2
+        corner = i + 1 < len(segments) and abs(wrap_angle(segments[i + 1].heading - segment.heading)) > 1e-6
+        landing = tuple(c for c in walking if c.name != ctrl.name) if corner and land_on_corners else ()
         run = follow_line(robot, segment, ctrl, localisation=estimator, stop_on_contact=stop_on_contact,
-                          end_tolerance=half_step)
+                          end_tolerance=half_step, landing=landing)
         runs.append(run)
         if not run.completed:
             break

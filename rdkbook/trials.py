@@ -97,6 +97,8 @@ RUN_UP = 1.0
 #: runs all walk ``RUN_UP`` = 1 m, and from exactly 1 m the phase is an unlucky one (slow/carpet,
 #: 45°: over a third more deviation over the next metre than from 0.78 m, ``tests/test_trials.py``):
 #: the corner table is on the safe side for a plan whose corners come after other distances.
+#: (``TrialSpec.land_on_corners`` lets the follower land on the corner instead; not used for the
+#: shipped tables, see :func:`rdkbook.controller.follow_segments`.)
 #: Initial heading offsets [rad] of the ``corner`` runs, used in turn (run r takes entry r mod 4).
 CORNER_OFFSETS: tuple[float, ...] = (math.radians(22.5), -math.radians(22.5), math.radians(45.0), -math.radians(45.0))
 
@@ -115,6 +117,7 @@ class TrialSpec:
     localisation_sigma: float = 0.0
     turn_gait: "GaitParams | None" = None
     run_up: float | None = None
+    land_on_corners: bool = False
 
 
 def _run_seed(seed: int, controller: str, terrain: str, run: int) -> np.random.SeedSequence:
@@ -178,9 +181,12 @@ def run_trial(spec: TrialSpec, params: VehicleParams = RDK) -> pd.DataFrame:
         fastest = max(CONTROLLERS.values(), key=lambda c: c.speed)
         if spec.turn_gait is not None:
             fastest = dataclasses.replace(fastest, turn_gait=spec.turn_gait)
-        table = {spec.controller: controller, "run-up": fastest}
+        # every walking controller may step the robot onto the corner (``landing``), as in a plan
+        table = {name: (dataclasses.replace(c, turn_gait=spec.turn_gait) if spec.turn_gait is not None else c)
+                 for name, c in CONTROLLERS.items()}
+        table.update({spec.controller: controller, "run-up": fastest})
         run = follow_segments(robot, [Segment(origin, (0.0, 0.0), "run-up"), segment],
-                              controllers=table, stop_on_contact=False,
+                              controllers=table, stop_on_contact=False, land_on_corners=spec.land_on_corners,
                               localisation_sigma=spec.localisation_sigma, pose_rng=pose_rng)
         traj = robot.trajectory()
         along, e, heading_error = line_errors(segment, traj.x, traj.y, traj.theta)

@@ -13,6 +13,7 @@ from rdkbook.controller import (
     controller_by_name,
     follow_line,
     follow_segments,
+    landing_step,
     line_errors,
 )
 from rdkbook.gait import SLOW, TURN_IN_PLACE, GaitMode
@@ -96,6 +97,41 @@ def test_follow_segments_turns_at_corners_and_reaches_the_end():
     assert run.segments[1].turn_time > 3.0  # a 90° turn in place at ≈ 0.2 rad/s
     x, y, _ = robot.pose
     assert y >= 1.0 and abs(x - 1.0) < 0.1
+
+
+def test_landing_step_mixes_gaits_to_stop_on_the_corner():
+    steps = {"fast": 0.155, "slow": 0.0975}
+    assert landing_step(2.0, steps, "fast") == "fast"          # the corner is out of reach: walk on
+    assert landing_step(0.2, steps, "fast") == "slow"          # two slow steps end 5 mm off, one fast 45 mm
+    assert landing_step(0.31, steps, "slow") == "fast"         # two fast steps land exactly, three slow 1.75 cm short
+    assert landing_step(0.2925, steps, "fast") == "slow"       # three slow steps land exactly
+    assert landing_step(0.2525, steps, "slow") == "slow"       # one of each: the segment's own gait first …
+    assert landing_step(0.2525, steps, "fast") == "fast"       # … whichever it is
+    assert landing_step(0.04, steps, "fast") is None           # standing still is closest
+    assert landing_step(0.06, steps, "fast") == "slow"         # one slow step ends 3.75 cm past, closer than 6 cm
+    assert landing_step(0.0, steps, "slow") is None
+
+
+def _turn_points(land: bool, seeds=range(6)) -> np.ndarray:
+    """How far [m] along the first line from the corner the robot stops walking it, per seed."""
+    out = []
+    for seed in seeds:
+        robot = Hexapod(np.random.default_rng(seed), terrain=CARPET)
+        segs = [Segment((0, 0), (1.0 + 0.03 * seed, 0.0), "fast"),
+                Segment((1.0 + 0.03 * seed, 0.0), (2.0, 0.7), "fast")]
+        run = follow_segments(robot, segs, land_on_corners=land)
+        traj = robot.trajectory()
+        i = int(np.searchsorted(traj.t, run.segments[0].end_time - 1e-9))
+        out.append(abs(float(line_errors(segs[0], traj.x[i], traj.y[i], traj.theta[i])[0]) - segs[0].length))
+    return np.array(out)
+
+
+def test_follow_segments_lands_on_corners():
+    """One gait reaches a corner up to half a step (7.75 cm fast) early or late, by gait phase; mixing
+    the slow and fast steps lands within about three centimetres whatever the distance walked."""
+    landed, one_gait = _turn_points(True), _turn_points(False)
+    assert landed.max() < 0.035
+    assert one_gait.max() > 0.045 and one_gait.mean() > 1.5 * landed.mean()
 
 
 def test_follow_segments_stops_on_contact():

@@ -132,13 +132,18 @@ def test_characterize_bad_input(capsys):
     assert "unknown terrain 'lava'" in capsys.readouterr().err
 
 
-def test_a_fixed_run_up_fixes_the_phase_the_robot_reaches_a_corner_in():
-    """From rest, the distance walked sets the gait phase at the corner, and from exactly the corner
-    runs' 1 m it is an unlucky one (data/TRIALS.md: the corner table is on the safe side)."""
+def test_the_gait_phase_at_a_corner_and_landing_on_it():
+    """Walking one gait, the distance walked from rest sets the gait phase at the corner, and from
+    the corner runs' 1 m it is an unlucky one (data/TRIALS.md: the shipped corner table is on the safe
+    side); landing on the corner (the follower mixes slow and fast steps, opt-in) makes the 1 m run-up
+    stand for any distance."""
     from rdkbook.analysis import corner_overshoot
     from rdkbook.trials import TrialSpec, run_trial
 
-    overshoot = corner_overshoot((1.0, 0.78))
-    assert overshoot[1.0] > 1.3 * overshoot[0.78]
+    one_gait = corner_overshoot((1.0, 0.78))
+    assert one_gait[1.0] > 1.3 * one_gait[0.78]
+    landed = corner_overshoot((1.0, 0.78), land_on_corners=True)
+    assert abs(landed[1.0] / landed[0.78] - 1) < 0.15
+    assert landed[1.0] < 0.8 * one_gait[1.0]
     with pytest.raises(ValueError, match="run_up"):
         run_trial(TrialSpec("fast", "carpet", 40, 0, 2.0, "corner", 0.5, run_up=-1.0))
