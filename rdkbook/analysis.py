@@ -156,7 +156,7 @@ def corner_overshoot(run_ups: Sequence[float] = (1.0, 0.78), controller: str = "
     follower mix slow and fast steps to stop on the corner instead
     (:func:`rdkbook.controller.landing_step`).
     """
-    from .success import MAX_HEADING_ERROR, lateral_deviation
+    from .success import lateral_deviation, turn_end
     from .trials import TrialSpec, run_trial
 
     if runs < 1:
@@ -168,7 +168,7 @@ def corner_overshoot(run_ups: Sequence[float] = (1.0, 0.78), controller: str = "
             df = run_trial(TrialSpec(controller, terrain, r, seed, length, "corner", heading_offset, run_up=run_up,
                                      land_on_corners=land_on_corners))
             h = df["heading_error_rad"].to_numpy()
-            i0 = int(np.flatnonzero(np.abs(h) <= MAX_HEADING_ERROR + 1e-9)[0])
+            i0 = turn_end(h)
             worst.append(float(lateral_deviation(df["cross_track_m"].to_numpy()[i0:], h[i0:]).max()))
         out[float(run_up)] = float(np.mean(worst))
     return out

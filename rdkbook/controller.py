@@ -318,8 +318,8 @@ def follow_line(
     turn_time = 0.0
     n = 0
     completed = False
-    steps = {c.name: c.speed * c.walk_gait.period / 2 for c in (ctrl, *landing)}
-    by_name = {c.name: c for c in (ctrl, *landing)}
+    by_name = {c.name: c for c in (ctrl, *landing)} if landing else {}
+    steps = {name: c.speed * c.walk_gait.period / 2 for name, c in by_name.items()}
     last = None  # (controller name, along) of the last walking half cycle, while landing
     while True:
         x, y, theta = localisation(robot)
@@ -369,7 +369,8 @@ def landing_step(remaining: float, steps: dict, own: str, horizon: int = LANDING
     steps : dict[str, float]
         Step [m] per half cycle of each walking controller, by name.
     own : str
-        The segment's controller: preferred on ties, and used while the corner is out of reach.
+        The segment's controller: used while the corner is out of reach, and taken first whenever
+        the best sequence contains one of its steps.
 
     Returns
     -------

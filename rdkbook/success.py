@@ -27,6 +27,7 @@ __all__ = [
     "DELTA_GRID", "JSON_DELTAS", "DEFAULT_SUCCESS_PATH", "SUCCESS_COLUMNS", "clopper_pearson",
     "isotonic_increasing", "fit_success_curve", "SuccessEstimate", "estimate_success", "write_success",
     "read_success", "load_success_model", "trajectory_success", "controller_crossover", "corner_transient",
+    "turn_end",
 ]
 
 
@@ -248,6 +249,13 @@ SECTION_STARTS: tuple[str, ...] = ("steady", "corner")
 MAX_HEADING_ERROR = math.radians(15.0)
 
 
+def turn_end(heading_error, max_heading_error: float = MAX_HEADING_ERROR) -> int | None:
+    """Index of the first sample of a ``corner`` run whose heading error is within ``θ_max``: where
+    the turn in place is over and the section after the corner starts (``None``: it never is)."""
+    walking = np.flatnonzero(np.abs(np.asarray(heading_error, dtype=float)) <= max_heading_error + 1e-9)
+    return int(walking[0]) if walking.size else None
+
+
 def _half_extents(footprint) -> tuple[float, float]:
     """``(a, b)``: half the length and half the width [m] of a footprint given as an object with
     ``length``/``width`` (a :class:`rdkbook.lattice.Footprint`, a :class:`~rdkbook.vehicle.VehicleParams`
@@ -360,10 +368,9 @@ def cut_sections(df, length: float = 1.0, footprint=None, max_heading_error: flo
         heading = g["heading_error_rad"].to_numpy()
         dev = lateral_deviation(e, heading, footprint)
         if str(g["protocol"].iloc[0]) == "corner":
-            walking = np.flatnonzero(np.abs(heading) <= max_heading_error + 1e-9)
-            if walking.size == 0:
+            i0 = turn_end(heading, max_heading_error)
+            if i0 is None:
                 continue
-            i0 = int(walking[0])
             progress = np.maximum.accumulate(along[i0:])
             a0, a1 = progress[0], progress[0] + length
             if progress[-1] + 1e-9 < a1:
@@ -718,11 +725,11 @@ def corner_transient(trials, split: float = 0.5, length: float = 1.0, footprint=
         dev = lateral_deviation(np.abs(g["cross_track_m"].to_numpy()), heading, footprint)
         entry = worst.setdefault((c, t), {"corner_first": [], "corner_second": [], "steady": []})
         if str(g["protocol"].iloc[0]) == "corner":
-            walking = np.flatnonzero(np.abs(heading) <= max_heading_error + 1e-9)
-            if walking.size == 0:
+            i0 = turn_end(heading, max_heading_error)
+            if i0 is None:
                 continue
-            a = along - along[walking[0]]
-            after = np.arange(len(a)) >= walking[0]
+            a = along - along[i0]
+            after = np.arange(len(a)) >= i0
             first, second = after & (a <= split), after & (a >= split) & (a <= length)
             if first.any() and second.any() and a[after].max() >= length - 1e-9:
                 entry["corner_first"].append(dev[first].max())

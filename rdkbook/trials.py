@@ -178,13 +178,10 @@ def run_trial(spec: TrialSpec, params: VehicleParams = RDK) -> pd.DataFrame:
             raise ValueError(f"run_up={run_up!r} m must be a positive distance")
         origin = (-run_up * math.cos(phi), -run_up * math.sin(phi))
         robot = Hexapod(rng, logged, terrain, start=(origin[0], origin[1], phi))
-        fastest = max(CONTROLLERS.values(), key=lambda c: c.speed)
-        if spec.turn_gait is not None:
-            fastest = dataclasses.replace(fastest, turn_gait=spec.turn_gait)
         # every walking controller may step the robot onto the corner (``landing``), as in a plan
         table = {name: (dataclasses.replace(c, turn_gait=spec.turn_gait) if spec.turn_gait is not None else c)
                  for name, c in CONTROLLERS.items()}
-        table.update({spec.controller: controller, "run-up": fastest})
+        table["run-up"] = max(table.values(), key=lambda c: c.speed)
         run = follow_segments(robot, [Segment(origin, (0.0, 0.0), "run-up"), segment],
                               controllers=table, stop_on_contact=False, land_on_corners=spec.land_on_corners,
                               localisation_sigma=spec.localisation_sigma, pose_rng=pose_rng)
