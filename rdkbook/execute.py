@@ -28,6 +28,7 @@ from .vehicle import Hexapod, Trajectory
 __all__ = [
     "LOCALISATION_SIGMA",
     "plan_segments",
+    "plan_lines",
     "Execution",
     "execute_segments",
     "execute_plan",
@@ -38,29 +39,43 @@ __all__ = [
 LOCALISATION_SIGMA = 0.05
 
 
-def plan_segments(plan) -> tuple[Segment, ...]:
-    """The straight segments of a :class:`rdkbook.planner.Plan` as line-following segments.
+def plan_lines(plan) -> tuple[tuple[Segment, tuple[int, ...]], ...]:
+    """The lines a :class:`rdkbook.planner.Plan` is executed as, each with the indices of the plan's
+    segments it is made of (a corner's turn in place goes with the line after it).
 
-    Turns in place are dropped (the controller turns in place by itself whenever the next segment's
-    heading is more than ``θ_max`` away); consecutive collinear segments with the same controller
-    are merged into one line.
+    Turns in place are not lines of their own (the controller turns in place by itself whenever the
+    next segment's heading is more than ``θ_max`` away); consecutive collinear segments with the
+    same controller are merged into one line.
     """
     if not getattr(plan, "found", False):
         raise ValueError("this plan found no path: there is nothing to execute")
     merged: list[list] = []
-    for s in plan.segments:
+    pending: list[int] = []  # turns in place waiting for the line they start
+    for i, s in enumerate(plan.segments):
         if s.length <= 0 or s.controller not in ("slow", "fast"):
+            pending.append(i)
             continue
         start, end = (s.start[0], s.start[1]), (s.end[0], s.end[1])
         heading = math.atan2(end[1] - start[1], end[0] - start[0])
         if merged:
-            prev_start, prev_end, prev_ctrl, prev_heading = merged[-1]
+            prev_start, prev_end, prev_ctrl, prev_heading, members = merged[-1]
             joined = math.hypot(prev_end[0] - start[0], prev_end[1] - start[1]) < 1e-6
             if joined and prev_ctrl == s.controller and abs(math.remainder(heading - prev_heading, 2 * math.pi)) < 1e-6:
                 merged[-1][1] = end
+                members.extend(pending + [i])
+                pending = []
                 continue
-        merged.append([start, end, s.controller, heading])
-    return tuple(Segment(a, b, c) for a, b, c, _ in merged)
+        merged.append([start, end, s.controller, heading, pending + [i]])
+        pending = []
+    if merged and pending:  # a turn in place at the very end stays with the last line
+        merged[-1][4].extend(pending)
+    return tuple((Segment(a, b, c), tuple(members)) for a, b, c, _, members in merged)
+
+
+def plan_segments(plan) -> tuple[Segment, ...]:
+    """The straight segments of a :class:`rdkbook.planner.Plan` as line-following segments
+    (:func:`plan_lines` without the segment indices)."""
+    return tuple(line for line, _ in plan_lines(plan))
 
 
 @dataclass(frozen=True)
@@ -77,6 +92,11 @@ class Execution:
         Passed the end of every segment (possibly after a touch, if not stopped).
     time : float
         Execution time [s] (to the end, or to the first touch).
+    lines_completed : int
+        How many of the executed lines (:func:`plan_lines`) the robot passed the end of: a failed
+        run failed on line ``lines_completed`` (counted from 0).
+    end_pose : (float, float, float)
+        Ground-truth ``(x, y, θ)`` [m, m, rad] at the end of the run: where a failed run touched.
     trajectory : Trajectory or None
         The logged ground-truth poses, when kept.
     """
@@ -86,6 +106,8 @@ class Execution:
     collided: bool
     completed: bool
     time: float
+    lines_completed: int = 0
+    end_pose: tuple[float, float, float] = (math.nan, math.nan, math.nan)
     trajectory: Trajectory | None = None
 
 
@@ -120,7 +142,9 @@ def execute_segments(
     robot = Hexapod(dynamics, terrain=world.terrain_map(), obstacles=world.obstacles(), start=tuple(start))
     result = follow_segments(robot, segments, localisation_sigma=localisation_sigma, pose_rng=pose,
                              stop_on_contact=True, controllers=controllers)
+    x, y, theta = robot.pose
     return Execution(run, result.success, result.collided, result.completed, robot.time,
+                     sum(s.completed for s in result.segments), (float(x), float(y), float(theta)),
                      result.trajectory if keep_trajectory else None)
 
 

@@ -32,7 +32,8 @@ __all__ = ["ExamplePlans", "example_plans", "risk_levels", "execution_study", "s
 
 DATA_DIR = data_dir()
 EXECUTION_COLUMNS = ("example", "plan", "mu", "plan_key", "predicted_p", "predicted_time_s", "seed",
-                     "localisation_sigma", "run", "success", "collided", "completed", "time_s", "study_key")
+                     "localisation_sigma", "run", "success", "collided", "completed", "time_s", "lines_completed",
+                     "end_x_m", "end_y_m", "end_theta_rad", "study_key")
 
 
 @dataclass(frozen=True)
@@ -195,6 +196,9 @@ def execution_study(
             "localisation_sigma": ex.localisation_sigma, "run": [e.run for e in executions],
             "success": [e.success for e in executions], "collided": [e.collided for e in executions],
             "completed": [e.completed for e in executions], "time_s": [e.time for e in executions],
+            "lines_completed": [e.lines_completed for e in executions],
+            "end_x_m": [e.end_pose[0] for e in executions], "end_y_m": [e.end_pose[1] for e in executions],
+            "end_theta_rad": [e.end_pose[2] for e in executions],
             "study_key": keys[i],
         }))
     table = pd.concat(frames, ignore_index=True).loc[:, list(EXECUTION_COLUMNS)]
