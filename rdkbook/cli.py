@@ -361,7 +361,30 @@ def _cmd_validate(args: argparse.Namespace) -> int:
           f"{s['max_abs_dp']:.3f} (≤ {s['targets']['max_abs_dp']}); largest time error "
           f"{100 * s['max_time_error']:.1f} % (≤ {100 * s['targets']['time_rel']:.0f} %); optimistic plans: "
           f"{', '.join(s['optimistic']) or 'none'}")
+    if args.pieces:
+        _print_pieces(v)
     return 0
+
+
+def _print_pieces(v) -> None:
+    """``rdkbook validate --pieces``: every piece that promised less than 0.999 or lost a run
+    (:meth:`rdkbook.validation.Validation.pieces_frame`)."""
+    print()
+    print("Piece by piece: a corner is its turn in place and the exit after it; of the runs that reached a piece, "
+          "how many passed it")
+    print(f"{'example':<10} {'plan':>6} {'line':>4} {'piece':>8} {'controller':>10} {'terrain':>8} {'δ [m]':>6} "
+          f"{'l [m]':>6} {'P planned':>9} {'passed':>9} {'executed':>8} {'95 % interval':>15}")
+    frame = v.pieces_frame()
+    for r in frame.itertuples():
+        executed = f"{r.success_rate:.3f}" if r.runs else "—"
+        print(f"{r.example:<10} {r.plan:>6} {r.line:>4} {r.kind:>8} {r.controller:>10} {r.terrain:>8} "
+              f"{r.clearance_m:>6.3f} {r.length_m:>6.2f} {r.predicted_p:>9.3f} {f'{r.passed}/{r.runs}':>9} "
+              f"{executed:>8} {f'[{r.success_low:.3f}, {r.success_high:.3f}]':>15}")
+    reached = frame[frame.runs > 0]
+    if len(reached):
+        w = reached.loc[(reached.predicted_p - reached.success_rate).abs().idxmax()]
+        print(f"largest piece |ΔP|: {w.example} {w.plan} line {w.line} ({w.kind}): "
+              f"{w.predicted_p:.3f} planned, {w.success_rate:.3f} executed")
 
 
 def _cmd_course(args: argparse.Namespace) -> int:
@@ -501,6 +524,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=_seed, default=0, help="base seed (default 0)")
     p.add_argument("--jobs", type=_count, default=None, help="worker processes (default: all cores)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--pieces", action="store_true",
+                   help="also check each plan piece by piece: every corner and straight stretch")
     p.set_defaults(func=_cmd_validate)
 
     p = sub.add_parser("plan", help="plan with ARA* on a map for a risk weight μ (§IV, Fig. 7)")

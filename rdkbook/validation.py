@@ -9,7 +9,14 @@ high-, medium- and low-risk plans of Example 3 (Fig. 9) on the simulator (cached
   prediction lies above the interval's top (plus 0.03);
 - ``time_executed_s``, the mean time of the successful runs, against ``time_planned_s``.
 
-``rdkbook validate`` prints the same object (:func:`validation_json`).
+A plan's P is a product (eq. 7), so it can be right while its factors are wrong: every plan is also
+checked **piece by piece** (:func:`plan_pieces`, :func:`piece_checks`).  Each corner (its turn in
+place and the exit priced with the post-corner table) and each straight stretch after it (the
+steady table) is held to its own promise: of the runs that reached it, the fraction that passed it.
+An execution records the line it failed on and where it touched
+(:attr:`rdkbook.execute.Execution.lines_completed`, ``end_pose``), which places the failure.
+
+``rdkbook validate`` prints the same object (:func:`validation_json`); ``--pieces`` the pieces too.
 """
 
 from __future__ import annotations
@@ -19,7 +26,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["PlanCheck", "Validation", "validate", "validation_json", "rough_length", "TARGETS"]
+__all__ = ["PlanCheck", "PieceCheck", "Piece", "plan_pieces", "piece_checks", "clearance_along", "Validation", "validate",
+           "validation_json", "rough_length", "TARGETS"]
 
 #: The issue's targets: optimism allowance over the interval's top, mean and largest |ΔP|, and the
 #: largest relative time error.
@@ -29,6 +37,158 @@ TARGETS = {"optimism": 0.03, "mean_abs_dp": 0.08, "max_abs_dp": 0.15, "time_rel"
 def rough_length(plan, smoothest: str) -> float:
     """Planned length [m] on terrain other than ``smoothest`` (the map's smoothest terrain)."""
     return float(sum(s.length for s in plan.segments if s.length > 0 and s.terrain != smoothest))
+
+
+# ---------------------------------------------------------------------- promises piece by piece
+@dataclass(frozen=True)
+class Piece:
+    """A stretch of a plan whose promise can be checked on its own.
+
+    Each executed line (:func:`rdkbook.execute.plan_lines`) is one or two pieces: a line that starts
+    with a turn in place begins with its **corner** (the turn and the exit segment after it, priced
+    together with the post-corner table, §IV-C), and the rest of the line is one **straight**
+    piece (the steady table, eq. 7 over its segments); the first line, from rest, is straight.
+
+    Attributes
+    ----------
+    line : int
+        The executed line it lies on (from 0).
+    kind : str
+        ``"corner"`` or ``"straight"``.
+    segments : tuple of int
+        Indices into ``plan.segments``.
+    along : (float, float)
+        Its stretch along the line [m] from the line's start; a corner's starts at −inf (the turn).
+    p_predicted : float
+        ``∏ P(S̃_i)`` over its segments.
+    controller, terrain : str
+        The controller, and the roughest terrain of its segments.
+    clearance_m, length_m : float
+        The smallest clearance δ of its segments and its length.
+    """
+
+    line: int
+    kind: str
+    segments: tuple[int, ...]
+    along: tuple[float, float]
+    p_predicted: float
+    controller: str
+    terrain: str
+    clearance_m: float
+    length_m: float
+
+
+def plan_pieces(plan, terrains=None) -> tuple[Piece, ...]:
+    """The corner and straight pieces of a plan, in the order the robot meets them (see :class:`Piece`).
+
+    ``terrains``: the map's terrains, smoothest first (to name the roughest of a piece); default the
+    order in which the plan's segments name them.
+    """
+    from .execute import plan_lines
+
+    out: list[Piece] = []
+    for j, (line, members) in enumerate(plan_lines(plan)):
+        (x0, y0), (x1, y1) = line.start, line.end
+        length = math.hypot(x1 - x0, y1 - y0)
+        ux, uy = ((x1 - x0) / length, (y1 - y0) / length) if length > 0 else (1.0, 0.0)
+
+        def along(point) -> float:
+            return (point[0] - x0) * ux + (point[1] - y0) * uy
+
+        segs = [plan.segments[i] for i in members]
+        turned = [i for i, s in zip(members, segs) if s.length <= 0]
+        walked = [i for i, s in zip(members, segs) if s.length > 0]
+        groups = []
+        if turned and walked:  # the corner: its turns in place and the exit after them
+            groups.append(("corner", tuple(turned) + (walked[0],), -math.inf, along(plan.segments[walked[0]].end)))
+            walked = walked[1:]
+        if walked:
+            a0 = groups[-1][3] if groups else -math.inf
+            groups.append(("straight", tuple(walked), a0, math.inf))
+        for kind, idx, a0, a1 in groups:
+            moving = [plan.segments[i] for i in idx if plan.segments[i].length > 0]
+            names = [s.terrain for s in moving]
+            order = list(terrains) if terrains is not None else list(dict.fromkeys(names))
+            out.append(Piece(j, kind, idx, (a0, a1), float(math.prod(plan.segments[i].p for i in idx)),
+                             moving[0].controller, max(names, key=order.index),
+                             float(min(s.clearance for s in moving)), float(sum(s.length for s in moving))))
+    return tuple(out)
+
+
+def clearance_along(cspace, segment, samples: int = 11) -> np.ndarray:
+    """The clearance δ [m] (:attr:`rdkbook.lattice.ConfigurationSpace.clearance`, at the segment's
+    heading) at ``samples`` evenly spaced points from a plan segment's start to its end: where along
+    an exit or a straight its smallest clearance lies."""
+    from .lattice import nearest_heading
+
+    k = nearest_heading(segment.end[2])
+    m = cspace.map
+    out = []
+    for t in np.linspace(0.0, 1.0, samples):
+        x = segment.start[0] + t * (segment.end[0] - segment.start[0])
+        y = segment.start[1] + t * (segment.end[1] - segment.start[1])
+        row, col = m.cell(x, y)
+        out.append(float(cspace.clearance[k, row, col]))
+    return np.array(out)
+
+
+@dataclass(frozen=True)
+class PieceCheck:
+    """A piece's promise and what execution gave: of the runs that reached it, how many passed it."""
+
+    piece: Piece
+    entered: int
+    passed: int
+    p_executed: float
+    p_executed_ci: tuple[float, float]
+
+    def to_dict(self) -> dict:
+        p = self.piece
+        return {"line": p.line, "kind": p.kind, "segments": list(p.segments), "controller": p.controller,
+                "terrain": p.terrain, "clearance_m": p.clearance_m, "length_m": p.length_m,
+                "p_predicted": p.p_predicted, "entered": self.entered, "passed": self.passed,
+                "p_executed": self.p_executed, "p_executed_ci": list(self.p_executed_ci)}
+
+
+def failed_piece(pieces, lines, row) -> int | None:
+    """Index into ``pieces`` where an execution (a row of an execution table) failed; None if it
+    succeeded.  The line is its ``lines_completed``; the piece, where on that line it ended."""
+    if bool(row["success"]):
+        return None
+    j = int(row["lines_completed"])
+    on_line = [q for q, p in enumerate(pieces) if p.line == j]
+    if not on_line:  # ended past the last line (a timeout at the goal): the last piece
+        return len(pieces) - 1
+    (x0, y0), (x1, y1) = lines[j].start, lines[j].end
+    length = math.hypot(x1 - x0, y1 - y0)
+    a = ((row["end_x_m"] - x0) * (x1 - x0) + (row["end_y_m"] - y0) * (y1 - y0)) / length if length > 0 else 0.0
+    for q in on_line:
+        if a <= pieces[q].along[1]:
+            return q
+    return on_line[-1]
+
+
+def piece_checks(plan, executions, terrains=None, confidence: float = 0.95) -> tuple[PieceCheck, ...]:
+    """Each piece of ``plan`` (:func:`plan_pieces`) against the executions of it: ``executions`` is
+    its rows of an execution table (:func:`rdkbook.results.execution_study`, with
+    ``lines_completed`` and the end pose)."""
+    from .execute import plan_segments
+    from .success import clopper_pearson
+
+    missing = {"success", "lines_completed", "end_x_m", "end_y_m"} - set(executions.columns)
+    if missing:
+        raise ValueError(f"the execution table has no column(s) {', '.join(sorted(missing))}")
+    pieces = plan_pieces(plan, terrains)
+    lines = plan_segments(plan)
+    failed = [failed_piece(pieces, lines, row) for _, row in executions.iterrows()]
+    out = []
+    for q, piece in enumerate(pieces):
+        entered = sum(f is None or f >= q for f in failed)
+        passed = sum(f is None or f > q for f in failed)
+        low, high = clopper_pearson(passed, entered, confidence) if entered else (0.0, 1.0)
+        out.append(PieceCheck(piece, entered, passed, passed / entered if entered else math.nan,
+                              (float(low), float(high))))
+    return tuple(out)
 
 
 @dataclass(frozen=True)
@@ -46,6 +206,7 @@ class PlanCheck:
     time_executed_s: float
     length_m: float
     rough_length_m: float
+    pieces: tuple[PieceCheck, ...] = ()
 
     @property
     def optimistic(self) -> bool:
@@ -62,7 +223,7 @@ class PlanCheck:
                 "p_predicted": self.p_predicted, "p_executed": self.p_executed,
                 "p_executed_ci": list(self.p_executed_ci), "time_planned_s": self.time_planned_s,
                 "time_executed_s": self.time_executed_s, "length_m": self.length_m,
-                "rough_length_m": self.rough_length_m}
+                "rough_length_m": self.rough_length_m, "pieces": [p.to_dict() for p in self.pieces]}
 
 
 @dataclass(frozen=True)
@@ -94,6 +255,31 @@ class Validation:
         return {"plans": [c.to_dict() for c in self.plans], "turn_rate": self.turn_rate,
                 "summary": self.summary()}
 
+    def pieces_frame(self, example: str | None = None, *, at_risk: bool = True):
+        """Every plan's pieces (:attr:`PlanCheck.pieces`) as one table, in the columns of
+        :func:`rdkbook.results.study_summary` (``predicted_p``, ``success_rate``, ``success_low``,
+        ``success_high``, ``runs`` = the runs that reached the piece) plus ``example``, ``plan``,
+        ``line``, ``kind``, ``controller``, ``terrain``, ``clearance_m``, ``length_m`` and ``passed``.
+        ``at_risk``: only pieces that promised less than 0.999 or lost a run."""
+        import pandas as pd
+
+        rows = []
+        for c in self.plans:
+            if example is not None and c.example != example:
+                continue
+            for q in c.pieces:
+                p = q.piece
+                if at_risk and p.p_predicted >= 0.999 and q.passed == q.entered:
+                    continue
+                rows.append({"example": c.example, "plan": c.label, "line": p.line, "kind": p.kind,
+                             "controller": p.controller, "terrain": p.terrain, "clearance_m": p.clearance_m,
+                             "length_m": p.length_m, "predicted_p": p.p_predicted, "passed": q.passed,
+                             "runs": q.entered, "success_rate": q.p_executed, "success_low": q.p_executed_ci[0],
+                             "success_high": q.p_executed_ci[1]})
+        return pd.DataFrame(rows, columns=["example", "plan", "line", "kind", "controller", "terrain", "clearance_m",
+                                           "length_m", "predicted_p", "passed", "runs", "success_rate",
+                                           "success_low", "success_high"])
+
     def frame(self, example: str | None = None):
         """The checks as a table indexed by label, in the columns of
         :func:`rdkbook.results.study_summary` (for :func:`rdkbook.plots.plot_calibration`) plus
@@ -109,7 +295,10 @@ class Validation:
         return pd.DataFrame(rows).set_index("plan")
 
 
-def _checks(plans, indices, labels, summary) -> list[PlanCheck]:
+def _checks(plans, indices, labels, table) -> list[PlanCheck]:
+    from .results import study_summary
+
+    summary = study_summary(table)
     out = []
     ex = plans.example
     smoothest = ex.world.terrains[0]
@@ -117,10 +306,11 @@ def _checks(plans, indices, labels, summary) -> list[PlanCheck]:
         row = summary.loc[i + 1]
         plan = plans.plans[i]
         rough = rough_length(plan, smoothest)
+        pieces = piece_checks(plan, table[table["plan"] == i + 1], ex.world.terrains)
         out.append(PlanCheck(ex.name, label, float(plans.mus[i]), int(row["runs"]), float(plan.p_success),
                              float(row["success_rate"]), (float(row["success_low"]), float(row["success_high"])),
                              float(plan.time), float(row["executed_time_s"]),
-                             float(sum(s.length for s in plan.segments)), rough))
+                             float(sum(s.length for s in plan.segments)), rough, pieces))
     return out
 
 
@@ -141,28 +331,30 @@ def validate(runs: int = 200, *, fresh: bool = False, seed: int = 0, executor=No
         Rewrite the shipped studies in ``data/`` (``rdkbook reproduce --fresh`` does).
     """
     from .examples import example_1, example_3
-    from .results import example_plans, execution_study, risk_levels, study_summary
+    from .results import example_plans, execution_study, risk_levels
 
     if not (isinstance(runs, (int, np.integer)) and runs >= 1):
         raise ValueError(f"runs={runs!r} must be a positive integer")
     checks: list[PlanCheck] = []
     ex1 = example_plans(example_1())
-    s1 = study_summary(execution_study(ex1, runs=runs, seed=seed, fresh=fresh, write=write, executor=executor,
-                                       jobs=jobs))
-    checks += _checks(ex1, range(len(ex1.plans)), [f"({i + 1})" for i in range(len(ex1.plans))], s1)
+    t1 = execution_study(ex1, runs=runs, seed=seed, fresh=fresh, write=write, executor=executor, jobs=jobs)
+    checks += _checks(ex1, range(len(ex1.plans)), [f"({i + 1})" for i in range(len(ex1.plans))], t1)
     ex3 = example_plans(example_3())
     levels = risk_levels(ex3)
-    s3 = study_summary(execution_study(ex3, runs=runs, seed=seed, fresh=fresh, write=write, executor=executor,
-                                       jobs=jobs))
-    checks += _checks(ex3, list(levels.values()), list(levels), s3)
+    t3 = execution_study(ex3, runs=runs, seed=seed, fresh=fresh, write=write, executor=executor, jobs=jobs)
+    checks += _checks(ex3, list(levels.values()), list(levels), t3)
     return Validation(tuple(checks), float(ex1.example.params.turn_rate))
 
 
 def validation_json(v: Validation) -> dict:
     """The ``rdkbook validate --json`` object."""
-    d = v.to_dict()
-    for c in d["plans"]:
-        for k, val in c.items():
-            if isinstance(val, float) and not math.isfinite(val):
-                c[k] = None
-    return d
+    def finite(x):
+        if isinstance(x, float) and not math.isfinite(x):
+            return None
+        if isinstance(x, dict):
+            return {k: finite(val) for k, val in x.items()}
+        if isinstance(x, list):
+            return [finite(val) for val in x]
+        return x
+
+    return finite(v.to_dict())

@@ -312,3 +312,117 @@ def test_example_3_times_in_the_papers_proportions(validation_json):
     assert abs(t["low"] / t["high"] - 33 / 28) <= 0.15
     rough = {c["label"]: c["rough_length_m"] for c in validation_json["plans"] if c["example"] == "example_3"}
     assert rough["low"] == 0 and rough["high"] > 0
+
+
+# ---------------------------------------------------------------------- promises piece by piece
+def test_an_execution_records_the_line_it_failed_on_and_where():
+    """A wall across the second line: every run passes line 0 and touches on line 1, near the wall."""
+    m = map_from_boxes(3.0, 3.0, 0.05, ("carpet",), [(1.0, 2.0, 1.9, 2.0)], [])
+    lines = [Segment((0.5, 0.5), (1.5, 0.5), "fast"), Segment((1.5, 0.5), (1.5, 2.5), "fast")]
+    for run in range(3):
+        out = execute_segments(lines, m, (0.5, 0.5, 0.0), seed=3, run=run, localisation_sigma=0.0)
+        assert out.collided and out.lines_completed == 1
+        x, y, _ = out.end_pose
+        assert abs(x - 1.5) < 0.15 and 1.3 < y < 1.9  # the front of the 0.5 m robot reaches the wall at y = 1.9
+    ok = execute_segments(lines[:1], m, (0.5, 0.5, 0.0), seed=3, localisation_sigma=0.0)
+    assert ok.success and ok.lines_completed == 1
+
+
+@pytest.fixture(scope="module")
+def example_1_plans():
+    from rdkbook.examples import example_1
+    from rdkbook.results import example_plans
+
+    return example_plans(example_1())
+
+
+def test_the_pieces_of_a_plan_are_its_segments_once_each_and_multiply_to_its_p(example_1_plans):
+    from rdkbook.execute import plan_lines
+    from rdkbook.validation import plan_pieces
+
+    for plan in example_1_plans.plans:
+        pieces = plan_pieces(plan, example_1_plans.example.world.terrains)
+        covered = [i for p in pieces for i in p.segments]
+        assert sorted(covered) == list(range(len(plan.segments))) and covered == sorted(covered)
+        assert math.prod(p.p_predicted for p in pieces) == pytest.approx(plan.p_success, rel=1e-9)
+        assert [p.line for p in pieces] == sorted(p.line for p in pieces)
+        n_lines = len(plan_lines(plan))
+        assert {p.line for p in pieces} == set(range(n_lines))
+        for p in pieces:
+            turns = [plan.segments[i] for i in p.segments if plan.segments[i].length == 0]
+            # a corner is its turn in place and one exit; a straight piece has no turn
+            assert (p.kind == "corner") == bool(turns)
+            if p.kind == "corner":
+                assert len(p.segments) == len(turns) + 1 and p.along[0] == -math.inf
+                assert p.length_m == pytest.approx(plan.segments[p.segments[-1]].length)
+
+
+def test_a_failure_is_charged_to_the_piece_where_the_run_ended(example_1_plans):
+    from rdkbook.execute import plan_segments
+    from rdkbook.validation import piece_checks, plan_pieces
+
+    plan = next(p for p in example_1_plans.plans
+                if any(q.kind == "corner" and q.line == 1 for q in plan_pieces(p))
+                and any(q.kind == "straight" and q.line == 1 for q in plan_pieces(p)))
+    pieces = plan_pieces(plan)
+    corner = next(q for q, p in enumerate(pieces) if p.line == 1 and p.kind == "corner")
+    straight = next(q for q, p in enumerate(pieces) if p.line == 1 and p.kind == "straight")
+    line = plan_segments(plan)[1]
+    (x0, y0), (x1, y1) = line.start, line.end
+    length = math.hypot(x1 - x0, y1 - y0)
+
+    def at(a):  # a point a metres along line 1
+        return x0 + a * (x1 - x0) / length, y0 + a * (y1 - y0) / length
+
+    exit_end = pieces[corner].along[1]
+    rows = [dict(success=True, lines_completed=len(plan_segments(plan)), end_x_m=x1, end_y_m=y1)] * 5
+    rows += [dict(success=False, lines_completed=1, end_x_m=at(-0.05)[0], end_y_m=at(-0.05)[1])] * 2  # turning
+    rows += [dict(success=False, lines_completed=1, end_x_m=at(exit_end / 2)[0], end_y_m=at(exit_end / 2)[1])]
+    rows += [dict(success=False, lines_completed=1, end_x_m=at(exit_end + 0.1)[0], end_y_m=at(exit_end + 0.1)[1])] * 3
+    rows += [dict(success=False, lines_completed=0, end_x_m=plan.start[0], end_y_m=plan.start[1])]
+    checks = piece_checks(plan, pd.DataFrame(rows))
+    assert (checks[0].entered, checks[0].passed) == (12, 11)
+    assert (checks[corner].entered, checks[corner].passed) == (11, 8)
+    assert (checks[straight].entered, checks[straight].passed) == (8, 5)
+    assert checks[-1].passed == 5 and checks[corner].p_executed == pytest.approx(8 / 11)
+    lo, hi = checks[corner].p_executed_ci
+    assert lo < 8 / 11 < hi
+    with pytest.raises(ValueError, match="lines_completed"):
+        piece_checks(plan, pd.DataFrame(rows).drop(columns="lines_completed"))
+
+
+def test_the_shipped_pieces_agree_with_their_plans(validation_json):
+    """Every validated plan's pieces: predictions multiply to the plan's, the runs that pass the last
+    piece are the plan's successes, and no piece is reached by more runs than the one before passed."""
+    for c in validation_json["plans"]:
+        pieces = c["pieces"]
+        assert pieces and math.prod(p["p_predicted"] for p in pieces) == pytest.approx(c["p_predicted"], rel=1e-6)
+        assert pieces[0]["entered"] == c["runs"]
+        assert pieces[-1]["passed"] == round(c["p_executed"] * c["runs"])
+        for a, b in zip(pieces, pieces[1:]):
+            assert b["entered"] == a["passed"]
+        assert {"line", "kind", "controller", "terrain", "clearance_m", "length_m", "p_predicted", "entered",
+                "passed", "p_executed", "p_executed_ci"} <= set(pieces[0])
+
+
+def test_validate_pieces_prints_every_piece_at_risk(capsys, monkeypatch):
+    from rdkbook import results
+    from rdkbook.cli import main
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("a shipped execution study is stale: run `rdkbook reproduce --fresh`")
+
+    monkeypatch.setattr(results, "monte_carlo", refuse)
+    assert main(["validate", "--pieces"]) == 0
+    out = capsys.readouterr().out
+    table = out.split("Piece by piece")[1].splitlines()
+    rows = [r.split() for r in table if r.startswith("example_")]
+    assert rows and {r[3] for r in rows} <= {"corner", "straight"}
+    # every row: passed/reached, and the executed share is that fraction
+    for r in rows:
+        passed, reached = map(int, r[9].split("/"))
+        if r[10] == "—":  # no run reached it
+            assert reached == 0
+            continue
+        assert 0 <= passed <= reached and float(r[10]) == pytest.approx(passed / reached, abs=5e-4)
+    assert table[-1].startswith("largest piece |ΔP|: example_")

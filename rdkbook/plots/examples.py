@@ -103,15 +103,17 @@ def plot_executions(ax, world, runs_by_plan, *, labels=None, lw: float = 1.0, co
     return artists
 
 
-def plot_calibration(ax, summary, *, label: str | None = None, color="tab:blue"):
+def plot_calibration(ax, summary, *, label: str | None = None, color="tab:blue", marker: str = "o",
+                     annotate: bool = True):
     """Predicted probability of success against the executed success rate, with exact 95 % intervals.
 
-    ``summary`` is :func:`rdkbook.results.study_summary`'s table.
+    ``summary`` is :func:`rdkbook.results.study_summary`'s table (or
+    :meth:`rdkbook.validation.Validation.pieces_frame`); ``annotate`` labels each point with its index.
     """
     x = summary["predicted_p"].to_numpy()
     y = summary["success_rate"].to_numpy()
     err = np.vstack([y - summary["success_low"].to_numpy(), summary["success_high"].to_numpy() - y])
-    artists = [ax.errorbar(x, y, yerr=err, fmt="o", color=color, capsize=3, label=label)]
+    artists = [ax.errorbar(x, y, yerr=err, fmt=marker, color=color, capsize=3, label=label)]
     artists.append(ax.plot([0, 1], [0, 1], "k--", lw=0.8)[0])
     ax.set_xlim(-0.03, 1.08)
     ax.set_ylim(-0.03, 1.08)
@@ -119,8 +121,9 @@ def plot_calibration(ax, summary, *, label: str | None = None, color="tab:blue")
     ax.set_xlabel("planner's P(success) = ∏ P(S̃_i)  (eq. 7)")
     ax.set_ylabel("executed success rate")
     ax.grid(alpha=0.3)
-    for plan, xi, yi in zip(summary.index, x, y):
-        artists.append(place_label(ax, f"({plan})", (xi, yi), color=color))
+    if annotate:
+        for plan, xi, yi in zip(summary.index, x, y):
+            artists.append(place_label(ax, f"({plan})", (xi, yi), color=color))
     return artists
 
 
