@@ -370,14 +370,15 @@ def _print_pieces(v) -> None:
     """``rdkbook validate --pieces``: every piece that promised less than 0.999 or lost a run
     (:meth:`rdkbook.validation.Validation.pieces_frame`)."""
     print()
-    print("Piece by piece: a corner is its turn in place and the exit after it; of the runs that reached a piece, "
-          "how many passed it")
-    print(f"{'example':<10} {'plan':>6} {'line':>4} {'piece':>8} {'controller':>10} {'terrain':>8} {'δ [m]':>6} "
+    print("Piece by piece — turn: arriving at a corner and turning in place (priced P = 1); exit: the segment after "
+          "it (post-corner table); straight: the rest of the line (steady table). Of the runs that reached a piece, "
+          "how many passed it:")
+    print(f"{'example':<10} {'plan':>6} {'line':>4} {'piece':>8} {'controller':>13} {'terrain':>8} {'δ [m]':>6} "
           f"{'l [m]':>6} {'P planned':>9} {'passed':>9} {'executed':>8} {'95 % interval':>15}")
     frame = v.pieces_frame()
     for r in frame.itertuples():
         executed = f"{r.success_rate:.3f}" if r.runs else "—"
-        print(f"{r.example:<10} {r.plan:>6} {r.line:>4} {r.kind:>8} {r.controller:>10} {r.terrain:>8} "
+        print(f"{r.example:<10} {r.plan:>6} {r.line:>4} {r.kind:>8} {r.controller:>13} {r.terrain:>8} "
               f"{r.clearance_m:>6.3f} {r.length_m:>6.2f} {r.predicted_p:>9.3f} {f'{r.passed}/{r.runs}':>9} "
               f"{executed:>8} {f'[{r.success_low:.3f}, {r.success_high:.3f}]':>15}")
     reached = frame[frame.runs > 0]

@@ -10,9 +10,9 @@ high-, medium- and low-risk plans of Example 3 (Fig. 9) on the simulator (cached
 - ``time_executed_s``, the mean time of the successful runs, against ``time_planned_s``.
 
 A plan's P is a product (eq. 7), so it can be right while its factors are wrong: every plan is also
-checked **piece by piece** (:func:`plan_pieces`, :func:`piece_checks`).  Each corner (its turn in
-place and the exit priced with the post-corner table) and each straight stretch after it (the
-steady table) is held to its own promise: of the runs that reached it, the fraction that passed it.
+checked **piece by piece** (:func:`plan_pieces`, :func:`piece_checks`).  Each corner's turn (arriving
+and turning in place, priced ``P = 1``), its exit (the post-corner table) and each straight stretch
+(the steady table) is held to its own promise: of the runs that reached it, the fraction that passed it.
 An execution records the line it failed on and where it touched
 (:attr:`rdkbook.execute.Execution.lines_completed`, ``end_pose``), which places the failure.
 
@@ -26,7 +26,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["PlanCheck", "PieceCheck", "Piece", "plan_pieces", "piece_checks", "clearance_along", "Validation", "validate",
+from .success import MAX_HEADING_ERROR
+
+__all__ = ["PlanCheck", "PieceCheck", "Piece", "PIECE_KINDS", "plan_pieces", "failed_piece", "piece_checks", "clearance_along", "Validation", "validate",
            "validation_json", "rough_length", "TARGETS"]
 
 #: The issue's targets: optimism allowance over the interval's top, mean and largest |ΔP|, and the
@@ -40,31 +42,38 @@ def rough_length(plan, smoothest: str) -> float:
 
 
 # ---------------------------------------------------------------------- promises piece by piece
+#: The kinds of piece: arriving at a corner and turning in place there, the exit after a corner,
+#: and the rest of a line.
+PIECE_KINDS: tuple[str, ...] = ("turn", "exit", "straight")
+
+
 @dataclass(frozen=True)
 class Piece:
     """A stretch of a plan whose promise can be checked on its own.
 
-    Each executed line (:func:`rdkbook.execute.plan_lines`) is one or two pieces: a line that starts
-    with a turn in place begins with its **corner** (the turn and the exit segment after it, priced
-    together with the post-corner table, §IV-C), and the rest of the line is one **straight**
-    piece (the steady table, eq. 7 over its segments); the first line, from rest, is straight.
+    Each executed line (:func:`rdkbook.execute.plan_lines`) is one to three pieces.  A line that
+    starts at a corner begins with its **turn** — arriving at the corner and turning in place there,
+    which the planner charges time but no risk (``P = 1``, §IV-C) — and its **exit**, the segment after
+    the turn, priced with the post-corner table; the rest of the line is one **straight** piece
+    (the steady table, eq. 7 over its segments).  A line that does not start at a corner (the first,
+    unless the plan starts by turning; or one that only changes controller) is one straight piece.
 
     Attributes
     ----------
     line : int
         The executed line it lies on (from 0).
     kind : str
-        ``"corner"`` or ``"straight"``.
+        One of :data:`PIECE_KINDS`.
     segments : tuple of int
         Indices into ``plan.segments``.
     along : (float, float)
-        Its stretch along the line [m] from the line's start; a corner's starts at −inf (the turn).
+        Its stretch along the line [m] from the line's start (a turn: up to 0).
     p_predicted : float
         ``∏ P(S̃_i)`` over its segments.
     controller, terrain : str
-        The controller, and the roughest terrain of its segments.
+        The controller (a turn: the turn-in-place gait's name), and the roughest terrain of its segments.
     clearance_m, length_m : float
-        The smallest clearance δ of its segments and its length.
+        The smallest clearance δ of its segments and its walked length (a turn: 0).
     """
 
     line: int
@@ -79,7 +88,7 @@ class Piece:
 
 
 def plan_pieces(plan, terrains=None) -> tuple[Piece, ...]:
-    """The corner and straight pieces of a plan, in the order the robot meets them (see :class:`Piece`).
+    """The turn, exit and straight pieces of a plan, in the order the robot meets them (see :class:`Piece`).
 
     ``terrains``: the map's terrains, smoothest first (to name the roughest of a piece); default the
     order in which the plan's segments name them.
@@ -95,23 +104,30 @@ def plan_pieces(plan, terrains=None) -> tuple[Piece, ...]:
         def along(point) -> float:
             return (point[0] - x0) * ux + (point[1] - y0) * uy
 
-        segs = [plan.segments[i] for i in members]
-        turned = [i for i, s in zip(members, segs) if s.length <= 0]
-        walked = [i for i, s in zip(members, segs) if s.length > 0]
+        first_walk = next((n for n, i in enumerate(members) if plan.segments[i].length > 0), None)
+        if first_walk is None:  # plan_lines attaches turns in place to a walked segment
+            continue
         groups = []
-        if turned and walked:  # the corner: its turns in place and the exit after them
-            groups.append(("corner", tuple(turned) + (walked[0],), -math.inf, along(plan.segments[walked[0]].end)))
-            walked = walked[1:]
-        if walked:
+        rest = list(members)
+        if first_walk > 0:  # the line starts at a corner: its turn, then the exit
+            exit_index = members[first_walk]
+            groups.append(("turn", tuple(members[:first_walk]), -math.inf, 0.0))
+            groups.append(("exit", (exit_index,), 0.0, along(plan.segments[exit_index].end)))
+            rest = list(members[first_walk + 1:])
+        if any(plan.segments[i].length > 0 for i in rest):
             a0 = groups[-1][3] if groups else -math.inf
-            groups.append(("straight", tuple(walked), a0, math.inf))
+            groups.append(("straight", tuple(rest), a0, math.inf))
+        elif rest:  # only turns in place left (at the plan's end, never executed): with the last piece
+            kind, idx, a0, a1 = groups[-1]
+            groups[-1] = (kind, idx + tuple(rest), a0, a1)
         for kind, idx, a0, a1 in groups:
-            moving = [plan.segments[i] for i in idx if plan.segments[i].length > 0]
+            segs = [plan.segments[i] for i in idx]
+            moving = [s for s in segs if s.length > 0] or segs
             names = [s.terrain for s in moving]
             order = list(terrains) if terrains is not None else list(dict.fromkeys(names))
-            out.append(Piece(j, kind, idx, (a0, a1), float(math.prod(plan.segments[i].p for i in idx)),
-                             moving[0].controller, max(names, key=order.index),
-                             float(min(s.clearance for s in moving)), float(sum(s.length for s in moving))))
+            out.append(Piece(j, kind, idx, (a0, a1), float(math.prod(s.p for s in segs)), moving[0].controller,
+                             max(names, key=order.index), float(min(s.clearance for s in moving)),
+                             float(sum(s.length for s in segs))))
     return tuple(out)
 
 
@@ -142,28 +158,56 @@ class PieceCheck:
     p_executed: float
     p_executed_ci: tuple[float, float]
 
+    @property
+    def verdict(self) -> str:
+        """``"optimistic"`` / ``"pessimistic"`` when the piece's P lies above / below the executed
+        interval by more than the plans' allowance (:data:`TARGETS` ``"optimism"``), else ``""``
+        (also when no run reached it)."""
+        if not self.entered:
+            return ""
+        allowance = TARGETS["optimism"]
+        if self.piece.p_predicted > self.p_executed_ci[1] + allowance:
+            return "optimistic"
+        if self.piece.p_predicted < self.p_executed_ci[0] - allowance:
+            return "pessimistic"
+        return ""
+
     def to_dict(self) -> dict:
         p = self.piece
         return {"line": p.line, "kind": p.kind, "segments": list(p.segments), "controller": p.controller,
                 "terrain": p.terrain, "clearance_m": p.clearance_m, "length_m": p.length_m,
                 "p_predicted": p.p_predicted, "entered": self.entered, "passed": self.passed,
-                "p_executed": self.p_executed, "p_executed_ci": list(self.p_executed_ci)}
+                "p_executed": self.p_executed, "p_executed_ci": list(self.p_executed_ci), "verdict": self.verdict}
 
 
-def failed_piece(pieces, lines, row) -> int | None:
+def failed_piece(pieces, lines, row, max_heading_error: float = MAX_HEADING_ERROR) -> int | None:
     """Index into ``pieces`` where an execution (a row of an execution table) failed; None if it
-    succeeded.  The line is its ``lines_completed``; the piece, where on that line it ended."""
+    succeeded.
+
+    The line is the row's ``lines_completed``, the piece where on that line the run ended: a run
+    that ended before the start of a line that starts at a corner, or still heading more than
+    ``θ_max`` away from it, failed in the **turn** (arriving at the corner or turning in place; a
+    touch on the last half cycle of the line before counts that line as passed, and the robot is
+    then at the corner too); otherwise the exit or straight piece whose stretch holds the
+    position along the line.
+    """
     if bool(row["success"]):
         return None
     j = int(row["lines_completed"])
     on_line = [q for q, p in enumerate(pieces) if p.line == j]
-    if not on_line:  # ended past the last line (a timeout at the goal): the last piece
+    if not on_line:  # passed every line, touching on the very last half cycle: the last piece
         return len(pieces) - 1
     (x0, y0), (x1, y1) = lines[j].start, lines[j].end
     length = math.hypot(x1 - x0, y1 - y0)
     a = ((row["end_x_m"] - x0) * (x1 - x0) + (row["end_y_m"] - y0) * (y1 - y0)) / length if length > 0 else 0.0
+    first = pieces[on_line[0]]
+    if first.kind == "turn":
+        theta = row["end_theta_rad"] if "end_theta_rad" in row.index else math.nan
+        off = abs(math.remainder(theta - math.atan2(y1 - y0, x1 - x0), 2 * math.pi))
+        if a <= 0 or not off <= max_heading_error:
+            return on_line[0]
     for q in on_line:
-        if a <= pieces[q].along[1]:
+        if pieces[q].kind != "turn" and a <= pieces[q].along[1]:
             return q
     return on_line[-1]
 
@@ -175,7 +219,7 @@ def piece_checks(plan, executions, terrains=None, confidence: float = 0.95) -> t
     from .execute import plan_segments
     from .success import clopper_pearson
 
-    missing = {"success", "lines_completed", "end_x_m", "end_y_m"} - set(executions.columns)
+    missing = {"success", "lines_completed", "end_x_m", "end_y_m", "end_theta_rad"} - set(executions.columns)
     if missing:
         raise ValueError(f"the execution table has no column(s) {', '.join(sorted(missing))}")
     pieces = plan_pieces(plan, terrains)
@@ -275,10 +319,10 @@ class Validation:
                              "controller": p.controller, "terrain": p.terrain, "clearance_m": p.clearance_m,
                              "length_m": p.length_m, "predicted_p": p.p_predicted, "passed": q.passed,
                              "runs": q.entered, "success_rate": q.p_executed, "success_low": q.p_executed_ci[0],
-                             "success_high": q.p_executed_ci[1]})
+                             "success_high": q.p_executed_ci[1], "verdict": q.verdict})
         return pd.DataFrame(rows, columns=["example", "plan", "line", "kind", "controller", "terrain", "clearance_m",
                                            "length_m", "predicted_p", "passed", "runs", "success_rate",
-                                           "success_low", "success_high"])
+                                           "success_low", "success_high", "verdict"])
 
     def frame(self, example: str | None = None):
         """The checks as a table indexed by label, in the columns of

@@ -348,13 +348,16 @@ def test_the_pieces_of_a_plan_are_its_segments_once_each_and_multiply_to_its_p(e
         assert [p.line for p in pieces] == sorted(p.line for p in pieces)
         n_lines = len(plan_lines(plan))
         assert {p.line for p in pieces} == set(range(n_lines))
-        for p in pieces:
+        for p, after in zip(pieces, pieces[1:] + (None,)):
             turns = [plan.segments[i] for i in p.segments if plan.segments[i].length == 0]
-            # a corner is its turn in place and one exit; a straight piece has no turn
-            assert (p.kind == "corner") == bool(turns)
-            if p.kind == "corner":
-                assert len(p.segments) == len(turns) + 1 and p.along[0] == -math.inf
-                assert p.length_m == pytest.approx(plan.segments[p.segments[-1]].length)
+            # the turns in place are the turn pieces, each followed on its line by one exit segment
+            assert (p.kind == "turn") == bool(turns) and (p.kind == "turn") == (len(turns) == len(p.segments))
+            if p.kind == "turn":
+                assert p.p_predicted == 1.0 and p.along == (-math.inf, 0.0) and p.length_m == 0
+                assert after.kind == "exit" and after.line == p.line and len(after.segments) == 1
+                assert after.segments[0] == p.segments[-1] + 1
+                assert after.length_m == pytest.approx(plan.segments[after.segments[0]].length)
+                assert after.along[1] == pytest.approx(after.length_m, abs=1e-9)
 
 
 def test_a_failure_is_charged_to_the_piece_where_the_run_ended(example_1_plans):
@@ -362,31 +365,37 @@ def test_a_failure_is_charged_to_the_piece_where_the_run_ended(example_1_plans):
     from rdkbook.validation import piece_checks, plan_pieces
 
     plan = next(p for p in example_1_plans.plans
-                if any(q.kind == "corner" and q.line == 1 for q in plan_pieces(p))
+                if any(q.kind == "turn" and q.line == 1 for q in plan_pieces(p))
                 and any(q.kind == "straight" and q.line == 1 for q in plan_pieces(p)))
     pieces = plan_pieces(plan)
-    corner = next(q for q, p in enumerate(pieces) if p.line == 1 and p.kind == "corner")
+    turn = next(q for q, p in enumerate(pieces) if p.line == 1 and p.kind == "turn")
+    exit_ = turn + 1
     straight = next(q for q, p in enumerate(pieces) if p.line == 1 and p.kind == "straight")
     line = plan_segments(plan)[1]
     (x0, y0), (x1, y1) = line.start, line.end
     length = math.hypot(x1 - x0, y1 - y0)
+    heading = math.atan2(y1 - y0, x1 - x0)
 
-    def at(a):  # a point a metres along line 1
-        return x0 + a * (x1 - x0) / length, y0 + a * (y1 - y0) / length
+    def ended(a, off=0.0, lines_completed=1):  # a run that touched a metres along line 1, yawed by off
+        return dict(success=False, lines_completed=lines_completed, end_x_m=x0 + a * (x1 - x0) / length,
+                    end_y_m=y0 + a * (y1 - y0) / length, end_theta_rad=heading + off)
 
-    exit_end = pieces[corner].along[1]
-    rows = [dict(success=True, lines_completed=len(plan_segments(plan)), end_x_m=x1, end_y_m=y1)] * 5
-    rows += [dict(success=False, lines_completed=1, end_x_m=at(-0.05)[0], end_y_m=at(-0.05)[1])] * 2  # turning
-    rows += [dict(success=False, lines_completed=1, end_x_m=at(exit_end / 2)[0], end_y_m=at(exit_end / 2)[1])]
-    rows += [dict(success=False, lines_completed=1, end_x_m=at(exit_end + 0.1)[0], end_y_m=at(exit_end + 0.1)[1])] * 3
-    rows += [dict(success=False, lines_completed=0, end_x_m=plan.start[0], end_y_m=plan.start[1])]
+    exit_end = pieces[exit_].along[1]
+    rows = [dict(success=True, lines_completed=len(plan_segments(plan)), end_x_m=x1, end_y_m=y1,
+                 end_theta_rad=heading)] * 5
+    rows += [ended(-0.05)] * 2  # arriving at the corner
+    rows += [ended(0.05, off=math.radians(40))]  # past the corner point, still turning in place
+    rows += [ended(0.05, off=math.radians(5)), ended(exit_end / 2)]  # walking the exit
+    rows += [ended(exit_end + 0.1)] * 3
+    rows += [ended(0.0, lines_completed=0) | dict(end_x_m=plan.start[0], end_y_m=plan.start[1])]
     checks = piece_checks(plan, pd.DataFrame(rows))
-    assert (checks[0].entered, checks[0].passed) == (12, 11)
-    assert (checks[corner].entered, checks[corner].passed) == (11, 8)
+    assert (checks[0].entered, checks[0].passed) == (14, 13)
+    assert (checks[turn].entered, checks[turn].passed) == (13, 10)
+    assert (checks[exit_].entered, checks[exit_].passed) == (10, 8)
     assert (checks[straight].entered, checks[straight].passed) == (8, 5)
-    assert checks[-1].passed == 5 and checks[corner].p_executed == pytest.approx(8 / 11)
-    lo, hi = checks[corner].p_executed_ci
-    assert lo < 8 / 11 < hi
+    assert checks[-1].passed == 5 and checks[turn].p_executed == pytest.approx(10 / 13)
+    lo, hi = checks[exit_].p_executed_ci
+    assert lo < 8 / 10 < hi
     with pytest.raises(ValueError, match="lines_completed"):
         piece_checks(plan, pd.DataFrame(rows).drop(columns="lines_completed"))
 
@@ -417,7 +426,7 @@ def test_validate_pieces_prints_every_piece_at_risk(capsys, monkeypatch):
     out = capsys.readouterr().out
     table = out.split("Piece by piece")[1].splitlines()
     rows = [r.split() for r in table if r.startswith("example_")]
-    assert rows and {r[3] for r in rows} <= {"corner", "straight"}
+    assert rows and {r[3] for r in rows} == {"turn", "exit", "straight"}
     # every row: passed/reached, and the executed share is that fraction
     for r in rows:
         passed, reached = map(int, r[9].split("/"))

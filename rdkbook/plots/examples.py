@@ -104,11 +104,12 @@ def plot_executions(ax, world, runs_by_plan, *, labels=None, lw: float = 1.0, co
 
 
 def plot_calibration(ax, summary, *, label: str | None = None, color="tab:blue", marker: str = "o",
-                     annotate: bool = True):
+                     annotate=True, label_format: str = "({})"):
     """Predicted probability of success against the executed success rate, with exact 95 % intervals.
 
     ``summary`` is :func:`rdkbook.results.study_summary`'s table (or
-    :meth:`rdkbook.validation.Validation.pieces_frame`); ``annotate`` labels each point with its index.
+    :meth:`rdkbook.validation.Validation.pieces_frame`).  ``annotate``: label every point (True),
+    none (False) or those where a boolean sequence is true, with ``label_format`` of its index.
     """
     x = summary["predicted_p"].to_numpy()
     y = summary["success_rate"].to_numpy()
@@ -121,9 +122,10 @@ def plot_calibration(ax, summary, *, label: str | None = None, color="tab:blue",
     ax.set_xlabel("planner's P(success) = ∏ P(S̃_i)  (eq. 7)")
     ax.set_ylabel("executed success rate")
     ax.grid(alpha=0.3)
-    if annotate:
-        for plan, xi, yi in zip(summary.index, x, y):
-            artists.append(place_label(ax, f"({plan})", (xi, yi), color=color))
+    which = np.broadcast_to(np.asarray(annotate, dtype=bool), x.shape)
+    for plan, xi, yi, on in zip(summary.index, x, y, which):
+        if on:
+            artists.append(place_label(ax, label_format.format(plan), (xi, yi), color=color))
     return artists
 
 
