@@ -169,6 +169,8 @@ def corner_overshoot(run_ups: Sequence[float] = (1.0, 0.78), controller: str = "
                                      land_on_corners=land_on_corners))
             h = df["heading_error_rad"].to_numpy()
             i0 = turn_end(h)
+            if i0 is None:  # the turn never ended: no line after the corner to score
+                continue
             worst.append(float(lateral_deviation(df["cross_track_m"].to_numpy()[i0:], h[i0:]).max()))
         out[float(run_up)] = float(np.mean(worst))
     return out

@@ -367,8 +367,7 @@ def _cmd_validate(args: argparse.Namespace) -> int:
 
 
 def _print_pieces(v) -> None:
-    """``rdkbook validate --pieces``: every piece that promised less than 0.999 or lost a run
-    (:meth:`rdkbook.validation.Validation.pieces_frame`)."""
+    """``rdkbook validate --pieces``: every piece at risk (:meth:`rdkbook.validation.Validation.pieces_frame`)."""
     print()
     print("Piece by piece — turn: arriving at a corner and turning in place (priced P = 1); exit: the segment after "
           "it (post-corner table); straight: the rest of the line (steady table). Of the runs that reached a piece, "
@@ -526,7 +525,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--jobs", type=_count, default=None, help="worker processes (default: all cores)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--pieces", action="store_true",
-                   help="also check each plan piece by piece: every corner and straight stretch")
+                   help="also check each plan piece by piece: every corner's turn and exit, and every straight stretch")
     p.set_defaults(func=_cmd_validate)
 
     p = sub.add_parser("plan", help="plan with ARA* on a map for a risk weight μ (§IV, Fig. 7)")

@@ -28,8 +28,8 @@ import numpy as np
 
 from .success import MAX_HEADING_ERROR
 
-__all__ = ["PlanCheck", "PieceCheck", "Piece", "PIECE_KINDS", "plan_pieces", "failed_piece", "piece_checks", "clearance_along", "Validation", "validate",
-           "validation_json", "rough_length", "TARGETS"]
+__all__ = ["PlanCheck", "PieceCheck", "Piece", "PIECE_KINDS", "AT_RISK_P", "plan_pieces", "failed_piece", "piece_checks",
+           "clearance_along", "Validation", "validate", "validation_json", "rough_length", "TARGETS"]
 
 #: The issue's targets: optimism allowance over the interval's top, mean and largest |ΔP|, and the
 #: largest relative time error.
@@ -45,6 +45,15 @@ def rough_length(plan, smoothest: str) -> float:
 #: The kinds of piece: arriving at a corner and turning in place there, the exit after a corner,
 #: and the rest of a line.
 PIECE_KINDS: tuple[str, ...] = ("turn", "exit", "straight")
+#: A piece is *at risk* when it promised less than this or lost a run (:meth:`Validation.pieces_frame`).
+AT_RISK_P = 0.999
+
+
+def _along(line, x: float, y: float) -> float:
+    """How far along ``line`` (a :class:`rdkbook.controller.Segment`) the point ``(x, y)`` projects [m]."""
+    (x0, y0), (x1, y1) = line.start, line.end
+    length = math.hypot(x1 - x0, y1 - y0)
+    return ((x - x0) * (x1 - x0) + (y - y0) * (y1 - y0)) / length if length > 0 else 0.0
 
 
 @dataclass(frozen=True)
@@ -97,13 +106,6 @@ def plan_pieces(plan, terrains=None) -> tuple[Piece, ...]:
 
     out: list[Piece] = []
     for j, (line, members) in enumerate(plan_lines(plan)):
-        (x0, y0), (x1, y1) = line.start, line.end
-        length = math.hypot(x1 - x0, y1 - y0)
-        ux, uy = ((x1 - x0) / length, (y1 - y0) / length) if length > 0 else (1.0, 0.0)
-
-        def along(point) -> float:
-            return (point[0] - x0) * ux + (point[1] - y0) * uy
-
         first_walk = next((n for n, i in enumerate(members) if plan.segments[i].length > 0), None)
         if first_walk is None:  # plan_lines attaches turns in place to a walked segment
             continue
@@ -112,7 +114,8 @@ def plan_pieces(plan, terrains=None) -> tuple[Piece, ...]:
         if first_walk > 0:  # the line starts at a corner: its turn, then the exit
             exit_index = members[first_walk]
             groups.append(("turn", tuple(members[:first_walk]), -math.inf, 0.0))
-            groups.append(("exit", (exit_index,), 0.0, along(plan.segments[exit_index].end)))
+            end = plan.segments[exit_index].end
+            groups.append(("exit", (exit_index,), 0.0, _along(line, end[0], end[1])))
             rest = list(members[first_walk + 1:])
         if any(plan.segments[i].length > 0 for i in rest):
             a0 = groups[-1][3] if groups else -math.inf
@@ -197,14 +200,10 @@ def failed_piece(pieces, lines, row, max_heading_error: float = MAX_HEADING_ERRO
     on_line = [q for q, p in enumerate(pieces) if p.line == j]
     if not on_line:  # passed every line, touching on the very last half cycle: the last piece
         return len(pieces) - 1
-    (x0, y0), (x1, y1) = lines[j].start, lines[j].end
-    length = math.hypot(x1 - x0, y1 - y0)
-    a = ((row["end_x_m"] - x0) * (x1 - x0) + (row["end_y_m"] - y0) * (y1 - y0)) / length if length > 0 else 0.0
-    first = pieces[on_line[0]]
-    if first.kind == "turn":
-        theta = row["end_theta_rad"] if "end_theta_rad" in row.index else math.nan
-        off = abs(math.remainder(theta - math.atan2(y1 - y0, x1 - x0), 2 * math.pi))
-        if a <= 0 or not off <= max_heading_error:
+    a = _along(lines[j], row["end_x_m"], row["end_y_m"])
+    if pieces[on_line[0]].kind == "turn":
+        off = abs(math.remainder(row["end_theta_rad"] - lines[j].heading, 2 * math.pi))
+        if a <= 0 or off > max_heading_error:
             return on_line[0]
     for q in on_line:
         if pieces[q].kind != "turn" and a <= pieces[q].along[1]:
@@ -303,8 +302,9 @@ class Validation:
         """Every plan's pieces (:attr:`PlanCheck.pieces`) as one table, in the columns of
         :func:`rdkbook.results.study_summary` (``predicted_p``, ``success_rate``, ``success_low``,
         ``success_high``, ``runs`` = the runs that reached the piece) plus ``example``, ``plan``,
-        ``line``, ``kind``, ``controller``, ``terrain``, ``clearance_m``, ``length_m`` and ``passed``.
-        ``at_risk``: only pieces that promised less than 0.999 or lost a run."""
+        ``line``, ``kind``, ``controller``, ``terrain``, ``clearance_m``, ``length_m``, ``passed`` and
+        ``verdict`` (:attr:`PieceCheck.verdict`).  ``at_risk``: only pieces that promised less than
+        :data:`AT_RISK_P` or lost a run."""
         import pandas as pd
 
         rows = []
@@ -313,7 +313,7 @@ class Validation:
                 continue
             for q in c.pieces:
                 p = q.piece
-                if at_risk and p.p_predicted >= 0.999 and q.passed == q.entered:
+                if at_risk and p.p_predicted >= AT_RISK_P and q.passed == q.entered:
                     continue
                 rows.append({"example": c.example, "plan": c.label, "line": p.line, "kind": p.kind,
                              "controller": p.controller, "terrain": p.terrain, "clearance_m": p.clearance_m,
