@@ -17,7 +17,7 @@ import numpy as np
 import pandas as pd
 
 __all__ = ["WallGap", "wall_gaps", "gap_of", "calibration_table", "TurnEstimate", "turn_beyond_theta_max",
-           "corner_overshoot"]
+           "corner_overshoot", "turn_stray"]
 
 
 @dataclass(frozen=True)
@@ -174,3 +174,63 @@ def corner_overshoot(run_ups: Sequence[float] = (1.0, 0.78), controller: str = "
             worst.append(float(lateral_deviation(df["cross_track_m"].to_numpy()[i0:], h[i0:]).max()))
         out[float(run_up)] = float(np.mean(worst))
     return out
+
+
+def turn_stray(trials, max_heading_error: float | None = None) -> pd.DataFrame:
+    """How far the robot's centre strays from the corner while it turns there (§III-C, §IV-C).
+
+    The planner checks a turn in place at the corner itself (the sweep of the footprint turning
+    about the corner point, :func:`rdkbook.lattice.swept_kernel`) and prices it ``P = 1``.  For every
+    ``corner`` run of a trial table this takes the rows from the corner (the first logged row: the
+    end of the line before it) to the end of the turn (:func:`rdkbook.success.turn_end`), finds the
+    one farthest from the corner and splits that displacement into its parts along and across the
+    line the robot arrived on (taken as the robot's heading on the corner's row).
+
+    Parameters
+    ----------
+    trials : pandas.DataFrame
+        A trial table with ``corner`` runs (:mod:`rdkbook.trials`).
+    max_heading_error : float, optional
+        ``θ_max`` [rad] that ends the turn (default the controllers' 15°).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per ``(controller, terrain)``: ``runs`` (corner runs whose turn ended),
+        ``stray_m`` (median largest distance from the corner), ``stray_q90_m`` (its 90th
+        percentile), ``along_m`` and ``across_m`` (medians of that displacement's parts along and
+        across the arriving line).
+
+    Raises
+    ------
+    ValueError
+        The table has no ``corner`` runs.
+    """
+    from .success import MAX_HEADING_ERROR, turn_end
+    from .trials import validate_trials
+
+    theta_max = MAX_HEADING_ERROR if max_heading_error is None else float(max_heading_error)
+    df = validate_trials(trials)
+    corner = df[df["protocol"] == "corner"] if "protocol" in df else df.iloc[0:0]
+    if corner.empty:
+        raise ValueError("the trial table has no corner runs (protocol = corner) to measure turns on")
+    rows = []
+    for (controller, terrain), group in corner.groupby(["controller", "terrain"], sort=False):
+        stray, along, across = [], [], []
+        for _, run in group.groupby("run", sort=False):
+            end = turn_end(run["heading_error_rad"].to_numpy(), theta_max)
+            if end is None:
+                continue
+            x = run["along_m"].to_numpy()[:end + 1]
+            y = run["cross_track_m"].to_numpy()[:end + 1]
+            far = int(np.argmax(np.hypot(x, y)))
+            # the robot's heading at the corner, in the new line's frame, stands for the arriving line's
+            phi = float(run["heading_error_rad"].iloc[0])
+            stray.append(math.hypot(x[far], y[far]))
+            along.append(abs(x[far] * math.cos(phi) + y[far] * math.sin(phi)))
+            across.append(abs(-x[far] * math.sin(phi) + y[far] * math.cos(phi)))
+        if stray:
+            rows.append({"controller": controller, "terrain": terrain, "runs": len(stray),
+                         "stray_m": float(np.median(stray)), "stray_q90_m": float(np.quantile(stray, 0.9)),
+                         "along_m": float(np.median(along)), "across_m": float(np.median(across))})
+    return pd.DataFrame(rows, columns=["controller", "terrain", "runs", "stray_m", "stray_q90_m", "along_m", "across_m"])

@@ -291,7 +291,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     path = resolve_map(args.map)
     m = load_map(path)
     model = load_success_model(args.success) if args.success is not None else load_success_model(DEFAULT_SUCCESS)
-    params = LatticeParams(charge_turns=not args.free_turns,
+    params = LatticeParams(charge_turns=not args.free_turns, turn_margin=args.turn_margin,
                            **({"turn_rate": args.turn_rate} if args.turn_rate is not None else {}))
     budget = _time_budget(args.time_budget)
     t0 = time.perf_counter()
@@ -542,6 +542,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--turn-rate", type=_positive, default=None,
                    help="yaw rate of turning in place [rad/s] (default: the simulated RDK's)")
     p.add_argument("--free-turns", action="store_true", help="turns in place cost nothing, as in the paper")
+    p.add_argument("--turn-margin", type=_non_negative, default=0.0,
+                   help="clearance [m] a turn in place keeps around its sweep (default 0: the sweep at the corner)")
     p.add_argument("--terrain-order", type=_names, default=None,
                    help="terrains smoothest first, e.g. carpet,grass,gravel: which one a segment touching "
                         "several is on (default: from the success table's data)")

@@ -397,6 +397,16 @@ class LatticeParams:
     max_corner : int
         Largest corner, in heading indices (2: 45°, the largest corner the corner trials
         characterise; a larger change of heading takes two corners an exit apart).
+    turn_margin : float
+        Clearance [m] a turn in place keeps around its sweep: the sweep is that of the footprint
+        grown by this much on every side.  0 (default): the paper's check of the sweep at the
+        corner itself.  The robot does not turn exactly on the corner: in the shipped corner trials
+        its centre strays a median 7–13 cm from it between the end of the line before and the end
+        of the turn (:func:`rdkbook.analysis.turn_stray`; on carpet nearly all of it along the line
+        it arrived on, set by the gait phase it arrives in), while the planner prices the turn
+        ``P = 1``.  A margin keeps plans from turning where such a stray would touch: Example 1's
+        turns at gap 1's mouth, 2.5 cm from the wall, pass 28–54 % of the runs that reach them
+        (``rdkbook validate --pieces``).
     turn_overhead : float
         Extra time [s] per corner: the controller decides only at half-cycle instants, so a turn in
         place ends up to one half cycle (0.5 s for the Table I turn gait) after the heading error
@@ -410,6 +420,7 @@ class LatticeParams:
     exit_length: float = 0.5
     max_corner: int = 2
     turn_overhead: float = 0.25
+    turn_margin: float = 0.0
 
     def __post_init__(self) -> None:
         steps = tuple(self.steps)
@@ -423,6 +434,10 @@ class LatticeParams:
             raise ValueError(f"max_heading_error={self.max_heading_error!r} rad must lie in [0, π/2)")
         if not (math.isfinite(self.exit_length) and self.exit_length > 0):
             raise ValueError(f"exit_length={self.exit_length!r} m must be a positive number")
+        if not (isinstance(self.turn_margin, (int, float, np.integer, np.floating))
+                and not isinstance(self.turn_margin, bool) and math.isfinite(self.turn_margin)
+                and self.turn_margin >= 0):
+            raise ValueError(f"turn_margin={self.turn_margin!r} m must be a distance ≥ 0")
         if not (math.isfinite(self.turn_overhead) and self.turn_overhead >= 0):
             raise ValueError(f"turn_overhead={self.turn_overhead!r} s must be a number ≥ 0")
         if not (isinstance(self.max_corner, (int, np.integer)) and 1 <= self.max_corner <= N_HEADINGS // 2):
@@ -448,6 +463,13 @@ class LatticeParams:
         """Steps of heading ``k`` closest to :attr:`exit_length` (at least one)."""
         vx, vy = HEADING_VECTORS[k]
         return max(1, int(round(self.exit_length / (math.hypot(vx, vy) * resolution))))
+
+    def turning_footprint(self, footprint: "Footprint") -> "Footprint":
+        """The outline whose sweep a turn in place must keep clear: ``footprint`` grown by
+        :attr:`turn_margin` on every side (``footprint`` itself when the margin is 0)."""
+        if self.turn_margin == 0:
+            return footprint
+        return Footprint(footprint.length + 2 * self.turn_margin, footprint.width + 2 * self.turn_margin)
 
     def corner_time(self, turn: np.ndarray) -> np.ndarray:
         """``max(0, |Δθ| − θ_max) / ω`` [s], plus :attr:`turn_overhead` when it turns at all: what
@@ -653,7 +675,7 @@ def build_lattice(m: Map, footprint: Footprint = RDK_FOOTPRINT, params: LatticeP
     cell_id = np.arange(n_cells, dtype=np.int32).reshape(ny, nx)
     obstacle = m.obstacle.astype(np.uint8)
     # the area swept turning between k and k + 1 (the same both ways)
-    sweep_up = [_dilate_max(obstacle, swept_kernel(footprint, HEADING_ANGLES[k], HEADING_ANGLES[(k + 1) % N_HEADINGS],
+    sweep_up = [_dilate_max(obstacle, swept_kernel(params.turning_footprint(footprint), HEADING_ANGLES[k], HEADING_ANGLES[(k + 1) % N_HEADINGS],
                                               m.resolution), 1).astype(bool) for k in range(N_HEADINGS)]
     exits: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
 

@@ -329,7 +329,7 @@ def build_lazy_lattice(m: Map, footprint: Footprint = RDK_FOOTPRINT, params: Lat
     obstacle = m.obstacle.astype(np.uint8)
     sweep = np.zeros((ny, nx), dtype=np.uint16)
     for k in range(N_HEADINGS):
-        kernel = swept_kernel(footprint, HEADING_ANGLES[k], HEADING_ANGLES[(k + 1) % N_HEADINGS], m.resolution)
+        kernel = swept_kernel(params.turning_footprint(footprint), HEADING_ANGLES[k], HEADING_ANGLES[(k + 1) % N_HEADINGS], m.resolution)
         sweep |= _dilate_max(obstacle, kernel, 1).astype(np.uint16) << k
     report(4)
 

@@ -72,3 +72,58 @@ def test_turn_beyond_theta_max_counts_only_the_part_beyond_theta_max():
     assert len(gentle.corners) == 1 and gentle.seconds == 0.0
     with pytest.raises(ValueError, match="turn_rate"):
         turn_beyond_theta_max(plan, 0.26, 0.0)
+
+
+def _corner_run(points, heading_errors, run=38, controller="slow", terrain="carpet"):
+    """A corner run in the trial schema: the new line along +x from the origin (the corner)."""
+    rows = []
+    for i, ((x, y), h) in enumerate(zip(points, heading_errors)):
+        rows.append({"run": run, "controller": controller, "terrain": terrain, "time_s": 0.5 * i, "x_m": x,
+                     "y_m": y, "theta_rad": h, "along_m": x, "cross_track_m": y, "heading_error_rad": h,
+                     "protocol": "corner"})
+    return rows
+
+
+def test_turn_stray_splits_the_farthest_displacement_along_and_across_the_arriving_line():
+    from rdkbook.analysis import turn_stray
+
+    up = math.radians(45.0)
+    # arrives at 45°, overshoots 10 cm along that line, then 3 cm sideways of it, turns to 10°;
+    # the rows after the end of the turn (heading within θ_max) do not count, however far they go
+    u, w = (math.cos(up), math.sin(up)), (-math.sin(up), math.cos(up))
+    over = (0.10 * u[0], 0.10 * u[1])
+    side = (over[0] + 0.03 * w[0], over[1] + 0.03 * w[1])
+    rows = _corner_run([(0, 0), over, side, side, (1.0, 0.4)], [up, up, math.radians(30), math.radians(10), 0.0])
+    # a second run on rocks strays only across the line it arrived on
+    rows += _corner_run([(0, 0), (0.05 * w[0], 0.05 * w[1]), (0.05 * w[0], 0.05 * w[1])],
+                        [up, up, math.radians(5)], run=39, terrain="rocky")
+    out = turn_stray(pd.DataFrame(rows)).set_index("terrain")
+    assert out.loc["carpet", "runs"] == 1
+    assert out.loc["carpet", "stray_m"] == pytest.approx(math.hypot(0.10, 0.03))
+    assert out.loc["carpet", "along_m"] == pytest.approx(0.10)
+    assert out.loc["carpet", "across_m"] == pytest.approx(0.03)
+    assert out.loc["rocky", "along_m"] == pytest.approx(0.0, abs=1e-12)
+    assert out.loc["rocky", "across_m"] == pytest.approx(0.05)
+
+
+def test_turn_stray_of_the_shipped_trials():
+    """The numbers LatticeParams.turn_margin's documentation quotes: a median 7–13 cm, along the
+    arriving line on carpet."""
+    from rdkbook.analysis import turn_stray
+    from rdkbook.trials import read_trials
+
+    out = turn_stray(read_trials())
+    assert (out["runs"] == 38).all() and len(out) == 12
+    assert out["stray_m"].min() > 0.06 and out["stray_m"].max() < 0.135
+    carpet = out[out["terrain"] == "carpet"]
+    assert (carpet["along_m"] > 3 * carpet["across_m"]).all()
+
+
+def test_turn_stray_needs_corner_runs():
+    from rdkbook.analysis import turn_stray
+
+    rows = _corner_run([(0, 0), (0.1, 0)], [0.0, 0.0])
+    for r in rows:
+        r["protocol"] = "steady"
+    with pytest.raises(ValueError, match="no corner runs"):
+        turn_stray(pd.DataFrame(rows))

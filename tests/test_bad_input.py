@@ -106,6 +106,8 @@ CASES: list[tuple[str, list[str], str]] = [
     ("turn-rate-zero", plan("--turn-rate", "0"), "argument --turn-rate: '0' must be a number > 0"),
     ("turn-rate-negative", plan("--turn-rate", "-1"), "argument --turn-rate: '-1' must be a number > 0"),
     ("margin-negative", plan("--margin", "-0.1"), "argument --margin: '-0.1' must be a number ≥ 0"),
+    ("turn-margin-negative", plan("--turn-margin", "-0.05"), "argument --turn-margin: '-0.05' must be a number ≥ 0"),
+    ("turn-margin-nan", plan("--turn-margin", "nan"), "argument --turn-margin: 'nan'"),
     ("eps-below-one", plan("--eps", "0.5"), "eps=0.5 must be a finite number ≥ 1"),
     ("eps-step-zero", plan("--eps-step", "0"), "argument --eps-step: '0' must be a number > 0"),
     ("time-budget-zero", plan("--time-budget", "0"), "argument --time-budget: '0' must be a number > 0"),

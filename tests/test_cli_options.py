@@ -176,3 +176,25 @@ def test_success_and_characterize_write_into_the_current_directory(tmp_path, mon
     assert main(["success", "--trials", str(tmp_path / "trials.csv")]) == 2
     assert "shipped data, which no command overwrites by default" in capsys.readouterr().err
     assert _data_digest() == before
+
+
+def test_plan_turn_margin_reaches_the_lattice(tmp_path, capsys):
+    """--turn-margin is LatticeParams(turn_margin=…): Example 1's fastest plan turns at gap 1's mouth,
+    2.5 cm from the wall; with turns kept 5 cm clear of their sweep it is the Python API's other plan."""
+    from rdkbook.examples import example_1
+    from rdkbook.maps import save_map
+
+    ex = example_1()
+    save_map(ex.map, tmp_path / "ex1.map")
+    argv = ["plan", "--map", str(tmp_path / "ex1.map"), "--start", "0.475,0.725,45", "--goal", "3.525,0.725,-45",
+            "--mu", "0", "--json"]
+    assert main(argv) == 0
+    bare = json.loads(capsys.readouterr().out)
+    assert main([*argv, "--turn-margin", "0.05"]) == 0
+    out, err = capsys.readouterr()
+    kept = json.loads(out)
+    assert err == ""
+    expected = Planner(ex.map, ex.footprint, load_success_model(), LatticeParams(turn_margin=0.05)).plan(
+        ex.start, ex.goal, 0.0)
+    assert kept["cost"] == pytest.approx(expected.cost) and len(kept["segments"]) == len(expected.segments)
+    assert kept["cost"] > bare["cost"]      # the tight turn was the fastest way

@@ -32,7 +32,8 @@ from strategies import small_maps
 
 MODEL = synthetic_model()
 PARAMS = {"charged": LatticeParams(), "free": LatticeParams(charge_turns=False),
-          "short exits": LatticeParams(exit_length=0.12, max_corner=8)}
+          "short exits": LatticeParams(exit_length=0.12, max_corner=8),
+          "turn margin": LatticeParams(turn_margin=0.05), "free, turn margin": LatticeParams(charge_turns=False, turn_margin=0.1)}
 
 
 def assert_same_edges(m: Map, footprint: Footprint, params: LatticeParams, mus=(0.0, 3.0)) -> None:

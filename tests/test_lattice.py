@@ -411,3 +411,53 @@ def test_model_must_cover_the_map_terrains():
 def test_bad_lattice_params(kwargs, word):
     with pytest.raises(ValueError, match=word):
         LatticeParams(**kwargs)
+
+
+def test_a_turn_margin_keeps_turns_that_far_from_obstacles():
+    """With ``turn_margin`` a turn in place exists exactly when the footprint grown by the margin on
+    every side sweeps clear (brute force on sampled turns); the turns it removes are turns that the
+    bare footprint could make, next to an obstacle."""
+    m = example_map()
+    margin = 0.05
+    bare = build_lattice(m, RDK_FOOTPRINT, LatticeParams(charge_turns=False))
+    kept = build_lattice(m, RDK_FOOTPRINT, LatticeParams(charge_turns=False, turn_margin=margin), cspace=bare.cspace)
+    grown = Footprint(RDK_FOOTPRINT.length + 2 * margin, RDK_FOOTPRINT.width + 2 * margin)
+    assert LatticeParams(turn_margin=margin).turning_footprint(RDK_FOOTPRINT) == grown
+    obstacles = list(zip(*np.nonzero(m.obstacle)))
+
+    def sweep_hits(row, col, k0, k1):
+        x, y = m.centre(row, col)
+        a0 = HEADING_ANGLES[k0]
+        delta = (HEADING_ANGLES[k1] - a0 + math.pi) % (2 * math.pi) - math.pi
+        for theta in a0 + delta * np.linspace(0, 1, 33):
+            corners = grown.corners(x, y, theta)
+            if corners.min() < 0 or corners.max() > 4.0:
+                return True
+            if any(overlaps(grown, x, y, theta, r, c, 0.05) for r, c in obstacles
+                   if abs(r - row) < 9 and abs(c - col) < 9):
+                return True
+        return False
+
+    def left_turns(lat):
+        left = lat.primitive == len(lat.params.steps)  # the turn to k + 1
+        has = np.zeros(lat.n_states, dtype=bool)
+        has[np.repeat(np.arange(lat.n_states), np.diff(lat.indptr))[left]] = True
+        return has.reshape(lat.cspace.collision.shape)
+
+    with_bare, with_margin = left_turns(bare), left_turns(kept)
+    assert not np.any(with_margin & ~with_bare)          # a margin only removes turns
+    removed = np.argwhere(with_bare & ~with_margin)
+    assert len(removed) > 100
+    rng = np.random.default_rng(3)
+    for k, row, col in removed[rng.choice(len(removed), size=12, replace=False)]:
+        assert sweep_hits(row, col, k, (k + 1) % 16)
+    # kept turns close to an obstacle: the grown outline still sweeps clear
+    near = np.argwhere(with_margin & (bare.cspace.clearance < 0.15))
+    for k, row, col in near[rng.choice(len(near), size=12, replace=False)]:
+        assert not sweep_hits(row, col, k, (k + 1) % 16)
+
+
+@pytest.mark.parametrize("margin", [-0.01, float("nan"), float("inf"), True])
+def test_bad_turn_margin(margin):
+    with pytest.raises(ValueError, match="turn_margin"):
+        LatticeParams(turn_margin=margin)
