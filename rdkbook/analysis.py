@@ -17,7 +17,7 @@ import numpy as np
 import pandas as pd
 
 __all__ = ["WallGap", "wall_gaps", "gap_of", "calibration_table", "TurnEstimate", "turn_beyond_theta_max",
-           "corner_overshoot", "turn_stray"]
+           "corner_overshoot", "turn_stray", "corner_side"]
 
 
 @dataclass(frozen=True)
@@ -234,3 +234,63 @@ def turn_stray(trials, max_heading_error: float | None = None) -> pd.DataFrame:
                          "stray_m": float(np.median(stray)), "stray_q90_m": float(np.quantile(stray, 0.9)),
                          "along_m": float(np.median(along)), "across_m": float(np.median(across))})
     return pd.DataFrame(rows, columns=["controller", "terrain", "runs", "stray_m", "stray_q90_m", "along_m", "across_m"])
+
+
+def corner_side(trials, length: float = 0.5, footprint=None, max_heading_error: float | None = None) -> pd.DataFrame:
+    """Which way a corner pushes the robot: to the outside of the turn (§III-C, §IV-B).
+
+    The hybrid controller stops turning in place when the heading error falls to ``θ_max``, so the
+    robot walks off a corner still yawed towards the line it came from and drifts to the turn's
+    outside until the line controller pulls it back.  The planner's clearance ``δ`` is symmetric
+    (the nearest collision on either side), so an exit that is narrow only on the inside of its turn
+    is priced as if the corner pushed that way too.
+
+    For every ``corner`` run this scores the first ``length`` metres after the turn
+    (:func:`rdkbook.success.turn_end`) as the corner table does, on ``e′``
+    (:func:`rdkbook.success.lateral_deviation`), and reads the side of the largest ``e′`` from the
+    sign of ``e`` there.  The turn's outside is the side the robot arrived from: the sign of the
+    heading error on the corner's row (the first logged row).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per ``(controller, terrain)``: ``runs``, ``outside`` (fraction of runs whose
+        largest ``e′`` lies on the turn's outside), ``e_outside_m`` and ``e_inside_m`` (medians of
+        the largest cross-track error towards each side, 0 for a run that never went that way).
+
+    Raises
+    ------
+    ValueError
+        ``length`` is not a positive distance, or the table has no ``corner`` runs.
+    """
+    from .success import MAX_HEADING_ERROR, lateral_deviation, turn_end
+    from .trials import validate_trials
+
+    if not (isinstance(length, (int, float)) and math.isfinite(length) and length > 0):
+        raise ValueError(f"length={length!r} m must be a positive distance")
+    theta_max = MAX_HEADING_ERROR if max_heading_error is None else float(max_heading_error)
+    df = validate_trials(trials)
+    corner = df[df["protocol"] == "corner"]
+    if corner.empty:
+        raise ValueError("the trial table has no corner runs (protocol = corner) to measure corners on")
+    rows = []
+    for (controller, terrain), group in corner.groupby(["controller", "terrain"], sort=False):
+        outside, towards, away = [], [], []
+        for _, run in group.groupby("run", sort=False):
+            heading = run["heading_error_rad"].to_numpy()
+            start = turn_end(heading, theta_max)
+            side = math.copysign(1.0, heading[0])
+            if start is None or heading[0] == 0:
+                continue
+            progress = np.maximum.accumulate(run["along_m"].to_numpy()[start:])
+            inside = progress <= progress[0] + length
+            e = side * run["cross_track_m"].to_numpy()[start:][inside]   # > 0: towards the outside
+            dev = lateral_deviation(e, heading[start:][inside], footprint)
+            outside.append(bool(e[int(np.argmax(dev))] > 0))
+            towards.append(max(0.0, float(e.max())))
+            away.append(max(0.0, float(-e.min())))
+        if outside:
+            rows.append({"controller": controller, "terrain": terrain, "runs": len(outside),
+                         "outside": float(np.mean(outside)), "e_outside_m": float(np.median(towards)),
+                         "e_inside_m": float(np.median(away))})
+    return pd.DataFrame(rows, columns=["controller", "terrain", "runs", "outside", "e_outside_m", "e_inside_m"])

@@ -127,3 +127,47 @@ def test_turn_stray_needs_corner_runs():
         r["protocol"] = "steady"
     with pytest.raises(ValueError, match="no corner runs"):
         turn_stray(pd.DataFrame(rows))
+
+
+def test_corner_side_reads_the_outside_of_the_turn_from_where_the_robot_came_from():
+    from rdkbook.analysis import corner_side
+
+    up, t = math.radians(45.0), math.radians(10.0)
+    # run 38 arrives from the left (+45°, a right turn): it drifts 8 cm left, the outside
+    rows = _corner_run([(0, 0), (0, 0), (0.2, 0.08), (0.4, 0.03), (0.7, 0.0)], [up, t, t, 0.0, 0.0])
+    # run 39 arrives from the right (−45°, a left turn): 5 cm right is its outside, 1 cm left its inside
+    rows += _corner_run([(0, 0), (0, 0), (0.2, -0.05), (0.4, 0.01), (0.7, 0.0)], [-up, -t, -t, 0.0, 0.0], run=39)
+    # run 40 arrives from the left but is pushed 10 cm right: its largest e′ is on the inside
+    rows += _corner_run([(0, 0), (0, 0), (0.2, -0.10), (0.7, 0.0)], [up, t, 0.0, 0.0], run=40)
+    out = corner_side(pd.DataFrame(rows)).iloc[0]
+    assert out["runs"] == 3
+    assert out["outside"] == pytest.approx(2 / 3)
+    assert out["e_outside_m"] == pytest.approx(0.05)          # median of 0.08, 0.05 and 0
+    assert out["e_inside_m"] == pytest.approx(0.01)           # median of 0, 0.01 and 0.10
+    # scored over the first 0.1 m only, run 38 has not drifted yet: the sample at 0.2 m is beyond it
+    short = corner_side(pd.DataFrame(rows), length=0.1).iloc[0]
+    assert short["e_outside_m"] == 0.0
+
+
+def test_corner_side_of_the_shipped_trials():
+    """After a corner the robot drifts to the turn's outside: on carpet nearly always, and the
+    median run never crosses to the inside (the numbers notebook 04 shows)."""
+    from rdkbook.analysis import corner_side
+    from rdkbook.trials import read_trials
+
+    out = corner_side(read_trials()).set_index(["controller", "terrain"])
+    assert (out["runs"] == 38).all()
+    for controller in ("slow", "fast"):
+        assert out.loc[(controller, "carpet"), "outside"] > 0.9
+        assert out.loc[(controller, "carpet"), "e_inside_m"] == 0.0
+        assert out.loc[(controller, "carpet"), "e_outside_m"] > 0.05
+    assert (out["outside"] > 0.5).sum() >= 11
+
+
+@pytest.mark.parametrize("length", [0, -0.5, float("nan")])
+def test_corner_side_bad_length(length):
+    from rdkbook.analysis import corner_side
+    from rdkbook.trials import read_trials
+
+    with pytest.raises(ValueError, match="length"):
+        corner_side(read_trials(), length=length)
