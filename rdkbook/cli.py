@@ -371,15 +371,20 @@ def _print_pieces(v) -> None:
     print()
     print("Piece by piece — turn: arriving at a corner and turning in place (priced P = 1); exit: the segment after "
           "it (post-corner table); straight: the rest of the line (steady table). Of the runs that reached a piece, "
-          "how many passed it:")
+          "how many passed it. An exit's 'in'/'out': its smallest sideways clearance on the inside and the outside "
+          "of its turn (a corner pushes the robot outwards; δ is the nearest collision in any direction):")
     print(f"{'example':<10} {'plan':>6} {'line':>4} {'piece':>8} {'controller':>13} {'terrain':>8} {'δ [m]':>6} "
-          f"{'l [m]':>6} {'P planned':>9} {'passed':>9} {'executed':>8} {'95 % interval':>15}")
+          f"{'in':>5} {'out':>5} {'l [m]':>6} {'P planned':>9} {'passed':>9} {'executed':>8} {'95 % interval':>15}")
     frame = v.pieces_frame()
+
+    def side(value: float) -> str:
+        return f"{value:>5.2f}" if math.isfinite(value) else f"{'—':>5}"
+
     for r in frame.itertuples():
         executed = f"{r.success_rate:.3f}" if r.runs else "—"
         print(f"{r.example:<10} {r.plan:>6} {r.line:>4} {r.kind:>8} {r.controller:>13} {r.terrain:>8} "
-              f"{r.clearance_m:>6.3f} {r.length_m:>6.2f} {r.predicted_p:>9.3f} {f'{r.passed}/{r.runs}':>9} "
-              f"{executed:>8} {f'[{r.success_low:.3f}, {r.success_high:.3f}]':>15}")
+              f"{r.clearance_m:>6.3f} {side(r.inside_m)} {side(r.outside_m)} {r.length_m:>6.2f} {r.predicted_p:>9.3f} "
+              f"{f'{r.passed}/{r.runs}':>9} {executed:>8} {f'[{r.success_low:.3f}, {r.success_high:.3f}]':>15}")
     reached = frame[frame.runs > 0]
     if len(reached):
         w = reached.loc[(reached.predicted_p - reached.success_rate).abs().idxmax()]

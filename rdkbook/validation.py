@@ -29,6 +29,7 @@ import numpy as np
 from .success import MAX_HEADING_ERROR
 
 __all__ = ["PlanCheck", "PieceCheck", "Piece", "PIECE_KINDS", "AT_RISK_P", "plan_pieces", "failed_piece", "piece_checks",
+           "sideways_clearance",
            "clearance_along", "Validation", "validate", "validation_json", "rough_length", "TARGETS"]
 
 #: The issue's targets: optimism allowance over the interval's top, mean and largest |ΔP|, and the
@@ -83,6 +84,12 @@ class Piece:
         The controller (a turn: the turn-in-place gait's name), and the roughest terrain of its segments.
     clearance_m, length_m : float
         The smallest clearance δ of its segments and its walked length (a turn: 0).
+    inside_m, outside_m : float
+        An exit's smallest **sideways** clearance [m] on the inside and on the outside of its turn
+        (:func:`sideways_clearance`; NaN for other pieces, for a corner the plan starts with, or when no
+        configuration space was given).
+        A corner pushes the robot to the outside (:func:`rdkbook.analysis.corner_side`), while the
+        planner's ``δ`` is the nearest collision in any direction and on either side.
     """
 
     line: int
@@ -94,18 +101,23 @@ class Piece:
     terrain: str
     clearance_m: float
     length_m: float
+    inside_m: float = math.nan
+    outside_m: float = math.nan
 
 
-def plan_pieces(plan, terrains=None) -> tuple[Piece, ...]:
+def plan_pieces(plan, terrains=None, cspace=None) -> tuple[Piece, ...]:
     """The turn, exit and straight pieces of a plan, in the order the robot meets them (see :class:`Piece`).
 
     ``terrains``: the map's terrains, smoothest first (to name the roughest of a piece); default the
-    order in which the plan's segments name them.
+    order in which the plan's segments name them.  ``cspace``: the configuration space the plan was
+    made on (:func:`rdkbook.lattice.configuration_space`); with it, each exit gets its sideways
+    clearances on the inside and the outside of its turn (:attr:`Piece.inside_m`, :attr:`Piece.outside_m`).
     """
     from .execute import plan_lines
 
     out: list[Piece] = []
-    for j, (line, members) in enumerate(plan_lines(plan)):
+    lines = plan_lines(plan)
+    for j, (line, members) in enumerate(lines):
         first_walk = next((n for n, i in enumerate(members) if plan.segments[i].length > 0), None)
         if first_walk is None:  # plan_lines attaches turns in place to a walked segment
             continue
@@ -128,10 +140,48 @@ def plan_pieces(plan, terrains=None) -> tuple[Piece, ...]:
             moving = [s for s in segs if s.length > 0] or segs
             names = [s.terrain for s in moving]
             order = list(terrains) if terrains is not None else list(dict.fromkeys(names))
+            sides = (math.nan, math.nan)
+            if kind == "exit" and cspace is not None and j > 0:
+                sides = _exit_sides(cspace, plan.segments[idx[0]], lines[j - 1][0].heading, line.heading)
             out.append(Piece(j, kind, idx, (a0, a1), float(math.prod(s.p for s in segs)), moving[0].controller,
                              max(names, key=order.index), float(min(s.clearance for s in moving)),
-                             float(sum(s.length for s in segs))))
+                             float(sum(s.length for s in segs)), *sides))
     return tuple(out)
+
+
+def sideways_clearance(cspace, x: float, y: float, heading: float, side: int, reach: float = 0.6,
+                       step: float = 0.005) -> float:
+    """How far [m] the robot at ``(x, y)`` and the lattice heading nearest ``heading`` can be pushed
+    sideways — to its left (``side = 1``) or right (``side = −1``), perpendicular to the heading —
+    before it collides (or leaves the map): the corridor's half-width on that side, the quantity
+    ``e′`` is compared with (§IV-B).  Scanned in ``step`` increments up to ``reach``.
+    """
+    from .lattice import HEADING_ANGLES, nearest_heading
+
+    if side not in (1, -1):
+        raise ValueError(f"side={side!r} must be 1 (left) or -1 (right)")
+    k = nearest_heading(heading)
+    theta = float(HEADING_ANGLES[k])
+    nx, ny = -math.sin(theta) * side, math.cos(theta) * side
+    m = cspace.map
+    for t in np.arange(0.0, reach, step):
+        px, py = x + t * nx, y + t * ny
+        if not (0 <= px < m.width and 0 <= py < m.height):
+            return float(t)
+        row, col = m.cell(px, py)
+        if cspace.collision[k, row, col]:
+            return float(t)
+    return float(reach)
+
+
+def _exit_sides(cspace, segment, arriving: float, leaving: float, samples: int = 11) -> tuple[float, float]:
+    """``(inside, outside)``: an exit segment's smallest sideways clearance on each side of its turn.
+    The outside is the side the robot arrives from (left when it turns right)."""
+    outside = 1 if math.remainder(arriving - leaving, 2 * math.pi) > 0 else -1
+    points = [(segment.start[0] + t * (segment.end[0] - segment.start[0]),
+               segment.start[1] + t * (segment.end[1] - segment.start[1])) for t in np.linspace(0.0, 1.0, samples)]
+    return (min(sideways_clearance(cspace, x, y, leaving, -outside) for x, y in points),
+            min(sideways_clearance(cspace, x, y, leaving, outside) for x, y in points))
 
 
 def clearance_along(cspace, segment, samples: int = 11) -> np.ndarray:
@@ -178,8 +228,8 @@ class PieceCheck:
     def to_dict(self) -> dict:
         p = self.piece
         return {"line": p.line, "kind": p.kind, "segments": list(p.segments), "controller": p.controller,
-                "terrain": p.terrain, "clearance_m": p.clearance_m, "length_m": p.length_m,
-                "p_predicted": p.p_predicted, "entered": self.entered, "passed": self.passed,
+                "terrain": p.terrain, "clearance_m": p.clearance_m, "inside_m": p.inside_m,
+                "outside_m": p.outside_m, "length_m": p.length_m, "p_predicted": p.p_predicted, "entered": self.entered, "passed": self.passed,
                 "p_executed": self.p_executed, "p_executed_ci": list(self.p_executed_ci), "verdict": self.verdict}
 
 
@@ -211,17 +261,17 @@ def failed_piece(pieces, lines, row, max_heading_error: float = MAX_HEADING_ERRO
     return on_line[-1]
 
 
-def piece_checks(plan, executions, terrains=None, confidence: float = 0.95) -> tuple[PieceCheck, ...]:
-    """Each piece of ``plan`` (:func:`plan_pieces`) against the executions of it: ``executions`` is
-    its rows of an execution table (:func:`rdkbook.results.execution_study`, with
-    ``lines_completed`` and the end pose)."""
+def piece_checks(plan, executions, terrains=None, confidence: float = 0.95, cspace=None) -> tuple[PieceCheck, ...]:
+    """Each piece of ``plan`` (:func:`plan_pieces`, with ``cspace`` for the exits' sideways
+    clearances) against the executions of it: ``executions`` is its rows of an execution table
+    (:func:`rdkbook.results.execution_study`, with ``lines_completed`` and the end pose)."""
     from .execute import plan_segments
     from .success import clopper_pearson
 
     missing = {"success", "lines_completed", "end_x_m", "end_y_m", "end_theta_rad"} - set(executions.columns)
     if missing:
         raise ValueError(f"the execution table has no column(s) {', '.join(sorted(missing))}")
-    pieces = plan_pieces(plan, terrains)
+    pieces = plan_pieces(plan, terrains, cspace)
     lines = plan_segments(plan)
     failed = [failed_piece(pieces, lines, row) for _, row in executions.iterrows()]
     out = []
@@ -302,7 +352,8 @@ class Validation:
         """Every plan's pieces (:attr:`PlanCheck.pieces`) as one table, in the columns of
         :func:`rdkbook.results.study_summary` (``predicted_p``, ``success_rate``, ``success_low``,
         ``success_high``, ``runs`` = the runs that reached the piece) plus ``example``, ``plan``,
-        ``line``, ``kind``, ``controller``, ``terrain``, ``clearance_m``, ``length_m``, ``passed`` and
+        ``line``, ``kind``, ``controller``, ``terrain``, ``clearance_m``, ``inside_m``, ``outside_m``
+        (an exit's sideways clearances, :attr:`Piece.inside_m`), ``length_m``, ``passed`` and
         ``verdict`` (:attr:`PieceCheck.verdict`).  ``at_risk``: only pieces that promised less than
         :data:`AT_RISK_P` or lost a run."""
         import pandas as pd
@@ -317,11 +368,11 @@ class Validation:
                     continue
                 rows.append({"example": c.example, "plan": c.label, "line": p.line, "kind": p.kind,
                              "controller": p.controller, "terrain": p.terrain, "clearance_m": p.clearance_m,
-                             "length_m": p.length_m, "predicted_p": p.p_predicted, "passed": q.passed,
+                             "inside_m": p.inside_m, "outside_m": p.outside_m, "length_m": p.length_m, "predicted_p": p.p_predicted, "passed": q.passed,
                              "runs": q.entered, "success_rate": q.p_executed, "success_low": q.p_executed_ci[0],
                              "success_high": q.p_executed_ci[1], "verdict": q.verdict})
         return pd.DataFrame(rows, columns=["example", "plan", "line", "kind", "controller", "terrain", "clearance_m",
-                                           "length_m", "predicted_p", "passed", "runs", "success_rate",
+                                           "inside_m", "outside_m", "length_m", "predicted_p", "passed", "runs", "success_rate",
                                            "success_low", "success_high", "verdict"])
 
     def frame(self, example: str | None = None):
@@ -344,13 +395,16 @@ def _checks(plans, indices, labels, table) -> list[PlanCheck]:
 
     summary = study_summary(table)
     out = []
+    from .lattice import configuration_space
+
     ex = plans.example
     smoothest = ex.world.terrains[0]
+    cspace = configuration_space(ex.map, ex.footprint)  # the planner's (ex.map is buffered where it plans with one)
     for i, label in zip(indices, labels):
         row = summary.loc[i + 1]
         plan = plans.plans[i]
         rough = rough_length(plan, smoothest)
-        pieces = piece_checks(plan, table[table["plan"] == i + 1], ex.world.terrains)
+        pieces = piece_checks(plan, table[table["plan"] == i + 1], ex.world.terrains, cspace=cspace)
         out.append(PlanCheck(ex.name, label, float(plans.mus[i]), int(row["runs"]), float(plan.p_success),
                              float(row["success_rate"]), (float(row["success_low"]), float(row["success_high"])),
                              float(plan.time), float(row["executed_time_s"]),

@@ -411,7 +411,14 @@ def test_the_shipped_pieces_agree_with_their_plans(validation_json):
         for a, b in zip(pieces, pieces[1:]):
             assert b["entered"] == a["passed"]
         assert {"line", "kind", "controller", "terrain", "clearance_m", "length_m", "p_predicted", "entered",
-                "passed", "p_executed", "p_executed_ci"} <= set(pieces[0])
+                "passed", "p_executed", "p_executed_ci", "inside_m", "outside_m"} <= set(pieces[0])
+        for p, line_before in ((p, any(q["line"] < p["line"] for q in pieces)) for p in pieces):
+            if p["kind"] == "exit" and line_before:
+                # sideways, the corridor is at least as wide as the nearest collision in any direction,
+                # up to the half cell by which δ's grid convention differs from a scan to the boundary
+                assert p["inside_m"] >= p["clearance_m"] - 0.025 and p["outside_m"] >= p["clearance_m"] - 0.025
+            else:
+                assert p["inside_m"] is None and p["outside_m"] is None
 
 
 def test_validate_pieces_prints_every_piece_at_risk(capsys, monkeypatch):
@@ -429,9 +436,36 @@ def test_validate_pieces_prints_every_piece_at_risk(capsys, monkeypatch):
     assert rows and {r[3] for r in rows} == {"turn", "exit", "straight"}
     # every row: passed/reached, and the executed share is that fraction
     for r in rows:
-        passed, reached = map(int, r[9].split("/"))
-        if r[10] == "—":  # no run reached it
+        passed, reached = map(int, r[11].split("/"))
+        if r[12] == "—":  # no run reached it
             assert reached == 0
             continue
-        assert 0 <= passed <= reached and float(r[10]) == pytest.approx(passed / reached, abs=5e-4)
+        assert 0 <= passed <= reached and float(r[12]) == pytest.approx(passed / reached, abs=5e-4)
+        # an exit after a corner shows its sideways clearances on both sides of its turn; other pieces do not
+        assert (r[7] == "—") == (r[8] == "—")
+        if r[3] != "exit":
+            assert r[7] == "—"
+    assert any(r[3] == "exit" and r[7] != "—" for r in rows)
     assert table[-1].startswith("largest piece |ΔP|: example_")
+
+
+def test_sideways_clearance_is_the_corridor_half_width_on_each_side():
+    """A point robot on a 2 × 1 m map with a wall from y = 0.6 m: 0.275 m to its left at heading 0,
+    0.325 m (the map's edge) to its right; turned to heading π its left is the edge."""
+    from rdkbook.lattice import POINT, configuration_space
+    from rdkbook.validation import _exit_sides, sideways_clearance
+
+    m = map_from_boxes(2.0, 1.0, 0.05, ("carpet",), [(0.0, 2.0, 0.6, 0.65)], [])
+    cs = configuration_space(m, POINT)
+    assert sideways_clearance(cs, 1.025, 0.325, 0.0, 1) == pytest.approx(0.275, abs=0.0051)
+    assert sideways_clearance(cs, 1.025, 0.325, 0.0, -1) == pytest.approx(0.325, abs=0.0051)
+    assert sideways_clearance(cs, 1.025, 0.325, math.pi, 1) == pytest.approx(0.325, abs=0.0051)
+    assert sideways_clearance(cs, 1.025, 0.925, 0.0, 1, reach=0.3) == pytest.approx(0.075, abs=0.0051)
+    assert sideways_clearance(cs, 1.025, 0.325, 0.0, 1, reach=0.1) == pytest.approx(0.1)   # nothing within reach
+    with pytest.raises(ValueError, match="side"):
+        sideways_clearance(cs, 1.025, 0.325, 0.0, 0)
+    # an exit along +x after a right turn (arriving at +45°): its outside is the left, towards the wall
+    exit_segment = dataclasses.make_dataclass("S", ["start", "end"])((0.525, 0.325, 0.0), (1.025, 0.325, 0.0))
+    inside, outside = _exit_sides(cs, exit_segment, math.radians(45.0), 0.0)
+    assert (inside, outside) == (pytest.approx(0.325, abs=0.0051), pytest.approx(0.275, abs=0.0051))
+    assert _exit_sides(cs, exit_segment, math.radians(-45.0), 0.0) == (outside, inside)
