@@ -176,6 +176,25 @@ def corner_overshoot(run_ups: Sequence[float] = (1.0, 0.78), controller: str = "
     return out
 
 
+def _theta_max(max_heading_error: float | None) -> float:
+    """``θ_max`` [rad]: the controllers' 15° unless given."""
+    from .success import MAX_HEADING_ERROR
+
+    return MAX_HEADING_ERROR if max_heading_error is None else float(max_heading_error)
+
+
+def _corner_runs(trials, what: str):
+    """The ``corner`` runs of a trial table (validated), grouped by ``(controller, terrain)``;
+    ``ValueError`` when there are none to measure ``what`` on."""
+    from .trials import validate_trials
+
+    df = validate_trials(trials)
+    corner = df[df["protocol"] == "corner"]
+    if corner.empty:
+        raise ValueError(f"the trial table has no corner runs (protocol = corner) to measure {what} on")
+    return corner.groupby(["controller", "terrain"], sort=False)
+
+
 def turn_stray(trials, max_heading_error: float | None = None) -> pd.DataFrame:
     """How far the robot's centre strays from the corner while it turns there (§III-C, §IV-C).
 
@@ -206,16 +225,11 @@ def turn_stray(trials, max_heading_error: float | None = None) -> pd.DataFrame:
     ValueError
         The table has no ``corner`` runs.
     """
-    from .success import MAX_HEADING_ERROR, turn_end
-    from .trials import validate_trials
+    from .success import turn_end
 
-    theta_max = MAX_HEADING_ERROR if max_heading_error is None else float(max_heading_error)
-    df = validate_trials(trials)
-    corner = df[df["protocol"] == "corner"] if "protocol" in df else df.iloc[0:0]
-    if corner.empty:
-        raise ValueError("the trial table has no corner runs (protocol = corner) to measure turns on")
+    theta_max = _theta_max(max_heading_error)
     rows = []
-    for (controller, terrain), group in corner.groupby(["controller", "terrain"], sort=False):
+    for (controller, terrain), group in _corner_runs(trials, "turns"):
         stray, along, across = [], [], []
         for _, run in group.groupby("run", sort=False):
             end = turn_end(run["heading_error_rad"].to_numpy(), theta_max)
@@ -263,25 +277,20 @@ def corner_side(trials, length: float = 0.5, footprint=None, max_heading_error: 
     ValueError
         ``length`` is not a positive distance, or the table has no ``corner`` runs.
     """
-    from .success import MAX_HEADING_ERROR, lateral_deviation, turn_end
-    from .trials import validate_trials
+    from .success import lateral_deviation, turn_end
 
     if not (isinstance(length, (int, float)) and math.isfinite(length) and length > 0):
         raise ValueError(f"length={length!r} m must be a positive distance")
-    theta_max = MAX_HEADING_ERROR if max_heading_error is None else float(max_heading_error)
-    df = validate_trials(trials)
-    corner = df[df["protocol"] == "corner"]
-    if corner.empty:
-        raise ValueError("the trial table has no corner runs (protocol = corner) to measure corners on")
+    theta_max = _theta_max(max_heading_error)
     rows = []
-    for (controller, terrain), group in corner.groupby(["controller", "terrain"], sort=False):
+    for (controller, terrain), group in _corner_runs(trials, "corners"):
         outside, towards, away = [], [], []
         for _, run in group.groupby("run", sort=False):
             heading = run["heading_error_rad"].to_numpy()
             start = turn_end(heading, theta_max)
-            side = math.copysign(1.0, heading[0])
             if start is None or heading[0] == 0:
                 continue
+            side = math.copysign(1.0, heading[0])
             progress = np.maximum.accumulate(run["along_m"].to_numpy()[start:])
             inside = progress <= progress[0] + length
             e = side * run["cross_track_m"].to_numpy()[start:][inside]   # > 0: towards the outside

@@ -6,7 +6,7 @@ import os
 import tempfile
 from pathlib import Path
 
-__all__ = ["write_atomic", "write_csv_atomic", "read_text_file", "check_csv_delimiter", "data_line_numbers", "plain"]
+__all__ = ["write_atomic", "write_csv_atomic", "as_written", "read_text_file", "check_csv_delimiter", "data_line_numbers", "plain"]
 
 
 def write_atomic(path: str | Path, write) -> Path:
@@ -45,6 +45,20 @@ def write_csv_atomic(df, path: str | Path, float_format: str) -> Path:
             df.to_csv(fh, index=False, float_format=float_format, lineterminator="\n")
 
     return write_atomic(path, write)
+
+
+def as_written(df, float_format: str, dtype=None):
+    """``df`` as :func:`write_csv_atomic` would store it and ``pandas.read_csv`` read it back (the
+    same rounding and types), without touching a file: a study computed in memory then prints the
+    same numbers as its cached table."""
+    import io
+
+    import pandas as pd
+
+    buffer = io.StringIO()
+    df.to_csv(buffer, index=False, float_format=float_format, lineterminator="\n")
+    buffer.seek(0)
+    return pd.read_csv(buffer, dtype=dtype)
 
 
 def read_text_file(path: str | Path, what: str = "file") -> str:

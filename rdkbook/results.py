@@ -22,7 +22,7 @@ import pandas as pd
 
 from .examples import Example, distinct_plans, sweep, turning_time, walking_time
 from .execute import monte_carlo
-from .io import write_csv_atomic
+from .io import as_written, write_csv_atomic
 from .paths import data_dir
 from .planner import Plan
 from .success import clopper_pearson
@@ -205,13 +205,7 @@ def execution_study(
     if write:
         write_csv_atomic(table, path, "%.6g")
         return pd.read_csv(path, dtype={"study_key": str})  # the same types whether computed now or read from the cache
-    # the same types as a table read back from CSV
-    import io
-
-    buffer = io.StringIO()
-    table.to_csv(buffer, index=False, float_format="%.6g")
-    buffer.seek(0)
-    return pd.read_csv(buffer, dtype={"study_key": str})
+    return as_written(table, "%.6g", dtype={"study_key": str})  # the same types as a table read back from CSV
 
 
 def study_summary(table: pd.DataFrame, confidence: float = 0.95) -> pd.DataFrame:

@@ -119,11 +119,8 @@ def turn_rate_study(rates=(0.2, 0.6, 1.2), *, runs: int = 100, seed: int = 0, tr
 
         write_csv_atomic(table, path, "%.6g")
         return pd.read_csv(path, dtype={"study_key": str})
-    # the same numbers as the table read back from the cache (6 significant digits), so a notebook
-    # prints the same whether the study was cached or recomputed
-    import io
+    # the same numbers as the table read back from the cache, so a notebook prints the same whether the
+    # study was cached or recomputed
+    from .io import as_written
 
-    buffer = io.StringIO()
-    table.to_csv(buffer, index=False, float_format="%.6g")
-    buffer.seek(0)
-    return pd.read_csv(buffer, dtype={"study_key": str})
+    return as_written(table, "%.6g", dtype={"study_key": str})

@@ -174,12 +174,17 @@ def sideways_clearance(cspace, x: float, y: float, heading: float, side: int, re
     return float(reach)
 
 
+def _points_along(segment, samples: int) -> list[tuple[float, float]]:
+    """``samples`` evenly spaced points from a plan segment's start to its end."""
+    (x0, y0), (x1, y1) = segment.start[:2], segment.end[:2]
+    return [(x0 + t * (x1 - x0), y0 + t * (y1 - y0)) for t in np.linspace(0.0, 1.0, samples)]
+
+
 def _exit_sides(cspace, segment, arriving: float, leaving: float, samples: int = 11) -> tuple[float, float]:
     """``(inside, outside)``: an exit segment's smallest sideways clearance on each side of its turn.
     The outside is the side the robot arrives from (left when it turns right)."""
     outside = 1 if math.remainder(arriving - leaving, 2 * math.pi) > 0 else -1
-    points = [(segment.start[0] + t * (segment.end[0] - segment.start[0]),
-               segment.start[1] + t * (segment.end[1] - segment.start[1])) for t in np.linspace(0.0, 1.0, samples)]
+    points = _points_along(segment, samples)
     return (min(sideways_clearance(cspace, x, y, leaving, -outside) for x, y in points),
             min(sideways_clearance(cspace, x, y, leaving, outside) for x, y in points))
 
@@ -191,14 +196,8 @@ def clearance_along(cspace, segment, samples: int = 11) -> np.ndarray:
     from .lattice import nearest_heading
 
     k = nearest_heading(segment.end[2])
-    m = cspace.map
-    out = []
-    for t in np.linspace(0.0, 1.0, samples):
-        x = segment.start[0] + t * (segment.end[0] - segment.start[0])
-        y = segment.start[1] + t * (segment.end[1] - segment.start[1])
-        row, col = m.cell(x, y)
-        out.append(float(cspace.clearance[k, row, col]))
-    return np.array(out)
+    cells = [cspace.map.cell(x, y) for x, y in _points_along(segment, samples)]
+    return np.array([float(cspace.clearance[k, row, col]) for row, col in cells])
 
 
 @dataclass(frozen=True)
@@ -229,8 +228,8 @@ class PieceCheck:
         p = self.piece
         return {"line": p.line, "kind": p.kind, "segments": list(p.segments), "controller": p.controller,
                 "terrain": p.terrain, "clearance_m": p.clearance_m, "inside_m": p.inside_m,
-                "outside_m": p.outside_m, "length_m": p.length_m, "p_predicted": p.p_predicted, "entered": self.entered, "passed": self.passed,
-                "p_executed": self.p_executed, "p_executed_ci": list(self.p_executed_ci), "verdict": self.verdict}
+                "outside_m": p.outside_m, "length_m": p.length_m, "p_predicted": p.p_predicted,
+                "entered": self.entered, "passed": self.passed, "p_executed": self.p_executed, "p_executed_ci": list(self.p_executed_ci), "verdict": self.verdict}
 
 
 def failed_piece(pieces, lines, row, max_heading_error: float = MAX_HEADING_ERROR) -> int | None:
@@ -368,12 +367,13 @@ class Validation:
                     continue
                 rows.append({"example": c.example, "plan": c.label, "line": p.line, "kind": p.kind,
                              "controller": p.controller, "terrain": p.terrain, "clearance_m": p.clearance_m,
-                             "inside_m": p.inside_m, "outside_m": p.outside_m, "length_m": p.length_m, "predicted_p": p.p_predicted, "passed": q.passed,
+                             "inside_m": p.inside_m, "outside_m": p.outside_m, "length_m": p.length_m,
+                             "predicted_p": p.p_predicted, "passed": q.passed,
                              "runs": q.entered, "success_rate": q.p_executed, "success_low": q.p_executed_ci[0],
                              "success_high": q.p_executed_ci[1], "verdict": q.verdict})
         return pd.DataFrame(rows, columns=["example", "plan", "line", "kind", "controller", "terrain", "clearance_m",
-                                           "inside_m", "outside_m", "length_m", "predicted_p", "passed", "runs", "success_rate",
-                                           "success_low", "success_high", "verdict"])
+                                           "inside_m", "outside_m", "length_m", "predicted_p", "passed", "runs",
+                                           "success_rate", "success_low", "success_high", "verdict"])
 
     def frame(self, example: str | None = None):
         """The checks as a table indexed by label, in the columns of
@@ -391,12 +391,11 @@ class Validation:
 
 
 def _checks(plans, indices, labels, table) -> list[PlanCheck]:
+    from .lattice import configuration_space
     from .results import study_summary
 
     summary = study_summary(table)
     out = []
-    from .lattice import configuration_space
-
     ex = plans.example
     smoothest = ex.world.terrains[0]
     cspace = configuration_space(ex.map, ex.footprint)  # the planner's (ex.map is buffered where it plans with one)

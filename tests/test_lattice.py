@@ -257,6 +257,31 @@ def test_straight_edges_match_brute_force(m, footprint):
         assert got[key][1:3] == pytest.approx(value[1:3])
 
 
+def _sweep_hits(m: Map, footprint: Footprint, row: int, col: int, k0: int, k1: int, near: int) -> bool:
+    """Brute force: does ``footprint`` turning in place in cell ``(row, col)`` from heading ``k0`` to
+    ``k1`` (33 sampled angles) leave the map or overlap an obstacle cell within ``near`` cells?"""
+    x, y = m.centre(row, col)
+    obstacles = list(zip(*np.nonzero(m.obstacle)))
+    a0 = HEADING_ANGLES[k0]
+    delta = (HEADING_ANGLES[k1] - a0 + math.pi) % (2 * math.pi) - math.pi
+    for theta in a0 + delta * np.linspace(0, 1, 33):
+        corners = footprint.corners(x, y, theta)
+        if corners.min() < 0 or corners[:, 0].max() > m.width or corners[:, 1].max() > m.height:
+            return True
+        if any(overlaps(footprint, x, y, theta, r, c, m.resolution) for r, c in obstacles
+               if abs(r - row) < near and abs(c - col) < near):
+            return True
+    return False
+
+
+def _left_turns(lat) -> np.ndarray:
+    """``(16, ny, nx)``: the states with a turn in place to heading ``k + 1`` (free-turn lattice)."""
+    left = lat.primitive == len(lat.params.steps)
+    has = np.zeros(lat.n_states, dtype=bool)
+    has[np.repeat(np.arange(lat.n_states), np.diff(lat.indptr))[left]] = True
+    return has.reshape(lat.cspace.collision.shape)
+
+
 def test_turn_edges():
     """The paper's free turns in place (the ablation lattice)."""
     m = example_map()
@@ -272,25 +297,10 @@ def test_turn_edges():
     angles = lat.class_turn[lat.edge_class[turns]]
     assert set(np.round(np.degrees(angles), 3)) == {18.435, 26.565}
     # turns between two free states: allowed exactly when the rotating footprint stays clear
-    obstacles = list(zip(*np.nonzero(m.obstacle)))
-
     def sweep_hits(row, col, k0, k1):
-        x, y = m.centre(row, col)
-        a0 = HEADING_ANGLES[k0]
-        delta = (HEADING_ANGLES[k1] - a0 + math.pi) % (2 * math.pi) - math.pi
-        for theta in a0 + delta * np.linspace(0, 1, 33):
-            corners = RDK_FOOTPRINT.corners(x, y, theta)
-            if corners.min() < 0 or corners.max() > 4.0:
-                return True
-            if any(overlaps(RDK_FOOTPRINT, x, y, theta, r, c, 0.05) for r, c in obstacles
-                   if abs(r - row) < 8 and abs(c - col) < 8):
-                return True
-        return False
+        return _sweep_hits(m, RDK_FOOTPRINT, row, col, k0, k1, near=8)
 
-    left = lat.primitive == len(lat.params.steps)             # the turn to k + 1
-    has_left = np.zeros(lat.n_states, dtype=bool)
-    has_left[np.repeat(np.arange(lat.n_states), np.diff(lat.indptr))[left]] = True
-    has_left = has_left.reshape(cs.collision.shape)
+    has_left = _left_turns(lat)
     both_free = ~cs.collision & ~np.roll(cs.collision, -1, axis=0)
     rng = np.random.default_rng(0)
     blocked = np.argwhere(both_free & ~has_left)
@@ -423,28 +433,10 @@ def test_a_turn_margin_keeps_turns_that_far_from_obstacles():
     kept = build_lattice(m, RDK_FOOTPRINT, LatticeParams(charge_turns=False, turn_margin=margin), cspace=bare.cspace)
     grown = Footprint(RDK_FOOTPRINT.length + 2 * margin, RDK_FOOTPRINT.width + 2 * margin)
     assert LatticeParams(turn_margin=margin).turning_footprint(RDK_FOOTPRINT) == grown
-    obstacles = list(zip(*np.nonzero(m.obstacle)))
-
     def sweep_hits(row, col, k0, k1):
-        x, y = m.centre(row, col)
-        a0 = HEADING_ANGLES[k0]
-        delta = (HEADING_ANGLES[k1] - a0 + math.pi) % (2 * math.pi) - math.pi
-        for theta in a0 + delta * np.linspace(0, 1, 33):
-            corners = grown.corners(x, y, theta)
-            if corners.min() < 0 or corners.max() > 4.0:
-                return True
-            if any(overlaps(grown, x, y, theta, r, c, 0.05) for r, c in obstacles
-                   if abs(r - row) < 9 and abs(c - col) < 9):
-                return True
-        return False
+        return _sweep_hits(m, grown, row, col, k0, k1, near=9)
 
-    def left_turns(lat):
-        left = lat.primitive == len(lat.params.steps)  # the turn to k + 1
-        has = np.zeros(lat.n_states, dtype=bool)
-        has[np.repeat(np.arange(lat.n_states), np.diff(lat.indptr))[left]] = True
-        return has.reshape(lat.cspace.collision.shape)
-
-    with_bare, with_margin = left_turns(bare), left_turns(kept)
+    with_bare, with_margin = _left_turns(bare), _left_turns(kept)
     assert not np.any(with_margin & ~with_bare)          # a margin only removes turns
     removed = np.argwhere(with_bare & ~with_margin)
     assert len(removed) > 100
