@@ -152,9 +152,9 @@ def corner_overshoot(run_ups: Sequence[float] = (1.0, 0.78), controller: str = "
     controller meeting a ``length``-metre line at ``heading_offset``, the turn in place, the line with
     ``controller``), runs ``38 … 38 + runs − 1`` of ``seed``, scored from the end of the turn.  The
     controller decides only at half-cycle instants, so the distance walked from rest sets the gait phase
-    the robot reaches the corner in, and with it how far it overshoots; ``land_on_corners`` lets the
-    follower mix slow and fast steps to stop on the corner instead
-    (:func:`rdkbook.controller.landing_step`).
+    the robot reaches the corner in, and with it how far it overshoots; ``land_on_corners`` (off
+    here, to show the effect; on in the shipped trials and executions) lets the follower mix slow
+    and fast steps to stop on the corner instead (:func:`rdkbook.controller.landing_step`).
     """
     from .success import lateral_deviation, turn_end
     from .trials import TrialSpec, run_trial

@@ -428,7 +428,7 @@ def follow_segments(
     localisation_sigma: float = 0.0,
     pose_rng: np.random.Generator | None = None,
     stop_on_contact: bool = True,
-    land_on_corners: bool = False,
+    land_on_corners: bool = True,
 ) -> PlanRun:
     """Follow a plan: segment after segment, each with its own controller, turning in place at
     corners (the hybrid law turns whenever the heading error exceeds ``θ_max``).  Each segment
@@ -447,11 +447,12 @@ def follow_segments(
         End the run at the first touch of an obstacle (the run has failed).
     land_on_corners : bool
         Mix the walking controllers' steps over the last half cycles before a corner to stop on it
-        (:func:`landing_step`) instead of within half a step of it.  Off by default, and off for the
-        shipped trials and executions: it takes the gait phase out of a corner (slow/carpet, 45°:
-        the deviation after the corner no longer depends on the distance walked to it), but with
-        the post-corner table measured that way the present corner model turns Example 1's most
-        pessimistic plan into an optimistic one (``rdkbook.analysis.corner_overshoot``, README).
+        (:func:`landing_step`) instead of within half a step of it.  On by default, in the shipped
+        trials and executions alike: it takes the gait phase out of a corner.  Without it, how far
+        the robot overshoots a corner depends on the distance walked to it (slow/carpet, 45°:
+        P(largest e′ over the 0.5 m exit < 0.125 m) swings between 0.50 and 0.98 with the run-up,
+        period one half step), which no success table indexed by clearance can price
+        (``rdkbook.analysis.corner_overshoot``).  ``False`` is the ablation.
     """
     table = CONTROLLERS if controllers is None else controllers
     for segment in segments:

@@ -93,12 +93,10 @@ PROTOCOLS: tuple[str, ...] = ("steady", "corner", "rest")
 #: Length [m] of the run-up before the measured line of a ``steady`` run.
 RUN_UP = 1.0
 #: The controller decides only at half-cycle instants, so how far the robot overshoots a corner
-#: depends on the gait phase it arrives in, which the distance walked from rest sets.  The corner
-#: runs all walk ``RUN_UP`` = 1 m, and from exactly 1 m the phase is an unlucky one (slow/carpet,
-#: 45°: over a third more deviation over the next metre than from 0.78 m, ``tests/test_trials.py``):
-#: the corner table is on the safe side for a plan whose corners come after other distances.
-#: (``TrialSpec.land_on_corners`` lets the follower land on the corner instead; not used for the
-#: shipped tables, see :func:`rdkbook.controller.follow_segments`.)
+#: would depend on the gait phase it arrives in, which the distance walked from rest sets.  The
+#: follower therefore lands on corners (``TrialSpec.land_on_corners``, on by default, as in plan
+#: executions: :func:`rdkbook.controller.follow_segments`), and the corner runs' ``RUN_UP`` = 1 m
+#: stands for any distance (``tests/test_trials.py``).
 #: Initial heading offsets [rad] of the ``corner`` runs, used in turn (run r takes entry r mod 4).
 CORNER_OFFSETS: tuple[float, ...] = (math.radians(22.5), -math.radians(22.5), math.radians(45.0), -math.radians(45.0))
 
@@ -117,7 +115,7 @@ class TrialSpec:
     localisation_sigma: float = 0.0
     turn_gait: "GaitParams | None" = None
     run_up: float | None = None
-    land_on_corners: bool = False
+    land_on_corners: bool = True
 
 
 def _run_seed(seed: int, controller: str, terrain: str, run: int) -> np.random.SeedSequence:

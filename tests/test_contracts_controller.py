@@ -102,8 +102,9 @@ def decision_progress(ctrl: LineController, n: int) -> list[float]:
 
 @pytest.mark.parametrize("ctrl", [SLOW_CONTROLLER, FAST_CONTROLLER], ids=lambda c: c.name)
 def test_follower_ends_a_segment_half_a_step_before_its_corner(ctrl):
-    """follow_segments ends a segment at the first decision instant within ½ v tc/2 of its end, so
-    that the overshoot of one step is centred on the corner (noiseless, exact to the decision)."""
+    """Walking one gait (``land_on_corners=False``, the ablation), follow_segments ends a segment at
+    the first decision instant within ½ v tc/2 of its end, so that the overshoot of one step is
+    centred on the corner (noiseless, exact to the decision)."""
     k = 6
     half_step = 0.5 * ctrl.speed * ctrl.walk_gait.period / 2
     along = decision_progress(ctrl, k + 2)
@@ -113,7 +114,7 @@ def test_follower_ends_a_segment_half_a_step_before_its_corner(ctrl):
         corner = along[k] + frac * half_step
         plan = [Segment((0.0, 0.0), (corner, 0.0), ctrl.name), Segment((corner, 0.0), (corner + 0.3, 0.03), ctrl.name)]
         robot = Hexapod(np.random.default_rng(0), noise=False)
-        run = follow_segments(robot, plan)
+        run = follow_segments(robot, plan, land_on_corners=False)
         first = run.segments[0]
         assert first.completed
         assert first.half_cycles == ends_at, f"corner {frac} half steps ahead of decision {k}"

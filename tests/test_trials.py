@@ -133,10 +133,10 @@ def test_characterize_bad_input(capsys):
 
 
 def test_the_gait_phase_at_a_corner_and_landing_on_it():
-    """Walking one gait, the distance walked from rest sets the gait phase at the corner, and from
-    the corner runs' 1 m it is an unlucky one (data/TRIALS.md: the shipped corner table is on the safe
-    side); landing on the corner (the follower mixes slow and fast steps, opt-in) makes the 1 m run-up
-    stand for any distance."""
+    """Walking one gait (the ablation, ``land_on_corners=False``), the distance walked from rest sets
+    the gait phase at the corner, and from the corner runs' 1 m it is an unlucky one; landing on the
+    corner (the follower mixes slow and fast steps; the default of trials and executions) makes the
+    1 m run-up stand for any distance."""
     from rdkbook.analysis import corner_overshoot
     from rdkbook.trials import TrialSpec, run_trial
 
