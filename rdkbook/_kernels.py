@@ -13,11 +13,14 @@ The lattice tuple ``lat`` holds, in this order::
                                      (min d² and max terrain index over its supercover; 0: blocked)
     exit          int32 (ny, nx, 16) the same over a whole exit segment of heading k (corners only)
     sweep         uint16 (ny, nx)    bit k: turning between k and k + 1 in this cell collides
+    turn          int32 (ny, nx, 16) turning between k and k + 1 in this cell: ``d² << 3 | terrain``
+                                     (the smaller d² of the two headings; corners only)
     shape         int64 (16, n_prim) cost-table row of primitive i at heading k
     d2_rank       int32 (max d² + 1,) cost-table column of a clearance d²
     charge        bool               corners (True) or free turns (False)
 
-and the cost table ``cost[shape, terrain, d2 rank]`` is eq. 9 for one μ.  The per-cell arrays are
+and the cost table ``cost[shape, terrain, d2 rank]`` is eq. 9 for one μ; its last row is not a
+shape but the risk term ``−μ log P`` of a corner's turn in place, by terrain and clearance.  The per-cell arrays are
 cell-major (the 16 headings of a cell share a cache line): an expansion reads a few lines, not a
 few dozen.
 """
@@ -39,7 +42,7 @@ DONE, PAUSED, GROW = 0, 1, 2
 def expand(s, lat, cost, out_t, out_c):
     """Write the successors of state ``s`` and their costs to ``out_t``/``out_c`` in primitive order
     (straight segments by length, then the turns/corners in ``dks`` order); return how many."""
-    vx, vy, steps, dks, exit_n, step, exit, sweep, shape, d2_rank, charge = lat
+    vx, vy, steps, dks, exit_n, step, exit, sweep, turn, shape, d2_rank, charge = lat
     ny = step.shape[0]
     nx = step.shape[1]
     ncell = ny * nx
@@ -74,16 +77,14 @@ def expand(s, lat, cost, out_t, out_c):
         d = dks[q]
         k1 = (k + d + N_HEADINGS) % N_HEADINGS
         blocked = False
-        if d > 0:
-            for h in range(d):
-                if (bits >> ((k + h) % N_HEADINGS)) & 1:
-                    blocked = True
-                    break
-        else:
-            for h in range(-d):
-                if (bits >> ((k - h - 1 + N_HEADINGS) % N_HEADINGS)) & 1:
-                    blocked = True
-                    break
+        tcode = np.int32(2147483647)
+        for h in range(d if d > 0 else -d):
+            pair = (k + h) % N_HEADINGS if d > 0 else (k - h - 1 + N_HEADINGS) % N_HEADINGS
+            if (bits >> pair) & 1:
+                blocked = True
+                break
+            if charge:
+                tcode = min(tcode, turn[r, c, pair])
         if blocked:
             continue
         if charge:
@@ -92,7 +93,8 @@ def expand(s, lat, cost, out_t, out_c):
                 continue
             m = exit_n[k1]
             out_t[n] = (k1 * ny + r + m * vy[k1]) * nx + c + m * vx[k1]
-            out_c[n] = cost[shape[k, n_steps + q], code & 7, d2_rank[code >> 3]]
+            out_c[n] = (cost[shape[k, n_steps + q], code & 7, d2_rank[code >> 3]]
+                        + cost[cost.shape[0] - 1, tcode & 7, d2_rank[tcode >> 3]])
         else:
             out_t[n] = (k1 * ny + r) * nx + c
             out_c[n] = cost[shape[k, n_steps + q], 0, 0]
@@ -121,9 +123,21 @@ def expand_all(n_states, lat, cost, n_primitives):
 
 
 @njit(cache=True)
+def turn_code(lat, k, r, c, d):
+    """``d² << 3 | terrain`` of turning by ``d`` headings from ``k`` in cell ``(r, c)``: the
+    smallest ``d²`` over the headings turned through."""
+    turn = lat[8]
+    tcode = np.int32(2147483647)
+    for h in range(d if d > 0 else -d):
+        pair = (k + h) % N_HEADINGS if d > 0 else (k - h - 1 + N_HEADINGS) % N_HEADINGS
+        tcode = min(tcode, turn[r, c, pair])
+    return tcode
+
+
+@njit(cache=True)
 def edge_info(a, b, lat):
     """``(primitive, d², terrain)`` of the edge ``a → b`` (``(-1, 0, 0)`` if there is none)."""
-    vx, vy, steps, dks, exit_n, step, exit, sweep, shape, d2_rank, charge = lat
+    vx, vy, steps, dks, exit_n, step, exit, sweep, turn, shape, d2_rank, charge = lat
     ny = step.shape[0]
     nx = step.shape[1]
     ncell = ny * nx

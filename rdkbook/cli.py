@@ -369,7 +369,7 @@ def _cmd_validate(args: argparse.Namespace) -> int:
 def _print_pieces(v) -> None:
     """``rdkbook validate --pieces``: every piece at risk (:meth:`rdkbook.validation.Validation.pieces_frame`)."""
     print()
-    print("Piece by piece — turn: arriving at a corner and turning in place (priced P = 1); exit: the segment after "
+    print("Piece by piece — turn: arriving at a corner and turning in place (turn table); exit: the segment after "
           "it (post-corner table); straight: the rest of the line (steady table). Of the runs that reached a piece, "
           "how many passed it. An exit's 'in'/'out': its smallest sideways clearance on the inside and the outside "
           "of its turn (a corner pushes the robot outwards; δ is the nearest collision in any direction):")

@@ -45,9 +45,13 @@ Costs
 An edge's cost is eq. 9's ``J = t − μ log P(S̃)`` with the best controller (:func:`rdkbook.success.segment_costs`).
 Edges with the same length, terrain and clearance cost the same for every μ, so the lattice groups
 them into *cost classes* once; a new μ re-costs only the classes (a few thousand, vectorised) and the
-search looks each edge's cost up through its class (:func:`rdkbook.search.arastar_ids`).  A turn
-costs the time the turn-in-place gait needs (:data:`TURN_IN_PLACE_RATE`) or, as in the paper,
-nothing (``LatticeParams(charge_turns=False)``); it carries no risk term.
+search looks each edge's cost up through its class (:func:`rdkbook.search.arastar_ids`).  A corner's
+turn in place costs the time the turn-in-place gait needs beyond ``θ_max`` (:data:`TURN_IN_PLACE_RATE`)
+and its risk, ``−μ log P_turn(ρ, δ_turn)``: ``δ_turn`` is the nearest collision in any direction over
+every heading it turns through (the robot strays from the corner in any direction while it lands
+and turns) and ``P_turn`` the turn table of :class:`rdkbook.success.SuccessModel` (``corner``
+trials).  As in the paper (``LatticeParams(charge_turns=False)``, the ablation) a free turn costs
+nothing and carries no risk.
 """
 
 from __future__ import annotations
@@ -80,6 +84,7 @@ __all__ = [
     "ConfigurationSpace",
     "configuration_space",
     "clearance_of",
+    "corner_turn_log_p",
     "LatticeParams",
     "Lattice",
     "EdgeCosts",
@@ -400,13 +405,11 @@ class LatticeParams:
     turn_margin : float
         Clearance [m] a turn in place keeps around its sweep: the sweep is that of the footprint
         grown by this much on every side.  0 (default): the paper's check of the sweep at the
-        corner itself.  The robot does not turn exactly on the corner: in the shipped corner trials
-        its centre strays a median 7–13 cm from it between the end of the line before and the end
-        of the turn (:func:`rdkbook.analysis.turn_stray`; on carpet nearly all of it along the line
-        it arrived on, set by the gait phase it arrives in), while the planner prices the turn
-        ``P = 1``.  A margin keeps plans from turning where such a stray would touch: Example 1's
-        turns at gap 1's mouth, 2.5 cm from the wall, pass 28–54 % of the runs that reach them
-        (``rdkbook validate --pieces``).
+        corner itself.  The robot does not turn exactly on the corner (it strays a few centimetres
+        from it between the end of the line before and the end of the turn,
+        :func:`rdkbook.analysis.turn_stray`); the planner prices that risk
+        (:meth:`rdkbook.success.SuccessModel.turn_log_p`), and a margin forbids, on top of it,
+        the turns whose grown sweep would touch.
     turn_overhead : float
         Extra time [s] per corner: the controller decides only at half-cycle instants, so a turn in
         place ends up to one half cycle (0.5 s for the Table I turn gait) after the heading error
@@ -530,6 +533,9 @@ class Lattice:
         Terrain index (into ``map.terrains``) of a straight class or a corner's exit.
     class_kind : int8 array (n_classes,)
         :data:`STRAIGHT`, :data:`TURN` (a free turn in place) or :data:`CORNER`.
+    class_turn_clearance, class_turn_terrain : arrays (n_classes,)
+        A corner's turn in place: its clearance [m] (the nearest collision, in any direction, over
+        every heading it turns through) and the terrain index under it (0 for other classes).
     """
 
     cspace: ConfigurationSpace
@@ -543,10 +549,12 @@ class Lattice:
     class_terrain: np.ndarray
     class_turn: np.ndarray
     class_kind: np.ndarray
+    class_turn_clearance: np.ndarray
+    class_turn_terrain: np.ndarray
 
     def __post_init__(self) -> None:
         for name in ("indptr", "target", "primitive", "edge_class", "class_length", "class_clearance",
-                     "class_terrain", "class_turn", "class_kind"):
+                     "class_terrain", "class_turn", "class_kind", "class_turn_clearance", "class_turn_terrain"):
             getattr(self, name).flags.writeable = False
         # the search's containers, converted once (indexing numpy from Python is slow)
         object.__setattr__(self, "_lists", (self.indptr.tolist(), self.target.tolist(), self.edge_class.tolist()))
@@ -619,8 +627,10 @@ class Lattice:
             seg = segment_costs(model, mu, self.class_length[sel], terrains[self.class_terrain[sel]],
                                 self.class_clearance[sel], corner=is_corner)
             extra = self.params.corner_time(self.class_turn[sel]) if is_corner else 0.0
-            cost[sel], time[sel] = seg.cost + extra, seg.time + extra
-            log_p[sel], controller[sel] = seg.log_p, seg.controller
+            turn_log_p = corner_turn_log_p(model, terrains[self.class_turn_terrain[sel]],
+                                           self.class_turn_clearance[sel]) if is_corner else 0.0
+            cost[sel], time[sel] = seg.cost + extra - mu * turn_log_p, seg.time + extra
+            log_p[sel], controller[sel] = seg.log_p + turn_log_p, seg.controller
         time[turn] = np.abs(self.class_turn[turn]) / self.params.turn_rate
         cost[turn] = 0.0
         return EdgeCosts(check_mu(mu), cost, time, log_p, controller, cost.tolist())
@@ -628,6 +638,19 @@ class Lattice:
     def edge_costs(self, costs: EdgeCosts) -> np.ndarray:
         """The cost of every edge (``costs.cost`` gathered through the classes)."""
         return costs.cost[self.edge_class]
+
+
+def corner_turn_log_p(model: SuccessModel, terrain, clearance) -> np.ndarray:
+    """``log P`` of the turns in place of corners on terrains ``terrain`` (indices into
+    ``model.terrains``) with clearances ``clearance`` [m] (:meth:`SuccessModel.turn_log_p`)."""
+    terrain = np.asarray(terrain)
+    clearance = np.broadcast_to(np.asarray(clearance, dtype=float), terrain.shape)
+    out = np.zeros(terrain.shape)
+    for i, name in enumerate(model.terrains):
+        here = terrain == i
+        if here.any():
+            out[here] = model.turn_log_p(name, clearance[here])
+    return out
 
 
 def build_lattice(m: Map, footprint: Footprint = RDK_FOOTPRINT, params: LatticeParams = LatticeParams(),
@@ -666,6 +689,8 @@ def build_lattice(m: Map, footprint: Footprint = RDK_FOOTPRINT, params: LatticeP
     #   turn:     turn code · 3 + 1
     #   corner:   ((((d² · n_terrains + terrain) · n_lengths + length code) · n_turns + turn code) · 3 + 2
     key = np.zeros(shape, dtype=np.int64)
+    # and, for a corner, its turn in place's: d² · n_terrains + terrain (0 for other edges)
+    turn_key = np.zeros(shape, dtype=np.int64)
     vlen = [math.hypot(vx, vy) for vx, vy in HEADING_VECTORS]
     lengths = sorted({round(j * v, 12) for j in steps for v in vlen}
                      | {round(exit_n[k] * vlen[k], 12) for k in range(N_HEADINGS) if corners})
@@ -720,11 +745,16 @@ def build_lattice(m: Map, footprint: Footprint = RDK_FOOTPRINT, params: LatticeP
             lcode = _nearest(lengths, n * vlen[k1])
             base = (exit_d2.astype(np.int64) * n_terrains + exit_terr) * n_lengths + lcode
             key[k, :, :, i] = (base * n_turns + tcode) * 3 + 2
+            # the turn in place: the nearest collision over every heading turned through, the terrain under it
+            turn_d2 = np.minimum.reduce([cs.distance2[(k + sign * h) % N_HEADINGS] for h in range(abs(d) + 1)])
+            turn_key[k, :, :, i] = turn_d2.astype(np.int64) * n_terrains + cs.terrain[k]
 
     indptr = np.concatenate([[0], np.cumsum(valid.reshape(-1, n_prim).sum(axis=1))]).astype(np.int64)
     sel = valid.ravel()
     primitive = np.broadcast_to(np.arange(n_prim, dtype=np.int8), shape).ravel()[sel]
-    class_key, edge_class = np.unique(key.ravel()[sel], return_inverse=True)
+    turn_span = int(turn_key.max()) + 1
+    pair_key, edge_class = np.unique(key.ravel()[sel] * turn_span + turn_key.ravel()[sel], return_inverse=True)
+    class_key, class_turn_key = pair_key // turn_span, pair_key % turn_span
     kind = (class_key % 3).astype(np.int8)
     base = class_key // 3
     tcode = np.where(kind == TURN, base, np.where(kind == CORNER, base % max(n_turns, 1), 0))
@@ -746,6 +776,8 @@ def build_lattice(m: Map, footprint: Footprint = RDK_FOOTPRINT, params: LatticeP
         class_terrain=class_terrain,
         class_turn=class_turn,
         class_kind=kind,
+        class_turn_clearance=np.where(kind == CORNER, clearance_of(class_turn_key // n_terrains, m.resolution), 0.0),
+        class_turn_terrain=np.where(kind == CORNER, class_turn_key % n_terrains, 0).astype(np.int8),
     )
 
 

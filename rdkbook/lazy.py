@@ -49,6 +49,7 @@ from .lattice import (
     _turn_angle,
     clearance_of,
     configuration_space,
+    corner_turn_log_p,
     model_terrains,
     state_id,
     state_of,
@@ -64,10 +65,12 @@ __all__ = ["LazyLattice", "CostTable", "build_lazy_lattice"]
 
 @dataclass(frozen=True, eq=False)
 class CostTable:
-    """Eq. 9 for every edge shape, terrain and clearance at one μ (arrays ``(n_shapes, n_terrains, n_d2)``).
+    """Eq. 9 for every edge shape, terrain and clearance at one μ (arrays ``(n_shapes + 1, n_terrains, n_d2)``).
 
     ``cost``, ``time`` [s], ``log_p`` and ``controller`` (index into ``model.controllers``, −1 for a
-    turn) are those :meth:`rdkbook.lattice.Lattice.costs` gives the cost class of the same edge.
+    turn) are those :meth:`rdkbook.lattice.Lattice.costs` gives the cost class of the same edge, less
+    a corner's turn in place: the last row holds that, ``−μ log P_turn`` and ``log P_turn`` by the
+    terrain and clearance of the turn (time 0), which a corner's cost adds to its exit's row.
     """
 
     mu: float
@@ -95,6 +98,9 @@ class LazyLattice:
     exit_n : int64 array (16,)
     sweep : uint16 array (ny, nx)
         Bit ``k``: the turn between headings ``k`` and ``k + 1`` collides in this cell.
+    turn : int32 array (ny, nx, 16)
+        Turning between headings ``k`` and ``k + 1`` in this cell, packed ``d² << 3 | terrain``:
+        the smaller ``d²`` of the two headings and the terrain under the cell (corners only).
     shape : int64 array (16, n_primitives)
         The cost-table row of primitive ``i`` at heading ``k``.
     shape_kind, shape_length, shape_turn : arrays (n_shapes,)
@@ -115,6 +121,7 @@ class LazyLattice:
     exit: np.ndarray
     exit_n: np.ndarray
     sweep: np.ndarray
+    turn: np.ndarray
     shape: np.ndarray
     shape_kind: np.ndarray
     shape_length: np.ndarray
@@ -129,7 +136,7 @@ class LazyLattice:
         lat = (np.array([v[0] for v in HEADING_VECTORS], dtype=np.int64),
                np.array([v[1] for v in HEADING_VECTORS], dtype=np.int64),
                np.array(p.steps, dtype=np.int64), np.array(p.corner_turns, dtype=np.int64),
-               self.exit_n, self.step, self.exit, self.sweep,
+               self.exit_n, self.step, self.exit, self.sweep, self.turn,
                self.shape, self.d2_rank, bool(p.charge_turns))
         object.__setattr__(self, "kernel_args", lat)
 
@@ -168,7 +175,7 @@ class LazyLattice:
         mu = check_mu(mu)
         terrains = self.model_terrains(model)
         n_shapes, n_terr, n_d2 = len(self.shape_kind), len(terrains), len(self.d2_values)
-        shape3 = (n_shapes, n_terr, n_d2)
+        shape3 = (n_shapes + 1, n_terr, n_d2)  # the last row: a corner's turn in place
         cost, time = np.zeros(shape3), np.zeros(shape3)
         log_p = np.zeros(shape3)
         controller = np.full(shape3, -1, dtype=np.int8)
@@ -192,8 +199,14 @@ class LazyLattice:
             time[rows] = (seg.time + extra).reshape(block)
             log_p[rows] = seg.log_p.reshape(block)
             controller[rows] = seg.controller.reshape(block)
-        turn = self.shape_kind == TURN
-        time[turn] = (np.abs(self.shape_turn[turn]) / self.params.turn_rate)[:, None, None]
+        turn = np.append(self.shape_kind == TURN, False)
+        time[turn] = (np.abs(self.shape_turn[turn[:-1]]) / self.params.turn_rate)[:, None, None]
+        if self.params.charge_turns:  # the risk of a corner's turn in place, added to its exit's cost
+            turn_log_p = corner_turn_log_p(model, np.broadcast_to(terrains[:, None], (n_terr, n_d2)),
+                                           np.broadcast_to(clearance[None, :], (n_terr, n_d2)))
+            log_p[-1] = turn_log_p
+            with np.errstate(invalid="ignore"):
+                cost[-1] = np.where(np.isneginf(turn_log_p), np.inf, -mu * turn_log_p)
         if np.isnan(cost).any():
             raise ValueError("an edge has cost nan; ARA* needs edge costs ≥ 0")
         if (cost < 0).any():
@@ -219,12 +232,18 @@ class LazyLattice:
         prim, d2, terr = _kernels.edge_info(int(a), int(b), self.kernel_args)
         if prim < 0:
             raise ValueError(f"the lattice has no edge from state {a} to state {b}")
-        k = self.state_of(a)[0]
+        k, row, col = self.state_of(a)
         shape = int(self.shape[k, prim])
         kind = int(self.shape_kind[shape])
-        return {"primitive": int(prim), "kind": kind, "shape": shape, "d2": int(d2), "terrain": int(terr),
-                "length": float(self.shape_length[shape]), "turn": float(self.shape_turn[shape]),
-                "clearance": float(clearance_of(d2, self.map.resolution)) if kind != TURN else 0.0}
+        out = {"primitive": int(prim), "kind": kind, "shape": shape, "d2": int(d2), "terrain": int(terr),
+               "length": float(self.shape_length[shape]), "turn": float(self.shape_turn[shape]),
+               "clearance": float(clearance_of(d2, self.map.resolution)) if kind != TURN else 0.0}
+        if kind == CORNER:  # its turn in place: d², terrain and clearance
+            d = int(self.params.corner_turns[prim - len(self.params.steps)])
+            tcode = int(_kernels.turn_code(self.kernel_args, k, row, col, d))
+            out.update(turn_d2=tcode >> 3, turn_terrain=tcode & 7,
+                       turn_clearance=float(clearance_of(tcode >> 3, self.map.resolution)))
+        return out
 
     # ------------------------------------------------------------------ the heuristic
     def heuristic_grid(self, model: SuccessModel, goal_cell: tuple[int, int], mu: float = 0.0) -> np.ndarray:
@@ -322,8 +341,12 @@ def build_lazy_lattice(m: Map, footprint: Footprint = RDK_FOOTPRINT, params: Lat
         for k, (vx, vy) in enumerate(HEADING_VECTORS):
             exit[k] = _pack(*_window(step_d2[k], step_terr[k], vx, vy, exit_n[k]))
         exit = np.ascontiguousarray(exit.transpose(1, 2, 0))
+        # turning between k and k + 1: the smaller d² of the two headings, the terrain under the cell
+        turn_d2 = np.minimum(cs.distance2, np.roll(cs.distance2, -1, axis=0))
+        turn = np.ascontiguousarray(_pack(turn_d2, cs.terrain).transpose(1, 2, 0))
     else:
         exit = np.zeros((1, 1, N_HEADINGS), dtype=np.int32)
+        turn = np.zeros((1, 1, N_HEADINGS), dtype=np.int32)
     del step_d2, step_terr
     report(3)
     obstacle = m.obstacle.astype(np.uint8)
@@ -359,7 +382,7 @@ def build_lazy_lattice(m: Map, footprint: Footprint = RDK_FOOTPRINT, params: Lat
     smoothest = np.full(m.shape, len(m.terrains), dtype=np.int8)
     for k in range(N_HEADINGS):
         np.minimum(smoothest, np.where(cs.collision[k], np.int8(len(m.terrains)), cs.terrain[k]), out=smoothest)
-    arrays = dict(step=step, exit=exit, exit_n=np.array(exit_n, dtype=np.int64), sweep=sweep, shape=shape, shape_kind=shape_kind,
+    arrays = dict(step=step, exit=exit, exit_n=np.array(exit_n, dtype=np.int64), sweep=sweep, turn=turn, shape=shape, shape_kind=shape_kind,
                   shape_length=shape_length, shape_turn=shape_turn, d2_values=d2_values, d2_rank=d2_rank,
                   widest_d2=widest_d2, smoothest=smoothest)
     for a in arrays.values():

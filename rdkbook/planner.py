@@ -33,8 +33,10 @@ from .lattice import (
     Footprint,
     Lattice,
     LatticeParams,
+    N_HEADINGS,
     build_lattice,
     clearance_of,
+    corner_turn_log_p,
     nearest_heading,
     state_pose,
 )
@@ -520,40 +522,56 @@ class Planner:
         )
 
     def _edges(self, path: Sequence[int], costs) -> Iterator[tuple]:
-        """``(a, b, kind, cost, time, log_p, controller, length, clearance, terrain, turn)`` of each
-        edge of a path: from the eager lattice's classes (``costs`` an :class:`EdgeCosts`) or from
-        the lazy lattice and a :class:`rdkbook.lazy.CostTable` — the same numbers."""
+        """``(a, b, kind, cost, time, log_p, controller, length, clearance, terrain, turn, turn_log_p)``
+        of each edge of a path: from the eager lattice's classes (``costs`` an :class:`EdgeCosts`) or
+        from the lazy lattice and a :class:`rdkbook.lazy.CostTable` — the same numbers.  ``cost`` and
+        ``log_p`` include a corner's turn in place, whose own ``log P`` is ``turn_log_p`` (0 otherwise)."""
         if isinstance(costs, EdgeCosts):
             lat = self.lattice
+            terrains = lat.model_terrains(self.model)
             for a, b in zip(path, path[1:]):
                 cls = int(lat.edge_class[lat.edge(a, b)])
-                yield (a, b, int(lat.class_kind[cls]), float(costs.cost[cls]), float(costs.time[cls]),
+                kind = int(lat.class_kind[cls])
+                turn_log_p = (float(corner_turn_log_p(self.model, terrains[lat.class_turn_terrain[cls]],
+                                                      lat.class_turn_clearance[cls])) if kind == CORNER else 0.0)
+                yield (a, b, kind, float(costs.cost[cls]), float(costs.time[cls]),
                        float(costs.log_p[cls]), int(costs.controller[cls]), float(lat.class_length[cls]),
-                       float(lat.class_clearance[cls]), int(lat.class_terrain[cls]), float(lat.class_turn[cls]))
+                       float(lat.class_clearance[cls]), int(lat.class_terrain[cls]), float(lat.class_turn[cls]),
+                       turn_log_p)
             return
         lazy = self.lazy_lattice
         d2_rank = lazy.d2_rank
         for a, b in zip(path, path[1:]):
             e = lazy.edge(a, b)
             i = (e["shape"], e["terrain"], int(d2_rank[e["d2"]]))
-            yield (a, b, e["kind"], float(costs.cost[i]), float(costs.time[i]), float(costs.log_p[i]),
-                   int(costs.controller[i]), e["length"], e["clearance"], e["terrain"], e["turn"])
+            cost, log_p, turn_log_p = float(costs.cost[i]), float(costs.log_p[i]), 0.0
+            if e["kind"] == CORNER:
+                t = (-1, e["turn_terrain"], int(d2_rank[e["turn_d2"]]))
+                turn_log_p = float(costs.log_p[t])
+                cost, log_p = cost + float(costs.cost[t]), log_p + turn_log_p
+            yield (a, b, e["kind"], cost, float(costs.time[i]), log_p,
+                   int(costs.controller[i]), e["length"], e["clearance"], e["terrain"], e["turn"], turn_log_p)
 
     def _state_clearance(self, k0: int, k1: int, row: int, col: int) -> float:
-        """The smaller clearance of the states ``(k0, row, col)`` and ``(k1, row, col)`` (a turn in place)."""
+        """The smallest clearance of the states ``(k, row, col)`` for every heading ``k`` turned
+        through from ``k0`` to ``k1`` the short way (a turn in place)."""
         d2 = self.cspace.distance2
-        return float(clearance_of(min(int(d2[k0, row, col]), int(d2[k1, row, col])), self.map.resolution))
+        dk = (k1 - k0 + N_HEADINGS // 2) % N_HEADINGS - N_HEADINGS // 2
+        sign = 1 if dk >= 0 else -1
+        least = min(int(d2[(k0 + sign * h) % N_HEADINGS, row, col]) for h in range(abs(dk) + 1))
+        return float(clearance_of(least, self.map.resolution))
 
     def segments(self, path: Sequence[int], costs) -> tuple[Segment, ...]:
         """Describe each edge of a lattice path (state ids) as :class:`Segment` s: a straight edge
         as one segment, a free turn as a turn in place, a corner as its turn in place (the time
-        beyond ``θ_max``, P = 1) followed by its exit segment (the post-corner P).
+        beyond ``θ_max``; its P from the turn table, :meth:`rdkbook.success.SuccessModel.turn_log_p`)
+        followed by its exit segment (the post-corner P).
 
         ``costs``: :meth:`costs` (the eager lattice's classes) or :meth:`cost_table` (the lazy one)."""
         cs = self.cspace
         terrains = self.map.terrains
         out = []
-        for a, b, kind, cost, time_s, log_p, ctrl, length, clearance, terrain, turn in self._edges(path, costs):
+        for a, b, kind, cost, time_s, log_p, ctrl, length, clearance, terrain, turn, turn_log_p in self._edges(path, costs):
             (k0, row, col), k1 = self.state_of(a), self.state_of(b)[0]
             if kind == TURN:  # a turn in place: its clearance and terrain are those of its two states
                 clear = self._state_clearance(k0, k1, row, col)
@@ -566,8 +584,10 @@ class Planner:
                 turn_time = float(self.params.corner_time(turn))
                 clear = self._state_clearance(k0, k1, row, col)
                 terr = terrains[max(cs.terrain[k0, row, col], cs.terrain[k1, row, col])]
-                out.append(Segment(start, turned, TURN_CONTROLLER, terr, clear, 0.0, turn_time, 1.0, turn_time))
-                start, time_s, cost = turned, time_s - turn_time, cost - turn_time
+                turn_cost = turn_time - float(costs.mu) * turn_log_p
+                out.append(Segment(start, turned, TURN_CONTROLLER, terr, clear, 0.0, turn_time,
+                                   float(math.exp(turn_log_p)), turn_cost))
+                start, time_s, cost, log_p = turned, time_s - turn_time, cost - turn_cost, log_p - turn_log_p
             out.append(Segment(start, self.pose(b), self.model.controllers[ctrl], terrains[terrain], clearance,
                                length, time_s, float(math.exp(log_p)), cost))
         return tuple(out)

@@ -66,6 +66,12 @@ class SuccessModel:
     corner_speeds : dict[(str, str), float], optional
         Mean speed [m/s] over the post-corner section, from the end of the turn in place; capped
         by ``speeds`` (it starts from rest), which keeps the planner's heuristic admissible.
+    turn_p : dict[(str, str), array (n,)], optional
+        ``P`` that the **turn in place** at a corner stays clear of an obstacle ``δ`` away: the
+        chance that the centre's stray from the corner towards it, from arriving to the end of the
+        turn, stays below ``δ`` (``corner`` trials, :func:`turn_direction`).  Not per length: one
+        turn.  The turn does not depend on the line after it: the model keeps, for every
+        controller, the smallest over the controllers given.  Default ``P = 1`` (the paper's free turns).
     """
 
     length: float
@@ -74,6 +80,7 @@ class SuccessModel:
     speeds: dict
     corner_p: dict | None = None
     corner_speeds: dict | None = None
+    turn_p: dict | None = None
     controllers: tuple[str, ...] = field(init=False)
     terrains: tuple[str, ...] = field(init=False)
 
@@ -121,6 +128,16 @@ class SuccessModel:
                 corner_speeds[(c, t)] = min(v, float(self.speeds[(c, t)]))
         object.__setattr__(self, "corner_p", corner)
         object.__setattr__(self, "corner_speeds", corner_speeds)
+        turn = {}
+        for t in terrains:
+            arrs = [np.asarray((self.turn_p or {}).get((c, t), np.ones(delta.shape)), dtype=float) for c in controllers]
+            for c, arr in zip(controllers, arrs):
+                if arr.shape != delta.shape or np.any(~np.isfinite(arr)) or arr.min() < 0 or arr.max() > 1:
+                    raise ValueError(f"turn P for ({c}, {t}) must be {delta.shape} probabilities in [0, 1]")
+            for c in controllers:
+                turn[(c, t)] = np.minimum.reduce(arrs)
+        object.__setattr__(self, "turn_p", turn)
+        object.__setattr__(self, "_free_turns", not self.turn_p or all(a.min() == 1 for a in turn.values()))
 
     # ------------------------------------------------------------------ queries
     def speed(self, controller: str, terrain: str, corner: bool = False) -> float:
@@ -152,6 +169,19 @@ class SuccessModel:
         with np.errstate(divide="ignore"):
             logp = np.log(p)
         return np.where(length == 0, 0.0, (length / self.length) * logp)
+
+    def turn_log_p(self, terrain: str, clearance) -> np.ndarray:
+        """``log P`` of turning in place at a corner on ``terrain`` with clearance ``δ`` (the
+        nearest collision in any direction, every heading turned through); ``-inf`` at ``δ ≤ 0``."""
+        self._check(self.controllers[0], terrain)
+        clearance = np.asarray(clearance, dtype=float)
+        if np.any(np.isnan(clearance)):
+            raise ValueError("clearance δ contains NaN")
+        if self._free_turns:  # no turn table: every turn that fits is sure (the paper)
+            return np.where(clearance <= 0, -np.inf, 0.0)
+        p = np.interp(clearance, np.concatenate([[0.0], self.delta]), np.concatenate([[0.0], self.turn_p[(self.controllers[0], terrain)]]))
+        with np.errstate(divide="ignore"):
+            return np.where(clearance <= 0, -np.inf, np.log(np.where(clearance <= 0, 1.0, p)))
 
     def _check(self, controller: str, terrain: str) -> None:
         if controller not in self.controllers:
@@ -243,8 +273,9 @@ def segment_costs(model: SuccessModel, mu: float, length, terrain, clearance, co
 
 
 # --------------------------------------------------------------------------- estimation from trials
-#: Section kinds: in the middle of a line, and the first section after a corner.
-SECTION_STARTS: tuple[str, ...] = ("steady", "corner")
+#: Section kinds: in the middle of a line, the first section after a corner, and the turn in place
+#: at a corner (arriving at it and turning; scored on the stray from the corner, not per length).
+SECTION_STARTS: tuple[str, ...] = ("steady", "corner", "turn")
 #: θ_max [rad] of the controllers (§III-C): a corner run's section starts when the turn in place ends.
 MAX_HEADING_ERROR = math.radians(15.0)
 
@@ -254,6 +285,22 @@ def turn_end(heading_error, max_heading_error: float = MAX_HEADING_ERROR) -> int
     the turn in place is over and the section after the corner starts (``None``: it never is)."""
     walking = np.flatnonzero(np.abs(np.asarray(heading_error, dtype=float)) <= max_heading_error + 1e-9)
     return int(walking[0]) if walking.size else None
+
+
+#: The golden ratio's fractional part: run ``r``'s turn is scored against an obstacle in direction
+#: ``2π · frac(r · GOLDEN)``, equidistributed over the runs and independent of ``r mod 4`` (which
+#: sets the corner's angle, :data:`rdkbook.trials.CORNER_OFFSETS`).
+GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
+
+
+def turn_direction(run: int) -> float:
+    """The direction [rad, in the exit line's frame] of the obstacle a corner run's turn is scored
+    against.  The planner knows a turn's clearance ``δ`` (the distance to the nearest collision,
+    :attr:`rdkbook.lattice.ConfigurationSpace.distance2`) but not its direction, so the section
+    after a corner counts the turn as passed when the centre's displacement *towards* an obstacle
+    in that direction stays below ``δ`` — in expectation over the runs, the chance for an obstacle
+    in a uniformly random direction."""
+    return 2.0 * math.pi * ((run * GOLDEN) % 1.0)
 
 
 def _half_extents(footprint) -> tuple[float, float]:
@@ -301,7 +348,10 @@ class Sections:
     cut into consecutive sections ``[kL, (k+1)L)`` along their line; a run that
     does not reach the end of a section does not contribute it.  A ``corner`` run contributes one
     section: from the first sample at which its heading error is within ``θ_max`` (the turn in
-    place is over) to ``L`` further along.  For each section the table keeps where it starts —
+    place is over) to ``L`` further along; and one ``turn``: from the end of the line before the
+    corner to the end of the turn, scored on the stray of the centre from the corner towards an
+    obstacle in the run's direction (:func:`turn_direction`; ``start_error`` 0, no length).  For
+    each section the table keeps where it starts —
     ``e′`` at its start for a steady section, ``|e|`` for a corner section (the robot has just
     turned on the line's start, inside the area the turn sweeps, which the planner checks
     separately) — and the largest ``e′`` over it (:func:`lateral_deviation`, ends included).
@@ -312,7 +362,7 @@ class Sections:
     run, index : int arrays: the run and the section's number within it
     start_error : deviation at the start of the section [m]
     max_error : max ``e′`` over the section [m]
-    start : object array, ``"steady"`` or ``"corner"``
+    start : object array, ``"steady"``, ``"corner"`` or ``"turn"``
     duration : time [s] from the section's start to its end
     length : L [m]
     """
@@ -379,6 +429,12 @@ def cut_sections(df, length: float = 1.0, footprint=None, max_heading_error: flo
             d1 = float(np.interp(a1, progress, dev[i0:]))
             t1 = float(np.interp(a1, progress, time[i0:]))
             add(c, t, r, 0, float(e[i0]), max(d1, float(dev[i0:][inside].max())), "corner", t1 - time[i0])
+            # the turn: how far the centre strays from the corner (the line's start) towards an
+            # obstacle in the run's direction (:func:`turn_direction`) until the turn ends
+            phi = turn_direction(int(r))
+            cross = g["cross_track_m"].to_numpy()
+            stray = max(0.0, float((along[:i0 + 1] * math.cos(phi) + cross[:i0 + 1] * math.sin(phi)).max()))
+            add(c, t, r, 0, 0.0, stray, "turn", time[i0] - time[0])
             continue
         # positions must increase for interpolation: keep the running maximum of progress
         progress = np.maximum.accumulate(along)
@@ -581,11 +637,17 @@ def estimate_success(trials, length: float = 1.0, delta=DELTA_GRID, confidence: 
                 if start == "steady":
                     raise ValueError(f"no steady sections of controller {controller!r} on terrain {terrain!r}")
                 continue
-            n_start, n_stay = raw_success(sections, controller, terrain, delta, start)
+            if start == "turn":
+                # the turn does not depend on the line after it: every corner run on the terrain
+                sel = (sections.terrain == terrain) & (sections.start == start)
+                n_start = np.full(delta.shape, int(sel.sum()))
+                n_stay = (sections.max_error[sel][None, :] < delta.reshape(-1, 1)).sum(axis=1)
+            else:
+                n_start, n_stay = raw_success(sections, controller, terrain, delta, start)
             low, high = clopper_pearson(n_stay, n_start, confidence)
             with np.errstate(invalid="ignore", divide="ignore"):
                 raw = np.where(n_start > 0, n_stay / np.maximum(n_start, 1), np.nan)
-            speed = (speeds[controller][terrain] if start == "steady"
+            speed = (speeds[controller][terrain] if start != "corner"
                      else float(length / np.mean(sections.duration[sel])))
             frames.append(pd.DataFrame({
                 "controller": controller, "terrain": terrain, "length_m": float(length), "delta_m": delta,
@@ -617,8 +679,8 @@ def _model_from_table(table) -> SuccessModel:
             raise ValueError(f"the δ grid of ({c}, {t}) differs from the others")
         tables[start][0][(c, t)] = rows["p_model"].to_numpy(dtype=float)
         tables[start][1][(c, t)] = float(rows["speed_m_s"].iloc[0])
-    (p, speeds), (corner_p, corner_speeds) = tables["steady"], tables["corner"]
-    return SuccessModel(float(lengths[0]), grid, p, speeds, corner_p or None, corner_speeds or None)
+    (p, speeds), (corner_p, corner_speeds), (turn_p, _) = tables["steady"], tables["corner"], tables["turn"]
+    return SuccessModel(float(lengths[0]), grid, p, speeds, corner_p or None, corner_speeds or None, turn_p or None)
 
 
 def write_success(estimate: SuccessEstimate, path: str | Path = DEFAULT_SUCCESS_PATH) -> Path:

@@ -11,7 +11,7 @@ high-, medium- and low-risk plans of Example 3 (Fig. 9) on the simulator (cached
 
 A plan's P is a product (eq. 7), so it can be right while its factors are wrong: every plan is also
 checked **piece by piece** (:func:`plan_pieces`, :func:`piece_checks`).  Each corner's turn (arriving
-and turning in place, priced ``P = 1``), its exit (the post-corner table) and each straight stretch
+and turning in place, the turn table), its exit (the post-corner table) and each straight stretch
 (the steady table) is held to its own promise: of the runs that reached it, the fraction that passed it.
 An execution records the line it failed on and where it touched
 (:attr:`rdkbook.execute.Execution.lines_completed`, ``end_pose``), which places the failure.
@@ -63,7 +63,8 @@ class Piece:
 
     Each executed line (:func:`rdkbook.execute.plan_lines`) is one to three pieces.  A line that
     starts at a corner begins with its **turn** — arriving at the corner and turning in place there,
-    which the planner charges time but no risk (``P = 1``, §IV-C) — and its **exit**, the segment after
+    which the planner charges its time and its risk (the turn table,
+    :meth:`rdkbook.success.SuccessModel.turn_log_p`) — and its **exit**, the segment after
     the turn, priced with the post-corner table; the rest of the line is one **straight** piece
     (the steady table, eq. 7 over its segments).  A line that does not start at a corner (the first,
     unless the plan starts by turning; or one that only changes controller) is one straight piece.

@@ -107,16 +107,18 @@ def test_turn_stray_splits_the_farthest_displacement_along_and_across_the_arrivi
 
 
 def test_turn_stray_of_the_shipped_trials():
-    """The numbers LatticeParams.turn_margin's documentation quotes: a median 7–13 cm, along the
-    arriving line on carpet."""
+    """The numbers data/SUCCESS.md quotes: with the follower landing on corners the median stray is
+    4–5 cm on carpet and 7–8 cm on rocks, and on carpet no longer mostly along the arriving line
+    (walking one gait it overshot by about 10 cm along it)."""
     from rdkbook.analysis import turn_stray
     from rdkbook.trials import read_trials
 
-    out = turn_stray(read_trials())
+    out = turn_stray(read_trials()).set_index(["controller", "terrain"])
     assert (out["runs"] == 38).all() and len(out) == 12
-    assert out["stray_m"].min() > 0.06 and out["stray_m"].max() < 0.135
-    carpet = out[out["terrain"] == "carpet"]
-    assert (carpet["along_m"] > 3 * carpet["across_m"]).all()
+    for controller in ("slow", "fast"):
+        assert 0.04 <= out.loc[(controller, "carpet"), "stray_m"] < 0.05
+        assert 0.07 <= out.loc[(controller, "rocky"), "stray_m"] < 0.085
+        assert out.loc[(controller, "carpet"), "along_m"] < 0.035
 
 
 def test_turn_stray_needs_corner_runs():
@@ -150,15 +152,15 @@ def test_corner_side_reads_the_outside_of_the_turn_from_where_the_robot_came_fro
 
 
 def test_corner_side_of_the_shipped_trials():
-    """After a corner the robot drifts to the turn's outside: on carpet nearly always, and the
-    median run never crosses to the inside (the numbers notebook 04 shows)."""
+    """After a corner the robot drifts to the turn's outside: on carpet in about three corners of
+    four, and the median run never crosses to the inside (the numbers notebook 04 shows)."""
     from rdkbook.analysis import corner_side
     from rdkbook.trials import read_trials
 
     out = corner_side(read_trials()).set_index(["controller", "terrain"])
     assert (out["runs"] == 38).all()
     for controller in ("slow", "fast"):
-        assert out.loc[(controller, "carpet"), "outside"] > 0.9
+        assert out.loc[(controller, "carpet"), "outside"] > 0.65
         assert out.loc[(controller, "carpet"), "e_inside_m"] == 0.0
         assert out.loc[(controller, "carpet"), "e_outside_m"] > 0.05
     assert (out["outside"] > 0.5).sum() >= 11

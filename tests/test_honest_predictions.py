@@ -96,8 +96,11 @@ def test_corner_sections_start_when_the_turn_in_place_ends():
                "heading_error_rad": 0.0, "protocol": "steady"} for i in range(22)]
     df = pd.DataFrame(rows + steady)
     s = cut_sections(df, 1.0, footprint=(0.5, 0.4))
-    kinds = dict(zip(s.run, s.start))
-    assert kinds[0] == "corner" and list(s.start).count("steady") == 2
+    assert sorted(s.start[s.run == 0]) == ["corner", "turn"] and list(s.start).count("steady") == 2
+    turn = int(np.flatnonzero(s.start == "turn")[0])
+    # the turn: from the corner to the end of the turn in place, where the centre never left the corner
+    assert s.max_error[turn] == 0.0 and s.start_error[turn] == 0.0
+    assert s.duration[turn] == pytest.approx(0.6)
     corner = int(np.flatnonzero(s.start == "corner")[0])
     # it starts at the first sample within θ_max (12°), not during the turn (40°)
     assert s.start_error[corner] == pytest.approx(0.01)
@@ -353,7 +356,8 @@ def test_the_pieces_of_a_plan_are_its_segments_once_each_and_multiply_to_its_p(e
             # the turns in place are the turn pieces, each followed on its line by one exit segment
             assert (p.kind == "turn") == bool(turns) and (p.kind == "turn") == (len(turns) == len(p.segments))
             if p.kind == "turn":
-                assert p.p_predicted == 1.0 and p.along == (-math.inf, 0.0) and p.length_m == 0
+                assert p.p_predicted == pytest.approx(math.prod(seg.p for seg in turns)) and p.p_predicted <= 1
+                assert p.along == (-math.inf, 0.0) and p.length_m == 0
                 assert after.kind == "exit" and after.line == p.line and len(after.segments) == 1
                 assert after.segments[0] == p.segments[-1] + 1
                 assert after.length_m == pytest.approx(plan.segments[after.segments[0]].length)
