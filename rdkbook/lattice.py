@@ -85,6 +85,8 @@ __all__ = [
     "configuration_space",
     "clearance_of",
     "corner_turn_log_p",
+    "TURN_CLEARANCE_REACH",
+    "turn_d2_cap",
     "LatticeParams",
     "Lattice",
     "EdgeCosts",
@@ -535,7 +537,8 @@ class Lattice:
         :data:`STRAIGHT`, :data:`TURN` (a free turn in place) or :data:`CORNER`.
     class_turn_clearance, class_turn_terrain : arrays (n_classes,)
         A corner's turn in place: its clearance [m] (the nearest collision, in any direction, over
-        every heading it turns through) and the terrain index under it (0 for other classes).
+        every heading it turns through; capped by :func:`turn_d2_cap`) and the terrain index under it
+        (0 for other classes).
     """
 
     cspace: ConfigurationSpace
@@ -640,6 +643,21 @@ class Lattice:
         return costs.cost[self.edge_class]
 
 
+#: A turn's clearance [m] beyond which every turn is priced alike, at the narrowest such clearance:
+#: the widest δ of the shipped success tables (:data:`rdkbook.success.DELTA_GRID`), beyond which
+#: they are constant.  It keeps the corner classes few on open maps (a model whose turn table still
+#: rises beyond it prices those turns a little low, never high).
+TURN_CLEARANCE_REACH = 0.6
+
+
+def turn_d2_cap(distance2: np.ndarray, resolution: float) -> int:
+    """The ``d²`` a turn's clearance is capped at: the smallest ``d²`` of the configuration space
+    whose clearance reaches :data:`TURN_CLEARANCE_REACH` (the largest ``d²`` if none does)."""
+    values = np.unique(distance2)
+    wide = values[clearance_of(values, resolution) >= TURN_CLEARANCE_REACH]
+    return int(wide[0]) if wide.size else int(values[-1])
+
+
 def corner_turn_log_p(model: SuccessModel, terrain, clearance) -> np.ndarray:
     """``log P`` of the turns in place of corners on terrains ``terrain`` (indices into
     ``model.terrains``) with clearances ``clearance`` [m] (:meth:`SuccessModel.turn_log_p`)."""
@@ -703,6 +721,7 @@ def build_lattice(m: Map, footprint: Footprint = RDK_FOOTPRINT, params: LatticeP
     sweep_up = [_dilate_max(obstacle, swept_kernel(params.turning_footprint(footprint), HEADING_ANGLES[k], HEADING_ANGLES[(k + 1) % N_HEADINGS],
                                               m.resolution), 1).astype(bool) for k in range(N_HEADINGS)]
     exits: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+    turn_cap = turn_d2_cap(cs.distance2, m.resolution)
 
     for k, (vx, vy) in enumerate(HEADING_VECTORS):
         coll, dist2, terr = cs.collision[k], cs.distance2[k], cs.terrain[k]
@@ -747,7 +766,7 @@ def build_lattice(m: Map, footprint: Footprint = RDK_FOOTPRINT, params: LatticeP
             key[k, :, :, i] = (base * n_turns + tcode) * 3 + 2
             # the turn in place: the nearest collision over every heading turned through, the terrain under it
             turn_d2 = np.minimum.reduce([cs.distance2[(k + sign * h) % N_HEADINGS] for h in range(abs(d) + 1)])
-            turn_key[k, :, :, i] = turn_d2.astype(np.int64) * n_terrains + cs.terrain[k]
+            turn_key[k, :, :, i] = np.minimum(turn_d2, turn_cap).astype(np.int64) * n_terrains + cs.terrain[k]
 
     indptr = np.concatenate([[0], np.cumsum(valid.reshape(-1, n_prim).sum(axis=1))]).astype(np.int64)
     sel = valid.ravel()

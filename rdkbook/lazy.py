@@ -51,6 +51,7 @@ from .lattice import (
     configuration_space,
     corner_turn_log_p,
     model_terrains,
+    turn_d2_cap,
     state_id,
     state_of,
     state_pose,
@@ -100,7 +101,8 @@ class LazyLattice:
         Bit ``k``: the turn between headings ``k`` and ``k + 1`` collides in this cell.
     turn : int32 array (ny, nx, 16)
         Turning between headings ``k`` and ``k + 1`` in this cell, packed ``d² << 3 | terrain``:
-        the smaller ``d²`` of the two headings and the terrain under the cell (corners only).
+        the smaller ``d²`` of the two headings (capped by :func:`rdkbook.lattice.turn_d2_cap`) and
+        the terrain under the cell (corners only).
     shape : int64 array (16, n_primitives)
         The cost-table row of primitive ``i`` at heading ``k``.
     shape_kind, shape_length, shape_turn : arrays (n_shapes,)
@@ -342,7 +344,8 @@ def build_lazy_lattice(m: Map, footprint: Footprint = RDK_FOOTPRINT, params: Lat
             exit[k] = _pack(*_window(step_d2[k], step_terr[k], vx, vy, exit_n[k]))
         exit = np.ascontiguousarray(exit.transpose(1, 2, 0))
         # turning between k and k + 1: the smaller d² of the two headings, the terrain under the cell
-        turn_d2 = np.minimum(cs.distance2, np.roll(cs.distance2, -1, axis=0))
+        turn_d2 = np.minimum(np.minimum(cs.distance2, np.roll(cs.distance2, -1, axis=0)),
+                             turn_d2_cap(cs.distance2, m.resolution))
         turn = np.ascontiguousarray(_pack(turn_d2, cs.terrain).transpose(1, 2, 0))
     else:
         exit = np.zeros((1, 1, N_HEADINGS), dtype=np.int32)

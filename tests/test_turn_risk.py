@@ -9,7 +9,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from rdkbook.lattice import CORNER, LatticeParams, build_lattice, configuration_space, corner_turn_log_p
+from rdkbook.lattice import (CORNER, TURN_CLEARANCE_REACH, build_lattice, clearance_of, configuration_space,
+                             corner_turn_log_p, turn_d2_cap)
 from rdkbook.maps import Map
 from rdkbook.success import (SuccessModel, cut_sections, estimate_success, load_success_model, turn_direction)
 
@@ -112,11 +113,20 @@ def test_every_corner_carries_the_clearance_and_terrain_of_its_turn():
         d = params.corner_turns[int(lat.primitive[corners[e]]) - n_steps]
         sign = 1 if d > 0 else -1
         expected = min(cs.clearance[(k + sign * h) % 16, row, col] for h in range(abs(d) + 1))
+        expected = min(expected, float(clearance_of(turn_d2_cap(cs.distance2, m.resolution), m.resolution)))
         cls = lat.edge_class[corners[e]]
         assert lat.class_turn_clearance[cls] == pytest.approx(expected)
         assert lat.class_turn_terrain[cls] == cs.terrain[k, row, col]
-    # beside the wall some turns are tight, in the open none is
-    assert lat.class_turn_clearance[lat.edge_class[corners]].min() < 0.1
+    # beside the wall some turns are tight; in the open they are capped, so the classes stay few
+    turn_clearance = lat.class_turn_clearance[lat.edge_class[corners]]
+    assert turn_clearance.min() < 0.1 and turn_clearance.max() < TURN_CLEARANCE_REACH + m.resolution
+
+
+def test_the_turn_clearance_cap_is_the_narrowest_clearance_past_the_reach():
+    d2 = np.array([[[0, 1, 2, 4, 5, 8, 9, 100, 200, 400]]])
+    cap = turn_d2_cap(d2, 0.05)  # clearances (√d² − ½) · 5 cm: 0.6 m is reached first at d² = 200
+    assert cap == 200 and clearance_of(cap, 0.05) >= TURN_CLEARANCE_REACH > clearance_of(100, 0.05)
+    assert turn_d2_cap(d2[..., :7], 0.05) == 9  # nothing that wide: the widest
 
 
 def test_a_corner_costs_the_risk_of_its_turn_on_top_of_its_exit():
