@@ -1,4 +1,5 @@
-"""Wall time of the default characterisation (38 runs × 2 controllers × 6 terrains = 456 runs).
+"""Wall time of the default characterisation (38 runs × 2 controllers × 6 terrains × 2 protocols, steady
+and corner = 912 runs).
 
 Run: ``python benchmarks/bench_characterize.py``.  Target (issue 3): ≤ 60 s on a 2-core machine.
 Prints the median of 3 repetitions for 1 and 2 worker processes.
@@ -19,7 +20,8 @@ def main() -> None:
             start = time.perf_counter()
             df = characterize(jobs=jobs)
             times.append(time.perf_counter() - start)
-        print(f"jobs={jobs}: {statistics.median(times):6.2f} s  (456 runs, {len(df)} samples; min {min(times):.2f} s)")
+        runs = df.groupby(["controller", "terrain", "run"]).ngroups
+        print(f"jobs={jobs}: {statistics.median(times):6.2f} s  ({runs} runs, {len(df)} samples; min {min(times):.2f} s)")
 
 
 if __name__ == "__main__":
