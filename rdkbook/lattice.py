@@ -653,7 +653,7 @@ TURN_CLEARANCE_REACH = 0.6
 def turn_d2_cap(distance2: np.ndarray, resolution: float) -> int:
     """The ``d²`` a turn's clearance is capped at: the smallest ``d²`` of the configuration space
     whose clearance reaches :data:`TURN_CLEARANCE_REACH` (the largest ``d²`` if none does)."""
-    values = np.unique(distance2)
+    values = np.flatnonzero(np.bincount(np.asarray(distance2).ravel()))  # linear, unlike np.unique
     wide = values[clearance_of(values, resolution) >= TURN_CLEARANCE_REACH]
     return int(wide[0]) if wide.size else int(values[-1])
 

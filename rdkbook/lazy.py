@@ -201,8 +201,8 @@ class LazyLattice:
             time[rows] = (seg.time + extra).reshape(block)
             log_p[rows] = seg.log_p.reshape(block)
             controller[rows] = seg.controller.reshape(block)
-        turn = np.append(self.shape_kind == TURN, False)
-        time[turn] = (np.abs(self.shape_turn[turn[:-1]]) / self.params.turn_rate)[:, None, None]
+        turn = self.shape_kind == TURN
+        time[:-1][turn] = (np.abs(self.shape_turn[turn]) / self.params.turn_rate)[:, None, None]
         if self.params.charge_turns:  # the risk of a corner's turn in place, added to its exit's cost
             turn_log_p = corner_turn_log_p(model, np.broadcast_to(terrains[:, None], (n_terr, n_d2)),
                                            np.broadcast_to(clearance[None, :], (n_terr, n_d2)))

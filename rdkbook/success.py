@@ -137,7 +137,7 @@ class SuccessModel:
             for c in controllers:
                 turn[(c, t)] = np.minimum.reduce(arrs)
         object.__setattr__(self, "turn_p", turn)
-        object.__setattr__(self, "_free_turns", not self.turn_p or all(a.min() == 1 for a in turn.values()))
+        object.__setattr__(self, "_free_turns", all(a.min() == 1 for a in turn.values()))
 
     # ------------------------------------------------------------------ queries
     def speed(self, controller: str, terrain: str, corner: bool = False) -> float:
@@ -149,12 +149,15 @@ class SuccessModel:
         """``P(S̃(L); δ)`` at the model's own length ``L`` (Fig. 6), for an array of ``δ``
         (``corner``: of the section that starts at a corner)."""
         self._check(controller, terrain)
+        return self._at((self.corner_p if corner else self.p)[(controller, terrain)], clearance)
+
+    def _at(self, table, clearance) -> np.ndarray:
+        """A table on the δ grid at ``clearance``: linear between grid points and down to 0 at δ = 0."""
         clearance = np.asarray(clearance, dtype=float)
         if np.any(np.isnan(clearance)):
             raise ValueError("clearance δ contains NaN")
         grid = np.concatenate([[0.0], self.delta])
-        table = np.concatenate([[0.0], (self.corner_p if corner else self.p)[(controller, terrain)]])
-        return np.where(clearance <= 0, 0.0, np.interp(clearance, grid, table))
+        return np.where(clearance <= 0, 0.0, np.interp(clearance, grid, np.concatenate([[0.0], table])))
 
     def log_p(self, controller: str, terrain: str, clearance, length, corner: bool = False) -> np.ndarray:
         """``log P(S̃(l); δ)`` for segments of length ``l`` (eq. 8: ``(l/L) log P(S̃(L))``).
@@ -174,14 +177,11 @@ class SuccessModel:
         """``log P`` of turning in place at a corner on ``terrain`` with clearance ``δ`` (the
         nearest collision in any direction, every heading turned through); ``-inf`` at ``δ ≤ 0``."""
         self._check(self.controllers[0], terrain)
-        clearance = np.asarray(clearance, dtype=float)
-        if np.any(np.isnan(clearance)):
-            raise ValueError("clearance δ contains NaN")
+        p = self._at(self.turn_p[(self.controllers[0], terrain)], clearance)
         if self._free_turns:  # no turn table: every turn that fits is sure (the paper)
-            return np.where(clearance <= 0, -np.inf, 0.0)
-        p = np.interp(clearance, np.concatenate([[0.0], self.delta]), np.concatenate([[0.0], self.turn_p[(self.controllers[0], terrain)]]))
+            p = np.where(p > 0, 1.0, 0.0)
         with np.errstate(divide="ignore"):
-            return np.where(clearance <= 0, -np.inf, np.log(np.where(clearance <= 0, 1.0, p)))
+            return np.log(p)
 
     def _check(self, controller: str, terrain: str) -> None:
         if controller not in self.controllers:
@@ -459,11 +459,12 @@ def cut_sections(df, length: float = 1.0, footprint=None, max_heading_error: flo
     )
 
 
-def raw_success(sections: Sections, controller: str, terrain: str, delta,
+def raw_success(sections: Sections, controller: str | None, terrain: str, delta,
                 start: str = "steady") -> tuple[np.ndarray, np.ndarray]:
     """Counts behind ``P(S̃(L); δ)``: sections that start within ``δ`` and those that also stay within it.
 
-    ``start`` picks the sections in the middle of lines (``"steady"``) or after corners (``"corner"``).
+    ``start`` picks the sections in the middle of lines (``"steady"``), after corners (``"corner"``)
+    or the turns at corners (``"turn"``); ``controller=None`` pools every controller's.
 
     Returns
     -------
@@ -473,7 +474,9 @@ def raw_success(sections: Sections, controller: str, terrain: str, delta,
     if np.any(np.isnan(delta)):
         raise ValueError("δ contains NaN")
     kinds = sections.start if sections.start is not None else np.full(len(sections.run), "steady", dtype=object)
-    sel = (sections.controller == controller) & (sections.terrain == terrain) & (kinds == start)
+    sel = (sections.terrain == terrain) & (kinds == start)
+    if controller is not None:
+        sel &= sections.controller == controller
     if not sel.any():
         raise ValueError(f"no {start} sections of controller {controller!r} on terrain {terrain!r}")
     first = sections.start_error[sel]
@@ -637,13 +640,8 @@ def estimate_success(trials, length: float = 1.0, delta=DELTA_GRID, confidence: 
                 if start == "steady":
                     raise ValueError(f"no steady sections of controller {controller!r} on terrain {terrain!r}")
                 continue
-            if start == "turn":
-                # the turn does not depend on the line after it: every corner run on the terrain
-                sel = (sections.terrain == terrain) & (sections.start == start)
-                n_start = np.full(delta.shape, int(sel.sum()))
-                n_stay = (sections.max_error[sel][None, :] < delta.reshape(-1, 1)).sum(axis=1)
-            else:
-                n_start, n_stay = raw_success(sections, controller, terrain, delta, start)
+            # the turn does not depend on the line after it: every corner run on the terrain counts
+            n_start, n_stay = raw_success(sections, None if start == "turn" else controller, terrain, delta, start)
             low, high = clopper_pearson(n_stay, n_start, confidence)
             with np.errstate(invalid="ignore", divide="ignore"):
                 raw = np.where(n_start > 0, n_stay / np.maximum(n_start, 1), np.nan)
