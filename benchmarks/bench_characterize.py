@@ -10,7 +10,7 @@ from __future__ import annotations
 import statistics
 import time
 
-from rdkbook.trials import characterize
+from rdkbook.risk import characterize
 
 
 def main() -> None:

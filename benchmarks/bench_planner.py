@@ -17,11 +17,10 @@ import argparse
 import statistics
 import time
 
-from rdkbook.heuristic import heuristic_grid, lattice_heuristic
-from rdkbook.lattice import LatticeParams
-from rdkbook.maps import EXAMPLE_GOAL, EXAMPLE_START, FIELD_GOAL, FIELD_START, MAP_DIR, load_map
-from rdkbook.planner import Planner, synthetic_model
-from rdkbook.search import arastar_ids
+from rdkbook.planning import (
+    heuristic_grid, lattice_heuristic, LatticeParams, EXAMPLE_GOAL, EXAMPLE_START, FIELD_GOAL, FIELD_START,
+    MAP_DIR, load_map, Planner, synthetic_model, arastar_ids
+)
 
 SWEEP = (0.0, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0, 200.0, 500.0, 1000.0)
 

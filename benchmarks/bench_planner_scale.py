@@ -11,14 +11,14 @@ the two), because this machine's load changes from minute to minute.
 
 - **Cold queries** run each in a fresh process (imports excluded, reported separately): build the
   lazy lattice (configuration space included), eq. 9 cost table, heuristic, ARA* to ε = 1, with the
-  measured success model (``rdkbook.success.load_success_model``), μ = 10, default lattice
+  measured success model (``rdkbook.risk.success.load_success_model``), μ = 10, default lattice
   parameters (corners charged).  numba is imported with the rest; the compiled kernels are then
   loaded from numba's cache by a tiny warm-up plan; that load time is printed too, and the cold
   query with it.
 - **Compile time**: a fresh process with an empty ``NUMBA_CACHE_DIR`` plans once (compiling every
   kernel), a second process with that cache loads them.
 - **Peak RSS**: ``ru_maxrss`` of the query's process (imports included).
-- **Example 1, warm planner, new μ**: a :class:`~rdkbook.planner.Planner` that has planned once
+- **Example 1, warm planner, new μ**: a :class:`~rdkbook.planning.planner.Planner` that has planned once
   plans again at a μ it has not seen (cost table, heuristic, ARA* to ε = 1, segments).
 
 SBPL's figures are those the issue measured (SBPL 1.3.1 on our lattice, same machine), in the same
@@ -47,7 +47,7 @@ MU = 10.0
 
 # ---------------------------------------------------------------------- the maps
 def field_20():
-    from rdkbook.maps import FIELD_GOAL, FIELD_START, MAP_DIR, load_map
+    from rdkbook.planning import FIELD_GOAL, FIELD_START, MAP_DIR, load_map
 
     return load_map(MAP_DIR / "field_20x20.map"), FIELD_START, FIELD_GOAL
 
@@ -55,7 +55,7 @@ def field_20():
 def field_40():
     import numpy as np
 
-    from rdkbook.maps import Map
+    from rdkbook.planning import Map
 
     m, start, _ = field_20()
     tiled = Map(np.tile(m.obstacle, (2, 2)), np.tile(m.terrain, (2, 2)), m.terrains, m.resolution, "field_40x40")
@@ -68,7 +68,7 @@ def field_6_at_1cm():
     every heading)."""
     import numpy as np
 
-    from rdkbook.maps import Map
+    from rdkbook.planning import Map
 
     m, start, _ = field_20()
     n = int(round(6.0 / m.resolution))
@@ -109,10 +109,10 @@ def child_cold(case: str, yardstick_path: str, y_before: float) -> dict:
     t_import = time.perf_counter()
     import numpy as np  # noqa: F401
 
-    import rdkbook._kernels  # noqa: F401  (numba itself: an import)
-    from rdkbook.maps import example_map
-    from rdkbook.planner import Planner
-    from rdkbook.success import load_success_model
+    import rdkbook.planning._kernels  # noqa: F401  (numba itself: an import)
+    from rdkbook.planning import example_map
+    from rdkbook.planning import Planner
+    from rdkbook.risk import load_success_model
 
     model = load_success_model()
     m, start, goal = CASES[case]()
@@ -151,8 +151,8 @@ def child_cold(case: str, yardstick_path: str, y_before: float) -> dict:
 
 def child_compile() -> dict:
     """Plan once on the example map; with an empty cache this compiles every kernel."""
-    from rdkbook.maps import example_map
-    from rdkbook.planner import Planner, synthetic_model
+    from rdkbook.planning import example_map
+    from rdkbook.planning import Planner, synthetic_model
 
     planner = Planner(example_map(), model=synthetic_model())
     t0 = time.perf_counter()
@@ -174,8 +174,8 @@ def run_child(args: list[str], env: dict | None = None) -> dict:
 
 # ---------------------------------------------------------------------- the warm Example 1 query
 def warm_example_1(repeat: int) -> dict:
-    from rdkbook.examples import example_1
-    from rdkbook.success import load_success_model
+    from rdkbook.planning import example_1
+    from rdkbook.risk import load_success_model
 
     ex = example_1()
     planner = ex.planner(load_success_model())

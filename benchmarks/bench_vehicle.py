@@ -11,9 +11,7 @@ import time
 
 import numpy as np
 
-from rdkbook.gait import FAST, SLOW, TURN_IN_PLACE, GaitCommand, GaitMode
-from rdkbook.terrain import CARPET, ROCKY
-from rdkbook.vehicle import Hexapod, Obstacle
+from rdkbook.robot import FAST, SLOW, TURN_IN_PLACE, GaitCommand, GaitMode, CARPET, ROCKY, Hexapod, Obstacle
 
 SIM_SECONDS = 60.0
 REPEATS = 7

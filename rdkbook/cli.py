@@ -82,8 +82,8 @@ def _non_negative(value: str) -> float:
 
 
 def _footprint(value: str):
-    """``point`` or ``LENGTHxWIDTH`` in metres (e.g. ``0.5x0.4``) → :class:`rdkbook.lattice.Footprint`."""
-    from .lattice import POINT, Footprint
+    """``point`` or ``LENGTHxWIDTH`` in metres (e.g. ``0.5x0.4``) → :class:`rdkbook.planning.lattice.Footprint`."""
+    from .planning.lattice import POINT, Footprint
 
     if value.strip().lower() == "point":
         return POINT
@@ -148,7 +148,7 @@ def _output_file(value: str | None, default: str, option: str = "--out") -> Path
 
 def _pose(value: str, what: str, command: str):
     """A command-line pose ``x,y,θ`` (θ in degrees), warning when θ looks like radians."""
-    from .planner import parse_pose
+    from .planning.planner import parse_pose
 
     pose = parse_pose(value, what)
     theta = float(value.split(",")[2])
@@ -164,8 +164,8 @@ def _fmt_pose(pose) -> str:
 
 # ---------------------------------------------------------------------- commands
 def _cmd_gaits(args: argparse.Namespace) -> int:
-    from .calibration import gaits_report
-    from .gait import PAPER_TABLE_I
+    from .robot.calibration import gaits_report
+    from .robot.gait import PAPER_TABLE_I
 
     report = gaits_report(seed=args.seed)
     if args.json:
@@ -193,7 +193,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise ValueError(f"--out {args.out} is a file; expected a folder for the figures")
-    from .reproduce import format_rows, reproduce, to_json
+    from .course.reproduction import format_rows, reproduce, to_json
 
     result = reproduce(args.out, seed=args.seed, progress=not args.json and not args.quiet, fresh=args.fresh)
     if args.json:
@@ -207,7 +207,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
 
 def _cmd_characterize(args: argparse.Namespace) -> int:
-    from .trials import PAPER_TABLE_II, characterize, summarize_trials, write_trials
+    from .risk.trials import PAPER_TABLE_II, characterize, summarize_trials, write_trials
 
     out = _output_file(args.out, DEFAULT_TRIALS_OUT)
     kwargs = {"terrains": args.terrains} if args.terrains is not None else {}
@@ -236,8 +236,8 @@ def _cmd_characterize(args: argparse.Namespace) -> int:
 
 
 def _cmd_success(args: argparse.Namespace) -> int:
-    from .success import JSON_DELTAS, estimate_success, write_success
-    from .trials import read_trials
+    from .risk.success import JSON_DELTAS, estimate_success, write_success
+    from .risk.trials import read_trials
 
     out = _output_file(args.out, DEFAULT_SUCCESS_OUT)
     trials = read_trials(args.trials)
@@ -277,10 +277,10 @@ def _plot_output(value: str | None) -> Path | None:
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
-    from .lattice import POINT, RDK_FOOTPRINT, LatticeParams
-    from .maps import load_map, resolve_map
-    from .planner import Planner
-    from .success import load_success_model
+    from .planning.lattice import POINT, RDK_FOOTPRINT, LatticeParams
+    from .planning.maps import load_map, resolve_map
+    from .planning.planner import Planner
+    from .risk.success import load_success_model
 
     plot = _plot_output(args.plot)
     if args.footprint is not None and args.robot is not None:
@@ -338,7 +338,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
 
 def _cmd_validate(args: argparse.Namespace) -> int:
-    from .validation import validate, validation_json
+    from .execution.validation import validate, validation_json
 
     if args.runs < 1:
         raise ValueError(f"--runs {args.runs} must be a positive number of executions per plan")
@@ -367,7 +367,7 @@ def _cmd_validate(args: argparse.Namespace) -> int:
 
 
 def _print_pieces(v) -> None:
-    """``rdkbook validate --pieces``: every piece at risk (:meth:`rdkbook.validation.Validation.pieces_frame`)."""
+    """``rdkbook validate --pieces``: every piece at risk (:meth:`rdkbook.execution.validation.Validation.pieces_frame`)."""
     print()
     print("Piece by piece — turn: arriving at a corner and turning in place (turn table); exit: the segment after "
           "it (post-corner table); straight: the rest of the line (steady table). Of the runs that reached a piece, "
@@ -393,7 +393,7 @@ def _print_pieces(v) -> None:
 
 
 def _cmd_course(args: argparse.Namespace) -> int:
-    from .course import copy_course
+    from .course.student_copy import copy_course
 
     copy = copy_course(args.dir, force=args.force, solutions=args.solutions)
     notebooks = [f for f in copy.files if f.suffix == ".ipynb"]
@@ -414,7 +414,7 @@ def _time_budget(value: float | None) -> float | None:
 
 
 class _plan_progress:
-    """A context giving ``progress(stage, done, total)`` for :func:`rdkbook.planner.plan`: a tqdm bar
+    """A context giving ``progress(stage, done, total)`` for :func:`rdkbook.planning.planner.plan`: a tqdm bar
     on stderr for the build and one for the search, each shown only once it has run about 2 s."""
 
     def __init__(self, enabled: bool = True, delay: float = 2.0) -> None:
@@ -448,7 +448,7 @@ def _write_plot(path: Path, planner, result, map_path: Path) -> None:
     import matplotlib.pyplot as plt
 
     from .io import write_atomic
-    from .lattice import TURN_CONTROLLER
+    from .planning.lattice import TURN_CONTROLLER
     from .plots.planning import plot_map, plot_plan, plot_segment_numbers
     from .plots.tracking import CONTROLLER_COLOURS
 

@@ -3,7 +3,7 @@
 import numpy as np
 from hypothesis import strategies as st
 
-from rdkbook.maps import Map
+from rdkbook.planning.maps import Map
 
 
 @st.composite

@@ -6,7 +6,7 @@ What a reader of the course does by hand, done by Playwright (sync API) in Debia
 2. open the notebook, wait for its kernel, clear every output, and run all cells from the Run menu;
 3. check that no cell shows an error (a traceback or an error rendered on stderr);
 4. move the ipywidgets slider labelled "μ" (typing a value into its readout, as a reader can; in the
-   course it is rdkbook.widgets.mu_slider, a FloatLogSlider);
+   course it is rdkbook.course.widgets.mu_slider, a FloatLogSlider);
 5. check that the line the widget's callback prints (``plan: ...``) changes, a figure is drawn, and
    still no cell shows an error.
 
@@ -645,7 +645,7 @@ def test_example_1_mu_slider_replans(lab_server_for, lab_page, tmp_path):
     committed = hashlib.sha256(NOTEBOOK_06_PATH.read_bytes()).hexdigest()
     page = lab_page(lab_server_for(REPO))
 
-    # μ is on a log slider (rdkbook.widgets.mu_slider): type a value, not a fraction of the track, far
+    # μ is on a log slider (rdkbook.course.widgets.mu_slider): type a value, not a fraction of the track, far
     # enough from the default 5 that the plan changes (the safest plans need μ of tens or more)
     run = run_notebook_and_move_slider(page, NOTEBOOK_06, "μ", "plan:", value=200.0, screenshot_dir=tmp_path)
 

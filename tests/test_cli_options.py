@@ -13,10 +13,10 @@ import pandas as pd
 import pytest
 
 from rdkbook.cli import main
-from rdkbook.lattice import POINT, Footprint, LatticeParams
-from rdkbook.maps import parse_map
-from rdkbook.planner import Planner
-from rdkbook.success import load_success_model
+from rdkbook.planning.lattice import POINT, Footprint, LatticeParams
+from rdkbook.planning.maps import parse_map
+from rdkbook.planning.planner import Planner
+from rdkbook.risk.success import load_success_model
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -181,8 +181,8 @@ def test_success_and_characterize_write_into_the_current_directory(tmp_path, mon
 def test_plan_turn_margin_reaches_the_lattice(tmp_path, capsys):
     """--turn-margin is LatticeParams(turn_margin=…): Example 1's fastest plan turns at gap 1's mouth,
     2.5 cm from the wall; with turns kept 5 cm clear of their sweep it is the Python API's other plan."""
-    from rdkbook.examples import example_1
-    from rdkbook.maps import save_map
+    from rdkbook.planning.examples import example_1
+    from rdkbook.planning.maps import save_map
 
     ex = example_1()
     save_map(ex.map, tmp_path / "ex1.map")

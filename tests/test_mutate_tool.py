@@ -37,11 +37,11 @@ def test_a_mutation_applies_only_where_its_text_occurs_exactly_once(mutate):
 
 def test_first_failure_is_read_from_the_junit_report(mutate, tmp_path):
     xml = tmp_path / "r.xml"
-    xml.write_text('<testsuites><testsuite><testcase classname="tests.test_gait" name="test_ok"/>'
-                   '<testcase classname="tests.test_gait" name="test_bad[1]"><failure message="Failed: Timeout &gt;3s">'
+    xml.write_text('<testsuites><testsuite><testcase classname="tests.robot.test_gait" name="test_ok"/>'
+                   '<testcase classname="tests.robot.test_gait" name="test_bad[1]"><failure message="Failed: Timeout &gt;3s">'
                    'trace</failure></testcase></testsuite></testsuites>')
     test, message = mutate._first_failure(xml)
-    assert test == "tests/test_gait.py::test_bad[1]" and message.startswith("Failed: Timeout")
+    assert test == "tests/robot/test_gait.py::test_bad[1]" and message.startswith("Failed: Timeout")
     assert mutate._first_failure(tmp_path / "missing.xml") is None
 
 

@@ -13,10 +13,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from rdkbook.lattice import Footprint
-from rdkbook.maps import parse_map
-from rdkbook.planner import Planner, terrain_roughness
-from rdkbook.success import SuccessModel, load_success_model
+from rdkbook.planning.lattice import Footprint
+from rdkbook.planning.maps import parse_map
+from rdkbook.planning.planner import Planner, terrain_roughness
+from rdkbook.risk.success import SuccessModel, load_success_model
 
 ROOT = Path(__file__).resolve().parent.parent
 

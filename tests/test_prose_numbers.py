@@ -8,7 +8,7 @@ Every number followed by a unit (m, cm, s, rad/s, %) in a markdown cell must be 
   units — cm and % divided by 100 — is a numeric literal of one of their code cells), so prose and
   code agree;
 - ``expr EXPRESSION``: a result, pinned here: the Python expression (with ``rdkbook``'s modules
-  imported by name, e.g. ``examples.example_1().world.width``) evaluates to the stated number(s) in
+  imported by their own names, e.g. ``examples.example_1().world.width``) evaluates to the stated number(s) in
   the stated unit, to the digits stated;
 - ``pinned tests/FILE.py::TEST``: checked by that test.
 
@@ -122,10 +122,11 @@ def in_code(notebook: str, number: str, unit: str) -> bool:
 def namespace() -> dict:
     import importlib
 
-    names = ["analysis", "calibration", "controller", "examples", "gait", "lattice", "maps", "planner", "results",
-             "success", "terrain", "trials", "vehicle"]
+    modules = ["course.analysis", "robot.calibration", "robot.controller", "planning.examples", "robot.gait",
+               "planning.lattice", "planning.maps", "planning.planner", "execution.results", "risk.success",
+               "robot.terrain", "risk.trials", "robot.vehicle"]
     ns = {"math": math, "np": __import__("numpy")}
-    ns.update({name: importlib.import_module(f"rdkbook.{name}") for name in names})
+    ns.update({name.split(".")[1]: importlib.import_module(f"rdkbook.{name}") for name in modules})
     return ns
 
 

@@ -6,7 +6,7 @@ flipped, a cache key too short, a factor lost), written as *file, exact original
 the behaviour it breaks*.  The script copies the repository into a scratch directory (the real tree
 is never touched), applies the mutations **one at a time** there, runs the unit tests
 
-    python -m pytest tests/test_contracts_<module>.py tests -o addopts="" -x -q -p no:cacheprovider --timeout=T
+    python -m pytest tests/<wing>/test_contracts_<module>.py tests -o addopts="" -x -q -p no:cacheprovider --timeout=T
 
 (the direct tests of the mutated module first, then the whole suite; ``--no-focus`` keeps pytest's
 order) under an overall time limit, and prints a table: each mutation, whether it was **caught** (and by
@@ -94,123 +94,123 @@ class Mutation:
 
 MUTATIONS: tuple[Mutation, ...] = (
     # ---------------------------------------------------------------- gait (§III-B)
-    Mutation("gait-tripods-swapped", "rdkbook/gait.py",
+    Mutation("gait-tripods-swapped", "rdkbook/robot/gait.py",
              "offset = 0.0 if TRIPOD_A[leg] else 0.5", "offset = 0.5 if TRIPOD_A[leg] else 0.0",
              "tripod A (LF, RM, LR) is in stance at phase 0"),
-    Mutation("gait-delta-ts-sides-swapped", "rdkbook/gait.py",
+    Mutation("gait-delta-ts-sides-swapped", "rdkbook/robot/gait.py",
              "return gait.stance_time + delta_ts, gait.stance_time - delta_ts",
              "return gait.stance_time - delta_ts, gait.stance_time + delta_ts",
              "a positive Δts lengthens the left legs' stance (and turns left)"),
-    Mutation("gait-turn-in-place-sides-swapped", "rdkbook/gait.py",
+    Mutation("gait-turn-in-place-sides-swapped", "rdkbook/robot/gait.py",
              "return tuple(-self.direction if left else self.direction for left in LEFT_LEGS)",
              "return tuple(self.direction if left else -self.direction for left in LEFT_LEGS)",
              "turning in place left runs the left legs backward"),
     # ---------------------------------------------------------------- controller (§III-C, eq. 2)
-    Mutation("controller-eq2-sign", "rdkbook/controller.py",
+    Mutation("controller-eq2-sign", "rdkbook/robot/controller.py",
              "- (self.kp / (self.eta * self.speed)) * e", "+ (self.kp / (self.eta * self.speed)) * e",
              "eq. 2 steers back towards the line"),
-    Mutation("controller-kd-sqrt-kp", "rdkbook/controller.py",
+    Mutation("controller-kd-sqrt-kp", "rdkbook/robot/controller.py",
              "return 2.0 * math.sqrt(self.kp)", "return math.sqrt(self.kp)",
              "kd = 2√kp (critically damped error dynamics)"),
-    Mutation("controller-kp-rise-time", "rdkbook/controller.py",
+    Mutation("controller-kp-rise-time", "rdkbook/robot/controller.py",
              "return (3.3 / self.rise_time) ** 2", "return 3.3 / self.rise_time ** 2",
              "kp = (3.3 / t_r)²"),
-    Mutation("controller-theta-max-doubled", "rdkbook/controller.py",
+    Mutation("controller-theta-max-doubled", "rdkbook/robot/controller.py",
              "if abs(theta_error) > self.max_heading_error:", "if abs(theta_error) > 2 * self.max_heading_error:",
              "the controller turns in place above θ_max"),
-    Mutation("controller-turn-away-from-line", "rdkbook/controller.py",
+    Mutation("controller-turn-away-from-line", "rdkbook/robot/controller.py",
              "-1 if theta_error > 0 else 1)", "1 if theta_error > 0 else -1)",
              "turning in place turns towards the line's heading"),
-    Mutation("controller-segment-ends-at-corner", "rdkbook/controller.py",
-             "end_tolerance=half_step)", "end_tolerance=0.0)",
+    Mutation("controller-segment-ends-at-corner", "rdkbook/robot/controller.py",
+             "end_tolerance=half_step, landing=landing)", "end_tolerance=0.0, landing=landing)",
              "the follower ends a segment half a step before its corner"),
-    Mutation("controller-plan-without-localisation", "rdkbook/controller.py",
+    Mutation("controller-plan-without-localisation", "rdkbook/robot/controller.py",
              "estimator = Localisation(localisation_sigma, pose_rng) if localisation_sigma > 0 else None",
              "estimator = None",
              "follow_segments uses the localisation error it is given"),
     # ---------------------------------------------------------------- execution (§V-D)
-    Mutation("execute-without-localisation", "rdkbook/execute.py",
+    Mutation("execute-without-localisation", "rdkbook/execution/execute.py",
              "result = follow_segments(robot, segments, localisation_sigma=localisation_sigma, pose_rng=pose,",
              "result = follow_segments(robot, segments, localisation_sigma=0.0, pose_rng=pose,",
              "execution with localisation error differs from execution without"),
-    Mutation("execute-merge-across-controllers", "rdkbook/execute.py",
+    Mutation("lines-merge-across-controllers", "rdkbook/planning/lines.py",
              "if joined and prev_ctrl == s.controller and abs(", "if joined and abs(",
              "plan_segments keeps a change of controller as a new line"),
     # ---------------------------------------------------------------- trials (§III-D, Table II)
-    Mutation("trials-speed-from-rest", "rdkbook/trials.py",
+    Mutation("trials-speed-from-rest", "rdkbook/risk/trials.py",
              "per_run.append((along[-1] - along[k]) / (time[-1] - time[k]))",
              "per_run.append((along[-1] - along[0]) / (time[-1] - time[0]))",
              "the speed of a run that starts from rest is its steady speed"),
     # ---------------------------------------------------------------- vehicle (§II noise)
-    Mutation("vehicle-rocky-noise-from-carpet", "rdkbook/vehicle.py",
+    Mutation("vehicle-rocky-noise-from-carpet", "rdkbook/robot/vehicle.py",
              "e_lat = ground.noise * scale * z_lat + ground.drift * scale * self._drift",
              "e_lat = CARPET.noise * scale * z_lat + CARPET.drift * scale * self._drift",
              "rocky noise differs from carpet noise (footfall noise of the terrain under the foot)"),
-    Mutation("vehicle-noise-switch-ignored", "rdkbook/vehicle.py",
+    Mutation("vehicle-noise-switch-ignored", "rdkbook/robot/vehicle.py",
              "scale = speed * speed if self.noise else 0.0", "scale = speed * speed",
              "noise=False gives the same walk for every seed"),
     # ---------------------------------------------------------------- success model (eqs. 7–9)
-    Mutation("success-eq8-exponent-inverted", "rdkbook/success.py",
+    Mutation("success-eq8-exponent-inverted", "rdkbook/risk/success.py",
              "(length / self.length) * logp)", "(self.length / length) * logp)",
              "eq. 8: P(S̃(l)) = P(S̃(L))^(l/L)"),
-    Mutation("success-eq9-risk-sign", "rdkbook/success.py",
+    Mutation("success-eq9-risk-sign", "rdkbook/risk/success.py",
              "cost = time - mu * logp if mu > 0", "cost = time + mu * logp if mu > 0",
              "eq. 9: J = t − μ log P, risk only adds"),
-    Mutation("success-negative-mu-accepted", "rdkbook/success.py",
+    Mutation("success-negative-mu-accepted", "rdkbook/risk/success.py",
              "if not math.isfinite(value) or value < 0:", "if not math.isfinite(value):",
              "μ must be a finite number ≥ 0"),
-    Mutation("success-fit-zero-below-first-success", "rdkbook/success.py",
+    Mutation("success-fit-zero-below-first-success", "rdkbook/risk/success.py",
              "p[:first] = p[first] * delta[:first] / delta[first]", "p[:first] = 0.0",
              "the fitted curve falls linearly to 0 at δ = 0 below the first success"),
     # ---------------------------------------------------------------- lattice (§IV)
-    Mutation("lattice-turns-free-when-charged", "rdkbook/lattice.py",
+    Mutation("lattice-turns-free-when-charged", "rdkbook/planning/lattice.py",
              "cost[~straight] = turn_time if self.params.charge_turns else 0.0", "cost[~straight] = 0.0",
              "charged turns are not free",
              # the corner model (a turn in place beyond θ_max and an exit segment)
              (("extra = self.params.corner_time(self.class_turn[sel]) if is_corner else 0.0", "extra = 0.0"),)),
-    Mutation("lattice-clearance-without-half-cell", "rdkbook/lattice.py",
+    Mutation("lattice-clearance-without-half-cell", "rdkbook/planning/lattice.py",
              "(np.sqrt(distance2) - 0.5) * resolution", "np.sqrt(distance2) * resolution",
              "clearance is the distance to the nearest collision cell less half a cell"),
     # ---------------------------------------------------------------- heuristic (§IV-A)
-    Mutation("heuristic-scaled-1.3", "rdkbook/heuristic.py",
+    Mutation("heuristic-scaled-1.3", "rdkbook/planning/heuristic.py",
              "return dijkstra(graph, directed=True, indices=row * nx + col).reshape(ny, nx)",
              "return 1.3 * dijkstra(graph, directed=True, indices=row * nx + col).reshape(ny, nx)",
              "the heuristic is admissible (and tight where the robot drives straight)"),
-    Mutation("heuristic-8-connected", "rdkbook/heuristic.py",
+    Mutation("heuristic-8-connected", "rdkbook/planning/heuristic.py",
              "mu: float = 0.0, neighbours=NEIGHBOURS_16)", "mu: float = 0.0, neighbours=NEIGHBOURS_8)",
              "the heuristic is admissible along every lattice direction (16-connected)"),
     # ---------------------------------------------------------------- ARA* (§IV-A)
-    Mutation("search-incons-dropped", "rdkbook/search.py",
+    Mutation("search-incons-dropped", "rdkbook/planning/search.py",
              "incons[s2] = None    # 12–13", "pass    # 12–13",
              "INCONS is not dropped: ARA*'s final cost equals Dijkstra's (generic implementation)"),
-    Mutation("search-incons-dropped-ids", "rdkbook/search.py",
+    Mutation("search-incons-dropped-ids", "rdkbook/planning/search.py",
              "incons.append(t)", "pass",
              "INCONS is not dropped: ARA*'s final cost equals Dijkstra's (integer implementation)"),
-    Mutation("search-eps-never-decreases", "rdkbook/search.py",
+    Mutation("search-eps-never-decreases", "rdkbook/planning/search.py",
              "return max(1.0, round(eps - eps_step, 12))", "return eps",
              "ε actually decreases to 1 (and a broken decrease cannot hang)"),
-    Mutation("search-loop-bound-too-tight", "rdkbook/search.py",
+    Mutation("search-loop-bound-too-tight", "rdkbook/planning/search.py",
              "return eps, eps_step, time_budget, math.ceil(decreases) + 2",
              "return eps, eps_step, time_budget, math.ceil(decreases)",
              "the bound on line 07' lets every search of an allowed schedule run"),
-    Mutation("search-closed-not-cleared", "rdkbook/search.py",
+    Mutation("search-closed-not-cleared", "rdkbook/planning/search.py",
              "closed.clear()                       # 11'", "pass                       # 11'",
              "each search re-opens the states it needs (CLOSED emptied, line 11')"),
-    Mutation("search-bound-is-eps", "rdkbook/search.py",
+    Mutation("search-bound-is-eps", "rdkbook/planning/search.py",
              "return max(1.0, min(eps, g_goal / lower))", "return max(1.0, eps)",
              "the bound ε' is g(goal) / min(g + h) over OPEN ∪ INCONS"),
-    Mutation("search-heuristic-not-inflated", "rdkbook/search.py",
+    Mutation("search-heuristic-not-inflated", "rdkbook/planning/search.py",
              "heapq.heappush(heap, (g[s] + eps * hs, hs, counter, s))",
              "heapq.heappush(heap, (g[s] + hs, hs, counter, s))",
              "fvalue = g + ε h (both implementations expand the same states)"),
     # ---------------------------------------------------------------- planner (§IV, §V-B)
-    Mutation("planner-heuristic-cache-by-goal", "rdkbook/planner.py",
+    Mutation("planner-heuristic-cache-by-goal", "rdkbook/planning/planner.py",
              "key = (goal, mu)", "key = goal",
              "replanning with a new μ on one Planner equals a fresh Planner (heuristic cache keyed by goal and μ)"),
-    Mutation("planner-costs-cache-ignores-mu", "rdkbook/planner.py",
+    Mutation("planner-costs-cache-ignores-mu", "rdkbook/planning/planner.py",
              "if self._costs is None or self._costs.mu != mu:", "if self._costs is None:",
              "replanning with a new μ on one Planner equals a fresh Planner (edge costs follow μ)"),
-    Mutation("planner-p-success-skips-first-segment", "rdkbook/planner.py",
+    Mutation("planner-p-success-skips-first-segment", "rdkbook/planning/planner.py",
              "else -math.inf for seg in segments)", "else -math.inf for seg in segments[1:])",
              "eq. 7: a plan's P is the product of its segments' P"),
 )
@@ -218,8 +218,8 @@ MUTATIONS: tuple[Mutation, ...] = (
 #: Tests that compare with shipped files (golden files): a second net, not the one that should
 #: catch a bug first.  Matched as prefixes of the test id.
 GOLDEN_TESTS: tuple[str, ...] = (
-    "tests/test_reproduce_and_cli.py::test_readme_table_is_what_reproduce_prints",
-    "tests/test_success.py::test_shipped_success_table_is_the_one_the_trials_give",
+    "tests/course/test_reproduce_and_cli.py::test_readme_table_is_what_reproduce_prints",
+    "tests/risk/test_success.py::test_shipped_success_table_is_the_one_the_trials_give",
 )
 
 #: What the copy leaves out when the repository is not a git checkout.
@@ -340,7 +340,7 @@ def apply_and_run(mutation: Mutation, scratch: Path, args: argparse.Namespace) -
         return Result(mutation, "not-applied", why, 0.0)
     try:
         path.write_text(mutated, encoding="utf-8")
-        first = None if args.no_focus else f"tests/test_contracts_{Path(mutation.path).stem}.py"
+        first = None if args.no_focus else f"tests/{Path(mutation.path).parent.name}/test_contracts_{Path(mutation.path).stem}.py"
         status, test = run_tests(scratch, args, first)
     finally:
         path.write_text(source, encoding="utf-8")
@@ -382,7 +382,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--pytest-args", default="", metavar="ARGS", help="extra pytest arguments, one string")
     p.add_argument("--no-focus", action="store_true",
                    help="run the tests in pytest's order only (default: the mutated module's "
-                        "tests/test_contracts_<module>.py first)")
+                        "tests/<wing>/test_contracts_<module>.py first)")
     p.add_argument("--no-baseline", action="store_true", help="skip the check that the unmutated suite passes")
     p.add_argument("--keep", action="store_true", help="keep the scratch copies (their paths are printed)")
     return p

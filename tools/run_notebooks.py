@@ -8,7 +8,7 @@ Each notebook runs top to bottom in a fresh ``python3`` kernel started in its ow
 ``jupyter nbconvert --to notebook --execute --inplace`` does), without per-cell timing metadata, and is
 saved with the course's stable kernelspec (name ``python3``, display name ``Python 3 (ipykernel)``), so
 that re-running a notebook changes only what its code computes. The widget state is saved with it
-(the live figures of ``rdkbook.widgets.show``).
+(the live figures of ``rdkbook.course.widgets.show``).
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """Figure helpers.  Every function draws on an ``ax=`` it is given and returns the artists it made;
 only this package imports matplotlib (computation never does)."""
 
-from .animation import animate_runs, leg_pose, run_frames, save_gif, write_example_3_gif
+from .animation import animate_runs, leg_pose, run_frames, save_gif
 from .examples import plot_calibration, plot_executions, plot_pareto, plot_plans_panel, plot_time_probability
 from .gait import plot_leg_angles, plot_leg_trajectory
 from .motion import plot_achievable_motion, plot_path
@@ -27,7 +27,6 @@ __all__ = [
     "run_frames",
     "save_gif",
     "leg_pose",
-    "write_example_3_gif",
     "plot_plans_panel",
     "plot_time_probability",
     "plot_executions",

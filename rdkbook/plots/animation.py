@@ -2,8 +2,8 @@
 
 :func:`animate_runs` animates one or more executed trajectories over their map (matplotlib's
 ``FuncAnimation``; in a notebook ``HTML(animation.to_jshtml())`` plays it without a kernel), and
-:func:`write_example_3_gif` writes ``example_3_run.gif`` (Pillow) for the README's gallery: one run
-of each of Example 3's high-, medium- and low-risk plans.
+:func:`save_gif` writes frames as a GIF (Pillow); :func:`rdkbook.course.gallery.write_example_3_gif`
+uses them for the README's gallery.
 
 The legs are a sketch of the gait clock, not the simulator's leg state (a trajectory logs poses
 only): each frame draws the legs at the Buehler clock phase of the gait the robot's speed indicates
@@ -16,11 +16,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ..gait import FAST, SLOW, TRIPOD_A, TURN_IN_PLACE, in_stance, leg_angle
+from ..robot.gait import FAST, SLOW, TRIPOD_A, TURN_IN_PLACE, in_stance, leg_angle
 from .planning import plot_map, plot_plan
 from .robot import draw_robot
 
-__all__ = ["leg_pose", "run_frames", "animate_runs", "save_gif", "write_example_3_gif"]
+__all__ = ["leg_pose", "run_frames", "animate_runs", "save_gif"]
 
 COLOURS = ("tab:red", "tab:blue", "tab:green", "tab:purple", "tab:orange")
 
@@ -128,35 +128,3 @@ def save_gif(fig, frame, times, path: str | Path, fps: float = 8.0) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     return write_atomic(path, lambda tmp: images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:],
                                                          duration=int(1000 / fps), loop=0))
-
-
-def write_example_3_gif(outdir: str | Path = "figures", seed: int = 0, run: int = 0, *, fps: float = 8.0,
-                        speedup: float = 3.0, dpi: int = 80) -> Path:
-    """Write ``outdir/example_3_run.gif``: run ``run`` of Example 3's high-, medium- and low-risk plans.
-
-    The plans are those of :func:`rdkbook.results.example_plans` on :func:`rdkbook.examples.example_3`
-    and :func:`rdkbook.results.risk_levels`; run ``r`` of plan ``i`` is executed with the Monte Carlo
-    study's seeds (``seed + 1000 i``, run ``r``), so it is a row of ``data/executions_example_3.csv``.
-    Returns the path written.
-    """
-    import matplotlib.pyplot as plt
-
-    from ..examples import example_3
-    from ..execute import execute_plan
-    from ..results import example_plans, risk_levels
-
-    plans = example_plans(example_3())
-    ex = plans.example
-    levels = risk_levels(plans)
-    runs = [execute_plan(plans.plans[i], ex.world, seed=seed + 1000 * i, run=run,
-                         localisation_sigma=ex.localisation_sigma) for i in levels.values()]
-    fig, ax = plt.subplots(figsize=(7, 6), dpi=dpi)
-    frame, times = run_frames(ax, ex.world, [plans.plans[i] for i in levels.values()], [e.trajectory for e in runs],
-                              labels=[f"({k + 1}) {risk} risk" for k, risk in enumerate(levels)],
-                              collided=[e.collided for e in runs], fps=fps, speedup=speedup,
-                              title=f"Example 3, run {run} of each plan (5 cm localisation error): ")
-    fig.tight_layout()
-    try:
-        return save_gif(fig, frame, times, Path(outdir) / "example_3_run.gif", fps)
-    finally:
-        plt.close(fig)

@@ -63,7 +63,7 @@ def plot_time_probability(ax, plans, *, numbers=None, color="tab:purple", time=N
     """Probability of success against time of each plan (Fig. 8, right).
 
     ``time`` maps a plan to the time to plot (default ``Plan.time``, turns included); for plans made
-    with free turns pass :func:`rdkbook.examples.walking_time`, the ``t`` their cost charged.
+    with free turns pass :func:`rdkbook.planning.examples.walking_time`, the ``t`` their cost charged.
     """
     t = [p.time if time is None else time(p) for p in plans]
     p = [p.p_success for p in plans]
@@ -81,7 +81,7 @@ def plot_time_probability(ax, plans, *, numbers=None, color="tab:purple", time=N
 def plot_executions(ax, world, runs_by_plan, *, labels=None, lw: float = 1.0, collided=None):
     """Executed trajectories of several plans overlaid on the map (Fig. 9, panel 4).
 
-    ``runs_by_plan`` is a list (one entry per plan) of lists of :class:`rdkbook.vehicle.Trajectory`;
+    ``runs_by_plan`` is a list (one entry per plan) of lists of :class:`rdkbook.robot.vehicle.Trajectory`;
     plan 1 is drawn solid red, plan 2 dashed blue, plan 3 dotted green, as in the paper.
     ``collided``, of the same shape, says which runs touched an obstacle: a black × marks where
     each of them stopped.
@@ -107,8 +107,8 @@ def plot_calibration(ax, summary, *, label: str | None = None, color="tab:blue",
                      annotate=True, label_format: str = "({})"):
     """Predicted probability of success against the executed success rate, with exact 95 % intervals.
 
-    ``summary`` is :func:`rdkbook.results.study_summary`'s table (or
-    :meth:`rdkbook.validation.Validation.pieces_frame`).  ``annotate``: label every point (True),
+    ``summary`` is :func:`rdkbook.execution.results.study_summary`'s table (or
+    :meth:`rdkbook.execution.validation.Validation.pieces_frame`).  ``annotate``: label every point (True),
     none (False) or those where a boolean sequence is true, with ``label_format`` of its index.
     """
     x = summary["predicted_p"].to_numpy()

@@ -7,7 +7,7 @@ import math
 import numpy as np
 from matplotlib.patches import Arc, Wedge
 
-from ..gait import GaitParams, in_stance, leg_angle
+from ..robot.gait import GaitParams, in_stance, leg_angle
 
 TRIPOD_COLOURS = ("tab:red", "tab:blue")
 

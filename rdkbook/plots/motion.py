@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import ConvexHull
 
-from ..calibration import GaitMeasurement
+from ..robot.calibration import GaitMeasurement
 
 GAIT_MARKERS = ("o", "s", "^", "D", "v", "P")
 
@@ -18,7 +18,7 @@ def plot_achievable_motion(ax, measurements: list[GaitMeasurement], radius: floa
     ----------
     ax : matplotlib Axes
     measurements : list of GaitMeasurement
-        From :func:`rdkbook.calibration.sweep_gait_sets`.
+        From :func:`rdkbook.robot.calibration.sweep_gait_sets`.
     radius : float
         Turning radius [m] whose lines ``ω = ± v / R`` are drawn (the paper's ~1 m limit).
     turn_in_place : float, optional
@@ -64,7 +64,7 @@ def plot_achievable_motion(ax, measurements: list[GaitMeasurement], radius: floa
 
 
 def plot_path(ax, trajectory, *, color="tab:blue", label=None, lw=1.2, **kwargs):
-    """Draw a logged :class:`~rdkbook.vehicle.Trajectory` as a line in the plane (equal axes)."""
+    """Draw a logged :class:`~rdkbook.robot.vehicle.Trajectory` as a line in the plane (equal axes)."""
     (line,) = ax.plot(trajectory.x, trajectory.y, color=color, label=label, lw=lw, **kwargs)
     ax.set_aspect("equal", adjustable="box")
     return [line]

@@ -10,9 +10,16 @@ from matplotlib import colormaps
 from matplotlib.colors import to_rgb
 from matplotlib.patches import Polygon, Rectangle
 
-from ..lattice import HEADING_ANGLES, HEADING_VECTORS, TURN_CONTROLLER, Footprint, LatticeParams, footprint_kernel
-from ..maps import Map
-from ..terrain import TERRAINS
+from ..planning.lattice import (
+    HEADING_ANGLES,
+    HEADING_VECTORS,
+    TURN_CONTROLLER,
+    Footprint,
+    LatticeParams,
+    footprint_kernel,
+)
+from ..planning.maps import Map
+from ..robot.terrain import TERRAINS
 from .tracking import CONTROLLER_COLOURS
 
 __all__ = [
@@ -72,7 +79,7 @@ def plot_map(ax, m: Map, *, obstacle_colour: str = "black", grid: bool = False) 
 
 def plot_plan(ax, plan, *, lw: float = 2.0, label: str | None = None, footprints: int = 0,
               footprint: Footprint | None = None, colours: dict | None = None) -> list:
-    """Draw a :class:`rdkbook.planner.Plan`: each segment in its controller's colour (red fast,
+    """Draw a :class:`rdkbook.planning.planner.Plan`: each segment in its controller's colour (red fast,
     blue slow, as in Fig. 7), turns in place as dots, optionally some footprints along the way."""
     colours = colours or CONTROLLER_COLOURS
     artists = []
@@ -158,7 +165,7 @@ def plot_primitives(ax, params: LatticeParams = LatticeParams(), headings: Seque
 
 
 def plot_footprint_kernel(ax, footprint: Footprint, angle: float, resolution: float) -> list:
-    """The cells a footprint overlaps at ``angle`` (:func:`rdkbook.lattice.footprint_kernel`) and
+    """The cells a footprint overlaps at ``angle`` (:func:`rdkbook.planning.lattice.footprint_kernel`) and
     its outline, centred on cell (0, 0)."""
     kernel = footprint_kernel(footprint, angle, resolution)
     radius = kernel.shape[0] // 2

@@ -7,7 +7,7 @@ import math
 import numpy as np
 from matplotlib.patches import Polygon
 
-from ..vehicle import RDK, VehicleParams
+from ..robot.vehicle import RDK, VehicleParams
 
 
 def _rect(cx, cy, c, s, half_l, half_w):

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.patches import Polygon
 
-from ..success import SuccessEstimate, SuccessModel, check_mu, controller_crossover
+from ..risk.success import SuccessEstimate, SuccessModel, check_mu, controller_crossover
 from .tracking import CONTROLLER_COLOURS
 
 
@@ -46,7 +46,7 @@ def corridor_outline(ax, path_xy, half_width, *, resolution: float = 0.01, **sty
 def plot_corridor(ax, run, *, marks: int = 5, show_clearance: float = 0.6):
     """Fig. 5: the path γ(ξ), the corridor ±δ(ξ) to the obstacle, the executed run and e(ξ).
 
-    ``run`` is a :class:`rdkbook.corridor.CorridorRun`.  Returns the artists drawn.
+    ``run`` is a :class:`rdkbook.risk.corridor.CorridorRun`.  Returns the artists drawn.
     """
     artists = []
     obstacle = Polygon(run.obstacle.vertices, closed=True, facecolor="black", label="obstacle")

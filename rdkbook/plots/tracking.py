@@ -6,8 +6,8 @@ import math
 
 from matplotlib.patches import Arc
 
-from ..controller import Segment, line_errors
-from ..vehicle import RDK, VehicleParams
+from ..robot.controller import Segment, line_errors
+from ..robot.vehicle import RDK, VehicleParams
 from .robot import draw_robot
 
 CONTROLLER_COLOURS = {"slow": "tab:blue", "fast": "tab:red"}

@@ -1,0 +1,30 @@
+"""The course around the paper (§V and the notebooks): analyses, widgets, the reproduction.
+
+- :mod:`~rdkbook.course.analysis` — analyses the notebooks show (wall gaps, corner strays, calibration tables);
+- :mod:`~rdkbook.course.widgets` — sliders and live views for JupyterLab;
+- :mod:`~rdkbook.course.reproduction` — ``rdkbook reproduce``: every figure and number beside the paper's;
+- :mod:`~rdkbook.course.gallery` — the README's animation;
+- :mod:`~rdkbook.course.student_copy` — ``rdkbook course DIR``: a student's own copy of the notebooks.
+
+The names below are the wing's public face (``from rdkbook.course import …``); each is loaded from its
+module when first used.
+"""
+
+from .._face import public_face
+
+_PUBLIC = {
+    "analysis": (
+        "WallGap", "wall_gaps", "gap_of", "calibration_table", "TurnEstimate",
+        "turn_beyond_theta_max", "corner_overshoot", "turn_stray", "corner_side"
+    ),
+    "widgets": (
+        "MU_MIN", "MU_MAX", "STYLE", "SLIDER_WIDTH", "mu_slider", "float_slider", "int_slider",
+        "run_picker", "choice", "toggle", "show", "render_outputs", "gait_explorer",
+        "simulate_command", "noise_explorer", "watch_run"
+    ),
+    "reproduction": ("Row", "STEPS", "reproduce", "format_rows"),
+    "gallery": ("write_example_3_gif",),
+    "student_copy": ("COURSE_DIR", "CourseCopy", "course_files", "copy_course"),
+}
+
+__all__, __getattr__, __dir__ = public_face(__name__, _PUBLIC)

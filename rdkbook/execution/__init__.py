@@ -1,0 +1,30 @@
+"""Plans executed and checked (paper §V-D): the simulator follows a plan, many times over.
+
+Read in this order:
+
+- :mod:`~rdkbook.execution.execute` — one execution of a plan, and Monte Carlo over many;
+- :mod:`~rdkbook.execution.results` — the examples' distinct plans and their cached execution studies;
+- :mod:`~rdkbook.execution.validation` — every promise held to its executions, plan by plan and piece by piece;
+- :mod:`~rdkbook.execution.sensitivity` — how the plans and their calibration depend on the turn rate.
+
+The names below are the wing's public face (``from rdkbook.execution import …``); each is loaded from its
+module when first used.
+"""
+
+from .._face import public_face
+
+_PUBLIC = {
+    "execute": ("Execution", "execute_segments", "execute_plan", "monte_carlo"),
+    "results": (
+        "ExamplePlans", "example_plans", "risk_levels", "execution_study", "study_summary",
+        "DATA_DIR", "EXECUTION_COLUMNS", "study_key", "simulator_fingerprint"
+    ),
+    "validation": (
+        "PlanCheck", "PieceCheck", "Piece", "PIECE_KINDS", "AT_RISK_P", "plan_pieces",
+        "failed_piece", "piece_checks", "sideways_clearance", "clearance_along", "Validation",
+        "validate", "validation_json", "rough_length", "TARGETS"
+    ),
+    "sensitivity": ("TURN_GAITS", "turn_rate_study", "SENSITIVITY_PATH"),
+}
+
+__all__, __getattr__, __dir__ = public_face(__name__, _PUBLIC)

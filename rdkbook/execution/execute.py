@@ -1,0 +1,173 @@
+"""Executing plans on the simulated RDK, and Monte Carlo over many executions (paper §V-D, Fig. 9).
+
+A plan's straight segments are followed one after the other by their planned controllers (the
+hybrid line-following controllers of :mod:`rdkbook.robot.controller`, which turn in place at corners), on
+the map's terrain, among the map's obstacles as pymunk shapes, with a position estimate whose error
+models the laser localisation (§V-D: about 5 cm).  A run **fails** when the robot touches an
+obstacle.
+
+Monte Carlo takes any :class:`concurrent.futures.Executor` (default: a local process pool).  Every
+run's random generators are seeded from ``(seed, run)`` alone, so the results depend neither on the
+executor nor on the number of workers nor on the order in which runs finish.  To use a cluster, pass
+e.g. a Dask distributed client's ``get_executor()``.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from concurrent.futures import Executor, ProcessPoolExecutor
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..planning.lines import plan_segments
+from ..planning.maps import Map
+from ..robot.controller import LOCALISATION_SIGMA, follow_segments
+from ..robot.vehicle import Hexapod, Trajectory
+
+__all__ = [
+    "Execution",
+    "execute_segments",
+    "execute_plan",
+    "monte_carlo",
+]
+
+
+@dataclass(frozen=True)
+class Execution:
+    """One execution of a plan.
+
+    Attributes
+    ----------
+    run : int
+    success : bool
+        Reached the end of the plan without touching an obstacle.
+    collided : bool
+    completed : bool
+        Passed the end of every segment (possibly after a touch, if not stopped).
+    time : float
+        Execution time [s] (to the end, or to the first touch).
+    lines_completed : int
+        How many of the executed lines (:func:`rdkbook.planning.lines.plan_lines`) the robot passed the end of: a failed
+        run failed on line ``lines_completed`` (counted from 0).
+    end_pose : (float, float, float)
+        Ground-truth ``(x, y, θ)`` [m, m, rad] at the end of the run: where a failed run touched.
+    trajectory : Trajectory or None
+        The logged ground-truth poses, when kept.
+    """
+
+    run: int
+    success: bool
+    collided: bool
+    completed: bool
+    time: float
+    lines_completed: int = 0
+    end_pose: tuple[float, float, float] = (math.nan, math.nan, math.nan)
+    trajectory: Trajectory | None = None
+
+
+def _run_rngs(seed: int, run: int) -> tuple[np.random.Generator, np.random.Generator]:
+    dynamics, pose = np.random.SeedSequence([seed, run]).spawn(2)
+    return np.random.default_rng(dynamics), np.random.default_rng(pose)
+
+
+def execute_segments(
+    segments,
+    world: Map,
+    start,
+    *,
+    seed: int = 0,
+    run: int = 0,
+    localisation_sigma: float = LOCALISATION_SIGMA,
+    keep_trajectory: bool = True,
+    controllers=None,
+) -> Execution:
+    """Follow ``segments`` on ``world`` from ``start = (x, y, θ)`` once.
+
+    The robot's dynamics noise and its localisation errors come from two generators spawned from
+    ``(seed, run)``.  The world ends at the map's edge (:meth:`rdkbook.planning.maps.Map.obstacles`).
+    ``controllers``: controllers by name (default :data:`rdkbook.robot.controller.CONTROLLERS`), e.g.
+    with another turn-in-place gait.
+    """
+    if not segments:
+        raise ValueError("no segments to execute")
+    if not (math.isfinite(localisation_sigma) and localisation_sigma >= 0):
+        raise ValueError(f"localisation_sigma={localisation_sigma!r} m must be ≥ 0")
+    dynamics, pose = _run_rngs(seed, run)
+    robot = Hexapod(dynamics, terrain=world.terrain_map(), obstacles=world.obstacles(), start=tuple(start))
+    result = follow_segments(robot, segments, localisation_sigma=localisation_sigma, pose_rng=pose,
+                             stop_on_contact=True, controllers=controllers)
+    x, y, theta = robot.pose
+    return Execution(run, result.success, result.collided, result.completed, robot.time,
+                     sum(s.completed for s in result.segments), (float(x), float(y), float(theta)),
+                     result.trajectory if keep_trajectory else None)
+
+
+def execute_plan(plan, world: Map, **kwargs) -> Execution:
+    """Execute a :class:`rdkbook.planning.planner.Plan` once (see :func:`execute_segments`)."""
+    return execute_segments(plan_segments(plan), world, plan.start, **kwargs)
+
+
+def _batch(segments, world, start, seed, runs, localisation_sigma, keep, controllers=None) -> list[Execution]:
+    return [execute_segments(segments, world, start, seed=seed, run=r, localisation_sigma=localisation_sigma,
+                             keep_trajectory=keep, controllers=controllers) for r in runs]
+
+
+def monte_carlo(
+    plan,
+    world: Map,
+    runs: int = 100,
+    *,
+    seed: int = 0,
+    localisation_sigma: float = LOCALISATION_SIGMA,
+    executor: Executor | None = None,
+    jobs: int | None = None,
+    keep_trajectories: bool = False,
+    batch: int = 10,
+    controllers=None,
+) -> list[Execution]:
+    """Execute a plan ``runs`` times with independent noise (paper §V-D; Fig. 9 panel 4).
+
+    Parameters
+    ----------
+    plan : rdkbook.planning.planner.Plan
+    world : Map
+        The map the plan runs on (terrain and obstacles).
+    runs : int
+    seed : int
+        Run ``r`` is seeded from ``(seed, r)`` only.
+    localisation_sigma : float
+        Position-estimate error [m].
+    executor : concurrent.futures.Executor, optional
+        Where to run; default a local process pool with ``jobs`` workers (all cores).  ``jobs=1``
+        without an executor runs in this process.
+    keep_trajectories : bool
+        Keep every run's logged poses.
+    batch : int
+        Runs per submitted task.
+    controllers : dict, optional
+        Controllers by name (default :data:`rdkbook.robot.controller.CONTROLLERS`).
+
+    Returns
+    -------
+    list of Execution
+        In run order, whatever order they finished in.
+    """
+    if runs < 1:
+        raise ValueError(f"runs={runs} must be at least 1")
+    segments = plan_segments(plan)
+    groups = [list(range(i, min(i + batch, runs))) for i in range(0, runs, batch)]
+    args = (segments, world, tuple(plan.start), seed)
+    if executor is None and jobs == 1:
+        out = [e for g in groups for e in _batch(*args, g, localisation_sigma, keep_trajectories, controllers)]
+    else:
+        own = executor is None
+        pool = ProcessPoolExecutor(max_workers=jobs or os.cpu_count() or 1) if own else executor
+        try:
+            futures = [pool.submit(_batch, *args, g, localisation_sigma, keep_trajectories, controllers) for g in groups]
+            out = [e for f in futures for e in f.result()]
+        finally:
+            if own:
+                pool.shutdown()
+    return sorted(out, key=lambda e: e.run)

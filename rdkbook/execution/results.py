@@ -1,0 +1,225 @@
+"""The paper's results, computed: the examples' distinct plans and their executions (§V, Figs. 7–9).
+
+Executing plans many times is the expensive part, so :func:`execution_study` reads its results
+from ``data/executions_<example>.csv`` (schema in ``data/EXECUTIONS.md``).  Each plan's rows carry a
+:func:`study_key`: a hash of everything that changes an execution — the source of the simulator,
+gait, terrain, controller and execution modules, the controllers' parameters, the world (obstacles,
+terrain, resolution), the plan's lines and start, the localisation error, the seed and the number
+of runs.  A cached plan whose key differs is **never used**: it is executed again in memory.  The
+shipped tables are written only when asked (``write=True``; ``rdkbook reproduce --fresh``).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import inspect
+from concurrent.futures import Executor
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ..io import as_written, write_csv_atomic
+from ..paths import data_dir
+from ..planning.examples import Example, distinct_plans, sweep, turning_time, walking_time
+from ..planning.planner import Plan
+from ..risk.success import clopper_pearson
+from .execute import monte_carlo
+
+__all__ = ["ExamplePlans", "example_plans", "risk_levels", "execution_study", "study_summary", "DATA_DIR",
+           "EXECUTION_COLUMNS", "study_key", "simulator_fingerprint"]
+
+DATA_DIR = data_dir()
+EXECUTION_COLUMNS = ("example", "plan", "mu", "plan_key", "predicted_p", "predicted_time_s", "seed",
+                     "localisation_sigma", "run", "success", "collided", "completed", "time_s", "lines_completed",
+                     "end_x_m", "end_y_m", "end_theta_rad", "study_key")
+
+
+@dataclass(frozen=True)
+class ExamplePlans:
+    """The distinct plans of an example's μ sweep, fastest first.
+
+    Attributes
+    ----------
+    example : Example
+    mus : tuple of float
+        The μ at which each plan first appeared.
+    plans : tuple of Plan
+    sweep : tuple of (μ, Plan)
+        Every plan of the sweep (for Pareto fronts and sliders).
+    """
+
+    example: Example
+    mus: tuple[float, ...]
+    plans: tuple[Plan, ...]
+    sweep: tuple[tuple[float, Plan], ...]
+
+    def table(self) -> pd.DataFrame:
+        """One row per distinct plan: μ, time (walking, turning, total), P, cost, segments."""
+        rows = []
+        for i, (mu, p) in enumerate(zip(self.mus, self.plans), start=1):
+            rows.append({"plan": i, "mu": mu, "p_success": p.p_success, "time_s": p.time,
+                         "walking_s": walking_time(p), "turning_s": turning_time(p),
+                         "slow_m": sum(s.length for s in p.segments if s.controller == "slow"),
+                         "fast_m": sum(s.length for s in p.segments if s.controller == "fast")})
+        return pd.DataFrame(rows).set_index("plan")
+
+
+def example_plans(example: Example, mus=None, planner=None) -> ExamplePlans:
+    """Sweep μ on an example and keep the distinct plans (:func:`rdkbook.planning.examples.distinct_plans`)."""
+    from ..planning.examples import MU_SWEEP
+
+    planner = planner if planner is not None else example.planner()
+    results = sweep(planner, example.start, example.goal, MU_SWEEP if mus is None else mus)
+    kept = distinct_plans(results)
+    return ExamplePlans(example, tuple(m for m, _ in kept), tuple(p for _, p in kept), tuple(results))
+
+
+def risk_levels(plans: ExamplePlans) -> dict[str, int]:
+    """Indices of the high-, medium- and low-risk plans (Fig. 9) as the paper describes them (§V-D):
+    **high** the fastest ("the fast controller is used throughout"), **low** the safest, and
+    **medium** the first plan in between that uses the slow controller ("the slow controller is used
+    when moving close to obstacles"); where none does, the one whose P lies closest to halfway
+    between the other two."""
+    p = np.array([q.p_success for q in plans.plans])
+    if len(p) < 3:
+        raise ValueError(f"{plans.example.name}: the sweep found {len(p)} distinct plans; three are needed")
+    slow = [i for i in range(1, len(p) - 1) if any(s.controller == "slow" for s in plans.plans[i].segments)]
+    if slow:
+        middle = slow[0]
+    else:
+        target = (p[0] + p[-1]) / 2
+        middle = 1 + int(np.argmin(np.abs(p[1:-1] - target)))
+    return {"high": 0, "medium": middle, "low": len(p) - 1}
+
+
+def _plan_key(mu: float, plan: Plan) -> str:
+    return f"{mu:.6g}|{plan.p_success:.6f}|{plan.time:.4f}"
+
+
+def simulator_fingerprint(controllers=None) -> str:
+    """A hash of the code and parameters that decide how a plan executes: the source of
+    :mod:`rdkbook.robot.gait`, :mod:`rdkbook.robot.terrain`, :mod:`rdkbook.robot.vehicle`, :mod:`rdkbook.robot.controller`
+    and :mod:`rdkbook.execution.execute`, and the controllers (default :data:`rdkbook.robot.controller.CONTROLLERS`)."""
+    from ..robot import controller, gait, terrain, vehicle
+    from . import execute
+
+    h = hashlib.sha256()
+    for module in (gait, terrain, vehicle, controller, execute):
+        h.update(inspect.getsource(module).encode())
+    table = controller.CONTROLLERS if controllers is None else controllers
+    h.update(repr(sorted((name, repr(c)) for name, c in table.items())).encode())
+    return h.hexdigest()
+
+
+def study_key(plan: Plan, world, *, runs: int, seed: int, localisation_sigma: float, controllers=None) -> str:
+    """The cache key of one plan's execution study (16 hex digits): :func:`simulator_fingerprint`,
+    the world's grids, the plan's execution lines (:func:`rdkbook.execution.execute.plan_segments`) and start,
+    ``localisation_sigma``, ``seed`` and ``runs``."""
+    from ..planning.lines import plan_segments
+
+    h = hashlib.sha256(simulator_fingerprint(controllers).encode())
+    h.update(np.ascontiguousarray(world.obstacle).tobytes())
+    h.update(np.ascontiguousarray(world.terrain).tobytes())
+    h.update(repr((tuple(world.terrains), float(world.resolution), world.shape)).encode())
+    lines = [(s.start, s.end, s.controller) for s in plan_segments(plan)]
+    h.update(repr((lines, tuple(plan.start), float(localisation_sigma), int(seed), int(runs))).encode())
+    return h.hexdigest()[:16]
+
+
+def execution_study(
+    plans: ExamplePlans,
+    indices=None,
+    *,
+    runs: int = 200,
+    seed: int = 0,
+    executor: Executor | None = None,
+    jobs: int | None = None,
+    cache: bool = True,
+    fresh: bool = False,
+    write: bool = False,
+    path: str | Path | None = None,
+    controllers=None,
+) -> pd.DataFrame:
+    """Execute the chosen plans ``runs`` times each on the example's world, with the example's
+    localisation error (:attr:`rdkbook.planning.examples.Example.localisation_sigma`), reusing a cached
+    table where its :func:`study_key` matches.
+
+    Parameters
+    ----------
+    plans : ExamplePlans
+    indices : sequence of int, optional
+        Which of ``plans.plans`` (default: all).
+    runs, seed : int
+        Runs per plan; run ``r`` of plan ``i`` is seeded from ``(seed + 1000 i, r)``.
+    executor, jobs
+        Passed to :func:`rdkbook.execution.execute.monte_carlo`.
+    cache : bool
+        Read the cached table (``data/executions_<example>.csv`` or ``path``).
+    fresh : bool
+        Ignore the cache: execute every plan.
+    write : bool
+        Write the table to ``path`` (default the shipped cache) — an explicit regeneration.
+    path : path, optional
+        Another cache file.
+    controllers : dict, optional
+        Controllers by name for the execution (default :data:`rdkbook.robot.controller.CONTROLLERS`).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per execution, columns :data:`EXECUTION_COLUMNS`.
+    """
+    ex = plans.example
+    indices = list(range(len(plans.plans))) if indices is None else list(indices)
+    path = Path(path) if path is not None else DATA_DIR / f"executions_{ex.name}.csv"
+    keys = {i: study_key(plans.plans[i], ex.world, runs=runs, seed=seed + 1000 * i,
+                         localisation_sigma=ex.localisation_sigma, controllers=controllers) for i in indices}
+    cached = None
+    if cache and not fresh and path.exists():
+        cached = pd.read_csv(path, dtype={"study_key": str})
+        if "study_key" not in cached.columns:
+            cached = None
+    frames = []
+    for i in indices:
+        if cached is not None:
+            rows = cached[(cached["plan"] == i + 1) & (cached["study_key"] == keys[i])]
+            if len(rows) == runs and set(rows["run"]) == set(range(runs)):
+                frames.append(rows)
+                continue
+        plan = plans.plans[i]
+        executions = monte_carlo(plan, ex.world, runs, seed=seed + 1000 * i, executor=executor, jobs=jobs,
+                                 localisation_sigma=ex.localisation_sigma, controllers=controllers)
+        frames.append(pd.DataFrame({
+            "example": ex.name, "plan": i + 1, "mu": plans.mus[i], "plan_key": _plan_key(plans.mus[i], plan),
+            "predicted_p": plan.p_success, "predicted_time_s": plan.time, "seed": seed,
+            "localisation_sigma": ex.localisation_sigma, "run": [e.run for e in executions],
+            "success": [e.success for e in executions], "collided": [e.collided for e in executions],
+            "completed": [e.completed for e in executions], "time_s": [e.time for e in executions],
+            "lines_completed": [e.lines_completed for e in executions],
+            "end_x_m": [e.end_pose[0] for e in executions], "end_y_m": [e.end_pose[1] for e in executions],
+            "end_theta_rad": [e.end_pose[2] for e in executions],
+            "study_key": keys[i],
+        }))
+    table = pd.concat(frames, ignore_index=True).loc[:, list(EXECUTION_COLUMNS)]
+    if write:
+        write_csv_atomic(table, path, "%.6g")
+        return pd.read_csv(path, dtype={"study_key": str})  # the same types whether computed now or read from the cache
+    return as_written(table, "%.6g", dtype={"study_key": str})  # the same types as a table read back from CSV
+
+
+def study_summary(table: pd.DataFrame, confidence: float = 0.95) -> pd.DataFrame:
+    """Per plan: predicted P and time, executed success rate with its exact interval, times."""
+    rows = []
+    for plan, g in table.groupby("plan"):
+        k, n = int(g["success"].sum()), len(g)
+        low, high = clopper_pearson(k, n, confidence)
+        ok = g[g["success"].astype(bool)]
+        rows.append({"plan": plan, "mu": float(g["mu"].iloc[0]), "predicted_p": float(g["predicted_p"].iloc[0]),
+                     "success_rate": k / n, "success_low": float(low), "success_high": float(high), "runs": int(n),
+                     "predicted_time_s": float(g["predicted_time_s"].iloc[0]),
+                     "executed_time_s": float(ok["time_s"].mean()) if len(ok) else float("nan"),
+                     "executed_time_sd": float(ok["time_s"].std()) if len(ok) > 1 else float("nan")})
+    return pd.DataFrame(rows).set_index("plan")
+

@@ -1,0 +1,458 @@
+"""Do plans keep their promises?  Predicted against executed success and time (§IV-B, §IV-C, §V).
+
+A plan *says* how likely it is to succeed (eq. 7, ``∏ P(S̃_i)``) and how long it takes (``Σ t_i``,
+corners included).  :func:`validate` executes every distinct plan of Example 1 (Fig. 7) and the
+high-, medium- and low-risk plans of Example 3 (Fig. 9) on the simulator (cached studies,
+:func:`rdkbook.execution.results.execution_study`) and sets each promise beside what execution gave:
+
+- ``p_executed`` with its 95 % Clopper–Pearson interval; a plan is **optimistic** when its
+  prediction lies above the interval's top (plus 0.03);
+- ``time_executed_s``, the mean time of the successful runs, against ``time_planned_s``.
+
+A plan's P is a product (eq. 7), so it can be right while its factors are wrong: every plan is also
+checked **piece by piece** (:func:`plan_pieces`, :func:`piece_checks`).  Each corner's turn (arriving
+and turning in place, the turn table), its exit (the post-corner table) and each straight stretch
+(the steady table) is held to its own promise: of the runs that reached it, the fraction that passed it.
+An execution records the line it failed on and where it touched
+(:attr:`rdkbook.execution.execute.Execution.lines_completed`, ``end_pose``), which places the failure.
+
+``rdkbook validate`` prints the same object (:func:`validation_json`); ``--pieces`` the pieces too.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..risk.success import MAX_HEADING_ERROR
+
+__all__ = ["PlanCheck", "PieceCheck", "Piece", "PIECE_KINDS", "AT_RISK_P", "plan_pieces", "failed_piece", "piece_checks",
+           "sideways_clearance",
+           "clearance_along", "Validation", "validate", "validation_json", "rough_length", "TARGETS"]
+
+#: The issue's targets: optimism allowance over the interval's top, mean and largest |ΔP|, and the
+#: largest relative time error.
+TARGETS = {"optimism": 0.03, "mean_abs_dp": 0.08, "max_abs_dp": 0.15, "time_rel": 0.15}
+
+
+def rough_length(plan, smoothest: str) -> float:
+    """Planned length [m] on terrain other than ``smoothest`` (the map's smoothest terrain)."""
+    return float(sum(s.length for s in plan.segments if s.length > 0 and s.terrain != smoothest))
+
+
+# ---------------------------------------------------------------------- promises piece by piece
+#: The kinds of piece: arriving at a corner and turning in place there, the exit after a corner,
+#: and the rest of a line.
+PIECE_KINDS: tuple[str, ...] = ("turn", "exit", "straight")
+#: A piece is *at risk* when it promised less than this or lost a run (:meth:`Validation.pieces_frame`).
+AT_RISK_P = 0.999
+
+
+def _along(line, x: float, y: float) -> float:
+    """How far along ``line`` (a :class:`rdkbook.robot.controller.Segment`) the point ``(x, y)`` projects [m]."""
+    (x0, y0), (x1, y1) = line.start, line.end
+    length = math.hypot(x1 - x0, y1 - y0)
+    return ((x - x0) * (x1 - x0) + (y - y0) * (y1 - y0)) / length if length > 0 else 0.0
+
+
+@dataclass(frozen=True)
+class Piece:
+    """A stretch of a plan whose promise can be checked on its own.
+
+    Each executed line (:func:`rdkbook.execution.execute.plan_lines`) is one to three pieces.  A line that
+    starts at a corner begins with its **turn** — arriving at the corner and turning in place there,
+    which the planner charges its time and its risk (the turn table,
+    :meth:`rdkbook.risk.success.SuccessModel.turn_log_p`) — and its **exit**, the segment after
+    the turn, priced with the post-corner table; the rest of the line is one **straight** piece
+    (the steady table, eq. 7 over its segments).  A line that does not start at a corner (the first,
+    unless the plan starts by turning; or one that only changes controller) is one straight piece.
+
+    Attributes
+    ----------
+    line : int
+        The executed line it lies on (from 0).
+    kind : str
+        One of :data:`PIECE_KINDS`.
+    segments : tuple of int
+        Indices into ``plan.segments``.
+    along : (float, float)
+        Its stretch along the line [m] from the line's start (a turn: up to 0).
+    p_predicted : float
+        ``∏ P(S̃_i)`` over its segments.
+    controller, terrain : str
+        The controller (a turn: the turn-in-place gait's name), and the roughest terrain of its segments.
+    clearance_m, length_m : float
+        The smallest clearance δ of its segments and its walked length (a turn: 0).
+    inside_m, outside_m : float
+        An exit's smallest **sideways** clearance [m] on the inside and on the outside of its turn
+        (:func:`sideways_clearance`; NaN for other pieces, for a corner the plan starts with, or when no
+        configuration space was given).
+        A corner pushes the robot to the outside (:func:`rdkbook.course.analysis.corner_side`), while the
+        planner's ``δ`` is the nearest collision in any direction and on either side.
+    """
+
+    line: int
+    kind: str
+    segments: tuple[int, ...]
+    along: tuple[float, float]
+    p_predicted: float
+    controller: str
+    terrain: str
+    clearance_m: float
+    length_m: float
+    inside_m: float = math.nan
+    outside_m: float = math.nan
+
+
+def plan_pieces(plan, terrains=None, cspace=None) -> tuple[Piece, ...]:
+    """The turn, exit and straight pieces of a plan, in the order the robot meets them (see :class:`Piece`).
+
+    ``terrains``: the map's terrains, smoothest first (to name the roughest of a piece); default the
+    order in which the plan's segments name them.  ``cspace``: the configuration space the plan was
+    made on (:func:`rdkbook.planning.lattice.configuration_space`); with it, each exit gets its sideways
+    clearances on the inside and the outside of its turn (:attr:`Piece.inside_m`, :attr:`Piece.outside_m`).
+    """
+    from ..planning.lines import plan_lines
+
+    out: list[Piece] = []
+    lines = plan_lines(plan)
+    for j, (line, members) in enumerate(lines):
+        first_walk = next((n for n, i in enumerate(members) if plan.segments[i].length > 0), None)
+        if first_walk is None:  # plan_lines attaches turns in place to a walked segment
+            continue
+        groups = []
+        rest = list(members)
+        if first_walk > 0:  # the line starts at a corner: its turn, then the exit
+            exit_index = members[first_walk]
+            groups.append(("turn", tuple(members[:first_walk]), -math.inf, 0.0))
+            end = plan.segments[exit_index].end
+            groups.append(("exit", (exit_index,), 0.0, _along(line, end[0], end[1])))
+            rest = list(members[first_walk + 1:])
+        if any(plan.segments[i].length > 0 for i in rest):
+            a0 = groups[-1][3] if groups else -math.inf
+            groups.append(("straight", tuple(rest), a0, math.inf))
+        elif rest:  # only turns in place left (at the plan's end, never executed): with the last piece
+            kind, idx, a0, a1 = groups[-1]
+            groups[-1] = (kind, idx + tuple(rest), a0, a1)
+        for kind, idx, a0, a1 in groups:
+            segs = [plan.segments[i] for i in idx]
+            moving = [s for s in segs if s.length > 0] or segs
+            names = [s.terrain for s in moving]
+            order = list(terrains) if terrains is not None else list(dict.fromkeys(names))
+            sides = (math.nan, math.nan)
+            if kind == "exit" and cspace is not None and j > 0:
+                sides = _exit_sides(cspace, plan.segments[idx[0]], lines[j - 1][0].heading, line.heading)
+            out.append(Piece(j, kind, idx, (a0, a1), float(math.prod(s.p for s in segs)), moving[0].controller,
+                             max(names, key=order.index), float(min(s.clearance for s in moving)),
+                             float(sum(s.length for s in segs)), *sides))
+    return tuple(out)
+
+
+def sideways_clearance(cspace, x: float, y: float, heading: float, side: int, reach: float = 0.6,
+                       step: float = 0.005) -> float:
+    """How far [m] the robot at ``(x, y)`` and the lattice heading nearest ``heading`` can be pushed
+    sideways — to its left (``side = 1``) or right (``side = −1``), perpendicular to the heading —
+    before it collides (or leaves the map): the corridor's half-width on that side, the quantity
+    ``e′`` is compared with (§IV-B).  Scanned in ``step`` increments up to ``reach``.
+    """
+    from ..planning.lattice import HEADING_ANGLES, nearest_heading
+
+    if side not in (1, -1):
+        raise ValueError(f"side={side!r} must be 1 (left) or -1 (right)")
+    k = nearest_heading(heading)
+    theta = float(HEADING_ANGLES[k])
+    nx, ny = -math.sin(theta) * side, math.cos(theta) * side
+    m = cspace.map
+    for t in np.arange(0.0, reach, step):
+        px, py = x + t * nx, y + t * ny
+        if not (0 <= px < m.width and 0 <= py < m.height):
+            return float(t)
+        row, col = m.cell(px, py)
+        if cspace.collision[k, row, col]:
+            return float(t)
+    return float(reach)
+
+
+def _points_along(segment, samples: int) -> list[tuple[float, float]]:
+    """``samples`` evenly spaced points from a plan segment's start to its end."""
+    (x0, y0), (x1, y1) = segment.start[:2], segment.end[:2]
+    return [(x0 + t * (x1 - x0), y0 + t * (y1 - y0)) for t in np.linspace(0.0, 1.0, samples)]
+
+
+def _exit_sides(cspace, segment, arriving: float, leaving: float, samples: int = 11) -> tuple[float, float]:
+    """``(inside, outside)``: an exit segment's smallest sideways clearance on each side of its turn.
+    The outside is the side the robot arrives from (left when it turns right)."""
+    outside = 1 if math.remainder(arriving - leaving, 2 * math.pi) > 0 else -1
+    points = _points_along(segment, samples)
+    return (min(sideways_clearance(cspace, x, y, leaving, -outside) for x, y in points),
+            min(sideways_clearance(cspace, x, y, leaving, outside) for x, y in points))
+
+
+def clearance_along(cspace, segment, samples: int = 11) -> np.ndarray:
+    """The clearance δ [m] (:attr:`rdkbook.planning.lattice.ConfigurationSpace.clearance`, at the segment's
+    heading) at ``samples`` evenly spaced points from a plan segment's start to its end: where along
+    an exit or a straight its smallest clearance lies."""
+    from ..planning.lattice import nearest_heading
+
+    k = nearest_heading(segment.end[2])
+    cells = [cspace.map.cell(x, y) for x, y in _points_along(segment, samples)]
+    return np.array([float(cspace.clearance[k, row, col]) for row, col in cells])
+
+
+@dataclass(frozen=True)
+class PieceCheck:
+    """A piece's promise and what execution gave: of the runs that reached it, how many passed it."""
+
+    piece: Piece
+    entered: int
+    passed: int
+    p_executed: float
+    p_executed_ci: tuple[float, float]
+
+    @property
+    def verdict(self) -> str:
+        """``"optimistic"`` / ``"pessimistic"`` when the piece's P lies above / below the executed
+        interval by more than the plans' allowance (:data:`TARGETS` ``"optimism"``), else ``""``
+        (also when no run reached it)."""
+        if not self.entered:
+            return ""
+        allowance = TARGETS["optimism"]
+        if self.piece.p_predicted > self.p_executed_ci[1] + allowance:
+            return "optimistic"
+        if self.piece.p_predicted < self.p_executed_ci[0] - allowance:
+            return "pessimistic"
+        return ""
+
+    def to_dict(self) -> dict:
+        p = self.piece
+        return {"line": p.line, "kind": p.kind, "segments": list(p.segments), "controller": p.controller,
+                "terrain": p.terrain, "clearance_m": p.clearance_m, "inside_m": p.inside_m,
+                "outside_m": p.outside_m, "length_m": p.length_m, "p_predicted": p.p_predicted,
+                "entered": self.entered, "passed": self.passed, "p_executed": self.p_executed, "p_executed_ci": list(self.p_executed_ci), "verdict": self.verdict}
+
+
+def failed_piece(pieces, lines, row, max_heading_error: float = MAX_HEADING_ERROR) -> int | None:
+    """Index into ``pieces`` where an execution (a row of an execution table) failed; None if it
+    succeeded.
+
+    The line is the row's ``lines_completed``, the piece where on that line the run ended: a run
+    that ended before the start of a line that starts at a corner, or still heading more than
+    ``θ_max`` away from it, failed in the **turn** (arriving at the corner or turning in place; a
+    touch on the last half cycle of the line before counts that line as passed, and the robot is
+    then at the corner too); otherwise the exit or straight piece whose stretch holds the
+    position along the line.
+    """
+    if bool(row["success"]):
+        return None
+    j = int(row["lines_completed"])
+    on_line = [q for q, p in enumerate(pieces) if p.line == j]
+    if not on_line:  # passed every line, touching on the very last half cycle: the last piece
+        return len(pieces) - 1
+    a = _along(lines[j], row["end_x_m"], row["end_y_m"])
+    if pieces[on_line[0]].kind == "turn":
+        off = abs(math.remainder(row["end_theta_rad"] - lines[j].heading, 2 * math.pi))
+        if a <= 0 or off > max_heading_error:
+            return on_line[0]
+    for q in on_line:
+        if pieces[q].kind != "turn" and a <= pieces[q].along[1]:
+            return q
+    return on_line[-1]
+
+
+def piece_checks(plan, executions, terrains=None, confidence: float = 0.95, cspace=None) -> tuple[PieceCheck, ...]:
+    """Each piece of ``plan`` (:func:`plan_pieces`, with ``cspace`` for the exits' sideways
+    clearances) against the executions of it: ``executions`` is its rows of an execution table
+    (:func:`rdkbook.execution.results.execution_study`, with ``lines_completed`` and the end pose)."""
+    from ..planning.lines import plan_segments
+    from ..risk.success import clopper_pearson
+
+    missing = {"success", "lines_completed", "end_x_m", "end_y_m", "end_theta_rad"} - set(executions.columns)
+    if missing:
+        raise ValueError(f"the execution table has no column(s) {', '.join(sorted(missing))}")
+    pieces = plan_pieces(plan, terrains, cspace)
+    lines = plan_segments(plan)
+    failed = [failed_piece(pieces, lines, row) for _, row in executions.iterrows()]
+    out = []
+    for q, piece in enumerate(pieces):
+        entered = sum(f is None or f >= q for f in failed)
+        passed = sum(f is None or f > q for f in failed)
+        low, high = clopper_pearson(passed, entered, confidence) if entered else (0.0, 1.0)
+        out.append(PieceCheck(piece, entered, passed, passed / entered if entered else math.nan,
+                              (float(low), float(high))))
+    return tuple(out)
+
+
+@dataclass(frozen=True)
+class PlanCheck:
+    """One plan's promise and what execution gave."""
+
+    example: str
+    label: str
+    mu: float
+    runs: int
+    p_predicted: float
+    p_executed: float
+    p_executed_ci: tuple[float, float]
+    time_planned_s: float
+    time_executed_s: float
+    length_m: float
+    rough_length_m: float
+    pieces: tuple[PieceCheck, ...] = ()
+
+    @property
+    def optimistic(self) -> bool:
+        """The prediction lies above the executed interval's top by more than the allowance."""
+        return self.p_predicted > self.p_executed_ci[1] + TARGETS["optimism"]
+
+    @property
+    def time_error(self) -> float:
+        """``(planned − executed) / executed`` (NaN when no run succeeded)."""
+        return (self.time_planned_s - self.time_executed_s) / self.time_executed_s
+
+    def to_dict(self) -> dict:
+        return {"example": self.example, "label": self.label, "mu": self.mu, "runs": self.runs,
+                "p_predicted": self.p_predicted, "p_executed": self.p_executed,
+                "p_executed_ci": list(self.p_executed_ci), "time_planned_s": self.time_planned_s,
+                "time_executed_s": self.time_executed_s, "length_m": self.length_m,
+                "rough_length_m": self.rough_length_m, "pieces": [p.to_dict() for p in self.pieces]}
+
+
+@dataclass(frozen=True)
+class Validation:
+    """Every checked plan, and the turn-in-place rate the planner charged."""
+
+    plans: tuple[PlanCheck, ...]
+    turn_rate: float
+
+    @property
+    def mean_abs_dp(self) -> float:
+        return float(np.mean([abs(c.p_predicted - c.p_executed) for c in self.plans]))
+
+    @property
+    def max_abs_dp(self) -> float:
+        return float(np.max([abs(c.p_predicted - c.p_executed) for c in self.plans]))
+
+    @property
+    def max_time_error(self) -> float:
+        return float(np.nanmax([abs(c.time_error) for c in self.plans]))
+
+    def summary(self) -> dict:
+        """The targets and how close the plans came."""
+        return {"optimistic": [f"{c.example} {c.label}" for c in self.plans if c.optimistic],
+                "mean_abs_dp": self.mean_abs_dp, "max_abs_dp": self.max_abs_dp,
+                "max_time_error": self.max_time_error, "targets": dict(TARGETS)}
+
+    def to_dict(self) -> dict:
+        return {"plans": [c.to_dict() for c in self.plans], "turn_rate": self.turn_rate,
+                "summary": self.summary()}
+
+    def pieces_frame(self, example: str | None = None, *, at_risk: bool = True):
+        """Every plan's pieces (:attr:`PlanCheck.pieces`) as one table, in the columns of
+        :func:`rdkbook.execution.results.study_summary` (``predicted_p``, ``success_rate``, ``success_low``,
+        ``success_high``, ``runs`` = the runs that reached the piece) plus ``example``, ``plan``,
+        ``line``, ``kind``, ``controller``, ``terrain``, ``clearance_m``, ``inside_m``, ``outside_m``
+        (an exit's sideways clearances, :attr:`Piece.inside_m`), ``length_m``, ``passed`` and
+        ``verdict`` (:attr:`PieceCheck.verdict`).  ``at_risk``: only pieces that promised less than
+        :data:`AT_RISK_P` or lost a run."""
+        import pandas as pd
+
+        rows = []
+        for c in self.plans:
+            if example is not None and c.example != example:
+                continue
+            for q in c.pieces:
+                p = q.piece
+                if at_risk and p.p_predicted >= AT_RISK_P and q.passed == q.entered:
+                    continue
+                rows.append({"example": c.example, "plan": c.label, "line": p.line, "kind": p.kind,
+                             "controller": p.controller, "terrain": p.terrain, "clearance_m": p.clearance_m,
+                             "inside_m": p.inside_m, "outside_m": p.outside_m, "length_m": p.length_m,
+                             "predicted_p": p.p_predicted, "passed": q.passed,
+                             "runs": q.entered, "success_rate": q.p_executed, "success_low": q.p_executed_ci[0],
+                             "success_high": q.p_executed_ci[1], "verdict": q.verdict})
+        return pd.DataFrame(rows, columns=["example", "plan", "line", "kind", "controller", "terrain", "clearance_m",
+                                           "inside_m", "outside_m", "length_m", "predicted_p", "passed", "runs",
+                                           "success_rate", "success_low", "success_high", "verdict"])
+
+    def frame(self, example: str | None = None):
+        """The checks as a table indexed by label, in the columns of
+        :func:`rdkbook.execution.results.study_summary` (for :func:`rdkbook.plots.plot_calibration`) plus
+        ``example``, ``time_error`` and ``optimistic``."""
+        import pandas as pd
+
+        rows = [{"plan": c.label, "example": c.example, "mu": c.mu, "predicted_p": c.p_predicted,
+                 "success_rate": c.p_executed, "success_low": c.p_executed_ci[0],
+                 "success_high": c.p_executed_ci[1], "runs": c.runs, "predicted_time_s": c.time_planned_s,
+                 "executed_time_s": c.time_executed_s, "time_error": c.time_error,
+                 "length_m": c.length_m, "rough_length_m": c.rough_length_m, "optimistic": c.optimistic}
+                for c in self.plans if example is None or c.example == example]
+        return pd.DataFrame(rows).set_index("plan")
+
+
+def _checks(plans, indices, labels, table) -> list[PlanCheck]:
+    from ..planning.lattice import configuration_space
+    from .results import study_summary
+
+    summary = study_summary(table)
+    out = []
+    ex = plans.example
+    smoothest = ex.world.terrains[0]
+    cspace = configuration_space(ex.map, ex.footprint)  # the planner's (ex.map is buffered where it plans with one)
+    for i, label in zip(indices, labels):
+        row = summary.loc[i + 1]
+        plan = plans.plans[i]
+        rough = rough_length(plan, smoothest)
+        pieces = piece_checks(plan, table[table["plan"] == i + 1], ex.world.terrains, cspace=cspace)
+        out.append(PlanCheck(ex.name, label, float(plans.mus[i]), int(row["runs"]), float(plan.p_success),
+                             float(row["success_rate"]), (float(row["success_low"]), float(row["success_high"])),
+                             float(plan.time), float(row["executed_time_s"]),
+                             float(sum(s.length for s in plan.segments)), rough, pieces))
+    return out
+
+
+def validate(runs: int = 200, *, fresh: bool = False, seed: int = 0, executor=None, jobs: int | None = None,
+             write: bool = False) -> Validation:
+    """Predicted against executed success and time for Examples 1 and 3 (see the module docstring).
+
+    Parameters
+    ----------
+    runs : int
+        Executions per plan (≥ 200 for the issue's targets).
+    fresh : bool
+        Execute again even where a cached study matches.
+    seed : int
+    executor, jobs
+        Where the Monte Carlo runs (:func:`rdkbook.execution.execute.monte_carlo`).
+    write : bool
+        Rewrite the shipped studies in ``data/`` (``rdkbook reproduce --fresh`` does).
+    """
+    from ..planning.examples import example_1, example_3
+    from .results import example_plans, execution_study, risk_levels
+
+    if not (isinstance(runs, (int, np.integer)) and runs >= 1):
+        raise ValueError(f"runs={runs!r} must be a positive integer")
+    checks: list[PlanCheck] = []
+    ex1 = example_plans(example_1())
+    t1 = execution_study(ex1, runs=runs, seed=seed, fresh=fresh, write=write, executor=executor, jobs=jobs)
+    checks += _checks(ex1, range(len(ex1.plans)), [f"({i + 1})" for i in range(len(ex1.plans))], t1)
+    ex3 = example_plans(example_3())
+    levels = risk_levels(ex3)
+    t3 = execution_study(ex3, runs=runs, seed=seed, fresh=fresh, write=write, executor=executor, jobs=jobs)
+    checks += _checks(ex3, list(levels.values()), list(levels), t3)
+    return Validation(tuple(checks), float(ex1.example.params.turn_rate))
+
+
+def validation_json(v: Validation) -> dict:
+    """The ``rdkbook validate --json`` object."""
+    def finite(x):
+        if isinstance(x, float) and not math.isfinite(x):
+            return None
+        if isinstance(x, dict):
+            return {k: finite(val) for k, val in x.items()}
+        if isinstance(x, list):
+            return [finite(val) for val in x]
+        return x
+
+    return finite(v.to_dict())

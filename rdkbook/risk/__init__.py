@@ -1,0 +1,34 @@
+"""From trials to probabilities (paper §III-D, §IV-B): how likely the robot is to stay clear.
+
+Read in this order:
+
+- :mod:`~rdkbook.risk.trials` — the characterisation runs and their table (§III-D, Table II, Fig. 4);
+- :mod:`~rdkbook.risk.corridor` — what the corridor of Fig. 5 means for a rectangle whose heading wobbles;
+- :mod:`~rdkbook.risk.success` — P(S̃(L); δ) with its intervals, eq. 8 and the cost J of eq. 9 (§IV-B/C, Fig. 6);
+- :mod:`~rdkbook.risk.approximations` — checks of eqs. 5–8 against direct estimates.
+
+The names below are the wing's public face (``from rdkbook.risk import …``); each is loaded from its
+module when first used.
+"""
+
+from .._face import public_face
+
+_PUBLIC = {
+    "trials": (
+        "COLUMNS", "TrialSpec", "run_trial", "characterize", "validate_trials", "read_trials",
+        "write_trials", "summarize_trials", "PAPER_TABLE_II", "DEFAULT_TRIALS_PATH",
+        "MAX_PLAUSIBLE_SPEED", "representative_runs", "offset_trial", "PROTOCOLS", "RUN_UP",
+        "CORNER_OFFSETS", "steady_runs"
+    ),
+    "corridor": ("point_polygon_distance", "CorridorRun", "corridor_example"),
+    "success": (
+        "SuccessModel", "SegmentCosts", "segment_costs", "check_mu", "Sections", "cut_sections",
+        "raw_success", "DELTA_GRID", "JSON_DELTAS", "DEFAULT_SUCCESS_PATH", "SUCCESS_COLUMNS",
+        "clopper_pearson", "isotonic_increasing", "fit_success_curve", "SuccessEstimate",
+        "estimate_success", "write_success", "read_success", "load_success_model",
+        "trajectory_success", "controller_crossover", "corner_transient", "turn_end"
+    ),
+    "approximations": ("length_scaling_check", "chain_check", "CHECK_DELTAS"),
+}
+
+__all__, __getattr__, __dir__ = public_face(__name__, _PUBLIC)

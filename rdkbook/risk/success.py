@@ -1,0 +1,803 @@
+"""Success models and the planning cost (paper §IV-B, §IV-C, eqs. 5–9, Fig. 6).
+
+A :class:`SuccessModel` holds, for every controller κ and terrain ρ, the probability
+``P_κ,ρ(S̃(L); δ)`` that the robot, starting within ``δ`` of a line, stays within ``δ`` of it for
+a characteristic length ``L`` (the paper's Fig. 6, ``L = 1 m``), tabulated on a grid of ``δ``,
+and the controller's speed on that terrain (Table II).  Eq. 8 scales it to any segment length,
+``P(S̃(l)) ≈ P(S̃(L))^(l/L)``, and eq. 9 turns it into the additive cost
+``J_i = t_i − μ log P(S̃_i)`` that the planner minimises, choosing the best controller per segment.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..paths import shipped
+
+if TYPE_CHECKING:  # pragma: no cover
+    import pandas as pd
+
+__all__ = [
+    "SuccessModel", "SegmentCosts", "segment_costs", "check_mu", "Sections", "cut_sections", "raw_success",
+    "DELTA_GRID", "JSON_DELTAS", "DEFAULT_SUCCESS_PATH", "SUCCESS_COLUMNS", "clopper_pearson",
+    "isotonic_increasing", "fit_success_curve", "SuccessEstimate", "estimate_success", "write_success",
+    "read_success", "load_success_model", "trajectory_success", "controller_crossover", "corner_transient",
+    "turn_end",
+]
+
+
+def check_mu(mu: float) -> float:
+    """Validate the risk weight ``μ`` of eq. 9: a finite number ``≥ 0``."""
+    try:
+        value = float(mu)
+    except (TypeError, ValueError):
+        raise ValueError(f"μ={mu!r} must be a number ≥ 0") from None
+    if not math.isfinite(value) or value < 0:
+        raise ValueError(f"μ={mu!r} must be a finite number ≥ 0 (eq. 9 weighs −μ log P)")
+    return value
+
+
+@dataclass(frozen=True)
+class SuccessModel:
+    """Tabulated ``P_κ,ρ(S̃(L); δ)`` and speeds ``v(κ, ρ)`` for the planner.
+
+    Parameters
+    ----------
+    length : float
+        The characteristic length ``L`` [m] the probabilities refer to.
+    delta : array, shape (n,)
+        Strictly increasing grid of clearances ``δ > 0`` [m].
+    p : dict[(str, str), array (n,)]
+        ``P(S̃(L))`` at each ``δ`` for each ``(controller, terrain)``; non-decreasing in ``δ``,
+        within ``[0, 1]``.  Between grid points it is interpolated linearly; below the first point
+        linearly down to 0 at ``δ = 0``; beyond the last it keeps the last value.
+    speeds : dict[(str, str), float]
+        Mean speed [m/s] of each controller on each terrain (Table II).
+    corner_p : dict[(str, str), array (n,)], optional
+        ``P(S̃(L); δ)`` of the section that starts at a corner: from rest, with the heading error
+        the turn in place leaves (``corner`` trials, :mod:`rdkbook.risk.trials`).  Capped by ``p``
+        (a section after a corner is never safer than one in the middle of a line).  Default: the
+        same as ``p`` (the paper's model, which does not tell the two apart).
+    corner_speeds : dict[(str, str), float], optional
+        Mean speed [m/s] over the post-corner section, from the end of the turn in place; capped
+        by ``speeds`` (it starts from rest), which keeps the planner's heuristic admissible.
+    turn_p : dict[(str, str), array (n,)], optional
+        ``P`` that the **turn in place** at a corner stays clear of an obstacle ``δ`` away: the
+        chance that the centre's stray from the corner towards it, from arriving to the end of the
+        turn, stays below ``δ`` (``corner`` trials, :func:`turn_direction`).  Not per length: one
+        turn.  The turn does not depend on the line after it: the model keeps, for every
+        controller, the smallest over the controllers given.  Default ``P = 1`` (the paper's free turns).
+    """
+
+    length: float
+    delta: np.ndarray
+    p: dict
+    speeds: dict
+    corner_p: dict | None = None
+    corner_speeds: dict | None = None
+    turn_p: dict | None = None
+    controllers: tuple[str, ...] = field(init=False)
+    terrains: tuple[str, ...] = field(init=False)
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.length) and self.length > 0):
+            raise ValueError(f"characteristic length L={self.length} m must be positive")
+        delta = np.asarray(self.delta, dtype=float)
+        if delta.ndim != 1 or delta.size < 1 or not np.all(np.isfinite(delta)) or delta[0] <= 0 or np.any(np.diff(delta) <= 0):
+            raise ValueError("δ grid must be a non-empty, strictly increasing array of positive clearances")
+        object.__setattr__(self, "delta", delta)
+        keys = list(self.p)
+        controllers = tuple(dict.fromkeys(k[0] for k in keys))
+        terrains = tuple(dict.fromkeys(k[1] for k in keys))
+        tables = {}
+        for c in controllers:
+            for t in terrains:
+                if (c, t) not in self.p:
+                    raise ValueError(f"success model has no probabilities for controller {c!r} on terrain {t!r}")
+                if (c, t) not in self.speeds:
+                    raise ValueError(f"success model has no speed for controller {c!r} on terrain {t!r}")
+                arr = np.asarray(self.p[(c, t)], dtype=float)
+                if arr.shape != delta.shape:
+                    raise ValueError(f"P for ({c}, {t}) has shape {arr.shape}, expected {delta.shape}")
+                if np.any(~np.isfinite(arr)) or arr.min() < 0 or arr.max() > 1:
+                    raise ValueError(f"P for ({c}, {t}) must lie in [0, 1]")
+                if np.any(np.diff(arr) < -1e-12):
+                    raise ValueError(f"P for ({c}, {t}) must be non-decreasing in δ")
+                v = float(self.speeds[(c, t)])
+                if not (math.isfinite(v) and v > 0):
+                    raise ValueError(f"speed of ({c}, {t}) = {v} m/s must be positive")
+                tables[(c, t)] = arr
+        object.__setattr__(self, "p", tables)
+        object.__setattr__(self, "controllers", controllers)
+        object.__setattr__(self, "terrains", terrains)
+        corner, corner_speeds = {}, {}
+        for c in controllers:
+            for t in terrains:
+                arr = np.asarray((self.corner_p or {}).get((c, t), tables[(c, t)]), dtype=float)
+                if arr.shape != delta.shape or np.any(~np.isfinite(arr)) or arr.min() < 0 or arr.max() > 1:
+                    raise ValueError(f"corner P for ({c}, {t}) must be {delta.shape} probabilities in [0, 1]")
+                corner[(c, t)] = np.minimum(arr, tables[(c, t)])
+                v = float((self.corner_speeds or {}).get((c, t), self.speeds[(c, t)]))
+                if not (math.isfinite(v) and v > 0):
+                    raise ValueError(f"corner speed of ({c}, {t}) = {v} m/s must be positive")
+                corner_speeds[(c, t)] = min(v, float(self.speeds[(c, t)]))
+        object.__setattr__(self, "corner_p", corner)
+        object.__setattr__(self, "corner_speeds", corner_speeds)
+        turn = {}
+        for t in terrains:
+            arrs = [np.asarray((self.turn_p or {}).get((c, t), np.ones(delta.shape)), dtype=float) for c in controllers]
+            for c, arr in zip(controllers, arrs):
+                if arr.shape != delta.shape or np.any(~np.isfinite(arr)) or arr.min() < 0 or arr.max() > 1:
+                    raise ValueError(f"turn P for ({c}, {t}) must be {delta.shape} probabilities in [0, 1]")
+            for c in controllers:
+                turn[(c, t)] = np.minimum.reduce(arrs)
+        object.__setattr__(self, "turn_p", turn)
+        object.__setattr__(self, "_free_turns", all(a.min() == 1 for a in turn.values()))
+
+    # ------------------------------------------------------------------ queries
+    def speed(self, controller: str, terrain: str, corner: bool = False) -> float:
+        """Mean speed ``v(κ, ρ)`` [m/s] (``corner``: over the section after a corner)."""
+        self._check(controller, terrain)
+        return float((self.corner_speeds if corner else self.speeds)[(controller, terrain)])
+
+    def p_length(self, controller: str, terrain: str, clearance, corner: bool = False) -> np.ndarray:
+        """``P(S̃(L); δ)`` at the model's own length ``L`` (Fig. 6), for an array of ``δ``
+        (``corner``: of the section that starts at a corner)."""
+        self._check(controller, terrain)
+        return self._at((self.corner_p if corner else self.p)[(controller, terrain)], clearance)
+
+    def _at(self, table, clearance) -> np.ndarray:
+        """A table on the δ grid at ``clearance``: linear between grid points and down to 0 at δ = 0."""
+        clearance = np.asarray(clearance, dtype=float)
+        if np.any(np.isnan(clearance)):
+            raise ValueError("clearance δ contains NaN")
+        grid = np.concatenate([[0.0], self.delta])
+        return np.where(clearance <= 0, 0.0, np.interp(clearance, grid, np.concatenate([[0.0], table])))
+
+    def log_p(self, controller: str, terrain: str, clearance, length, corner: bool = False) -> np.ndarray:
+        """``log P(S̃(l); δ)`` for segments of length ``l`` (eq. 8: ``(l/L) log P(S̃(L))``).
+
+        ``-inf`` where the probability is 0 (``δ ≤ 0``: the segment touches an obstacle).
+        ``corner``: the segment starts at a corner (the post-corner table).
+        """
+        length = np.asarray(length, dtype=float)
+        if np.any(np.isnan(length)) or np.any(length < 0):
+            raise ValueError("segment lengths must be ≥ 0 and not NaN")
+        p = self.p_length(controller, terrain, clearance, corner)
+        with np.errstate(divide="ignore"):
+            logp = np.log(p)
+        return np.where(length == 0, 0.0, (length / self.length) * logp)
+
+    def turn_log_p(self, terrain: str, clearance) -> np.ndarray:
+        """``log P`` of turning in place at a corner on ``terrain`` with clearance ``δ`` (the
+        nearest collision in any direction, every heading turned through); ``-inf`` at ``δ ≤ 0``."""
+        self._check(self.controllers[0], terrain)
+        p = self._at(self.turn_p[(self.controllers[0], terrain)], clearance)
+        if self._free_turns:  # no turn table: every turn that fits is sure (the paper)
+            p = np.where(p > 0, 1.0, 0.0)
+        with np.errstate(divide="ignore"):
+            return np.log(p)
+
+    def _check(self, controller: str, terrain: str) -> None:
+        if controller not in self.controllers:
+            raise ValueError(f"unknown controller {controller!r}; the model has {', '.join(self.controllers)}")
+        if terrain not in self.terrains:
+            raise ValueError(f"unknown terrain {terrain!r}; the model has {', '.join(self.terrains)}")
+
+    # ------------------------------------------------------------------ construction
+    @classmethod
+    def synthetic(cls, spread: dict, speeds: dict, length: float = 1.0,
+                  delta=np.linspace(0.01, 0.5, 50)) -> "SuccessModel":
+        """A smooth model for tests and examples: ``P(S̃(L); δ) = 1 − exp(−(δ/σ)²)``.
+
+        Parameters
+        ----------
+        spread : dict[(str, str), float]
+            ``σ`` [m] for each (controller, terrain): larger is noisier.
+        speeds : dict[(str, str), float]
+            Speeds [m/s].
+        """
+        delta = np.asarray(delta, dtype=float)
+        p = {k: 1.0 - np.exp(-((delta / float(s)) ** 2)) for k, s in spread.items()}
+        return cls(length, delta, p, dict(speeds))
+
+
+@dataclass(frozen=True)
+class SegmentCosts:
+    """Eq. 9 costs of many segments, each with its best controller.
+
+    Attributes (arrays of the segments' shape)
+    ----------
+    cost : J = t − μ log P of the best controller (``inf`` where no controller can succeed)
+    controller : index into ``model.controllers`` of the best controller
+    time : t = l / v(κ*, ρ) [s]
+    log_p : log P(S̃_i) of the best controller
+    """
+
+    cost: np.ndarray
+    controller: np.ndarray
+    time: np.ndarray
+    log_p: np.ndarray
+
+
+def segment_costs(model: SuccessModel, mu: float, length, terrain, clearance, corner: bool = False) -> SegmentCosts:
+    """Eq. 9 for many segments at once: ``J(κ) = l / v(κ, ρ) − μ log P_κ,ρ(S̃(l); δ)``, min over κ.
+
+    Parameters
+    ----------
+    model : SuccessModel
+    mu : float
+        Risk weight ``μ ≥ 0``.  With ``μ = 0`` the fastest controller wins (ties: the first).
+    length : array
+        Segment lengths ``l`` [m].
+    terrain : array of int
+        Index into ``model.terrains`` for each segment.
+    clearance : array
+        Clearance ``δ`` [m] of each segment.
+    corner : bool
+        The segments start at a corner: the post-corner probabilities and speeds.
+    """
+    mu = check_mu(mu)
+    length = np.asarray(length, dtype=float)
+    terrain = np.asarray(terrain)
+    clearance = np.asarray(clearance, dtype=float)
+    if terrain.size and (terrain.min() < 0 or terrain.max() >= len(model.terrains)):
+        raise ValueError(f"terrain indices must lie in [0, {len(model.terrains) - 1}]")
+    shape = np.broadcast_shapes(length.shape, terrain.shape, clearance.shape)
+    best_cost = np.full(shape, np.inf)
+    best_ctrl = np.zeros(shape, dtype=np.int8)
+    best_time = np.full(shape, np.inf)
+    best_logp = np.full(shape, -np.inf)
+    for ci, controller in enumerate(model.controllers):
+        inv_speed = np.array([1.0 / model.speed(controller, t, corner) for t in model.terrains])
+        time = length * inv_speed[terrain]
+        logp = np.full(shape, -np.inf)
+        for ti, t in enumerate(model.terrains):
+            sel = np.broadcast_to(terrain == ti, shape)
+            if sel.any():
+                logp[sel] = model.log_p(controller, t, np.broadcast_to(clearance, shape)[sel],
+                                        np.broadcast_to(length, shape)[sel], corner)
+        with np.errstate(invalid="ignore"):
+            cost = time - mu * logp if mu > 0 else time + np.where(np.isneginf(logp), np.inf, 0.0)
+        better = cost < best_cost
+        best_cost = np.where(better, cost, best_cost)
+        best_ctrl = np.where(better, ci, best_ctrl).astype(np.int8)
+        best_time = np.where(better, time, best_time)
+        best_logp = np.where(better, logp, best_logp)
+    return SegmentCosts(best_cost, best_ctrl, best_time, best_logp)
+
+
+# --------------------------------------------------------------------------- estimation from trials
+#: Section kinds: in the middle of a line, the first section after a corner, and the turn in place
+#: at a corner (arriving at it and turning; scored on the stray from the corner, not per length).
+SECTION_STARTS: tuple[str, ...] = ("steady", "corner", "turn")
+#: θ_max [rad] of the controllers (§III-C): a corner run's section starts when the turn in place ends.
+MAX_HEADING_ERROR = math.radians(15.0)
+
+
+def turn_end(heading_error, max_heading_error: float = MAX_HEADING_ERROR) -> int | None:
+    """Index of the first sample of a ``corner`` run whose heading error is within ``θ_max``: where
+    the turn in place is over and the section after the corner starts (``None``: it never is)."""
+    walking = np.flatnonzero(np.abs(np.asarray(heading_error, dtype=float)) <= max_heading_error + 1e-9)
+    return int(walking[0]) if walking.size else None
+
+
+#: The golden ratio's fractional part: run ``r``'s turn is scored against an obstacle in direction
+#: ``2π · frac(r · GOLDEN)``, equidistributed over the runs and independent of ``r mod 4`` (which
+#: sets the corner's angle, :data:`rdkbook.risk.trials.CORNER_OFFSETS`).
+GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
+
+
+def turn_direction(run: int) -> float:
+    """The direction [rad, in the exit line's frame] of the obstacle a corner run's turn is scored
+    against.  The planner knows a turn's clearance ``δ`` (the distance to the nearest collision,
+    :attr:`rdkbook.planning.lattice.ConfigurationSpace.distance2`) but not its direction, so the section
+    after a corner counts the turn as passed when the centre's displacement *towards* an obstacle
+    in that direction stays below ``δ`` — in expectation over the runs, the chance for an obstacle
+    in a uniformly random direction."""
+    return 2.0 * math.pi * ((run * GOLDEN) % 1.0)
+
+
+def _half_extents(footprint) -> tuple[float, float]:
+    """``(a, b)``: half the length and half the width [m] of a footprint given as an object with
+    ``length``/``width`` (a :class:`rdkbook.planning.lattice.Footprint`, a :class:`~rdkbook.robot.vehicle.VehicleParams`
+    via its ``footprint_*``) or a ``(length, width)`` pair; ``None``: the RDK's."""
+    if footprint is None:
+        from ..robot.vehicle import RDK
+
+        return RDK.footprint_length / 2, RDK.footprint_width / 2
+    if hasattr(footprint, "length") and hasattr(footprint, "width"):
+        length, width = footprint.length, footprint.width
+    else:
+        length, width = footprint
+    length, width = float(length), float(width)
+    if not (math.isfinite(length) and math.isfinite(width) and length >= 0 and width >= 0):
+        raise ValueError(f"footprint ({length!r} × {width!r} m) must be two finite lengths ≥ 0")
+    return length / 2, width / 2
+
+
+def lateral_deviation(cross_track, heading_error, footprint=None) -> np.ndarray:
+    """``e′`` [m]: how far the robot's outline reaches beyond where it would be on the line (§IV-B).
+
+    The planner's clearance ``δ`` of a state is how far the robot may be displaced **at the
+    line's heading** before it touches an obstacle.  The real robot is displaced by its cross-track
+    error ``e`` *and* yawed by its heading error ``θ_e``; a rectangle of half-length ``a`` and
+    half-width ``b`` turned by ``θ_e`` reaches ``a |sin θ_e| + b |cos θ_e|`` to each side of its
+    centre instead of ``b``.  So against an obstacle edge parallel to the line it keeps clear while
+
+        e′ = |e| + a |sin θ_e| + b |cos θ_e| − b  <  δ,
+
+    the corridor condition of the paper (``|e| < δ``) for a rectangle whose heading wobbles; for a
+    point robot ``e′ = |e|``.  (For the RDK, ``a`` = 25 cm: 5° of yaw adds 2.1 cm.)
+    """
+    a, b = _half_extents(footprint)
+    theta = np.asarray(heading_error, dtype=float)
+    return np.abs(np.asarray(cross_track, dtype=float)) + a * np.abs(np.sin(theta)) + b * np.abs(np.cos(theta)) - b
+
+
+@dataclass(frozen=True)
+class Sections:
+    """The characteristic-length sections of a trial table (paper §V-A), scored on ``e′``.
+
+    ``steady`` runs (and, for comparison, ``rest`` runs: their sections are labelled ``rest``) are
+    cut into consecutive sections ``[kL, (k+1)L)`` along their line; a run that
+    does not reach the end of a section does not contribute it.  A ``corner`` run contributes one
+    section: from the first sample at which its heading error is within ``θ_max`` (the turn in
+    place is over) to ``L`` further along; and one ``turn``: from the end of the line before the
+    corner to the end of the turn, scored on the stray of the centre from the corner towards an
+    obstacle in the run's direction (:func:`turn_direction`; ``start_error`` 0, no length).  For
+    each section the table keeps where it starts —
+    ``e′`` at its start for a steady section, ``|e|`` for a corner section (the robot has just
+    turned on the line's start, inside the area the turn sweeps, which the planner checks
+    separately) — and the largest ``e′`` over it (:func:`lateral_deviation`, ends included).
+
+    Attributes (arrays, one entry per section)
+    ----------
+    controller, terrain : object arrays of names
+    run, index : int arrays: the run and the section's number within it
+    start_error : deviation at the start of the section [m]
+    max_error : max ``e′`` over the section [m]
+    start : object array, ``"steady"``, ``"corner"`` or ``"turn"``
+    duration : time [s] from the section's start to its end
+    length : L [m]
+    """
+
+    controller: np.ndarray
+    terrain: np.ndarray
+    run: np.ndarray
+    index: np.ndarray
+    start_error: np.ndarray
+    max_error: np.ndarray
+    length: float
+    start: np.ndarray | None = None
+    duration: np.ndarray | None = None
+
+
+def cut_sections(df, length: float = 1.0, footprint=None, max_heading_error: float = MAX_HEADING_ERROR) -> Sections:
+    """Cut every run of a trial table into sections of length ``L`` (paper §V-A: 38 runs of 2 m
+    give 76 sections of 1 m), scored on the footprint's lateral deviation ``e′``.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        A trial table (:mod:`rdkbook.risk.trials`).
+    length : float
+        ``L`` [m].
+    footprint : Footprint or (length, width), optional
+        The robot whose corridor is scored (default the RDK's 0.50 × 0.40 m; ``(0, 0)`` for a
+        point robot, which gives the paper's ``|e|``).
+    max_heading_error : float
+        ``θ_max`` [rad]: where a corner run's section starts.
+
+    Raises
+    ------
+    ValueError
+        ``L ≤ 0`` or NaN, or no run reaches the length ``L``.
+    """
+    from .trials import validate_trials
+
+    if not (isinstance(length, (int, float)) and math.isfinite(length) and length > 0):
+        raise ValueError(f"characteristic length L={length!r} must be a positive number of metres")
+    df = validate_trials(df)
+    _half_extents(footprint)
+    cols = {k: [] for k in ("controller", "terrain", "run", "index", "start", "max", "kind", "duration")}
+
+    def add(*values) -> None:
+        for key, val in zip(cols, values):
+            cols[key].append(val)
+
+    for (c, t, r), g in df.groupby(["controller", "terrain", "run"], sort=False):
+        along = g["along_m"].to_numpy()
+        time = g["time_s"].to_numpy()
+        e = np.abs(g["cross_track_m"].to_numpy())
+        heading = g["heading_error_rad"].to_numpy()
+        dev = lateral_deviation(e, heading, footprint)
+        if str(g["protocol"].iloc[0]) == "corner":
+            i0 = turn_end(heading, max_heading_error)
+            if i0 is None:
+                continue
+            progress = np.maximum.accumulate(along[i0:])
+            a0, a1 = progress[0], progress[0] + length
+            if progress[-1] + 1e-9 < a1:
+                continue
+            inside = progress <= a1
+            d1 = float(np.interp(a1, progress, dev[i0:]))
+            t1 = float(np.interp(a1, progress, time[i0:]))
+            add(c, t, r, 0, float(e[i0]), max(d1, float(dev[i0:][inside].max())), "corner", t1 - time[i0])
+            # the turn: how far the centre strays from the corner (the line's start) towards an
+            # obstacle in the run's direction (:func:`turn_direction`) until the turn ends
+            phi = turn_direction(int(r))
+            cross = g["cross_track_m"].to_numpy()
+            stray = max(0.0, float((along[:i0 + 1] * math.cos(phi) + cross[:i0 + 1] * math.sin(phi)).max()))
+            add(c, t, r, 0, 0.0, stray, "turn", time[i0] - time[0])
+            continue
+        # positions must increase for interpolation: keep the running maximum of progress
+        progress = np.maximum.accumulate(along)
+        n = int(np.floor((progress[-1] + 1e-9) / length))
+        for k in range(n):
+            a0, a1 = k * length, (k + 1) * length
+            if progress[0] > a0 + 1e-9:
+                continue  # the run starts after this section's beginning
+            inside = (along >= a0) & (along <= a1)
+            e0 = float(np.interp(a0, progress, dev))
+            e1 = float(np.interp(a1, progress, dev))
+            emax = max(e0, e1, float(dev[inside].max()) if inside.any() else 0.0)
+            duration = float(np.interp(a1, progress, time) - np.interp(a0, progress, time))
+            add(c, t, r, k, e0, emax, "rest" if str(g["protocol"].iloc[0]) == "rest" else "steady", duration)
+    if not cols["run"]:
+        raise ValueError(f"no run reaches the characteristic length L={length} m: runs are shorter than L")
+    return Sections(
+        np.array(cols["controller"], dtype=object), np.array(cols["terrain"], dtype=object),
+        np.array(cols["run"], dtype=np.int64), np.array(cols["index"], dtype=np.int64),
+        np.array(cols["start"]), np.array(cols["max"]), float(length),
+        np.array(cols["kind"], dtype=object), np.array(cols["duration"]),
+    )
+
+
+def raw_success(sections: Sections, controller: str | None, terrain: str, delta,
+                start: str = "steady") -> tuple[np.ndarray, np.ndarray]:
+    """Counts behind ``P(S̃(L); δ)``: sections that start within ``δ`` and those that also stay within it.
+
+    ``start`` picks the sections in the middle of lines (``"steady"``), after corners (``"corner"``)
+    or the turns at corners (``"turn"``); ``controller=None`` pools every controller's.
+
+    Returns
+    -------
+    (n_start, n_stay) : int arrays of the shape of ``delta``
+    """
+    delta = np.asarray(delta, dtype=float)
+    if np.any(np.isnan(delta)):
+        raise ValueError("δ contains NaN")
+    kinds = sections.start if sections.start is not None else np.full(len(sections.run), "steady", dtype=object)
+    sel = (sections.terrain == terrain) & (kinds == start)
+    if controller is not None:
+        sel &= sections.controller == controller
+    if not sel.any():
+        raise ValueError(f"no {start} sections of controller {controller!r} on terrain {terrain!r}")
+    first = sections.start_error[sel]
+    stay = sections.max_error[sel]
+    n_start = (first[None, :] < delta.reshape(-1, 1)).sum(axis=1).reshape(delta.shape)
+    n_stay = ((stay[None, :] < delta.reshape(-1, 1)) & (first[None, :] < delta.reshape(-1, 1))).sum(axis=1).reshape(delta.shape)
+    return n_start, n_stay
+
+
+#: The δ grid [m] of the saved success tables: fine near the line, to well past any deviation.
+DELTA_GRID = np.round(np.concatenate([np.arange(0.0025, 0.1, 0.0025), np.arange(0.1, 0.6001, 0.01)]), 6)
+#: The six clearances of ``rdkbook success --json``.
+JSON_DELTAS = (0.02, 0.05, 0.1, 0.15, 0.2, 0.3)
+DEFAULT_SUCCESS_PATH = shipped("success.csv")
+SUCCESS_COLUMNS = ("controller", "terrain", "length_m", "delta_m", "n_start", "n_stay", "p_raw",
+                   "p_low", "p_high", "p_model", "speed_m_s")
+#: Optional columns: the section kind (``steady`` when absent) and the footprint the corridor was scored for.
+SUCCESS_OPTIONAL_COLUMNS = ("start", "footprint_length_m", "footprint_width_m")
+
+
+def clopper_pearson(k, n, confidence: float = 0.95) -> tuple[np.ndarray, np.ndarray]:
+    """Exact (Clopper–Pearson) binomial confidence interval for ``k`` successes in ``n`` trials.
+
+    ``n = 0`` gives the uninformative interval ``[0, 1]``.
+    """
+    from scipy.stats import beta
+
+    k = np.asarray(k, dtype=float)
+    n = np.asarray(n, dtype=float)
+    alpha = 1.0 - confidence
+    with np.errstate(invalid="ignore", divide="ignore"):
+        low = np.where(k > 0, beta.ppf(alpha / 2, k, n - k + 1), 0.0)
+        high = np.where(k < n, beta.ppf(1 - alpha / 2, k + 1, n - k), 1.0)
+    return np.nan_to_num(low, nan=0.0), np.nan_to_num(high, nan=1.0)
+
+
+def isotonic_increasing(y, weights) -> np.ndarray:
+    """Weighted least-squares non-decreasing fit (pool-adjacent-violators)."""
+    y = np.asarray(y, dtype=float)
+    w = np.asarray(weights, dtype=float)
+    blocks: list[list[float]] = []  # [mean, weight, count]
+    for yi, wi in zip(y, w):
+        blocks.append([yi, wi, 1])
+        while len(blocks) > 1 and blocks[-2][0] > blocks[-1][0]:
+            m2, w2, c2 = blocks.pop()
+            m1, w1, c1 = blocks.pop()
+            wt = w1 + w2
+            blocks.append([(m1 * w1 + m2 * w2) / wt if wt > 0 else (m1 + m2) / 2, wt, c1 + c2])
+    return np.concatenate([np.full(c, m) for m, _, c in blocks])
+
+
+def fit_success_curve(delta, n_start, n_stay) -> np.ndarray:
+    """The success model ``P(S̃(L); δ)`` from raw counts on a ``δ`` grid (paper Fig. 6).
+
+    - Where sections stayed (``n_stay > 0``) the model is the weighted isotonic (non-decreasing)
+      fit of the raw fractions ``n_stay / n_start``, weighted by ``n_start``.
+    - **Below the smallest δ at which any section stayed** the raw estimate is 0 from a handful of
+      sections, which would make ``log P = −∞`` and forbid the planner a clearance the robot can
+      in fact use.  The model instead falls linearly from the first non-zero value to 0 at
+      ``δ = 0`` — the one place where the physics does say ``P = 0`` (a segment touching an
+      obstacle).  So ``log P`` is finite for every ``δ > 0``.
+    - **Tail:** beyond the largest deviation any section showed, every section stayed, and the
+      model is 1 (the planner's "100 % safe", §V-B); the confidence interval shows how sure 76
+      sections can make us of that.
+
+    Returns
+    -------
+    numpy.ndarray
+        Model probabilities on ``delta``, non-decreasing, in ``[0, 1]``.
+    """
+    delta = np.asarray(delta, dtype=float)
+    n_start = np.asarray(n_start, dtype=float)
+    n_stay = np.asarray(n_stay, dtype=float)
+    if delta.ndim != 1 or np.any(np.diff(delta) <= 0) or delta[0] <= 0:
+        raise ValueError("δ grid must be a strictly increasing array of positive clearances")
+    nonzero = np.flatnonzero(n_stay > 0)
+    if nonzero.size == 0:
+        raise ValueError(
+            f"no section stayed within δ ≤ {delta[-1]} m: extend the δ grid or check the trial data"
+        )
+    first = int(nonzero[0])
+    p = np.zeros_like(delta)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        raw = n_stay[first:] / n_start[first:]
+    p[first:] = isotonic_increasing(raw, n_start[first:])
+    p[:first] = p[first] * delta[:first] / delta[first]
+    return np.clip(p, 0.0, 1.0)
+
+
+@dataclass(frozen=True)
+class SuccessEstimate:
+    """``P(S̃(L); δ)`` estimated from trials, with counts and confidence intervals (Fig. 6).
+
+    Attributes
+    ----------
+    length : float
+        ``L`` [m].
+    delta : numpy.ndarray
+        The δ grid [m].
+    table : pandas.DataFrame
+        One row per (controller, terrain, δ) with the columns of :data:`SUCCESS_COLUMNS`.
+    """
+
+    length: float
+    delta: np.ndarray
+    table: "pd.DataFrame"
+
+    def model(self) -> SuccessModel:
+        """The :class:`SuccessModel` the planner uses (column ``p_model``, ``speed_m_s``)."""
+        return _model_from_table(self.table)
+
+    def curve(self, controller: str, terrain: str, start: str = "steady") -> "pd.DataFrame":
+        """The rows of one (controller, terrain) and section kind, in δ order."""
+        table = self.table
+        kind = table["start"] if "start" in table.columns else "steady"
+        rows = table[(table["controller"] == controller) & (table["terrain"] == terrain) & (kind == start)]
+        if rows.empty:
+            raise ValueError(f"no estimate for controller {controller!r} on terrain {terrain!r}")
+        return rows.sort_values("delta_m")
+
+
+def estimate_success(trials, length: float = 1.0, delta=DELTA_GRID, confidence: float = 0.95,
+                     footprint=None, max_heading_error: float = MAX_HEADING_ERROR) -> SuccessEstimate:
+    """Estimate ``P(S̃(L); δ)`` for every (controller, terrain) of a trial table (paper §IV-B, §V-A).
+
+    Every run is cut into sections of length ``L`` (:func:`cut_sections`, scored on the
+    footprint's lateral deviation ``e′``); at each ``δ`` the estimate is the fraction of the
+    sections that start within ``δ`` of the line which stay within ``δ`` over their whole length,
+    with a Clopper–Pearson interval, and the model of :func:`fit_success_curve` — separately for
+    sections in the middle of a line (``start = "steady"``) and, when the table has ``corner``
+    runs, for the first section after a corner (``start = "corner"``).  Steady speeds are those of
+    Table II (:func:`rdkbook.risk.trials.summarize_trials`); a corner row's speed is ``L`` over the
+    mean time of its sections, from the end of the turn in place.
+
+    Raises
+    ------
+    ValueError
+        A malformed trial table (see :func:`rdkbook.risk.trials.validate_trials`), ``L ≤ 0``, runs
+        shorter than ``L``, or a ``δ`` grid with NaN or non-positive values.
+    """
+    import pandas as pd
+
+    from .trials import summarize_trials
+
+    delta = np.asarray(delta, dtype=float)
+    if delta.ndim != 1 or delta.size == 0:
+        raise ValueError("δ grid must be a non-empty 1-D array")
+    if np.any(np.isnan(delta)):
+        raise ValueError("δ grid contains NaN")
+    if delta[0] <= 0 or np.any(np.diff(delta) <= 0):
+        raise ValueError("δ grid must be strictly increasing and positive")
+    a, b = _half_extents(footprint)
+    sections = cut_sections(trials, length, footprint, max_heading_error)
+    speeds = summarize_trials(trials)["speeds"]
+    frames = []
+    combos = dict.fromkeys(zip(sections.controller, sections.terrain))
+    for start in SECTION_STARTS:
+        for controller, terrain in combos:
+            sel = (sections.controller == controller) & (sections.terrain == terrain) & (sections.start == start)
+            if not sel.any():
+                if start == "steady":
+                    raise ValueError(f"no steady sections of controller {controller!r} on terrain {terrain!r}")
+                continue
+            # the turn does not depend on the line after it: every corner run on the terrain counts
+            n_start, n_stay = raw_success(sections, None if start == "turn" else controller, terrain, delta, start)
+            low, high = clopper_pearson(n_stay, n_start, confidence)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                raw = np.where(n_start > 0, n_stay / np.maximum(n_start, 1), np.nan)
+            speed = (speeds[controller][terrain] if start != "corner"
+                     else float(length / np.mean(sections.duration[sel])))
+            frames.append(pd.DataFrame({
+                "controller": controller, "terrain": terrain, "length_m": float(length), "delta_m": delta,
+                "n_start": n_start.astype(np.int64), "n_stay": n_stay.astype(np.int64), "p_raw": raw,
+                "p_low": low, "p_high": high, "p_model": fit_success_curve(delta, n_start, n_stay),
+                "speed_m_s": speed, "start": start, "footprint_length_m": 2 * a, "footprint_width_m": 2 * b,
+            }))
+    return SuccessEstimate(float(length), delta, pd.concat(frames, ignore_index=True))
+
+
+def _model_from_table(table) -> SuccessModel:
+    lengths = table["length_m"].unique()
+    if len(lengths) != 1:
+        raise ValueError(f"a success table must have one characteristic length, found {sorted(lengths)}")
+    starts = table["start"].astype(str) if "start" in table.columns else None
+    if starts is not None and not starts.isin(SECTION_STARTS).all():
+        bad = starts[~starts.isin(SECTION_STARTS)].iloc[0]
+        raise ValueError(f"column 'start' has {bad!r}; expected one of {', '.join(SECTION_STARTS)}")
+    tables = {k: ({}, {}) for k in SECTION_STARTS}
+    grid = None
+    groups = table.assign(start=starts if starts is not None else "steady").groupby(
+        ["start", "controller", "terrain"], sort=False)
+    for (start, c, t), rows in groups:
+        rows = rows.sort_values("delta_m")
+        d = rows["delta_m"].to_numpy(dtype=float)
+        if grid is None:
+            grid = d
+        elif not np.array_equal(grid, d):
+            raise ValueError(f"the δ grid of ({c}, {t}) differs from the others")
+        tables[start][0][(c, t)] = rows["p_model"].to_numpy(dtype=float)
+        tables[start][1][(c, t)] = float(rows["speed_m_s"].iloc[0])
+    (p, speeds), (corner_p, corner_speeds), (turn_p, _) = tables["steady"], tables["corner"], tables["turn"]
+    return SuccessModel(float(lengths[0]), grid, p, speeds, corner_p or None, corner_speeds or None, turn_p or None)
+
+
+def write_success(estimate: SuccessEstimate, path: str | Path = DEFAULT_SUCCESS_PATH) -> Path:
+    """Save a success table as CSV (atomically; the schema is documented in ``data/SUCCESS.md``)."""
+    from ..io import write_csv_atomic
+
+    return write_csv_atomic(estimate.table, path, "%.6g")
+
+
+def read_success(path: str | Path = DEFAULT_SUCCESS_PATH) -> SuccessEstimate:
+    """Load a success table saved by :func:`write_success` (or written by hand in its schema)."""
+    import io
+
+    import pandas as pd
+
+    from ..io import check_csv_delimiter, read_text_file
+
+    path = Path(path)
+    if not path.exists() and not path.is_dir():
+        raise FileNotFoundError(f"no success table at {path}; run `rdkbook success` to make one")
+    text = read_text_file(path, "success table (CSV)")
+    if not text.strip():
+        raise ValueError(f"{path}: the file is empty; expected a success table (see data/SUCCESS.md)")
+    check_csv_delimiter(text.lstrip().splitlines()[0], str(path), SUCCESS_COLUMNS)
+    try:
+        table = pd.read_csv(io.StringIO(text))
+    except pd.errors.ParserError as exc:
+        detail = str(exc).strip().splitlines()[-1]
+        raise ValueError(f"{path}: not a well-formed CSV table ({detail})") from None
+    missing = [c for c in SUCCESS_COLUMNS if c not in table.columns]
+    if missing:
+        raise ValueError(f"{path}: missing column(s) {', '.join(missing)}; expected {', '.join(SUCCESS_COLUMNS)}")
+    if table.empty:
+        raise ValueError(f"{path}: the success table has no rows")
+    try:
+        model = _model_from_table(table)  # validates probabilities, monotonicity and speeds
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{path}: {exc}") from None
+    return SuccessEstimate(model.length, model.delta, table)
+
+
+def load_success_model(path: str | Path = DEFAULT_SUCCESS_PATH) -> SuccessModel:
+    """The planner's :class:`SuccessModel` from a saved success table (no simulation needed)."""
+    return read_success(path).model()
+
+
+def trajectory_success(log_p) -> tuple[float, float]:
+    """Eq. 7: ``P(S_cor) ≥ ∏ P(S̃_i)``, computed in log space.
+
+    Returns
+    -------
+    (log_p, p) : the sum of the segments' ``log P(S̃_i)`` and its exponential.
+    """
+    total = float(np.sum(np.asarray(log_p, dtype=float)))
+    return total, math.exp(total) if total > -745 else 0.0
+
+
+def controller_crossover(model: SuccessModel, mu: float, terrain: str, length: float = 1.0,
+                         delta=np.linspace(0.005, 0.5, 1000), slow: str = "slow", fast: str = "fast") -> float | None:
+    """The clearance below which the slow controller's ``J`` beats the fast one's (eq. 9).
+
+    Returns the largest ``δ`` on the grid at which ``J(slow) < J(fast)``, or ``None`` if the fast
+    controller is better everywhere on the grid.
+    """
+    mu = check_mu(mu)
+    delta = np.asarray(delta, dtype=float)
+    j = {}
+    for c in (slow, fast):
+        j[c] = length / model.speed(c, terrain) - mu * model.log_p(c, terrain, delta, np.full_like(delta, length))
+    better = np.flatnonzero(j[slow] < j[fast])
+    return float(delta[better[-1]]) if better.size else None
+
+
+def corner_transient(trials, split: float = 0.5, length: float = 1.0, footprint=None,
+                     max_heading_error: float = MAX_HEADING_ERROR) -> "pd.DataFrame":
+    """How long a corner lasts: the median largest ``e′`` [m] over the first ``split`` metres after
+    the turn in place (``corner_first``), over the next ``length − split`` metres (``corner_second``),
+    and over the same stretch ``[split, length]`` of the steady runs (``steady``), per controller
+    and terrain.
+
+    The planner prices a corner's exit (about ``split`` = 0.5 m, :class:`rdkbook.planning.lattice.LatticeParams`)
+    with the post-corner table and everything after it with the steady one; where ``corner_second``
+    is well above ``steady`` the corner's deviation outlasts the exit (the controller's rise time is
+    3 s, §III-C), and a passage that narrows within ``length`` of a corner is riskier than planned.
+
+    Raises
+    ------
+    ValueError
+        ``0 < split < length`` does not hold, or the table has no corner runs.
+    """
+    import pandas as pd
+
+    from .trials import validate_trials
+
+    if not (0 < split < length and math.isfinite(length)):
+        raise ValueError(f"need 0 < split < length, got split={split!r} m, length={length!r} m")
+    df = validate_trials(trials)
+    if "corner" not in set(df["protocol"]):
+        raise ValueError("the trial table has no corner runs (protocol 'corner')")
+    worst: dict = {}
+    for (c, t, r), g in df.groupby(["controller", "terrain", "run"], sort=False):
+        along = g["along_m"].to_numpy()
+        heading = g["heading_error_rad"].to_numpy()
+        dev = lateral_deviation(np.abs(g["cross_track_m"].to_numpy()), heading, footprint)
+        entry = worst.setdefault((c, t), {"corner_first": [], "corner_second": [], "steady": []})
+        if str(g["protocol"].iloc[0]) == "corner":
+            i0 = turn_end(heading, max_heading_error)
+            if i0 is None:
+                continue
+            a = along - along[i0]
+            after = np.arange(len(a)) >= i0
+            first, second = after & (a <= split), after & (a >= split) & (a <= length)
+            if first.any() and second.any() and a[after].max() >= length - 1e-9:
+                entry["corner_first"].append(dev[first].max())
+                entry["corner_second"].append(dev[second].max())
+        elif str(g["protocol"].iloc[0]) == "steady":
+            stretch = (along >= split) & (along <= length)
+            if stretch.any():
+                entry["steady"].append(dev[stretch].max())
+    rows = [{"controller": c, "terrain": t, **{k: float(np.median(v)) if v else math.nan for k, v in e.items()}}
+            for (c, t), e in worst.items()]
+    return pd.DataFrame(rows)
