@@ -11,6 +11,7 @@ import time
 
 import numpy as np
 
+from rdkbook.seeding import generator
 from rdkbook.robot import FAST, SLOW, TURN_IN_PLACE, GaitCommand, GaitMode, CARPET, ROCKY, Hexapod, Obstacle
 
 SIM_SECONDS = 60.0
@@ -18,7 +19,7 @@ REPEATS = 7
 
 
 def one_run(command: GaitCommand, terrain, obstacles=()) -> float:
-    robot = Hexapod(np.random.default_rng(0), terrain=terrain, obstacles=obstacles)
+    robot = Hexapod(generator("benchmark", "vehicle", 0), terrain=terrain, obstacles=obstacles)
     n = int(round(SIM_SECONDS / (command.gait.period / 2)))
     start = time.perf_counter()
     for _ in range(n):

@@ -206,6 +206,15 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_regenerate(args: argparse.Namespace) -> int:
+    if not source_checkout():
+        raise ValueError("regenerate rewrites the repository's data/ folder; run it in the source checkout")
+    from .course.regeneration import regenerate
+
+    regenerate(args.jobs, report=lambda line: print(line, flush=True))
+    return 0
+
+
 def _cmd_characterize(args: argparse.Namespace) -> int:
     from .risk.trials import PAPER_TABLE_II, characterize, summarize_trials, write_trials
 
@@ -521,6 +530,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--fresh", action="store_true",
                    help="recompute the cached Monte Carlo executions (data/executions_*.csv, a few minutes)")
     p.set_defaults(func=_cmd_reproduce)
+
+    p = sub.add_parser("regenerate", help="rewrite every shipped data file in data/ from the code (a few minutes)")
+    p.add_argument("--jobs", type=_count, default=1, help="worker processes (the data do not depend on it)")
+    p.set_defaults(func=_cmd_regenerate)
 
     p = sub.add_parser("validate", help="predicted against executed success and time for Examples 1 and 3")
     p.add_argument("--runs", type=_count, default=200, help="executions per plan (default 200)")

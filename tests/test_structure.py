@@ -66,7 +66,8 @@ def imports_of(name: str, path: Path) -> set[str]:
 
 def test_every_module_lives_in_a_wing_or_on_the_floor():
     floor = sorted(n for n in modules() if part_of(n) == "floor")
-    assert floor == ["rdkbook", "rdkbook._face", "rdkbook._jit", "rdkbook.io", "rdkbook.paths"], floor
+    assert floor == ["rdkbook", "rdkbook._face", "rdkbook._jit", "rdkbook.io", "rdkbook.paths",
+                     "rdkbook.seeding"], floor
 
 
 @pytest.mark.parametrize("name", sorted(modules()))

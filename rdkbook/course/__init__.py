@@ -4,6 +4,7 @@
 - :mod:`~rdkbook.course.widgets` — sliders and live views for JupyterLab;
 - :mod:`~rdkbook.course.reproduction` — ``rdkbook reproduce``: every figure and number beside the paper's;
 - :mod:`~rdkbook.course.gallery` — the README's animation;
+- :mod:`~rdkbook.course.regeneration` — ``rdkbook regenerate``: every shipped data file rewritten from the code;
 - :mod:`~rdkbook.course.student_copy` — ``rdkbook course DIR``: a student's own copy of the notebooks.
 
 The names below are the wing's public face (``from rdkbook.course import …``); each is loaded from its
@@ -24,6 +25,7 @@ _PUBLIC = {
     ),
     "reproduction": ("Row", "STEPS", "reproduce", "format_rows"),
     "gallery": ("write_example_3_gif",),
+    "regeneration": ("regenerate", "LASER_TERRAINS"),
     "student_copy": ("COURSE_DIR", "CourseCopy", "course_files", "copy_course"),
 }
 

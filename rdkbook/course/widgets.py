@@ -213,10 +213,11 @@ def simulate_command(command: GaitCommand, duration: float, *, terrain=None, see
         The robot after the run and snapshots of its legs at every half-cycle instant.
     """
     from ..robot.gait import half_cycle_schedule
+    from ..seeding import generator
     from ..robot.terrain import CARPET
     from ..robot.vehicle import Hexapod
 
-    robot = Hexapod(np.random.default_rng(seed), terrain=terrain or CARPET, noise=noise)
+    robot = Hexapod(generator("widget", seed), terrain=terrain or CARPET, noise=noise)
     snapshots = []
     n = max(1, int(round(duration / (command.gait.period / 2))))
     for _ in range(n):

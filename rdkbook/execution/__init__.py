@@ -6,6 +6,7 @@ Read in this order:
 - :mod:`~rdkbook.execution.results` — the examples' distinct plans and their cached execution studies;
 - :mod:`~rdkbook.execution.validation` — every promise held to its executions, plan by plan and piece by piece;
 - :mod:`~rdkbook.execution.sensitivity` — how the plans and their calibration depend on the turn rate.
+- :mod:`~rdkbook.execution.fingerprint` — how plans execute, as a hash: the key of the execution studies.
 
 The names below are the wing's public face (``from rdkbook.execution import …``); each is loaded from its
 module when first used.
@@ -17,7 +18,7 @@ _PUBLIC = {
     "execute": ("Execution", "execute_segments", "execute_plan", "monte_carlo"),
     "results": (
         "ExamplePlans", "example_plans", "risk_levels", "execution_study", "study_summary",
-        "DATA_DIR", "EXECUTION_COLUMNS", "study_key", "simulator_fingerprint"
+        "DATA_DIR", "EXECUTION_COLUMNS", "study_key", "simulator_fingerprint", "study_stream", "study_run"
     ),
     "validation": (
         "PlanCheck", "PieceCheck", "Piece", "PIECE_KINDS", "AT_RISK_P", "plan_pieces",
@@ -25,6 +26,7 @@ _PUBLIC = {
         "validate", "validation_json", "rough_length", "TARGETS"
     ),
     "sensitivity": ("TURN_GAITS", "turn_rate_study", "SENSITIVITY_PATH"),
+    "fingerprint": ("executor_fingerprint",),
 }
 
 __all__, __getattr__, __dir__ = public_face(__name__, _PUBLIC)

@@ -7,8 +7,10 @@ models the laser localisation (§V-D: about 5 cm).  A run **fails** when the rob
 obstacle.
 
 Monte Carlo takes any :class:`concurrent.futures.Executor` (default: a local process pool).  Every
-run's random generators are seeded from ``(seed, run)`` alone, so the results depend neither on the
-executor nor on the number of workers nor on the order in which runs finish.  To use a cluster, pass
+run's random generators come from the ``execution`` stream of ``(stream, seed, run)`` alone
+(:mod:`rdkbook.seeding`; ``stream`` names the use, e.g. one plan of one study, so that no two plans
+or studies draw the same noise), so the results depend neither on the executor nor on the number of
+workers nor on the order in which runs finish.  To use a cluster, pass
 e.g. a Dask distributed client's ``get_executor()``.
 """
 
@@ -25,6 +27,7 @@ from ..planning.lines import plan_segments
 from ..planning.maps import Map
 from ..robot.controller import LOCALISATION_SIGMA, follow_segments
 from ..robot.vehicle import Hexapod, Trajectory
+from ..seeding import seed_sequence
 
 __all__ = [
     "Execution",
@@ -67,8 +70,8 @@ class Execution:
     trajectory: Trajectory | None = None
 
 
-def _run_rngs(seed: int, run: int) -> tuple[np.random.Generator, np.random.Generator]:
-    dynamics, pose = np.random.SeedSequence([seed, run]).spawn(2)
+def _run_rngs(stream: str, seed: int, run: int) -> tuple[np.random.Generator, np.random.Generator]:
+    dynamics, pose = seed_sequence("execution", stream, seed, run).spawn(2)
     return np.random.default_rng(dynamics), np.random.default_rng(pose)
 
 
@@ -79,6 +82,7 @@ def execute_segments(
     *,
     seed: int = 0,
     run: int = 0,
+    stream: str = "",
     localisation_sigma: float = LOCALISATION_SIGMA,
     keep_trajectory: bool = True,
     controllers=None,
@@ -86,7 +90,7 @@ def execute_segments(
     """Follow ``segments`` on ``world`` from ``start = (x, y, θ)`` once.
 
     The robot's dynamics noise and its localisation errors come from two generators spawned from
-    ``(seed, run)``.  The world ends at the map's edge (:meth:`rdkbook.planning.maps.Map.obstacles`).
+    the ``execution`` stream of ``(stream, seed, run)`` (:mod:`rdkbook.seeding`).  The world ends at the map's edge (:meth:`rdkbook.planning.maps.Map.obstacles`).
     ``controllers``: controllers by name (default :data:`rdkbook.robot.controller.CONTROLLERS`), e.g.
     with another turn-in-place gait.
     """
@@ -94,7 +98,7 @@ def execute_segments(
         raise ValueError("no segments to execute")
     if not (math.isfinite(localisation_sigma) and localisation_sigma >= 0):
         raise ValueError(f"localisation_sigma={localisation_sigma!r} m must be ≥ 0")
-    dynamics, pose = _run_rngs(seed, run)
+    dynamics, pose = _run_rngs(stream, seed, run)
     robot = Hexapod(dynamics, terrain=world.terrain_map(), obstacles=world.obstacles(), start=tuple(start))
     result = follow_segments(robot, segments, localisation_sigma=localisation_sigma, pose_rng=pose,
                              stop_on_contact=True, controllers=controllers)
@@ -109,9 +113,10 @@ def execute_plan(plan, world: Map, **kwargs) -> Execution:
     return execute_segments(plan_segments(plan), world, plan.start, **kwargs)
 
 
-def _batch(segments, world, start, seed, runs, localisation_sigma, keep, controllers=None) -> list[Execution]:
-    return [execute_segments(segments, world, start, seed=seed, run=r, localisation_sigma=localisation_sigma,
-                             keep_trajectory=keep, controllers=controllers) for r in runs]
+def _batch(segments, world, start, stream, seed, runs, localisation_sigma, keep, controllers=None) -> list[Execution]:
+    return [execute_segments(segments, world, start, seed=seed, run=r, stream=stream,
+                             localisation_sigma=localisation_sigma, keep_trajectory=keep, controllers=controllers)
+            for r in runs]
 
 
 def monte_carlo(
@@ -120,6 +125,7 @@ def monte_carlo(
     runs: int = 100,
     *,
     seed: int = 0,
+    stream: str = "",
     localisation_sigma: float = LOCALISATION_SIGMA,
     executor: Executor | None = None,
     jobs: int | None = None,
@@ -136,7 +142,9 @@ def monte_carlo(
         The map the plan runs on (terrain and obstacles).
     runs : int
     seed : int
-        Run ``r`` is seeded from ``(seed, r)`` only.
+    stream : str
+        Run ``r`` draws from the ``execution`` stream of ``(stream, seed, r)`` only: name the use
+        (a study and its plan) so that no two uses share noise.
     localisation_sigma : float
         Position-estimate error [m].
     executor : concurrent.futures.Executor, optional
@@ -158,7 +166,7 @@ def monte_carlo(
         raise ValueError(f"runs={runs} must be at least 1")
     segments = plan_segments(plan)
     groups = [list(range(i, min(i + batch, runs))) for i in range(0, runs, batch)]
-    args = (segments, world, tuple(plan.start), seed)
+    args = (segments, world, tuple(plan.start), stream, seed)
     if executor is None and jobs == 1:
         out = [e for g in groups for e in _batch(*args, g, localisation_sigma, keep_trajectories, controllers)]
     else:

@@ -2,17 +2,18 @@
 
 Executing plans many times is the expensive part, so :func:`execution_study` reads its results
 from ``data/executions_<example>.csv`` (schema in ``data/EXECUTIONS.md``).  Each plan's rows carry a
-:func:`study_key`: a hash of everything that changes an execution — the source of the simulator,
-gait, terrain, controller and execution modules, the controllers' parameters, the world (obstacles,
-terrain, resolution), the plan's lines and start, the localisation error, the seed and the number
-of runs.  A cached plan whose key differs is **never used**: it is executed again in memory.  The
-shipped tables are written only when asked (``write=True``; ``rdkbook reproduce --fresh``).
+:func:`study_key`: a hash of everything that changes an execution — how the simulated robot and the
+executor behave (:func:`simulator_fingerprint`, from canonical rollouts, not from source text), the
+world (obstacles, terrain, resolution), the plan's lines and start, the localisation error, the
+random stream, the seed and the number of runs.  A cached plan whose key differs is **never used**:
+it is executed again in memory.  Predictions are never read from the cache: every row's predicted
+P and time are the live plan's.  The shipped tables are written only when asked (``write=True``;
+``rdkbook reproduce --fresh``).
 """
 
 from __future__ import annotations
 
 import hashlib
-import inspect
 from concurrent.futures import Executor
 from dataclasses import dataclass
 from pathlib import Path
@@ -28,7 +29,7 @@ from ..risk.success import clopper_pearson
 from .execute import monte_carlo
 
 __all__ = ["ExamplePlans", "example_plans", "risk_levels", "execution_study", "study_summary", "DATA_DIR",
-           "EXECUTION_COLUMNS", "study_key", "simulator_fingerprint"]
+           "EXECUTION_COLUMNS", "study_key", "simulator_fingerprint", "study_stream", "study_run"]
 
 DATA_DIR = data_dir()
 EXECUTION_COLUMNS = ("example", "plan", "mu", "plan_key", "predicted_p", "predicted_time_s", "seed",
@@ -99,24 +100,26 @@ def _plan_key(mu: float, plan: Plan) -> str:
 
 
 def simulator_fingerprint(controllers=None) -> str:
-    """A hash of the code and parameters that decide how a plan executes: the source of
-    :mod:`rdkbook.robot.gait`, :mod:`rdkbook.robot.terrain`, :mod:`rdkbook.robot.vehicle`, :mod:`rdkbook.robot.controller`
-    and :mod:`rdkbook.execution.execute`, and the controllers (default :data:`rdkbook.robot.controller.CONTROLLERS`)."""
-    from ..robot import controller, gait, terrain, vehicle
-    from . import execute
+    """How plans execute, as a hash: :func:`rdkbook.robot.fingerprint.robot_fingerprint` and
+    :func:`rdkbook.execution.fingerprint.executor_fingerprint` (canonical rollouts through the
+    executor on a small world: a plan with a corner and a change of controller under the laser's
+    error, touches of an obstacle and of each of the world's edges)."""
+    from .fingerprint import executor_fingerprint
 
-    h = hashlib.sha256()
-    for module in (gait, terrain, vehicle, controller, execute):
-        h.update(inspect.getsource(module).encode())
-    table = controller.CONTROLLERS if controllers is None else controllers
-    h.update(repr(sorted((name, repr(c)) for name, c in table.items())).encode())
-    return h.hexdigest()
+    return executor_fingerprint(controllers)
 
 
-def study_key(plan: Plan, world, *, runs: int, seed: int, localisation_sigma: float, controllers=None) -> str:
+def study_stream(example: str, plan: int) -> str:
+    """The random stream of plan ``plan`` (1-based) of an example's execution study: no two plans
+    and no two studies share noise (:mod:`rdkbook.seeding`)."""
+    return f"{example} study, plan {plan}"
+
+
+def study_key(plan: Plan, world, *, runs: int, seed: int, localisation_sigma: float, controllers=None,
+              stream: str = "") -> str:
     """The cache key of one plan's execution study (16 hex digits): :func:`simulator_fingerprint`,
-    the world's grids, the plan's execution lines (:func:`rdkbook.execution.execute.plan_segments`) and start,
-    ``localisation_sigma``, ``seed`` and ``runs``."""
+    the world's grids, the plan's execution lines (:func:`rdkbook.planning.lines.plan_segments`) and
+    start, ``localisation_sigma``, ``stream``, ``seed`` and ``runs``."""
     from ..planning.lines import plan_segments
 
     h = hashlib.sha256(simulator_fingerprint(controllers).encode())
@@ -124,8 +127,18 @@ def study_key(plan: Plan, world, *, runs: int, seed: int, localisation_sigma: fl
     h.update(np.ascontiguousarray(world.terrain).tobytes())
     h.update(repr((tuple(world.terrains), float(world.resolution), world.shape)).encode())
     lines = [(s.start, s.end, s.controller) for s in plan_segments(plan)]
-    h.update(repr((lines, tuple(plan.start), float(localisation_sigma), int(seed), int(runs))).encode())
+    h.update(repr((lines, tuple(plan.start), float(localisation_sigma), str(stream), int(seed), int(runs))).encode())
     return h.hexdigest()[:16]
+
+
+def study_run(plans: ExamplePlans, index: int, run: int, *, seed: int = 0, keep_trajectory: bool = True):
+    """Run ``run`` of plan ``index`` (0-based) of ``plans``' execution study, executed again: the same
+    stream, seed and localisation error as :func:`execution_study`, so it is that study's row."""
+    from .execute import execute_plan
+
+    ex = plans.example
+    return execute_plan(plans.plans[index], ex.world, seed=seed, run=run, stream=study_stream(ex.name, index + 1),
+                        localisation_sigma=ex.localisation_sigma, keep_trajectory=keep_trajectory)
 
 
 def execution_study(
@@ -152,7 +165,8 @@ def execution_study(
     indices : sequence of int, optional
         Which of ``plans.plans`` (default: all).
     runs, seed : int
-        Runs per plan; run ``r`` of plan ``i`` is seeded from ``(seed + 1000 i, r)``.
+        Runs per plan; run ``r`` of plan ``i`` draws from the stream :func:`study_stream` of
+        ``(seed, r)``.
     executor, jobs
         Passed to :func:`rdkbook.execution.execute.monte_carlo`.
     cache : bool
@@ -174,8 +188,9 @@ def execution_study(
     ex = plans.example
     indices = list(range(len(plans.plans))) if indices is None else list(indices)
     path = Path(path) if path is not None else DATA_DIR / f"executions_{ex.name}.csv"
-    keys = {i: study_key(plans.plans[i], ex.world, runs=runs, seed=seed + 1000 * i,
-                         localisation_sigma=ex.localisation_sigma, controllers=controllers) for i in indices}
+    streams = {i: study_stream(ex.name, i + 1) for i in indices}
+    keys = {i: study_key(plans.plans[i], ex.world, runs=runs, seed=seed, localisation_sigma=ex.localisation_sigma,
+                         controllers=controllers, stream=streams[i]) for i in indices}
     cached = None
     if cache and not fresh and path.exists():
         cached = pd.read_csv(path, dtype={"study_key": str})
@@ -186,10 +201,13 @@ def execution_study(
         if cached is not None:
             rows = cached[(cached["plan"] == i + 1) & (cached["study_key"] == keys[i])]
             if len(rows) == runs and set(rows["run"]) == set(range(runs)):
-                frames.append(rows)
+                # the executions are the cache's; the predictions are the live plan's
+                plan = plans.plans[i]
+                frames.append(rows.assign(mu=plans.mus[i], plan_key=_plan_key(plans.mus[i], plan),
+                                          predicted_p=plan.p_success, predicted_time_s=plan.time))
                 continue
         plan = plans.plans[i]
-        executions = monte_carlo(plan, ex.world, runs, seed=seed + 1000 * i, executor=executor, jobs=jobs,
+        executions = monte_carlo(plan, ex.world, runs, seed=seed, stream=streams[i], executor=executor, jobs=jobs,
                                  localisation_sigma=ex.localisation_sigma, controllers=controllers)
         frames.append(pd.DataFrame({
             "example": ex.name, "plan": i + 1, "mu": plans.mus[i], "plan_key": _plan_key(plans.mus[i], plan),

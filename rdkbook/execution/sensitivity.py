@@ -8,8 +8,11 @@ trials (the corner table of the success model), the plans of Example 1 (corners 
 measured ω) and their executions.  The steady sections do not involve turning in place and are
 shared.
 
-The study is cached in ``data/sensitivity_turn_rate.csv`` keyed like the execution studies
-(:func:`rdkbook.execution.results.study_key`); ``rdkbook reproduce --fresh`` rewrites it.
+The study is cached in ``data/sensitivity_turn_rate.csv``, keyed by behaviour (:func:`_fingerprint`:
+the robot, the executor, the trials, the success estimate and the planner, each from canonical
+runs); ``rdkbook reproduce --fresh`` rewrites it.  Unlike the execution studies, the cached rows
+hold the plans' predictions too: re-planning needs each rate's corner trials (456 runs), more than a
+notebook can afford, and the key covers everything the predictions depend on.
 """
 
 from __future__ import annotations
@@ -49,22 +52,38 @@ def _model_with_corners(turn_gait: GaitParams, seed: int, runs: int):
 
 
 def _fingerprint(rates, runs: int, seed: int, trial_runs: int) -> str:
-    """What the whole study depends on: the simulator (:func:`rdkbook.execution.results.simulator_fingerprint`),
-    the planner's code (both engines), the shipped trials, the turn gaits and the study's sizes."""
+    """What the whole study depends on, by behaviour: how the robot and the executor behave with each
+    rate's controllers (:func:`rdkbook.execution.fingerprint.executor_fingerprint`), how trials
+    become a success table (:func:`rdkbook.risk.fingerprint.risk_fingerprint`), how the planner
+    plans (:func:`rdkbook.planning.fingerprint.planner_fingerprint`), the shipped trials, the turn
+    gaits and the study's sizes."""
     import hashlib
-    import inspect
 
-    from ..planning import _kernels, examples, fastsearch, heuristic, lattice, lazy, planner, search
-    from ..risk import success, trials
+    from ..planning.fingerprint import planner_fingerprint
+    from ..risk.fingerprint import risk_fingerprint
     from ..risk.trials import DEFAULT_TRIALS_PATH
-    from .results import simulator_fingerprint
+    from .fingerprint import executor_fingerprint
 
-    h = hashlib.sha256(simulator_fingerprint().encode())
-    for module in (examples, heuristic, lattice, lazy, _kernels, fastsearch, planner, search, success, trials):
-        h.update(inspect.getsource(module).encode())
+    h = hashlib.sha256()
+    for rate in rates:
+        h.update(executor_fingerprint(_controllers(TURN_GAITS[rate])).encode())
+    h.update(risk_fingerprint().encode())
+    h.update(planner_fingerprint().encode())
     h.update(Path(DEFAULT_TRIALS_PATH).read_bytes())
     h.update(repr(([TURN_GAITS[r] for r in rates], tuple(rates), runs, seed, trial_runs)).encode())
     return h.hexdigest()[:16]
+
+
+def _controllers(gait: GaitParams) -> dict:
+    """The shipped controllers with another turn-in-place gait."""
+    from ..robot.controller import CONTROLLERS
+
+    return {name: dataclasses.replace(c, turn_gait=gait) for name, c in CONTROLLERS.items()}
+
+
+def study_stream(rate: float, plan: int) -> str:
+    """The random stream of plan ``plan`` (1-based) at turn rate ``rate`` (:mod:`rdkbook.seeding`)."""
+    return f"turn-rate study {rate:g} rad/s, plan {plan}"
 
 
 def turn_rate_study(rates=(0.2, 0.6, 1.2), *, runs: int = 100, seed: int = 0, trial_runs: int = 38,
@@ -80,7 +99,6 @@ def turn_rate_study(rates=(0.2, 0.6, 1.2), *, runs: int = 100, seed: int = 0, tr
     from ..planning.examples import example_1
     from ..risk.success import clopper_pearson
     from ..robot.calibration import measure_turn_in_place
-    from ..robot.controller import CONTROLLERS
     from .execute import monte_carlo
     from .results import example_plans
 
@@ -98,13 +116,13 @@ def turn_rate_study(rates=(0.2, 0.6, 1.2), *, runs: int = 100, seed: int = 0, tr
     ex = example_1()
     for rate in rates:
         gait = TURN_GAITS[rate]
-        controllers = {name: dataclasses.replace(c, turn_gait=gait) for name, c in CONTROLLERS.items()}
+        controllers = _controllers(gait)
         omega = measure_turn_in_place(gait, seed=400).yaw_rate
         params = dataclasses.replace(ex.params, turn_rate=float(omega), turn_overhead=gait.period / 4)
         model = _model_with_corners(gait, seed, trial_runs)
         plans = example_plans(dataclasses.replace(ex, params=params), planner=ex.planner(model, params))
         for i, (mu, p) in enumerate(zip(plans.mus, plans.plans)):
-            executions = monte_carlo(p, ex.world, runs, seed=seed + 1000 * i, localisation_sigma=0.0,
+            executions = monte_carlo(p, ex.world, runs, seed=seed, stream=study_stream(rate, i + 1), localisation_sigma=0.0,
                                      controllers=controllers, jobs=jobs)
             ok = [e for e in executions if e.success]
             lo, hi = clopper_pearson(len(ok), runs)

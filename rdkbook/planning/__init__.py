@@ -10,9 +10,11 @@ Read in this order — the readable reference first:
 - :mod:`~rdkbook.planning.planner` — :class:`Planner` and :func:`plan`: map, robot, model and μ together;
 - :mod:`~rdkbook.planning.lines` — a plan as the lines its controllers follow;
 - :mod:`~rdkbook.planning.examples` — the paper's three planning problems and their μ sweeps (§V);
+- :mod:`~rdkbook.planning.generated` — paper-style maps drawn from a seed: a test set nobody tuned on;
 - :mod:`~rdkbook.planning.lazy`, :mod:`~rdkbook.planning.fastsearch` — the default engine: the same
   lattice built lazily and the same ARA* compiled (its kernels, ``_kernels``, are private), proven
   equal to the reference.
+- :mod:`~rdkbook.planning.fingerprint` — how the planner plans, as a hash (a cache key).
 
 The names below are the wing's public face (``from rdkbook.planning import …``); each is loaded from its
 module when first used.
@@ -44,12 +46,14 @@ _PUBLIC = {
         "ROUGHNESS_DELTAS", "synthetic_model", "default_model", "ENGINES"
     ),
     "lines": ("plan_lines", "plan_segments"),
+    "generated": ("GeneratedMap", "LAYOUTS", "generate"),
     "examples": (
         "Example", "example_1", "example_2", "example_3", "EXAMPLES", "MU_SWEEP", "sweep",
         "distinct_plans", "motion", "walking_time", "turning_time", "crossing", "slow_length"
     ),
     "lazy": ("LazyLattice", "CostTable", "build_lazy_lattice"),
     "fastsearch": ("SearchSpace", "arastar_lazy"),
+    "fingerprint": ("planner_fingerprint", "CANONICAL_MUS"),
 }
 
 __all__, __getattr__, __dir__ = public_face(__name__, _PUBLIC)

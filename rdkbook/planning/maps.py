@@ -442,10 +442,12 @@ def example_map() -> Map:
 def field_map(seed: int = 5) -> Map:
     """A 20 × 20 m, 5 cm field of random blocks and rocky patches, for benchmarks.
 
-    Drawn from ``numpy.random.default_rng(seed)``; the corners around :data:`FIELD_START` and
+    Drawn from the ``field map`` stream of ``seed`` (:func:`rdkbook.seeding.generator`); the corners around :data:`FIELD_START` and
     :data:`FIELD_GOAL` are kept clear.
     """
-    rng = np.random.default_rng(seed)
+    from ..seeding import generator
+
+    rng = generator("field map", seed)
     obstacles, patches = [], []
     for _ in range(60):
         x, y = rng.uniform(0, 20, size=2)

@@ -6,6 +6,7 @@ Read in this order:
 - :mod:`~rdkbook.risk.corridor` — what the corridor of Fig. 5 means for a rectangle whose heading wobbles;
 - :mod:`~rdkbook.risk.success` — P(S̃(L); δ) with its intervals, eq. 8 and the cost J of eq. 9 (§IV-B/C, Fig. 6);
 - :mod:`~rdkbook.risk.approximations` — checks of eqs. 5–8 against direct estimates.
+- :mod:`~rdkbook.risk.fingerprint` — how trials become probabilities, as a hash (a cache key).
 
 The names below are the wing's public face (``from rdkbook.risk import …``); each is loaded from its
 module when first used.
@@ -18,7 +19,7 @@ _PUBLIC = {
         "COLUMNS", "TrialSpec", "run_trial", "characterize", "validate_trials", "read_trials",
         "write_trials", "summarize_trials", "PAPER_TABLE_II", "DEFAULT_TRIALS_PATH",
         "MAX_PLAUSIBLE_SPEED", "representative_runs", "offset_trial", "PROTOCOLS", "RUN_UP",
-        "CORNER_OFFSETS", "steady_runs"
+        "CORNER_OFFSETS", "steady_runs", "switched_from"
     ),
     "corridor": ("point_polygon_distance", "CorridorRun", "corridor_example"),
     "success": (
@@ -29,6 +30,7 @@ _PUBLIC = {
         "trajectory_success", "controller_crossover", "corner_transient", "turn_end"
     ),
     "approximations": ("length_scaling_check", "chain_check", "CHECK_DELTAS"),
+    "fingerprint": ("risk_fingerprint", "digest_frame"),
 }
 
 __all__, __getattr__, __dir__ = public_face(__name__, _PUBLIC)

@@ -20,6 +20,7 @@ import warnings
 import numpy as np
 import pandas as pd
 
+from ..seeding import generator
 from .success import clopper_pearson, cut_sections, raw_success
 
 __all__ = ["length_scaling_check", "chain_check", "CHECK_DELTAS"]
@@ -81,7 +82,7 @@ def chain_check(trials, length: float = 1.0, delta=CHECK_DELTAS, *, seed: int = 
     """
     delta = np.asarray(delta, dtype=float)
     sections = cut_sections(trials, length)
-    rng = np.random.default_rng(seed)
+    rng = generator("approximations", seed)
     alpha = 1.0 - confidence
     frames = []
     for c, t in dict.fromkeys(zip(sections.controller, sections.terrain)):

@@ -16,6 +16,7 @@ import numpy as np
 from ..robot.controller import Segment, follow_segments, line_errors
 from ..robot.terrain import ROCKY
 from ..robot.vehicle import Hexapod, Obstacle, Trajectory
+from ..seeding import generator
 
 __all__ = ["point_polygon_distance", "CorridorRun", "corridor_example"]
 
@@ -79,7 +80,7 @@ def corridor_example(seed: int = 0, controller: str = "fast", samples: int = 200
     """
     segments = (Segment((0.0, 0.0), (2.0, 0.0), controller), Segment((2.0, 0.0), (3.2, 1.0), controller))
     obstacle = Obstacle.box(0.9, 0.45, 1.6, 0.9)
-    robot = Hexapod(np.random.default_rng(seed), terrain=ROCKY, obstacles=[obstacle])
+    robot = Hexapod(generator("corridor", seed), terrain=ROCKY, obstacles=[obstacle])
     run = follow_segments(robot, segments, stop_on_contact=False)
     traj = run.trajectory
     lengths = np.array([s.length for s in segments])

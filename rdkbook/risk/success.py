@@ -275,7 +275,10 @@ def segment_costs(model: SuccessModel, mu: float, length, terrain, clearance, co
 # --------------------------------------------------------------------------- estimation from trials
 #: Section kinds: in the middle of a line, the first section after a corner, and the turn in place
 #: at a corner (arriving at it and turning; scored on the stray from the corner, not per length).
-SECTION_STARTS: tuple[str, ...] = ("steady", "corner", "turn")
+SECTION_STARTS: tuple[str, ...] = ("steady", "corner", "turn", "switch")
+#: Where the sections of a run cut along its line start, by the run's protocol: a ``rest`` run's are
+#: kept apart for comparison, a ``switch`` run's follow a change of controller.
+SECTION_OF_PROTOCOL: dict[str, str] = {"steady": "steady", "rest": "rest", "switch": "switch"}
 #: θ_max [rad] of the controllers (§III-C): a corner run's section starts when the turn in place ends.
 MAX_HEADING_ERROR = math.radians(15.0)
 
@@ -362,7 +365,7 @@ class Sections:
     run, index : int arrays: the run and the section's number within it
     start_error : deviation at the start of the section [m]
     max_error : max ``e′`` over the section [m]
-    start : object array, ``"steady"``, ``"corner"`` or ``"turn"``
+    start : object array, ``"steady"``, ``"rest"``, ``"corner"``, ``"turn"`` or ``"switch"``
     duration : time [s] from the section's start to its end
     length : L [m]
     """
@@ -448,7 +451,7 @@ def cut_sections(df, length: float = 1.0, footprint=None, max_heading_error: flo
             e1 = float(np.interp(a1, progress, dev))
             emax = max(e0, e1, float(dev[inside].max()) if inside.any() else 0.0)
             duration = float(np.interp(a1, progress, time) - np.interp(a0, progress, time))
-            add(c, t, r, k, e0, emax, "rest" if str(g["protocol"].iloc[0]) == "rest" else "steady", duration)
+            add(c, t, r, k, e0, emax, SECTION_OF_PROTOCOL.get(str(g["protocol"].iloc[0]), "steady"), duration)
     if not cols["run"]:
         raise ValueError(f"no run reaches the characteristic length L={length} m: runs are shorter than L")
     return Sections(

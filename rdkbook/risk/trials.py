@@ -1,7 +1,7 @@
 """Characterisation trials (paper §III-D, Fig. 4, Table II): runs, the trial table, CSV I/O.
 
 For each controller κ on each terrain ρ the robot follows a 2 m straight line 38 times; its
-ground-truth pose is logged at a fixed rate (the paper's Vicon motion capture).  Two protocols
+ground-truth pose is logged at a fixed rate (the paper's Vicon motion capture).  Three protocols
 (column ``protocol``), so that every section is scored the way the plan will use it (§V-A):
 
 - ``steady`` — the paper's 38 runs × 2 m, but with a :data:`RUN_UP` of 1 m before the measured
@@ -15,7 +15,14 @@ ground-truth pose is logged at a fixed rate (the paper's Vicon motion capture). 
   below ``θ_max`` (the hybrid law), and walks on with the run's controller.
   The robot arrives walking, and its momentum carries it on through the turn — the main reason
   a line after a corner is harder than one in the middle of a plan.  These runs measure the
-  post-corner section (:mod:`rdkbook.risk.success`) and the time the corner takes.  The result is a *tidy* table, one row per logged sample, whose schema is written
+  post-corner section (:mod:`rdkbook.risk.success`) and the time the corner takes.
+- ``switch`` — 38 more runs that start the way a line starts where a plan changes controller: the
+  1 m run-up is walked along the same line by the *other* controller, which hands over at the
+  line's start (as :func:`rdkbook.robot.controller.follow_segments` executes a change of controller
+  in a plan).  The fast gait's lateral error is larger than the slow one's, and the slow
+  controller inherits it: these runs measure the sections after a switch.
+
+The result is a *tidy* table, one row per logged sample, whose schema is written
 down in ``data/TRIALS.md`` so that a researcher can bring their own robot's logs instead.
 
 Columns (units are part of the names):
@@ -30,7 +37,7 @@ Columns (units are part of the names):
 ``along_m``            distance along the run's line from its start [m]
 ``cross_track_m``      signed distance from the line [m], positive to the left (``e``, Fig. 3)
 ``heading_error_rad``  ``θ − θ_des`` wrapped to [−π, π) [rad]
-``protocol``           optional: ``steady`` (default when absent) or ``corner``
+``protocol``           optional: ``steady`` (default when absent), ``corner`` or ``switch``
 =====================  =====================================================================
 """
 
@@ -57,6 +64,7 @@ from ..robot.controller import (
 )
 from ..robot.terrain import TERRAIN_ORDER, terrain_by_name
 from ..robot.vehicle import RDK, Hexapod, VehicleParams
+from ..seeding import generator, seed_sequence
 
 __all__ = [
     "COLUMNS",
@@ -76,6 +84,7 @@ __all__ = [
     "RUN_UP",
     "CORNER_OFFSETS",
     "steady_runs",
+    "switched_from",
 ]
 
 COLUMNS: tuple[str, ...] = (
@@ -95,9 +104,10 @@ DEFAULT_TRIALS_PATH = shipped("trials.csv")
 LOG_INTERVAL = 0.05
 #: The robot starts from rest; its speed is measured after this long [s].
 SPEED_SETTLE_TIME = 1.0
-#: The trial protocols: runs entering the line walking, runs starting after a corner, and (for
-#: comparison only, not run by default) the paper's runs from rest on the line.
-PROTOCOLS: tuple[str, ...] = ("steady", "corner", "rest")
+#: The trial protocols: runs entering the line walking, runs starting after a corner, runs starting
+#: where the other controller hands over, and (for comparison only, not run by default) the paper's
+#: runs from rest on the line.
+PROTOCOLS: tuple[str, ...] = ("steady", "corner", "rest", "switch")
 #: Length [m] of the run-up before the measured line of a ``steady`` run.
 RUN_UP = 1.0
 #: The controller decides only at half-cycle instants, so how far the robot overshoots a corner
@@ -126,9 +136,12 @@ class TrialSpec:
     land_on_corners: bool = True
 
 
-def _run_seed(seed: int, controller: str, terrain: str, run: int) -> np.random.SeedSequence:
-    """Per-run seed: depends only on (seed, controller, terrain, run), not on order or workers."""
-    return np.random.SeedSequence([seed, list(CONTROLLERS).index(controller), TERRAIN_ORDER.index(terrain), run])
+def _run_seed(spec: TrialSpec) -> np.random.SeedSequence:
+    """Per-run seed: the ``trial`` stream of (seed, protocol, controller, terrain, run)
+    (:mod:`rdkbook.seeding`), whatever the order or the workers.  The treatments of one run — its
+    run-up, landing on corners or not, another turn gait, steering by the laser — keep the run's
+    stream on purpose: they are paired comparisons of the same run."""
+    return seed_sequence("trial", spec.seed, spec.protocol, spec.controller, spec.terrain, spec.run)
 
 
 def run_trial(spec: TrialSpec, params: VehicleParams = RDK) -> pd.DataFrame:
@@ -152,7 +165,7 @@ def run_trial(spec: TrialSpec, params: VehicleParams = RDK) -> pd.DataFrame:
     if spec.turn_gait is not None:
         controller = dataclasses.replace(controller, turn_gait=spec.turn_gait)
     logged = dataclasses.replace(params, log_interval=LOG_INTERVAL)
-    run_seed = _run_seed(spec.seed, spec.controller, spec.terrain, spec.run)
+    run_seed = _run_seed(spec)
     rng = np.random.default_rng(run_seed)
     # the localisation error's own stream, independent of the dynamics noise
     pose_rng = np.random.default_rng(run_seed.spawn(1)[0]) if spec.localisation_sigma > 0 else None
@@ -168,6 +181,19 @@ def run_trial(spec: TrialSpec, params: VehicleParams = RDK) -> pd.DataFrame:
         robot = Hexapod(rng, logged, terrain, start=(-RUN_UP, 0.0, 0.0))
         follow_line(robot, Segment((-RUN_UP, 0.0), (spec.length, 0.0), spec.controller), controller,
                     localisation=estimate)
+        traj = robot.trajectory()
+        along, e, heading_error = line_errors(segment, traj.x, traj.y, traj.theta)
+        entered = np.flatnonzero(along >= 0)
+        first = max(0, int(entered[0]) - 1) if entered.size else len(along)
+    elif spec.protocol == "switch":
+        # the run-up along the same line with the other controller, which hands over at the line's
+        # start exactly as a plan's change of controller is executed
+        table = {name: (dataclasses.replace(c, turn_gait=spec.turn_gait) if spec.turn_gait is not None else c)
+                 for name, c in CONTROLLERS.items()}
+        before = switched_from(spec.controller)
+        robot = Hexapod(rng, logged, terrain, start=(-RUN_UP, 0.0, 0.0))
+        follow_segments(robot, [Segment((-RUN_UP, 0.0), (0.0, 0.0), before), segment], controllers=table,
+                        stop_on_contact=False, localisation_sigma=spec.localisation_sigma, pose_rng=pose_rng)
         traj = robot.trajectory()
         along, e, heading_error = line_errors(segment, traj.x, traj.y, traj.theta)
         entered = np.flatnonzero(along >= 0)
@@ -212,6 +238,14 @@ def run_trial(spec: TrialSpec, params: VehicleParams = RDK) -> pd.DataFrame:
     })
 
 
+def switched_from(controller: str) -> str:
+    """The controller a ``switch`` run's run-up is walked with: the other of :data:`CONTROLLERS`."""
+    others = [name for name in CONTROLLERS if name != controller]
+    if not others:
+        raise ValueError(f"a switch run needs a controller other than {controller!r}")
+    return others[0]
+
+
 def _run_many(specs: list[TrialSpec]) -> list[pd.DataFrame]:
     return [run_trial(s) for s in specs]
 
@@ -235,7 +269,7 @@ def characterize(
     progress: bool = False,
     localisation_sigma: float = 0.0,
     turn_gait=None,
-    protocols=("steady", "corner"),
+    protocols=("steady", "corner", "switch"),
 ) -> pd.DataFrame:
     """The §III-D experiment: ``runs`` trials per (controller, terrain) and protocol, as one trial table.
 
@@ -243,12 +277,14 @@ def characterize(
     ----------
     runs : int
         Runs per combination and protocol (the paper: 38): ids ``0 … runs − 1`` are ``steady``
-        runs (with a run-up), ``runs … 2 runs − 1`` ``corner`` runs.
+        runs (with a run-up), ``runs … 2 runs − 1`` ``corner`` runs, ``2 runs … 3 runs − 1`` ``rest``
+        runs and ``3 runs … 4 runs − 1`` ``switch`` runs.
     controllers, terrains : sequence of str
         Which combinations.
     seed : int
-        Base seed; each run's generator is seeded from ``(seed, controller, terrain, run)``,
-        so the table does not depend on ``jobs`` or the executor.
+        Base seed; each run draws from the ``trial`` stream of ``(seed, protocol, controller,
+        terrain, run)`` (:mod:`rdkbook.seeding`), so the table does not depend on ``jobs`` or the
+        executor.
     length : float
         Length of the line [m] (the paper: 2 m).
     jobs : int
@@ -292,6 +328,9 @@ def characterize(
     if "corner" in protocols:
         specs += [TrialSpec(c, t, runs + r, seed, length, "corner", CORNER_OFFSETS[r % len(CORNER_OFFSETS)],
                             localisation_sigma, turn_gait) for t in terrains for c in controllers for r in range(runs)]
+    if "switch" in protocols:
+        specs += [TrialSpec(c, t, 3 * runs + r, seed, length, "switch", localisation_sigma=localisation_sigma,
+                            turn_gait=turn_gait) for t in terrains for c in controllers for r in range(runs)]
     specs.sort(key=lambda s: (terrains.index(s.terrain), controllers.index(s.controller), s.run))
     chunk = max(1, runs // 2)
     batches = [specs[i:i + chunk] for i in range(0, len(specs), chunk)]
@@ -593,7 +632,7 @@ def offset_trial(
         changes["max_heading_error"] = max_heading_error
     ctrl = dataclasses.replace(ctrl, **changes)
     logged = dataclasses.replace(RDK, log_interval=LOG_INTERVAL)
-    robot = Hexapod(np.random.default_rng(seed), logged, terrain_by_name(terrain), start=(0.0, offset, heading),
+    robot = Hexapod(generator("step response", seed), logged, terrain_by_name(terrain), start=(0.0, offset, heading),
                     noise=noise)
     segment = Segment((0.0, 0.0), (length, 0.0), controller)
     follow_line(robot, segment, ctrl)

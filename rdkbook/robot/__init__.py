@@ -7,6 +7,7 @@ Read in this order:
 - :mod:`~rdkbook.robot.vehicle` — the planar pymunk hexapod: legs push the body, footfall noise (§II);
 - :mod:`~rdkbook.robot.controller` — the hybrid line-following controllers of eq. 2 and the plan follower (§III-C);
 - :mod:`~rdkbook.robot.calibration` — measuring speed, η and the turning radius (Table I, Fig. 3).
+- :mod:`~rdkbook.robot.fingerprint` — how the robot behaves, as a hash: the key of caches of simulated results.
 
 The names below are the wing's public face (``from rdkbook.robot import …``); each is loaded from its
 module when first used.
@@ -34,6 +35,7 @@ _PUBLIC = {
         "GaitMeasurement", "TurnInPlaceMeasurement", "measure_gait", "measure_eta",
         "measure_turn_in_place", "min_turn_radius", "sweep_gait_sets", "SWEEP_GAITS", "gaits_report"
     ),
+    "fingerprint": ("robot_fingerprint", "digest_rollout"),
 }
 
 __all__, __getattr__, __dir__ = public_face(__name__, _PUBLIC)

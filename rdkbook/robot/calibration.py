@@ -22,12 +22,12 @@ import hashlib
 import json
 import math
 import os
-import sys
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from ..seeding import generator
 from .gait import FAST, SLOW, TURN_IN_PLACE, GaitCommand, GaitMode, GaitParams
 from .terrain import CARPET, Terrain
 from .vehicle import RDK, Hexapod, VehicleParams
@@ -118,7 +118,9 @@ def measure_gait(
     steps : int
         Half cycles measured after settling.
     seed : int
-        Seed of the run's ``numpy.random.Generator``; run ``i`` uses ``seed + i``.
+        Base seed: run ``i`` draws from the ``gait measurement`` stream of ``(seed, gait, Δts,
+        direction, terrain, steps, i)`` (:mod:`rdkbook.seeding`), so that every measurement has
+        noise of its own.
     runs : int
         Independent runs averaged.
     params : VehicleParams
@@ -148,20 +150,15 @@ def gait_cache_dir() -> Path | None:
 
 
 @functools.lru_cache(maxsize=1)
-def _simulator_source_key() -> str:
-    """Hash of everything a gait measurement depends on besides its arguments: the source of the
-    simulator's modules and the versions of pymunk and numpy."""
-    import pymunk
+def _simulator_behaviour_key() -> str:
+    """Hash of everything a gait measurement depends on besides its arguments, by behaviour: how the
+    robot moves (:func:`rdkbook.robot.fingerprint.robot_fingerprint`, which covers pymunk's and
+    numpy's versions) and what a short canonical measurement gives (so that a change in how this
+    module measures re-keys too)."""
+    from .fingerprint import robot_fingerprint
 
-    from . import gait as gait_module
-    from . import terrain as terrain_module
-    from . import vehicle as vehicle_module
-
-    h = hashlib.sha256()
-    for module in (gait_module, terrain_module, vehicle_module, sys.modules[__name__]):
-        h.update(Path(module.__file__).read_bytes())
-    h.update(f"pymunk {pymunk.version} numpy {np.__version__}".encode())
-    return h.hexdigest()
+    probe = _measure_gait_afresh(SLOW, 0.05, 1, CARPET, 4, 0, 1, RDK, True)
+    return hashlib.sha256(f"{robot_fingerprint()} {probe!r}".encode()).hexdigest()
 
 
 @functools.lru_cache(maxsize=4096)
@@ -169,13 +166,13 @@ def _measure_gait(gait: GaitParams, delta_ts: float, direction: int, terrain: Te
                   runs: int, params: VehicleParams, noise: bool) -> GaitMeasurement:
     """:func:`measure_gait`, remembered in this process and in :func:`gait_cache_dir`: its result
     depends only on these arguments (frozen; every draw from the seeded generators) and on the
-    simulator's source (:func:`_simulator_source_key`), which key the cache.  Fig. 3's sweep,
+    simulator's behaviour (:func:`_simulator_behaviour_key`), which key the cache.  Fig. 3's sweep,
     ``gaits_report``, ``rdkbook gaits``, ``rdkbook reproduce`` and notebook 02 measure the same gait sets."""
     args = (gait, delta_ts, direction, terrain, steps, seed, runs, params, noise)
     folder = gait_cache_dir()
     path = None
     if folder is not None:
-        key = hashlib.sha256((_simulator_source_key() + repr(args)).encode()).hexdigest()
+        key = hashlib.sha256((_simulator_behaviour_key() + repr(args)).encode()).hexdigest()
         path = folder / f"{key}.json"
         try:
             cached = json.loads(path.read_text())
@@ -200,7 +197,8 @@ def _measure_gait_afresh(gait: GaitParams, delta_ts: float, direction: int, terr
     command = GaitCommand(gait, delta_ts, GaitMode.WALK, direction)
     speeds, rates = [], []
     for i in range(runs):
-        robot = Hexapod(np.random.default_rng(seed + i), params, terrain, noise=noise)
+        stream = generator("gait measurement", seed, gait.name, delta_ts, direction, terrain.name, steps, i)
+        robot = Hexapod(stream, params, terrain, noise=noise)
         path, dtheta, duration = _settled_run(robot, command, steps)
         speeds.append(direction * path / duration)
         rates.append(dtheta / duration)
@@ -214,13 +212,15 @@ def measure_eta(
     terrain: Terrain = CARPET,
     steps: int = 25,
     seed: int = 0,
+    runs: int = 3,
     params: VehicleParams = RDK,
     noise: bool = True,
 ) -> tuple[float, list[GaitMeasurement]]:
     """Turning gain ``η`` of ``ω ≈ η Δts`` over ``|Δts| ≤ Δts*`` (paper §III-C, Table I).
 
     ``η`` is the least-squares slope through the origin of the measured yaw rates against
-    ``points`` evenly spaced ``Δts`` in ``[−Δts*, Δts*]``.
+    ``points`` evenly spaced ``Δts`` in ``[−Δts*, Δts*]``, each the mean of ``runs`` noisy runs (a
+    single 25-step run's yaw rate scatters by about ±15 % with the footfall noise).
 
     Returns
     -------
@@ -233,8 +233,8 @@ def measure_eta(
         raise ValueError(f"gait {gait.name!r} has no Δts* (turn-in-place); η is defined for walking gaits")
     grid = np.linspace(-gait.max_delta_ts, gait.max_delta_ts, points)
     ms = [
-        measure_gait(gait, float(d), terrain=terrain, steps=steps, seed=seed + 10 * i, params=params, noise=noise)
-        for i, d in enumerate(grid)
+        measure_gait(gait, float(d), terrain=terrain, steps=steps, seed=seed, runs=runs, params=params, noise=noise)
+        for d in grid
     ]
     dts = np.array([m.delta_ts for m in ms])
     omega = np.array([m.yaw_rate for m in ms])
@@ -255,12 +255,12 @@ def min_turn_radius(
 
     ``Δts`` runs over ``fractions`` of the largest value the clock accepts (both sides keep a
     stance and a flight phase), well beyond the linear range, as the paper's Fig. 3 sweep did.
-    Each point averages ``runs`` noisy runs (seeds ``seed + 10 i``, ``+ 1``, …).
+    Each point averages ``runs`` noisy runs (each measurement's own streams: :func:`measure_gait`).
     """
     ms = [
-        measure_gait(gait, float(f * gait.delta_ts_limit), steps=steps, seed=seed + 10 * i, runs=runs,
-                     params=params, noise=noise)
-        for i, f in enumerate(fractions)
+        measure_gait(gait, float(f * gait.delta_ts_limit), steps=steps, seed=seed, runs=runs, params=params,
+                     noise=noise)
+        for f in fractions
     ]
     return min(m.turn_radius for m in ms), ms
 
@@ -324,12 +324,12 @@ def measure_turn_in_place(
     """Turn in place for one full turn (after settling) and measure yaw rate and centre drift.
 
     The drift is the distance between the body centre at the start and at the end of the first
-    whole turn, averaged over ``runs`` seeds (``seed``, ``seed + 1``, …).
+    whole turn, averaged over ``runs`` runs (streams ``turn measurement``, ``(seed, i)``: :mod:`rdkbook.seeding`).
     """
     command = GaitCommand(gait, 0.0, GaitMode.TURN, direction)
     rates, drifts, times = [], [], []
     for i in range(runs):
-        robot = Hexapod(np.random.default_rng(seed + i), params, noise=noise)
+        robot = Hexapod(generator("turn measurement", seed, gait.name, direction, i), params, noise=noise)
         for _ in range(SETTLE_HALF_CYCLES):
             robot.half_cycle(command)
         x0, y0, th0 = robot.pose

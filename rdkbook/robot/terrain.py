@@ -72,7 +72,7 @@ class Terrain:
 
 # Calibrated against Table II (speeds) and Fig. 6 magnitudes; see rdkbook.robot.calibration.
 CARPET = Terrain("carpet", traction=1.0, resistance=1.0, noise=0.25, colour="#ffffff", drift=0.05)
-ROCKY = Terrain("rocky", traction=0.9, resistance=1.45, noise=0.32, colour="#ffd700", drift=0.38)
+ROCKY = Terrain("rocky", traction=0.95, resistance=1.5, noise=0.32, colour="#ffd700", drift=0.38)
 # §V-C: four graded terrains, each worse than the one before (Fig. 8 legend colours).
 EASY = Terrain("easy", traction=1.0, resistance=1.0, noise=0.2, colour="#ffffff", drift=0.03)
 TOUGH = Terrain("tough", traction=0.95, resistance=1.2, noise=0.3, colour="#ffd700", drift=0.15)

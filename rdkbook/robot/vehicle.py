@@ -214,9 +214,9 @@ class Hexapod:
 
     Examples
     --------
-    >>> import numpy as np
     >>> from rdkbook.robot.gait import GaitCommand, SLOW
-    >>> robot = Hexapod(np.random.default_rng(0))
+    >>> from rdkbook.seeding import generator
+    >>> robot = Hexapod(generator("notebook", "vehicle docstring", 0))
     >>> for _ in range(8):
     ...     robot.half_cycle(GaitCommand(SLOW))
     >>> round(robot.time, 3)

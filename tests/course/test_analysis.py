@@ -108,7 +108,7 @@ def test_turn_stray_splits_the_farthest_displacement_along_and_across_the_arrivi
 
 def test_turn_stray_of_the_shipped_trials():
     """The numbers data/SUCCESS.md quotes: with the follower landing on corners the median stray is
-    4–5 cm on carpet and 7–8 cm on rocks, and on carpet no longer mostly along the arriving line
+    about 4 cm on carpet and 7–8 cm on rocks, and on carpet no longer mostly along the arriving line
     (walking one gait it overshot by about 10 cm along it)."""
     from rdkbook.course.analysis import turn_stray
     from rdkbook.risk.trials import read_trials
@@ -116,8 +116,8 @@ def test_turn_stray_of_the_shipped_trials():
     out = turn_stray(read_trials()).set_index(["controller", "terrain"])
     assert (out["runs"] == 38).all() and len(out) == 12
     for controller in ("slow", "fast"):
-        assert 0.04 <= out.loc[(controller, "carpet"), "stray_m"] < 0.05
-        assert 0.07 <= out.loc[(controller, "rocky"), "stray_m"] < 0.085
+        assert 0.035 <= out.loc[(controller, "carpet"), "stray_m"] < 0.045
+        assert 0.065 <= out.loc[(controller, "rocky"), "stray_m"] < 0.085
         assert out.loc[(controller, "carpet"), "along_m"] < 0.035
 
 

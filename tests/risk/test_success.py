@@ -257,19 +257,20 @@ def test_corridor_geometry_and_run():
 
 
 def test_a_corner_outlasts_its_exit():
-    """The known limitation notebook 04 states: the second half-metre after a corner still deviates
-    more than a line's middle (on carpet and slow on rocks), yet the planner prices it with the steady
-    table; fast on rocks, whose middle of a line is rough anyway, it no longer does."""
+    """The known limitation notebook 04 states: on carpet the second half-metre after a corner still
+    deviates more than a line's middle, yet the planner prices it with the steady table; on rocks,
+    whose middle of a line is rough anyway, it no longer does."""
     from rdkbook.risk.success import corner_transient
     from rdkbook.risk.trials import read_trials
 
     table = corner_transient(read_trials()).set_index(["controller", "terrain"])
     for key in [("slow", "carpet"), ("fast", "carpet"), ("slow", "rocky"), ("fast", "rocky")]:
         row = table.loc[key]
-        if key != ("fast", "rocky"):
-            assert row["corner_second"] > row["steady"], key
+        if key[1] == "carpet":
+            assert row["corner_second"] > 1.5 * row["steady"], key
+        else:
+            assert row["corner_second"] < 1.1 * row["steady"], key
         assert row["corner_first"] >= 0.8 * row["corner_second"], key
-    assert table.loc[("fast", "rocky"), "corner_second"] < 1.1 * table.loc[("fast", "rocky"), "steady"]
     assert table.loc[("slow", "carpet"), "corner_second"] > 2 * table.loc[("slow", "carpet"), "steady"]
     # a stretch further from the corner is calmer: the transient decays
     late = corner_transient(read_trials(), split=1.0, length=1.8).set_index(["controller", "terrain"])

@@ -32,7 +32,7 @@ def summary(shipped):
 
 def test_shipped_data_has_38_runs_of_every_combination(shipped, summary):
     assert summary["runs"] == 38
-    for protocol in ("steady", "corner"):
+    for protocol in ("steady", "corner", "switch"):
         runs = shipped[shipped["protocol"] == protocol]
         combos = runs.groupby(["controller", "terrain"])["run"].nunique()
         assert len(combos) == 12 and (combos == 38).all(), protocol
@@ -41,8 +41,7 @@ def test_shipped_data_has_38_runs_of_every_combination(shipped, summary):
 def test_table_ii_within_five_percent(summary):
     paper = {("slow", "carpet"): 0.391, ("slow", "rocky"): 0.356, ("fast", "carpet"): 0.623, ("fast", "rocky"): 0.591}
     for (c, t), v in paper.items():
-        # within 5 % but fast/rocky, whose steady speed (after the run-up) is 5.4 % below the paper's
-        assert summary["speeds"][c][t] == pytest.approx(v, rel=0.06 if (c, t) == ("fast", "rocky") else 0.05), (c, t)
+        assert summary["speeds"][c][t] == pytest.approx(v, rel=0.05), (c, t)
 
 
 def test_tracking_degrades_with_speed_and_terrain(summary):

@@ -6,7 +6,7 @@ import pytest
 
 from rdkbook.robot.calibration import gaits_report, measure_gait, sweep_gait_sets
 from rdkbook.robot.gait import FAST, SLOW, TURN_IN_PLACE, GaitCommand, GaitMode
-from rdkbook.robot.terrain import CARPET, ROCKY, TERRAIN_ORDER, TERRAINS, Terrain, TerrainMap
+from rdkbook.robot.terrain import CARPET, ROCKY, TERRAIN_ORDER, TERRAINS, TOUGHEST, Terrain, TerrainMap
 from rdkbook.robot.vehicle import RDK, Hexapod, Obstacle, VehicleParams
 
 
@@ -122,10 +122,11 @@ def test_collision_with_obstacle_is_recorded():
 
 
 def test_terrain_is_looked_up_under_each_foot():
-    # rocky on the left half-plane y > 0, carpet on the right: the robot turns towards the slow side
+    # the toughest ground on the left half-plane y > 0, carpet on the right: the robot turns towards
+    # the slow side
     codes = np.array([[0], [1]])
-    grid = TerrainMap(codes, 200.0, [CARPET, ROCKY], origin=(-100.0, -200.0))
-    assert grid.at(0.0, 0.5).name == "rocky" and grid.at(0.0, -0.5).name == "carpet"
+    grid = TerrainMap(codes, 200.0, [CARPET, TOUGHEST], origin=(-100.0, -200.0))
+    assert grid.at(0.0, 0.5).name == "toughest" and grid.at(0.0, -0.5).name == "carpet"
     robot = Hexapod(np.random.default_rng(0), terrain=grid, noise=False)
     for _ in range(16):
         robot.half_cycle(GaitCommand(SLOW))
@@ -209,7 +210,7 @@ def test_gait_measurements_are_remembered_on_disk_keyed_by_the_simulator_source(
     assert measure_gait(SLOW, 0.03, steps=3, seed=11).speed == 9.0
     # another simulator (its source changed) does not see it
     calibration._measure_gait.cache_clear()
-    monkeypatch.setattr(calibration, "_simulator_source_key", lambda: "another simulator")
+    monkeypatch.setattr(calibration, "_simulator_behaviour_key", lambda: "another simulator")
     again = measure_gait(SLOW, 0.03, steps=3, seed=11)
     assert again == first and len(list((tmp_path / "gait-measurements").glob("*.json"))) == 2
     # a broken file is measured again; an empty RDKBOOK_CACHE_DIR remembers nothing on disk

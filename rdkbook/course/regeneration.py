@@ -1,0 +1,80 @@
+"""``rdkbook regenerate``: every shipped data file rewritten from the code, in dependency order.
+
+Shipped data are read-only to every other command.  This is the one explicit regeneration: it runs
+the experiments of the paper again with the shipped seeds and rewrites ``data/``:
+
+1. the maps (``data/maps/*.map``, :func:`rdkbook.planning.maps.write_example_maps`);
+2. the characterisation trials (§III-D): ``trials.csv`` (every controller and terrain, the
+   ``steady``, ``corner`` and ``switch`` protocols) and ``trials_laser.csv`` (carpet and rocky, the
+   controllers steering by the 5 cm laser localisation of §V-D);
+3. the success tables (§IV-B): ``success.csv`` (the RDK's outline), ``success_point.csv`` (a point
+   robot, Example 2) and ``success_laser.csv`` (from the laser trials, Example 3);
+4. the cached studies (§V-D): the execution studies of Examples 1 and 3 and the turn-rate study.
+
+Same code, same seeds: the same bytes.  It takes a few minutes on two cores.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+__all__ = ["regenerate", "LASER_TERRAINS"]
+
+#: The terrains of the laser-localised trials (Example 3's terrains).
+LASER_TERRAINS = ("carpet", "rocky")
+
+
+def regenerate(jobs: int = 1, *, report: Callable[[str], None] = print, seed: int = 0) -> list[Path]:
+    """Rewrite every shipped data file (module docstring); returns the paths written.
+
+    Parameters
+    ----------
+    jobs : int
+        Worker processes for the trials and the executions (the data do not depend on it).
+    report : callable
+        Called with one line per file written.
+    seed : int
+        The base seed of every experiment (the shipped data use 0).
+    """
+    from ..execution.results import execution_study, example_plans
+    from ..execution.sensitivity import SENSITIVITY_PATH, turn_rate_study
+    from ..paths import data_dir
+    from ..planning.examples import example_1, example_3
+    from ..planning.maps import write_example_maps
+    from ..risk.success import estimate_success, write_success
+    from ..risk.trials import characterize, read_trials, write_trials
+    from ..robot.controller import LOCALISATION_SIGMA
+
+    data = data_dir()
+    written: list[Path] = []
+
+    def done(path, t0: float) -> None:
+        written.append(Path(path))
+        report(f"{Path(path).relative_to(data.parent) if data.parent in Path(path).parents else path}"
+               f"  ({time.perf_counter() - t0:.0f} s)")
+
+    t0 = time.perf_counter()
+    for path in write_example_maps(data / "maps"):
+        done(path, t0)
+    t0 = time.perf_counter()
+    done(write_trials(characterize(38, seed=seed, jobs=jobs), data / "trials.csv"), t0)
+    t0 = time.perf_counter()
+    laser = characterize(38, terrains=LASER_TERRAINS, seed=seed, jobs=jobs, localisation_sigma=LOCALISATION_SIGMA)
+    done(write_trials(laser, data / "trials_laser.csv"), t0)
+    # the success tables come from the trials as written (4 decimals), as `rdkbook success` reads them
+    trials, laser = read_trials(data / "trials.csv"), read_trials(data / "trials_laser.csv")
+    for name, table, footprint in (("success.csv", trials, None), ("success_point.csv", trials, (0.0, 0.0)),
+                                   ("success_laser.csv", laser, None)):
+        t0 = time.perf_counter()
+        done(write_success(estimate_success(table, footprint=footprint), data / name), t0)
+    for example in (example_1(), example_3()):
+        t0 = time.perf_counter()
+        plans = example_plans(example)
+        execution_study(plans, runs=200, seed=seed, fresh=True, write=True, jobs=jobs)
+        done(data / f"executions_{example.name}.csv", t0)
+    t0 = time.perf_counter()
+    turn_rate_study(runs=100, seed=seed, fresh=True, write=True, jobs=jobs)
+    done(SENSITIVITY_PATH, t0)
+    return written
