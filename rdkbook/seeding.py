@@ -25,7 +25,7 @@ import math
 
 import numpy as np
 
-__all__ = ["DOMAINS", "seed_sequence", "generator"]
+__all__ = ["DOMAINS", "seed_sequence", "generator", "spawn"]
 
 #: Every use of randomness, with what it draws.
 DOMAINS: dict[str, str] = {
@@ -79,3 +79,9 @@ def seed_sequence(domain: str, *keys) -> np.random.SeedSequence:
 def generator(domain: str, *keys) -> np.random.Generator:
     """A :class:`numpy.random.Generator` seeded from :func:`seed_sequence` ``(domain, *keys)``."""
     return np.random.default_rng(seed_sequence(domain, *keys))
+
+
+def spawn(domain: str, *keys, n: int) -> tuple[np.random.Generator, ...]:
+    """``n`` independent generators, the children of :func:`seed_sequence` ``(domain, *keys)`` (for a
+    use that draws several streams: an execution's dynamics noise and its localisation error)."""
+    return tuple(np.random.default_rng(child) for child in seed_sequence(domain, *keys).spawn(n))

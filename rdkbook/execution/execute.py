@@ -27,7 +27,7 @@ from ..planning.lines import plan_segments
 from ..planning.maps import Map
 from ..robot.controller import LOCALISATION_SIGMA, follow_segments
 from ..robot.vehicle import Hexapod, Trajectory
-from ..seeding import seed_sequence
+from ..seeding import spawn
 
 __all__ = [
     "Execution",
@@ -71,8 +71,8 @@ class Execution:
 
 
 def _run_rngs(stream: str, seed: int, run: int) -> tuple[np.random.Generator, np.random.Generator]:
-    dynamics, pose = seed_sequence("execution", stream, seed, run).spawn(2)
-    return np.random.default_rng(dynamics), np.random.default_rng(pose)
+    dynamics, pose = spawn("execution", stream, seed, run, n=2)
+    return dynamics, pose
 
 
 def execute_segments(

@@ -19,7 +19,7 @@ _PUBLIC = {
         "COLUMNS", "TrialSpec", "run_trial", "characterize", "validate_trials", "read_trials",
         "write_trials", "summarize_trials", "PAPER_TABLE_II", "DEFAULT_TRIALS_PATH",
         "MAX_PLAUSIBLE_SPEED", "representative_runs", "offset_trial", "PROTOCOLS", "RUN_UP",
-        "CORNER_OFFSETS", "steady_runs", "switched_from"
+        "CORNER_OFFSETS", "steady_runs", "switched_from", "CHAIN_GAP", "CORNER_PROTOCOLS"
     ),
     "corridor": ("point_polygon_distance", "CorridorRun", "corridor_example"),
     "success": (
@@ -27,7 +27,10 @@ _PUBLIC = {
         "raw_success", "DELTA_GRID", "JSON_DELTAS", "DEFAULT_SUCCESS_PATH", "SUCCESS_COLUMNS",
         "clopper_pearson", "isotonic_increasing", "fit_success_curve", "SuccessEstimate",
         "estimate_success", "write_success", "read_success", "load_success_model",
-        "trajectory_success", "controller_crossover", "corner_transient", "turn_end"
+        "trajectory_success", "controller_crossover", "corner_transient", "turn_end",
+        "SECTION_STARTS", "SIDED_STARTS", "SIDED_GRID", "SIDED_SUFFIX", "lateral_reach",
+        "sided_counts", "fit_sided_surface", "TURN_PATH_COLUMNS", "turns_path", "TURN_STARTS",
+        "TurnPaths", "PATH_STARTS", "CORNER_KINDS"
     ),
     "approximations": ("length_scaling_check", "chain_check", "CHECK_DELTAS"),
     "fingerprint": ("risk_fingerprint", "digest_frame"),

@@ -27,7 +27,8 @@ __all__ = [
     "DELTA_GRID", "JSON_DELTAS", "DEFAULT_SUCCESS_PATH", "SUCCESS_COLUMNS", "clopper_pearson",
     "isotonic_increasing", "fit_success_curve", "SuccessEstimate", "estimate_success", "write_success",
     "read_success", "load_success_model", "trajectory_success", "controller_crossover", "corner_transient",
-    "turn_end",
+    "turn_end", "SECTION_STARTS", "SIDED_STARTS", "SIDED_GRID", "SIDED_SUFFIX", "lateral_reach", "sided_counts",
+    "fit_sided_surface", "TURN_PATH_COLUMNS", "turns_path", "TURN_STARTS", "TurnPaths", "PATH_STARTS", "CORNER_KINDS",
 ]
 
 
@@ -72,6 +73,24 @@ class SuccessModel:
         turn, stays below ``δ`` (``corner`` trials, :func:`turn_direction`).  Not per length: one
         turn.  The turn does not depend on the line after it: the model keeps, for every
         controller, the smallest over the controllers given.  Default ``P = 1`` (the paper's free turns).
+    switch_p : dict[(str, str), array (n,)], optional
+        ``P(S̃(L); δ)`` of the section after a change of controller (``switch`` trials): the first
+        ``L`` of ``controller`` after the other one handed over.  Not capped by ``p``: the fast
+        controller taking over from the slow one starts with the slow one's smaller error.
+    sided : dict[(str, str, str), array (m, m)], optional
+        Two-sided tables ``P(S̃(L); δ_inside, δ_outside)`` by ``(start, controller, terrain)``, for
+        ``start`` in :data:`SIDED_STARTS`, on the grid ``sided_delta`` squared (:func:`sided_counts`;
+        after a corner the inside and outside of its turn, elsewhere either side).
+    sided_delta : array (m,), optional
+        Their grid [m].
+    turn_paths : dict[(str, str), TurnPaths], optional
+        By ``(start, terrain)`` (``start`` in :data:`TURN_STARTS`: a lone corner's turn, one in an arc
+        or a zig-zag of corners, one from rest), the path of every corner run's centre and heading from arriving at the corner to the
+        end of its turn (:class:`TurnPaths`), which a planner replays against a corner's surroundings.
+    sided_entry : dict[(str, str, str), array (m, m)], optional
+        By the keys of ``sided``, the fraction of the trials' sections that *started* within each
+        two-sided corridor (``n_start`` over all): how likely the robot is to be inside a corridor
+        that narrows where it is (:meth:`sided_entry_p`).
     """
 
     length: float
@@ -81,6 +100,11 @@ class SuccessModel:
     corner_p: dict | None = None
     corner_speeds: dict | None = None
     turn_p: dict | None = None
+    switch_p: dict | None = None
+    sided: dict | None = None
+    sided_delta: np.ndarray | None = None
+    turn_paths: dict | None = None
+    sided_entry: dict | None = None
     controllers: tuple[str, ...] = field(init=False)
     terrains: tuple[str, ...] = field(init=False)
 
@@ -138,6 +162,33 @@ class SuccessModel:
                 turn[(c, t)] = np.minimum.reduce(arrs)
         object.__setattr__(self, "turn_p", turn)
         object.__setattr__(self, "_free_turns", all(a.min() == 1 for a in turn.values()))
+        switch = {}
+        for key, arr in (self.switch_p or {}).items():
+            arr = np.asarray(arr, dtype=float)
+            if arr.shape != delta.shape or np.any(~np.isfinite(arr)) or arr.min() < 0 or arr.max() > 1:
+                raise ValueError(f"switch P for {key} must be {delta.shape} probabilities in [0, 1]")
+            switch[key] = arr
+        object.__setattr__(self, "switch_p", switch)
+        sided = {}
+        if self.sided:
+            grid = np.asarray(self.sided_delta, dtype=float)
+            if grid.ndim != 1 or grid.size < 2 or grid[0] <= 0 or np.any(np.diff(grid) <= 0):
+                raise ValueError("the two-sided tables need a strictly increasing grid of positive clearances")
+            object.__setattr__(self, "sided_delta", grid)
+            for (start, c, t), arr in self.sided.items():
+                arr = np.asarray(arr, dtype=float)
+                if start not in SIDED_STARTS:
+                    raise ValueError(f"a two-sided table for {start!r} sections; expected {', '.join(SIDED_STARTS)}")
+                if arr.shape != (grid.size, grid.size) or np.any(~np.isfinite(arr)) or arr.min() < 0 or arr.max() > 1:
+                    raise ValueError(f"two-sided P for ({start}, {c}, {t}) must be {grid.size}² probabilities in [0, 1]")
+                if np.any(np.diff(arr, axis=0) < -1e-9) or np.any(np.diff(arr, axis=1) < -1e-9):
+                    raise ValueError(f"two-sided P for ({start}, {c}, {t}) must be non-decreasing in both clearances")
+                sided[(start, c, t)] = arr
+            for c in controllers:
+                for t in terrains:
+                    if ("steady", c, t) not in sided:
+                        raise ValueError(f"two-sided tables without the steady one of ({c}, {t})")
+        object.__setattr__(self, "sided", sided)
 
     # ------------------------------------------------------------------ queries
     def speed(self, controller: str, terrain: str, corner: bool = False) -> float:
@@ -183,6 +234,65 @@ class SuccessModel:
         with np.errstate(divide="ignore"):
             return np.log(p)
 
+    def paper(self) -> "SuccessModel":
+        """The paper's model of the same trials (§IV-B): every section priced from steady state (no
+        post-corner or switch table), turns without risk (no turn table), one clearance for both
+        sides."""
+        return SuccessModel(self.length, self.delta, self.p, self.speeds)
+
+    def transient_runs(self, controller: str, terrain: str, start: str) -> "TurnPaths | None":
+        """The paths of the trials' first ``L`` after a corner of kind ``start`` (or after a switch:
+        ``"switch"``) walked by ``controller`` on ``terrain`` (the lone corners' for a kind the table
+        lacks; ``None`` without paths)."""
+        if not self.turn_paths:
+            return None
+        key = (start, controller, terrain)
+        if key not in self.turn_paths and start != "switch":
+            key = ("corner", controller, terrain)
+        return self.turn_paths.get(key)
+
+    def turn_runs(self, terrain: str, turn: float, start: str = "turn") -> "TurnPaths | None":
+        """The corner runs of about the angle ``turn`` [rad] (the nearest the trials turned) on
+        ``terrain``, of kind ``start`` (:data:`TURN_STARTS`; the lone corners' ``"turn"`` when the table
+        has none of that kind).  ``None`` without turn paths."""
+        if not self.turn_paths:
+            return None
+        key = (start, terrain) if (start, terrain) in self.turn_paths else ("turn", terrain)
+        paths = self.turn_paths.get(key)
+        return None if paths is None else paths.near(turn)
+
+    @property
+    def has_sided(self) -> bool:
+        """Whether the model has two-sided tables (:attr:`sided`)."""
+        return bool(self.sided)
+
+    def sided_p(self, controller: str, terrain: str, inside, outside, start: str = "steady") -> np.ndarray:
+        """Two-sided ``P(S̃(L); δ_inside, δ_outside)`` for arrays of clearances: bilinear on the grid,
+        down to 0 at a side's ``δ = 0``, constant beyond the grid.  A kind without a table of its own
+        (no ``switch`` trials, say) uses the steady table."""
+        self._check(controller, terrain)
+        if not self.sided:
+            raise ValueError("this success model has no two-sided tables (estimate it with sided=True)")
+        table = self.sided.get((start, controller, terrain), self.sided[("steady", controller, terrain)])
+        return _bilinear(self.sided_delta, table, inside, outside)
+
+    def sided_entry_p(self, controller: str, terrain: str, inside, outside, start: str = "steady") -> np.ndarray:
+        """The fraction of sections of kind ``start`` that started within ``(δ_inside, δ_outside)``
+        (bilinear on the grid, 0 at a side's ``δ ≤ 0``, 1 beyond it): the chance that the robot is
+        inside a corridor that narrows where it is, which eq. 7's product of conditional ``P(S̃)``
+        leaves out.  1 when the model has no entry tables."""
+        if not self.sided_entry:
+            return np.ones(np.broadcast(np.asarray(inside), np.asarray(outside)).shape)
+        table = self.sided_entry.get((start, controller, terrain), self.sided_entry[("steady", controller, terrain)])
+        return _bilinear(self.sided_delta, table, inside, outside)
+
+    def sided_log_p(self, controller: str, terrain: str, inside, outside, length, start: str = "steady") -> np.ndarray:
+        """``log P`` of segments of length ``l`` with two-sided clearances (eq. 8 on :meth:`sided_p`)."""
+        length = np.asarray(length, dtype=float)
+        with np.errstate(divide="ignore"):
+            logp = np.log(self.sided_p(controller, terrain, inside, outside, start))
+        return np.where(length == 0, 0.0, (length / self.length) * logp)
+
     def _check(self, controller: str, terrain: str) -> None:
         if controller not in self.controllers:
             raise ValueError(f"unknown controller {controller!r}; the model has {', '.join(self.controllers)}")
@@ -205,6 +315,23 @@ class SuccessModel:
         delta = np.asarray(delta, dtype=float)
         p = {k: 1.0 - np.exp(-((delta / float(s)) ** 2)) for k, s in spread.items()}
         return cls(length, delta, p, dict(speeds))
+
+
+def _bilinear(grid, table, inside, outside) -> np.ndarray:
+    """A two-sided table on ``grid`` squared at ``(inside, outside)``: bilinear, 0 where a side is
+    ``≤ 0`` (the table falls linearly to 0 there), constant beyond the grid."""
+    g = np.concatenate([[0.0], grid])
+    full = np.zeros((g.size, g.size))
+    full[1:, 1:] = table
+    a = np.clip(np.asarray(inside, dtype=float), 0.0, g[-1])
+    b = np.clip(np.asarray(outside, dtype=float), 0.0, g[-1])
+    i = np.clip(np.searchsorted(g, a, side="right") - 1, 0, g.size - 2)
+    j = np.clip(np.searchsorted(g, b, side="right") - 1, 0, g.size - 2)
+    u = (a - g[i]) / (g[i + 1] - g[i])
+    v = (b - g[j]) / (g[j + 1] - g[j])
+    p = ((1 - u) * (1 - v) * full[i, j] + u * (1 - v) * full[i + 1, j] + (1 - u) * v * full[i, j + 1]
+         + u * v * full[i + 1, j + 1])
+    return np.where((np.asarray(inside) <= 0) | (np.asarray(outside) <= 0), 0.0, p)
 
 
 @dataclass(frozen=True)
@@ -275,7 +402,13 @@ def segment_costs(model: SuccessModel, mu: float, length, terrain, clearance, co
 # --------------------------------------------------------------------------- estimation from trials
 #: Section kinds: in the middle of a line, the first section after a corner, and the turn in place
 #: at a corner (arriving at it and turning; scored on the stray from the corner, not per length).
-SECTION_STARTS: tuple[str, ...] = ("steady", "corner", "turn", "switch")
+#: The sections of the runs that start at a corner, by protocol: the first ``L`` after the turn and the
+#: turn itself (:data:`rdkbook.risk.trials.CORNER_PROTOCOLS`).
+CORNER_KINDS: dict[str, tuple[str, str]] = {"corner": ("corner", "turn"), "arc": ("arc", "arc-turn"),
+                                            "zigzag": ("zigzag", "zigzag-turn"), "start": ("start", "start-turn")}
+SECTION_STARTS: tuple[str, ...] = ("steady", "switch") + tuple(k for pair in CORNER_KINDS.values() for k in pair)
+#: The turns in place among them (one per corner run, pooled over the controllers).
+TURN_STARTS: tuple[str, ...] = tuple(turn for _, turn in CORNER_KINDS.values())
 #: Where the sections of a run cut along its line start, by the run's protocol: a ``rest`` run's are
 #: kept apart for comparison, a ``switch`` run's follow a change of controller.
 SECTION_OF_PROTOCOL: dict[str, str] = {"steady": "steady", "rest": "rest", "switch": "switch"}
@@ -349,7 +482,8 @@ class Sections:
 
     ``steady`` runs (and, for comparison, ``rest`` runs: their sections are labelled ``rest``) are
     cut into consecutive sections ``[kL, (k+1)L)`` along their line; a run that
-    does not reach the end of a section does not contribute it.  A ``corner`` run contributes one
+    does not reach the end of a section does not contribute it.  A ``switch`` run contributes its
+    first section, ``[0, L)`` after the change of controller (labelled ``switch``).  A ``corner`` run contributes one
     section: from the first sample at which its heading error is within ``θ_max`` (the turn in
     place is over) to ``L`` further along; and one ``turn``: from the end of the line before the
     corner to the end of the turn, scored on the stray of the centre from the corner towards an
@@ -365,9 +499,23 @@ class Sections:
     run, index : int arrays: the run and the section's number within it
     start_error : deviation at the start of the section [m]
     max_error : max ``e′`` over the section [m]
-    start : object array, ``"steady"``, ``"rest"``, ``"corner"``, ``"turn"`` or ``"switch"``
+    start : object array, ``"steady"``, ``"rest"``, ``"switch"``, or the section and the turn of a
+        run that starts at a corner (:data:`CORNER_KINDS`: ``"corner"`` and ``"turn"``, ``"arc"`` and
+        ``"arc-turn"`` …)
     duration : time [s] from the section's start to its end
     length : L [m]
+    start_side, max_side : float arrays (n, 2)
+        The same on each side separately (:func:`lateral_reach`): how far the outline reaches to the
+        **inside** and the **outside** of the turn for a section after a corner, to the **left** and
+        the **right** for any other (NaN for a turn).  A corner section starts with the centre's
+        displacement ``±e`` (as ``|e|`` above).
+    turn_path : list of (k, 3) arrays or None
+        The robot's path over a turn (from arriving at the corner to the end of the turn), over the
+        section after a corner (from the end of its turn to ``L`` further) or over a switch section:
+        the centre ``(x, y)`` [m] and heading [rad] in the line's frame (along the line from the corner
+        or the switch; after a corner, the outside of the turn to +y); None for other sections.
+    turn_angle : float array (n,)
+        The corner's angle [rad] (NaN for other sections).
     """
 
     controller: np.ndarray
@@ -379,6 +527,22 @@ class Sections:
     length: float
     start: np.ndarray | None = None
     duration: np.ndarray | None = None
+    start_side: np.ndarray | None = None
+    max_side: np.ndarray | None = None
+    turn_path: list | None = None
+    turn_angle: np.ndarray | None = None
+
+
+def lateral_reach(cross_track, heading_error, footprint=None) -> tuple[np.ndarray, np.ndarray]:
+    """``(left, right)`` [m]: how far the outline reaches beyond its place on the line to the left
+    and to the right — :func:`lateral_deviation` on each side, ``±e + a |sin θ_e| + b |cos θ_e| − b``,
+    so that ``e′ = max(left, right)``.  The two-sided clearance of a segment (the free room on each
+    side) is compared with these."""
+    a, b = _half_extents(footprint)
+    e = np.asarray(cross_track, dtype=float)
+    theta = np.asarray(heading_error, dtype=float)
+    extra = a * np.abs(np.sin(theta)) + b * np.abs(np.cos(theta)) - b
+    return e + extra, -e + extra
 
 
 def cut_sections(df, length: float = 1.0, footprint=None, max_heading_error: float = MAX_HEADING_ERROR) -> Sections:
@@ -408,7 +572,9 @@ def cut_sections(df, length: float = 1.0, footprint=None, max_heading_error: flo
         raise ValueError(f"characteristic length L={length!r} must be a positive number of metres")
     df = validate_trials(df)
     _half_extents(footprint)
-    cols = {k: [] for k in ("controller", "terrain", "run", "index", "start", "max", "kind", "duration")}
+    cols = {k: [] for k in ("controller", "terrain", "run", "index", "start", "max", "kind", "duration",
+                            "start_side", "max_side", "turn_path", "turn_angle")}
+    no_turn = (None, math.nan)
 
     def add(*values) -> None:
         for key, val in zip(cols, values):
@@ -417,10 +583,14 @@ def cut_sections(df, length: float = 1.0, footprint=None, max_heading_error: flo
     for (c, t, r), g in df.groupby(["controller", "terrain", "run"], sort=False):
         along = g["along_m"].to_numpy()
         time = g["time_s"].to_numpy()
-        e = np.abs(g["cross_track_m"].to_numpy())
+        signed = g["cross_track_m"].to_numpy()
+        e = np.abs(signed)
         heading = g["heading_error_rad"].to_numpy()
         dev = lateral_deviation(e, heading, footprint)
-        if str(g["protocol"].iloc[0]) == "corner":
+        left, right = lateral_reach(signed, heading, footprint)
+        protocol = str(g["protocol"].iloc[0])
+        if protocol in CORNER_KINDS:
+            exit_kind, turn_kind = CORNER_KINDS[protocol]
             i0 = turn_end(heading, max_heading_error)
             if i0 is None:
                 continue
@@ -431,17 +601,32 @@ def cut_sections(df, length: float = 1.0, footprint=None, max_heading_error: flo
             inside = progress <= a1
             d1 = float(np.interp(a1, progress, dev[i0:]))
             t1 = float(np.interp(a1, progress, time[i0:]))
-            add(c, t, r, 0, float(e[i0]), max(d1, float(dev[i0:][inside].max())), "corner", t1 - time[i0])
+            # the outside of the turn is the side the robot arrived heading to (θ_e > 0: the left)
+            out = 1 if heading[0] > 0 else -1
+            sides = (right, left) if out > 0 else (left, right)  # (inside, outside)
+            reach = [max(float(np.interp(a1, progress, s[i0:])), float(s[i0:][inside].max())) for s in sides]
+            centre = (-out * float(signed[i0]), out * float(signed[i0]))
+            # its path over the first L after the turn, in the line's frame, the outside to +y
+            upto = i0 + int(np.searchsorted(progress, a1, side="right")) + 1
+            window = np.column_stack([along[i0:upto], out * signed[i0:upto], out * heading[i0:upto]])
+            add(c, t, r, 0, float(e[i0]), max(d1, float(dev[i0:][inside].max())), exit_kind, t1 - time[i0],
+                centre, tuple(reach), window, abs(float(heading[0])))
             # the turn: how far the centre strays from the corner (the line's start) towards an
             # obstacle in the run's direction (:func:`turn_direction`) until the turn ends
             phi = turn_direction(int(r))
             cross = g["cross_track_m"].to_numpy()
             stray = max(0.0, float((along[:i0 + 1] * math.cos(phi) + cross[:i0 + 1] * math.sin(phi)).max()))
-            add(c, t, r, 0, 0.0, stray, "turn", time[i0] - time[0])
+            # the path in the corner's frame, the outside of the turn to +y
+            path = np.column_stack([along[:i0 + 1], out * cross[:i0 + 1], out * heading[:i0 + 1]])
+            add(c, t, r, 0, 0.0, stray, turn_kind, time[i0] - time[0], (math.nan, math.nan), (math.nan, math.nan),
+                path, abs(float(heading[0])))
             continue
         # positions must increase for interpolation: keep the running maximum of progress
         progress = np.maximum.accumulate(along)
         n = int(np.floor((progress[-1] + 1e-9) / length))
+        kind = SECTION_OF_PROTOCOL.get(str(g["protocol"].iloc[0]), "steady")
+        if kind == "switch":  # the first section after the change of controller: its transient
+            n = min(n, 1)
         for k in range(n):
             a0, a1 = k * length, (k + 1) * length
             if progress[0] > a0 + 1e-9:
@@ -451,7 +636,14 @@ def cut_sections(df, length: float = 1.0, footprint=None, max_heading_error: flo
             e1 = float(np.interp(a1, progress, dev))
             emax = max(e0, e1, float(dev[inside].max()) if inside.any() else 0.0)
             duration = float(np.interp(a1, progress, time) - np.interp(a0, progress, time))
-            add(c, t, r, k, e0, emax, SECTION_OF_PROTOCOL.get(str(g["protocol"].iloc[0]), "steady"), duration)
+            side0 = tuple(float(np.interp(a0, progress, s)) for s in (left, right))
+            side_max = tuple(max(s0, float(np.interp(a1, progress, s)), float(s[inside].max()) if inside.any() else s0)
+                             for s0, s in zip(side0, (left, right)))
+            path = None
+            if kind == "switch":  # its path over the section, in the line's frame
+                upto = int(np.searchsorted(progress, a1, side="right")) + 1
+                path = np.column_stack([along[:upto], signed[:upto], heading[:upto]])
+            add(c, t, r, k, e0, emax, kind, duration, side0, side_max, path, math.nan)
     if not cols["run"]:
         raise ValueError(f"no run reaches the characteristic length L={length} m: runs are shorter than L")
     return Sections(
@@ -459,6 +651,8 @@ def cut_sections(df, length: float = 1.0, footprint=None, max_heading_error: flo
         np.array(cols["run"], dtype=np.int64), np.array(cols["index"], dtype=np.int64),
         np.array(cols["start"]), np.array(cols["max"]), float(length),
         np.array(cols["kind"], dtype=object), np.array(cols["duration"]),
+        np.array(cols["start_side"], dtype=float).reshape(-1, 2), np.array(cols["max_side"], dtype=float).reshape(-1, 2),
+        cols["turn_path"], np.array(cols["turn_angle"]),
     )
 
 
@@ -489,6 +683,72 @@ def raw_success(sections: Sections, controller: str | None, terrain: str, delta,
     return n_start, n_stay
 
 
+#: Section kinds with a two-sided table: the middle of a line, after a corner, after a switch.
+SIDED_STARTS: tuple[str, ...] = ("steady", "switch")
+#: The grid [m] of each side of a two-sided table (coarser than :data:`DELTA_GRID`: it is squared).
+SIDED_GRID = np.round(np.concatenate([np.arange(0.005, 0.0501, 0.005), np.arange(0.06, 0.1001, 0.01),
+                                      np.arange(0.12, 0.3001, 0.03), [0.4, 0.5, 0.6]]), 6)
+
+
+def sided_counts(sections: Sections, controller: str | None, terrain: str, grid=SIDED_GRID,
+                 start: str = "steady") -> tuple[np.ndarray, np.ndarray]:
+    """Counts behind the two-sided ``P(S̃(L); δ_1, δ_2)``: of the sections that start within the
+    corridor ``(−δ_2, δ_1)`` (``δ_1`` of room to the inside/left, ``δ_2`` to the outside/right:
+    :attr:`Sections.start_side`), those that also stay within it (:attr:`Sections.max_side`).
+
+    After a corner the two sides are the inside and the outside of the turn; elsewhere they are
+    interchangeable (the robot is symmetric), so each section also counts mirrored and the table is
+    symmetric.  On the diagonal ``δ_1 = δ_2 = δ`` the counts are those of :func:`raw_success`
+    (doubled where mirrored) but for a section whose start lies between two samples either side of
+    the line (each side's reach is interpolated on its own): the symmetric table is, to those, the
+    two-sided one's diagonal.
+
+    Returns
+    -------
+    (n_start, n_stay) : int arrays (len(grid), len(grid)), indexed ``[δ_1, δ_2]``
+    """
+    grid = np.asarray(grid, dtype=float)
+    kinds = sections.start if sections.start is not None else np.full(len(sections.run), "steady", dtype=object)
+    sel = (sections.terrain == terrain) & (kinds == start)
+    if controller is not None:
+        sel &= sections.controller == controller
+    if not sel.any():
+        raise ValueError(f"no {start} sections of controller {controller!r} on terrain {terrain!r}")
+    s, m = sections.start_side[sel], sections.max_side[sel]
+    if start not in CORNER_KINDS:  # mirrored: left and right are alike (not so after a corner)
+        s, m = np.vstack([s, s[:, ::-1]]), np.vstack([m, m[:, ::-1]])
+    below = lambda v: (v[:, None] < grid[None, :]).astype(np.int64)  # noqa: E731
+    starts = (below(s[:, 0]).T @ below(s[:, 1]))
+    stays = ((below(m[:, 0]) * below(s[:, 0])).T @ (below(m[:, 1]) * below(s[:, 1])))
+    return starts, stays
+
+
+def fit_sided_surface(grid, n_start, n_stay) -> np.ndarray:
+    """The two-sided model from raw counts: non-decreasing in both clearances, in ``[0, 1]``.
+
+    Each row and each column is fitted as :func:`fit_success_curve` fits a symmetric table (isotonic,
+    linear to 0 below the smallest success, 1 beyond the largest deviation); the surface is the mean
+    of the largest monotone surface below the smaller of the two fits and the smallest monotone
+    surface above it (both monotone in both clearances, so their mean is too).
+    """
+    grid = np.asarray(grid, dtype=float)
+    n_start, n_stay = np.asarray(n_start, dtype=float), np.asarray(n_stay, dtype=float)
+    g = len(grid)
+
+    def fits(starts, stays):
+        out = np.zeros(g)
+        if stays.max() > 0:
+            out = fit_success_curve(grid, starts, stays)
+        return out
+
+    rows = np.array([fits(n_start[i], n_stay[i]) for i in range(g)])
+    cols = np.array([fits(n_start[:, j], n_stay[:, j]) for j in range(g)]).T
+    p = np.minimum(rows, cols)
+    below = np.flip(np.minimum.accumulate(np.minimum.accumulate(np.flip(p), axis=0), axis=1))
+    above = np.maximum.accumulate(np.maximum.accumulate(p, axis=0), axis=1)
+    return np.clip((below + above) / 2, 0.0, 1.0)
+
+
 #: The δ grid [m] of the saved success tables: fine near the line, to well past any deviation.
 DELTA_GRID = np.round(np.concatenate([np.arange(0.0025, 0.1, 0.0025), np.arange(0.1, 0.6001, 0.01)]), 6)
 #: The six clearances of ``rdkbook success --json``.
@@ -496,8 +756,11 @@ JSON_DELTAS = (0.02, 0.05, 0.1, 0.15, 0.2, 0.3)
 DEFAULT_SUCCESS_PATH = shipped("success.csv")
 SUCCESS_COLUMNS = ("controller", "terrain", "length_m", "delta_m", "n_start", "n_stay", "p_raw",
                    "p_low", "p_high", "p_model", "speed_m_s")
-#: Optional columns: the section kind (``steady`` when absent) and the footprint the corridor was scored for.
-SUCCESS_OPTIONAL_COLUMNS = ("start", "footprint_length_m", "footprint_width_m")
+#: Optional columns: the section kind (``steady`` when absent), the footprint the corridor was scored
+#: for, and the second side of a two-sided row.
+SUCCESS_OPTIONAL_COLUMNS = ("start", "footprint_length_m", "footprint_width_m", "delta_outside_m")
+#: The ``start`` of a two-sided row: its section kind and this suffix (``steady-sided`` …).
+SIDED_SUFFIX = "-sided"
 
 
 def clopper_pearson(k, n, confidence: float = 0.95) -> tuple[np.ndarray, np.ndarray]:
@@ -581,15 +844,20 @@ class SuccessEstimate:
         The δ grid [m].
     table : pandas.DataFrame
         One row per (controller, terrain, δ) with the columns of :data:`SUCCESS_COLUMNS`.
+    turns : pandas.DataFrame, optional
+        The corner runs' turn paths (:data:`TURN_PATH_COLUMNS`, one row per logged sample), saved
+        beside the table (:func:`turns_path`).
     """
 
     length: float
     delta: np.ndarray
     table: "pd.DataFrame"
+    turns: "pd.DataFrame | None" = None
 
     def model(self) -> SuccessModel:
-        """The :class:`SuccessModel` the planner uses (column ``p_model``, ``speed_m_s``)."""
-        return _model_from_table(self.table)
+        """The :class:`SuccessModel` the planner uses (column ``p_model``, ``speed_m_s``; the turn
+        paths of :attr:`turns` when there are any)."""
+        return _model_from_table(self.table, self.turns)
 
     def curve(self, controller: str, terrain: str, start: str = "steady") -> "pd.DataFrame":
         """The rows of one (controller, terrain) and section kind, in δ order."""
@@ -602,7 +870,8 @@ class SuccessEstimate:
 
 
 def estimate_success(trials, length: float = 1.0, delta=DELTA_GRID, confidence: float = 0.95,
-                     footprint=None, max_heading_error: float = MAX_HEADING_ERROR) -> SuccessEstimate:
+                     footprint=None, max_heading_error: float = MAX_HEADING_ERROR,
+                     sided: bool = True) -> SuccessEstimate:
     """Estimate ``P(S̃(L); δ)`` for every (controller, terrain) of a trial table (paper §IV-B, §V-A).
 
     Every run is cut into sections of length ``L`` (:func:`cut_sections`, scored on the
@@ -612,7 +881,10 @@ def estimate_success(trials, length: float = 1.0, delta=DELTA_GRID, confidence: 
     sections in the middle of a line (``start = "steady"``) and, when the table has ``corner``
     runs, for the first section after a corner (``start = "corner"``).  Steady speeds are those of
     Table II (:func:`rdkbook.risk.trials.summarize_trials`); a corner row's speed is ``L`` over the
-    mean time of its sections, from the end of the turn in place.
+    mean time of its sections, from the end of the turn in place.  With ``sided`` (default) the
+    steady, corner and switch sections also get a **two-sided** table on :data:`SIDED_GRID` squared
+    (``start`` ``steady-sided`` …, the room on the inside in ``delta_m`` and on the outside in
+    ``delta_outside_m``: :func:`sided_counts`, :func:`fit_sided_surface`).
 
     Raises
     ------
@@ -644,11 +916,12 @@ def estimate_success(trials, length: float = 1.0, delta=DELTA_GRID, confidence: 
                     raise ValueError(f"no steady sections of controller {controller!r} on terrain {terrain!r}")
                 continue
             # the turn does not depend on the line after it: every corner run on the terrain counts
-            n_start, n_stay = raw_success(sections, None if start == "turn" else controller, terrain, delta, start)
+            n_start, n_stay = raw_success(sections, None if start in TURN_STARTS else controller, terrain, delta,
+                                          start)
             low, high = clopper_pearson(n_stay, n_start, confidence)
             with np.errstate(invalid="ignore", divide="ignore"):
                 raw = np.where(n_start > 0, n_stay / np.maximum(n_start, 1), np.nan)
-            speed = (speeds[controller][terrain] if start != "corner"
+            speed = (speeds[controller][terrain] if start not in CORNER_KINDS
                      else float(length / np.mean(sections.duration[sel])))
             frames.append(pd.DataFrame({
                 "controller": controller, "terrain": terrain, "length_m": float(length), "delta_m": delta,
@@ -656,20 +929,57 @@ def estimate_success(trials, length: float = 1.0, delta=DELTA_GRID, confidence: 
                 "p_low": low, "p_high": high, "p_model": fit_success_curve(delta, n_start, n_stay),
                 "speed_m_s": speed, "start": start, "footprint_length_m": 2 * a, "footprint_width_m": 2 * b,
             }))
-    return SuccessEstimate(float(length), delta, pd.concat(frames, ignore_index=True))
+            if sided and start in SIDED_STARTS:
+                frames.append(_sided_rows(sections, controller, terrain, start, float(length), speed, confidence,
+                                          (2 * a, 2 * b)))
+    turns = None
+    paths = []
+    for i in np.flatnonzero(np.isin(sections.start, PATH_STARTS)):
+        path = sections.turn_path[i]
+        paths.append(pd.DataFrame({"start": sections.start[i], "terrain": sections.terrain[i],
+                                    "controller": sections.controller[i], "run": int(sections.run[i]),
+                                    "turn_rad": float(sections.turn_angle[i]), "x_m": path[:, 0], "y_m": path[:, 1],
+                                    "theta_rad": path[:, 2]}))
+    if paths:
+        turns = pd.concat(paths, ignore_index=True)
+    return SuccessEstimate(float(length), delta, pd.concat(frames, ignore_index=True), turns)
 
 
-def _model_from_table(table) -> SuccessModel:
+def _sided_rows(sections, controller, terrain, start, length, speed, confidence, footprint):
+    """The two-sided rows of one section kind (:func:`sided_counts`, :func:`fit_sided_surface`)."""
+    import pandas as pd
+
+    n_start, n_stay = sided_counts(sections, controller, terrain, SIDED_GRID, start)
+    low, high = clopper_pearson(n_stay, n_start, confidence)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        raw = np.where(n_start > 0, n_stay / np.maximum(n_start, 1), np.nan)
+    inside, outside = np.meshgrid(SIDED_GRID, SIDED_GRID, indexing="ij")
+    return pd.DataFrame({
+        "controller": controller, "terrain": terrain, "length_m": length, "delta_m": inside.ravel(),
+        "n_start": n_start.ravel().astype(np.int64), "n_stay": n_stay.ravel().astype(np.int64),
+        "p_raw": raw.ravel(), "p_low": np.asarray(low).ravel(), "p_high": np.asarray(high).ravel(),
+        "p_model": fit_sided_surface(SIDED_GRID, n_start, n_stay).ravel(), "speed_m_s": speed,
+        "start": start + SIDED_SUFFIX, "footprint_length_m": footprint[0], "footprint_width_m": footprint[1],
+        "delta_outside_m": outside.ravel(),
+    })
+
+
+def _model_from_table(table, turns=None) -> SuccessModel:
     lengths = table["length_m"].unique()
     if len(lengths) != 1:
         raise ValueError(f"a success table must have one characteristic length, found {sorted(lengths)}")
     starts = table["start"].astype(str) if "start" in table.columns else None
-    if starts is not None and not starts.isin(SECTION_STARTS).all():
-        bad = starts[~starts.isin(SECTION_STARTS)].iloc[0]
-        raise ValueError(f"column 'start' has {bad!r}; expected one of {', '.join(SECTION_STARTS)}")
+    allowed = SECTION_STARTS + tuple(s + SIDED_SUFFIX for s in SIDED_STARTS)
+    if starts is not None and not starts.isin(allowed).all():
+        bad = starts[~starts.isin(allowed)].iloc[0]
+        raise ValueError(f"column 'start' has {bad!r}; expected one of {', '.join(allowed)}")
+    is_sided = starts.str.endswith(SIDED_SUFFIX) if starts is not None else np.zeros(len(table), dtype=bool)
+    if is_sided.any() and "delta_outside_m" not in table.columns:
+        raise ValueError("two-sided rows need the column delta_outside_m")
     tables = {k: ({}, {}) for k in SECTION_STARTS}
     grid = None
-    groups = table.assign(start=starts if starts is not None else "steady").groupby(
+    one = table[~np.asarray(is_sided)]
+    groups = one.assign(start=starts[~np.asarray(is_sided)] if starts is not None else "steady").groupby(
         ["start", "controller", "terrain"], sort=False)
     for (start, c, t), rows in groups:
         rows = rows.sort_values("delta_m")
@@ -680,14 +990,101 @@ def _model_from_table(table) -> SuccessModel:
             raise ValueError(f"the δ grid of ({c}, {t}) differs from the others")
         tables[start][0][(c, t)] = rows["p_model"].to_numpy(dtype=float)
         tables[start][1][(c, t)] = float(rows["speed_m_s"].iloc[0])
+    sided, sided_grid, entry = {}, None, {}
+    for (start, c, t), rows in table[np.asarray(is_sided)].groupby(["start", "controller", "terrain"], sort=False):
+        inside, outside = rows["delta_m"].to_numpy(dtype=float), rows["delta_outside_m"].to_numpy(dtype=float)
+        g = np.unique(inside)
+        if sided_grid is None:
+            sided_grid = g
+        if not (np.array_equal(g, sided_grid) and np.array_equal(np.unique(outside), g) and len(rows) == g.size ** 2):
+            raise ValueError(f"the two-sided rows of ({start}, {c}, {t}) must fill one square grid")
+        at = (np.searchsorted(g, inside), np.searchsorted(g, outside))
+        p2, n2 = np.empty((g.size, g.size)), np.empty((g.size, g.size))
+        p2[at] = rows["p_model"].to_numpy(dtype=float)
+        n2[at] = rows["n_start"].to_numpy(dtype=float)
+        sided[(start.removesuffix(SIDED_SUFFIX), c, t)] = p2
+        entry[(start.removesuffix(SIDED_SUFFIX), c, t)] = n2 / max(n2[-1, -1], 1.0)
     (p, speeds), (corner_p, corner_speeds), (turn_p, _) = tables["steady"], tables["corner"], tables["turn"]
-    return SuccessModel(float(lengths[0]), grid, p, speeds, corner_p or None, corner_speeds or None, turn_p or None)
+    strays = None
+    if turns is not None and len(turns):
+        strays = {}
+        for (start, terrain), g in turns.groupby(["start", "terrain"], sort=False):
+            if start in TURN_STARTS:  # a turn does not depend on the line after it: pooled
+                strays[(str(start), str(terrain))] = TurnPaths.from_table(g)
+            else:
+                for controller, h in g.groupby("controller", sort=False):
+                    strays[(str(start), str(controller), str(terrain))] = TurnPaths.from_table(h)
+    return SuccessModel(float(lengths[0]), grid, p, speeds, corner_p or None, corner_speeds or None, turn_p or None,
+                        tables["switch"][0] or None, sided or None, sided_grid, strays, entry or None)
+
+
+#: The columns of a turn-stray table (:attr:`SuccessEstimate.turns`).
+TURN_PATH_COLUMNS = ("start", "terrain", "controller", "run", "turn_rad", "x_m", "y_m", "theta_rad")
+#: The section kinds whose paths a success table keeps: the turns, the first ``L`` after a corner of
+#: every kind, and after a switch (:meth:`SuccessModel.transient_runs`).
+PATH_STARTS: tuple[str, ...] = TURN_STARTS + tuple(exit for exit, _ in CORNER_KINDS.values()) + ("switch",)
+
+
+@dataclass(frozen=True, eq=False)
+class TurnPaths:
+    """The corner runs' turn paths of one kind and terrain: every logged sample from arriving at the
+    corner to the end of the turn, in the corner's frame (:attr:`Sections.turn_path`).
+
+    Attributes
+    ----------
+    angle : float array (r,)
+        Each run's turn [rad].
+    run : int array (m,)
+        Which run (0 … r − 1) each sample belongs to.
+    x, y, theta : float arrays (m,)
+        The samples.
+    """
+
+    angle: np.ndarray
+    run: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    theta: np.ndarray
+
+    @classmethod
+    def from_table(cls, rows) -> "TurnPaths":
+        keys = list(dict.fromkeys(zip(rows["controller"], rows["run"])))
+        index = {k: i for i, k in enumerate(keys)}
+        first = rows.groupby(["controller", "run"], sort=False)["turn_rad"].first()
+        return cls(np.array([first[k] for k in keys], dtype=float),
+                   np.array([index[k] for k in zip(rows["controller"], rows["run"])], dtype=np.int64),
+                   rows["x_m"].to_numpy(dtype=float), rows["y_m"].to_numpy(dtype=float),
+                   rows["theta_rad"].to_numpy(dtype=float))
+
+    @property
+    def runs(self) -> int:
+        return len(self.angle)
+
+    def near(self, turn: float) -> "TurnPaths":
+        """The runs whose turn is the trials' angle nearest ``turn`` (22.5° classes)."""
+        classes = np.unique(np.round(np.degrees(self.angle) / 22.5) * 22.5)
+        nearest = classes[np.argmin(np.abs(classes - math.degrees(abs(turn))))]
+        keep = np.flatnonzero(np.abs(np.degrees(self.angle) - nearest) < 11.25)
+        new = -np.ones(self.runs, dtype=np.int64)
+        new[keep] = np.arange(len(keep))
+        samples = np.isin(self.run, keep)
+        return TurnPaths(self.angle[keep], new[self.run[samples]], self.x[samples], self.y[samples],
+                         self.theta[samples])
+
+
+def turns_path(path: str | Path) -> Path:
+    """Where a success table's turn paths live: ``success.csv`` → ``success_turns.csv`` beside it."""
+    path = Path(path)
+    return path.with_name(f"{path.stem}_turns{path.suffix}")
 
 
 def write_success(estimate: SuccessEstimate, path: str | Path = DEFAULT_SUCCESS_PATH) -> Path:
-    """Save a success table as CSV (atomically; the schema is documented in ``data/SUCCESS.md``)."""
+    """Save a success table as CSV (atomically; the schema is documented in ``data/SUCCESS.md``), and
+    its turn paths beside it (:func:`turns_path`) when it has any."""
     from ..io import write_csv_atomic
 
+    if estimate.turns is not None:
+        write_csv_atomic(estimate.turns.loc[:, list(TURN_PATH_COLUMNS)], turns_path(path), "%.6g")
     return write_csv_atomic(estimate.table, path, "%.6g")
 
 
@@ -716,11 +1113,17 @@ def read_success(path: str | Path = DEFAULT_SUCCESS_PATH) -> SuccessEstimate:
         raise ValueError(f"{path}: missing column(s) {', '.join(missing)}; expected {', '.join(SUCCESS_COLUMNS)}")
     if table.empty:
         raise ValueError(f"{path}: the success table has no rows")
+    turns = None
+    if turns_path(path).is_file():
+        turns = pd.read_csv(turns_path(path))
+        missing = [c for c in TURN_PATH_COLUMNS if c not in turns.columns]
+        if missing:
+            raise ValueError(f"{turns_path(path)}: missing column(s) {', '.join(missing)}")
     try:
-        model = _model_from_table(table)  # validates probabilities, monotonicity and speeds
+        model = _model_from_table(table, turns)  # validates probabilities, monotonicity and speeds
     except (TypeError, ValueError) as exc:
         raise ValueError(f"{path}: {exc}") from None
-    return SuccessEstimate(model.length, model.delta, table)
+    return SuccessEstimate(model.length, model.delta, table, turns)
 
 
 def load_success_model(path: str | Path = DEFAULT_SUCCESS_PATH) -> SuccessModel:

@@ -1,7 +1,7 @@
 """Characterisation trials (paper §III-D, Fig. 4, Table II): runs, the trial table, CSV I/O.
 
 For each controller κ on each terrain ρ the robot follows a 2 m straight line 38 times; its
-ground-truth pose is logged at a fixed rate (the paper's Vicon motion capture).  Three protocols
+ground-truth pose is logged at a fixed rate (the paper's Vicon motion capture).  The protocols
 (column ``protocol``), so that every section is scored the way the plan will use it (§V-A):
 
 - ``steady`` — the paper's 38 runs × 2 m, but with a :data:`RUN_UP` of 1 m before the measured
@@ -21,6 +21,13 @@ ground-truth pose is logged at a fixed rate (the paper's Vicon motion capture). 
   line's start (as :func:`rdkbook.robot.controller.follow_segments` executes a change of controller
   in a plan).  The fast gait's lateral error is larger than the slow one's, and the slow
   controller inherits it: these runs measure the sections after a switch.
+- ``arc`` and ``zigzag`` — 38 more runs each whose corner is the third of a chain, each
+  :data:`CHAIN_GAP` after the one before (the closest two corners of a plan are), the earlier ones at
+  22.5° or 45°: along an arc (every turn the same way) or a zig-zag (the turns alternate).  The robot
+  arrives still in the earlier corners' transients: along an arc of short lines it cuts wide,
+  outwards.  These runs measure the turn and the section after a corner in a chain.
+- ``start`` — 38 more runs that start from rest on the corner, facing 22.5° or 45° off the line, as a
+  plan that starts by turning on the spot: the turn carries no momentum.
 
 The result is a *tidy* table, one row per logged sample, whose schema is written
 down in ``data/TRIALS.md`` so that a researcher can bring their own robot's logs instead.
@@ -37,7 +44,8 @@ Columns (units are part of the names):
 ``along_m``            distance along the run's line from its start [m]
 ``cross_track_m``      signed distance from the line [m], positive to the left (``e``, Fig. 3)
 ``heading_error_rad``  ``θ − θ_des`` wrapped to [−π, π) [rad]
-``protocol``           optional: ``steady`` (default when absent), ``corner`` or ``switch``
+``protocol``           optional: ``steady`` (default when absent), ``corner``, ``switch``, ``arc``,
+                       ``zigzag`` or ``start``
 =====================  =====================================================================
 """
 
@@ -64,7 +72,7 @@ from ..robot.controller import (
 )
 from ..robot.terrain import TERRAIN_ORDER, terrain_by_name
 from ..robot.vehicle import RDK, Hexapod, VehicleParams
-from ..seeding import generator, seed_sequence
+from ..seeding import generator, spawn
 
 __all__ = [
     "COLUMNS",
@@ -85,6 +93,8 @@ __all__ = [
     "CORNER_OFFSETS",
     "steady_runs",
     "switched_from",
+    "CHAIN_GAP",
+    "CORNER_PROTOCOLS",
 ]
 
 COLUMNS: tuple[str, ...] = (
@@ -107,7 +117,12 @@ SPEED_SETTLE_TIME = 1.0
 #: The trial protocols: runs entering the line walking, runs starting after a corner, runs starting
 #: where the other controller hands over, and (for comparison only, not run by default) the paper's
 #: runs from rest on the line.
-PROTOCOLS: tuple[str, ...] = ("steady", "corner", "rest", "switch")
+PROTOCOLS: tuple[str, ...] = ("steady", "corner", "rest", "switch", "arc", "zigzag", "start")
+#: The protocols whose line starts with a corner (the robot turns in place at the line's start).
+CORNER_PROTOCOLS: tuple[str, ...] = ("corner", "arc", "zigzag", "start")
+#: The distance [m] between the corners of an ``arc`` or ``zigzag`` run: the shortest the lattice
+#: makes (the exit after a corner, :attr:`rdkbook.planning.lattice.LatticeParams.exit_length`).
+CHAIN_GAP = 0.5
 #: Length [m] of the run-up before the measured line of a ``steady`` run.
 RUN_UP = 1.0
 #: The controller decides only at half-cycle instants, so how far the robot overshoots a corner
@@ -134,14 +149,15 @@ class TrialSpec:
     turn_gait: "GaitParams | None" = None
     run_up: float | None = None
     land_on_corners: bool = True
+    earlier_turn: float = 0.0
 
 
-def _run_seed(spec: TrialSpec) -> np.random.SeedSequence:
-    """Per-run seed: the ``trial`` stream of (seed, protocol, controller, terrain, run)
+def _run_keys(spec: TrialSpec) -> tuple:
+    """A run's keys of the ``trial`` stream: (seed, protocol, controller, terrain, run)
     (:mod:`rdkbook.seeding`), whatever the order or the workers.  The treatments of one run — its
     run-up, landing on corners or not, another turn gait, steering by the laser — keep the run's
     stream on purpose: they are paired comparisons of the same run."""
-    return seed_sequence("trial", spec.seed, spec.protocol, spec.controller, spec.terrain, spec.run)
+    return (spec.seed, spec.protocol, spec.controller, spec.terrain, spec.run)
 
 
 def run_trial(spec: TrialSpec, params: VehicleParams = RDK) -> pd.DataFrame:
@@ -165,10 +181,10 @@ def run_trial(spec: TrialSpec, params: VehicleParams = RDK) -> pd.DataFrame:
     if spec.turn_gait is not None:
         controller = dataclasses.replace(controller, turn_gait=spec.turn_gait)
     logged = dataclasses.replace(params, log_interval=LOG_INTERVAL)
-    run_seed = _run_seed(spec)
-    rng = np.random.default_rng(run_seed)
-    # the localisation error's own stream, independent of the dynamics noise
-    pose_rng = np.random.default_rng(run_seed.spawn(1)[0]) if spec.localisation_sigma > 0 else None
+    keys = _run_keys(spec)
+    rng = generator("trial", *keys)
+    # the localisation error's own stream (the run's stream's child), independent of the dynamics noise
+    pose_rng = spawn("trial", *keys, n=1)[0] if spec.localisation_sigma > 0 else None
     estimate = Localisation(spec.localisation_sigma, pose_rng) if pose_rng is not None else None
     segment = Segment((0.0, 0.0), (spec.length, 0.0), spec.controller)
     if spec.protocol == "rest":
@@ -208,19 +224,35 @@ def run_trial(spec: TrialSpec, params: VehicleParams = RDK) -> pd.DataFrame:
         run_up = RUN_UP if spec.run_up is None else spec.run_up
         if not (math.isfinite(run_up) and run_up > 0):
             raise ValueError(f"run_up={run_up!r} m must be a positive distance")
-        origin = (-run_up * math.cos(phi), -run_up * math.sin(phi))
-        robot = Hexapod(rng, logged, terrain, start=(origin[0], origin[1], phi))
+        if spec.protocol in ("arc", "zigzag"):
+            # two corners CHAIN_GAP apart before this one, turning by earlier_turn each: the same way
+            # as this one (an arc) or alternately (a zig-zag); the robot arrives in their transients
+            side = math.copysign(1.0, phi)
+            h1 = phi + side * spec.earlier_turn if spec.protocol == "arc" else phi - side * spec.earlier_turn
+            before = h1 + side * spec.earlier_turn
+            c1 = (-CHAIN_GAP * math.cos(phi), -CHAIN_GAP * math.sin(phi))
+            c0 = (c1[0] - CHAIN_GAP * math.cos(h1), c1[1] - CHAIN_GAP * math.sin(h1))
+            origin = (c0[0] - run_up * math.cos(before), c0[1] - run_up * math.sin(before))
+            lines = [Segment(origin, c0, "run-up"), Segment(c0, c1, spec.controller),
+                     Segment(c1, (0.0, 0.0), spec.controller)]
+        elif spec.protocol == "start":  # from rest on the corner, facing phi off the line
+            before, origin, lines = phi, (0.0, 0.0), []
+        else:
+            before = phi
+            origin = (-run_up * math.cos(phi), -run_up * math.sin(phi))
+            lines = [Segment(origin, (0.0, 0.0), "run-up")]
+        robot = Hexapod(rng, logged, terrain, start=(origin[0], origin[1], before))
         # every walking controller may step the robot onto the corner (``landing``), as in a plan
         table = {name: (dataclasses.replace(c, turn_gait=spec.turn_gait) if spec.turn_gait is not None else c)
                  for name, c in CONTROLLERS.items()}
         table["run-up"] = max(table.values(), key=lambda c: c.speed)
-        run = follow_segments(robot, [Segment(origin, (0.0, 0.0), "run-up"), segment],
+        run = follow_segments(robot, [*lines, segment],
                               controllers=table, stop_on_contact=False, land_on_corners=spec.land_on_corners,
                               localisation_sigma=spec.localisation_sigma, pose_rng=pose_rng)
         traj = robot.trajectory()
         along, e, heading_error = line_errors(segment, traj.x, traj.y, traj.theta)
-        corner_time = run.segments[1].start_time if len(run.segments) > 1 else math.inf
-        first = max(0, int(np.searchsorted(traj.t, corner_time - 1e-9)) - 1)
+        corner_time = run.segments[len(lines)].start_time if len(run.segments) > len(lines) else math.inf
+        first = max(0, int(np.searchsorted(traj.t, corner_time - 1e-9)) - 1) if lines else 0
     keep = slice(first, None)
     n = len(traj.t[keep])
     return pd.DataFrame({
@@ -236,6 +268,11 @@ def run_trial(spec: TrialSpec, params: VehicleParams = RDK) -> pd.DataFrame:
         "heading_error_rad": heading_error[keep],
         "protocol": spec.protocol,
     })
+
+
+def _earlier_turn(r: int) -> float:
+    """The size [rad] of the earlier corners' turns of chain run ``r``: 22.5° or 45° in turn."""
+    return math.radians(22.5) if (r // len(CORNER_OFFSETS)) % 2 == 0 else math.radians(45.0)
 
 
 def switched_from(controller: str) -> str:
@@ -269,7 +306,7 @@ def characterize(
     progress: bool = False,
     localisation_sigma: float = 0.0,
     turn_gait=None,
-    protocols=("steady", "corner", "switch"),
+    protocols=("steady", "corner", "switch", "arc", "zigzag", "start"),
 ) -> pd.DataFrame:
     """The §III-D experiment: ``runs`` trials per (controller, terrain) and protocol, as one trial table.
 
@@ -278,7 +315,7 @@ def characterize(
     runs : int
         Runs per combination and protocol (the paper: 38): ids ``0 … runs − 1`` are ``steady``
         runs (with a run-up), ``runs … 2 runs − 1`` ``corner`` runs, ``2 runs … 3 runs − 1`` ``rest``
-        runs and ``3 runs … 4 runs − 1`` ``switch`` runs.
+        runs, ``3 runs … 4 runs − 1`` ``switch`` runs, then ``arc``, ``zigzag`` and ``start`` runs.
     controllers, terrains : sequence of str
         Which combinations.
     seed : int
@@ -331,6 +368,11 @@ def characterize(
     if "switch" in protocols:
         specs += [TrialSpec(c, t, 3 * runs + r, seed, length, "switch", localisation_sigma=localisation_sigma,
                             turn_gait=turn_gait) for t in terrains for c in controllers for r in range(runs)]
+    for n, protocol in enumerate(("arc", "zigzag", "start"), start=4):
+        if protocol in protocols:
+            specs += [TrialSpec(c, t, n * runs + r, seed, length, protocol, CORNER_OFFSETS[r % len(CORNER_OFFSETS)],
+                                localisation_sigma, turn_gait, earlier_turn=_earlier_turn(r))
+                      for t in terrains for c in controllers for r in range(runs)]
     specs.sort(key=lambda s: (terrains.index(s.terrain), controllers.index(s.controller), s.run))
     chunk = max(1, runs // 2)
     batches = [specs[i:i + chunk] for i in range(0, len(specs), chunk)]
