@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Iterator, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -172,9 +172,15 @@ class Segment:
     time : float
         ``t_i`` [s].
     p : float
-        ``P(S̃_i)`` of eqs. 6–8 (1 for a turn: the paper models no risk in turning).
+        ``P(S̃_i)`` of eqs. 6–8, as the plan promises it (:mod:`rdkbook.planning.promise`: with a
+        model's two-sided tables, the room on each side and the transients after corners and
+        switches; else as the search priced it); a turn's from the turn table (1 when turns carry no
+        risk, as in the paper).
     cost : float
-        ``J_i = t_i − μ log P(S̃_i)`` (eq. 9); a turn's time, or 0 when turns are free.
+        ``J_i = t_i − μ log P(S̃_i)`` (eq. 9) as the search priced it; a turn's time, or 0 when turns are free.
+    clearance_left, clearance_right : float
+        The free room [m] on each side of a walked segment, at its heading (NaN for a turn, or when
+        the promise was not computed two-sided).
     """
 
     start: Pose
@@ -186,12 +192,17 @@ class Segment:
     time: float
     p: float
     cost: float
+    clearance_left: float = math.nan
+    clearance_right: float = math.nan
 
     def to_dict(self) -> dict:
         """The JSON form: ``start``, ``end`` (``[x m, y m, θ degrees]``, like the command line),
         ``controller``, ``terrain``, ``clearance``, ``length``, ``time_s``, ``p``, ``cost``."""
+        def num(v):
+            return None if isinstance(v, float) and not math.isfinite(v) else v
         return {"start": _pose_json(self.start), "end": _pose_json(self.end), "controller": self.controller,
-                "terrain": self.terrain, "clearance": self.clearance, "length": self.length,
+                "terrain": self.terrain, "clearance": self.clearance, "clearance_left": num(self.clearance_left),
+                "clearance_right": num(self.clearance_right), "length": self.length,
                 "time_s": self.time, "p": self.p, "cost": self.cost}
 
 
@@ -206,9 +217,13 @@ class Plan:
     time : float
         Total time [s] (turns included, even when they are free).
     p_success : float
-        ``∏ P(S̃_i)`` (eq. 7, a lower bound on staying in the corridor).
+        ``∏ P(S̃_i)`` (eq. 7, a lower bound on staying in the corridor): the plan's promise
+        (:mod:`rdkbook.planning.promise`).
     cost : float
         ``Σ J_i`` (eq. 9), what ARA* minimised.
+    p_search : float
+        ``∏ P(S̃_i)`` as the search priced it (``cost = time − μ log p_search``); the promise itself
+        when the model has no two-sided tables.
     eps, bound : float
         ε and ε' of the last ARA* iteration (1 and 1 when it ran to the end).
     expansions : int
@@ -237,6 +252,7 @@ class Plan:
     goal: Pose
     solutions: tuple[Solution, ...] = field(repr=False, default=())
     message: str = ""
+    p_search: float = math.nan
 
     @property
     def poses(self) -> np.ndarray:
@@ -254,7 +270,7 @@ class Plan:
             return v if self.found else None
         return {
             "found": self.found, "time_s": num(self.time), "p_success": num(self.p_success),
-            "cost": num(self.cost), "eps": num(self.eps), "bound": num(self.bound),
+            "cost": num(self.cost), "p_search": num(self.p_search), "eps": num(self.eps), "bound": num(self.bound),
             "expansions": self.expansions, "planning_s": self.planning_s, "mu": self.mu,
             "start": _pose_json(self.start), "goal": _pose_json(self.goal), "message": self.message,
             "segments": [s.to_dict() for s in self.segments],
@@ -512,14 +528,20 @@ class Planner:
         best = solutions[-1]
         costs = self.cost_table(mu) if self.engine == "fast" else self.costs(mu)
         segments = self.segments(best.path, costs)
-        log_p = sum(math.log(seg.p) if seg.p > 0 else -math.inf for seg in segments)
-        return Plan(
+        searched = _product(seg.p for seg in segments)
+        plan = Plan(
             found=True, segments=segments, time=sum(seg.time for seg in segments),
-            p_success=math.exp(log_p), cost=best.cost, eps=best.eps, bound=best.bound,
-            expansions=best.expansions, planning_s=time.perf_counter() - t0, mu=mu,
+            p_success=searched, cost=best.cost, eps=best.eps, bound=best.bound,
+            expansions=best.expansions, planning_s=math.nan, mu=mu,
             start=poses[0], goal=poses[1], solutions=solutions,
-            message="" if best.eps == 1 else "stopped by the time budget before ε = 1",
+            message="" if best.eps == 1 else "stopped by the time budget before ε = 1", p_search=searched,
         )
+        if self.model.has_sided:  # the promise, with everything the trials measured
+            from .promise import promised_segments
+
+            promised = promised_segments(plan, self.cspace, self.model)
+            plan = replace(plan, segments=promised, p_success=_product(seg.p for seg in promised))
+        return replace(plan, planning_s=time.perf_counter() - t0)
 
     def _edges(self, path: Sequence[int], costs) -> Iterator[tuple]:
         """``(a, b, kind, cost, time, log_p, controller, length, clearance, terrain, turn, turn_log_p)``
@@ -591,6 +613,12 @@ class Planner:
             out.append(Segment(start, self.pose(b), self.model.controllers[ctrl], terrains[terrain], clearance,
                                length, time_s, float(math.exp(log_p)), cost))
         return tuple(out)
+
+
+def _product(ps) -> float:
+    """``∏ p`` in log space (0 if any is 0)."""
+    log_p = sum(math.log(p) if p > 0 else -math.inf for p in ps)
+    return math.exp(log_p) if log_p > -745 else 0.0
 
 
 def plan(m: Map, start, goal, mu: float, *, footprint: Footprint = RDK_FOOTPRINT,

@@ -1,0 +1,340 @@
+"""What a plan promises: its P with everything the trials measured, along the lines the robot follows.
+
+The search prices each lattice edge on its own (eq. 9): a state does not remember the controller it
+came with, nor on which side of the path an obstacle lies, nor how far back the last corner was, so
+the edge costs use one clearance δ for both sides (the nearest collision in any direction), the
+post-corner table for the exit after every corner and the turn table for every turn.  Once a plan is
+found, its **promise** — the ``P`` it reports, eq. 7 over its segments — is computed along the whole
+plan, as the robot will execute it (:func:`rdkbook.planning.lines.plan_lines`, :func:`line_starts`):
+
+- **transients are replayed.**  A corner's turn in place, and the first ``L`` after a corner or a
+  change of controller, are priced by placing the trials' own runs there — every logged centre and
+  heading, in the corner's frame — and counting those whose outline never overlaps an obstacle
+  (:func:`replay_turn`, :func:`window_survival`).  The runs are those of the same situation: a lone
+  corner, a corner in an **arc** or a **zig-zag** of corners less than ``L`` apart (the robot arrives
+  still in the last one's transient, and along an arc of short lines it cuts wide, outwards), a turn
+  from rest at the plan's start, a switch from the other controller;
+- **the rest of a line** is priced with the two-sided steady table
+  ``P(S̃(L); δ_left, δ_right)`` (:meth:`rdkbook.risk.success.SuccessModel.sided_p`) :data:`HAZARD_STEP`
+  at a time, each step at its own least room on either side (:func:`sideways_room`), and wherever the
+  corridor narrows, times the chance of being inside the narrower one
+  (:meth:`rdkbook.risk.success.SuccessModel.sided_entry_p`), which eq. 7's conditional factors leave out.
+
+A model without two-sided tables (the paper's, :meth:`rdkbook.risk.success.SuccessModel.paper`)
+promises what the search priced.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ..risk.success import CORNER_KINDS
+from .lattice import HEADING_ANGLES, TURN_CONTROLLER, nearest_heading
+from .lines import plan_lines
+
+__all__ = ["SIDE_REACH", "SIDE_STEP", "HAZARD_STEP", "TURNED", "sideways_room", "replay_turn", "window_survival",
+           "Piece", "LineStart",
+           "line_starts",
+           "promise_pieces", "promised_turns", "promised_segments"]
+
+#: The farthest a side's room is measured [m]: the two-sided tables are constant beyond it.
+SIDE_REACH = 0.6
+#: The step [m] of the points along a segment, and of the sideways scan, at which room is measured.
+SIDE_STEP = 0.01
+
+
+def sideways_room(cspace, points, heading: float, side: int, reach: float = SIDE_REACH,
+                  step: float = SIDE_STEP) -> np.ndarray:
+    """How far [m] the robot at each of ``points`` (``(n, 2)``, metres) and the lattice heading
+    nearest ``heading`` can be pushed sideways — to its left (``side = 1``) or right (``side = −1``),
+    perpendicular to the heading — before it collides or leaves the map (scanned every ``step`` up to
+    ``reach``).  0 where the point itself collides."""
+    if side not in (1, -1):
+        raise ValueError(f"side={side!r} must be 1 (left) or -1 (right)")
+    k = nearest_heading(heading)
+    theta = float(HEADING_ANGLES[k])
+    normal = np.array([-math.sin(theta), math.cos(theta)]) * side
+    points = np.asarray(points, dtype=float).reshape(-1, 2)
+    offsets = np.arange(0.0, reach + step / 2, step)
+    xy = points[:, None, :] + offsets[None, :, None] * normal
+    m = cspace.map
+    cols = np.floor(xy[..., 0] / m.resolution + 1e-9).astype(np.int64)
+    rows = np.floor(xy[..., 1] / m.resolution + 1e-9).astype(np.int64)
+    off = (rows < 0) | (rows >= m.shape[0]) | (cols < 0) | (cols >= m.shape[1])
+    hit = off | cspace.collision[k, np.clip(rows, 0, m.shape[0] - 1), np.clip(cols, 0, m.shape[1] - 1)]
+    first = np.argmax(hit, axis=1)
+    return np.where(hit.any(axis=1), offsets[first], reach)
+
+
+def _outline(footprint, step: float = 0.02) -> np.ndarray:
+    """Points along a footprint's outline in its own frame (``(1, 2)`` zeros for a point robot)."""
+    a, b = footprint.length / 2, footprint.width / 2
+    if a == 0 and b == 0:
+        return np.zeros((1, 2))
+    us = np.linspace(-a, a, max(2, int(math.ceil(2 * a / step)) + 1))
+    vs = np.linspace(-b, b, max(2, int(math.ceil(2 * b / step)) + 1))
+    return np.vstack([np.column_stack([us, np.full_like(us, -b)]), np.column_stack([us, np.full_like(us, b)]),
+                      np.column_stack([np.full_like(vs, -a), vs]), np.column_stack([np.full_like(vs, a), vs])])
+
+
+def _poses_collide(m, footprint, x, y, theta) -> np.ndarray:
+    """Whether the footprint at each pose overlaps an obstacle cell or leaves the map (its outline's
+    points, at the pose's own heading, in the map's cells)."""
+    outline = _outline(footprint)
+    c, s = np.cos(theta)[:, None], np.sin(theta)[:, None]
+    px = x[:, None] + outline[None, :, 0] * c - outline[None, :, 1] * s
+    py = y[:, None] + outline[None, :, 0] * s + outline[None, :, 1] * c
+    cols = np.floor(px / m.resolution + 1e-9).astype(np.int64)
+    rows = np.floor(py / m.resolution + 1e-9).astype(np.int64)
+    off = (rows < 0) | (rows >= m.shape[0]) | (cols < 0) | (cols >= m.shape[1])
+    hit = off | m.obstacle[np.clip(rows, 0, m.shape[0] - 1), np.clip(cols, 0, m.shape[1] - 1)]
+    return hit.any(axis=1)
+
+
+def replay_turn(cspace, corner, heading_in: float, heading_out: float, paths) -> float:
+    """The fraction of the corner runs ``paths`` (:class:`rdkbook.risk.success.TurnPaths`) whose turn,
+    replayed at ``corner`` — each logged centre and heading of the run, from arriving to the end of
+    its turn, placed in the corner's frame (the new line along ``heading_out``, the outside of the
+    turn to its side) — never makes the robot's outline, at the run's own heading, overlap an
+    obstacle or leave the map."""
+    turn = math.remainder(heading_out - heading_in, 2 * math.pi)
+    mirror = 1.0 if turn < 0 else -1.0  # a right turn's outside is the new line's left
+    theta = float(HEADING_ANGLES[nearest_heading(heading_out)])
+    c, s = math.cos(theta), math.sin(theta)
+    x = corner[0] + paths.x * c - mirror * paths.y * s
+    y = corner[1] + paths.x * s + mirror * paths.y * c
+    hit = _poses_collide(cspace.map, cspace.footprint, x, y, theta + mirror * paths.theta)
+    collided = np.zeros(paths.runs, dtype=bool)
+    np.logical_or.at(collided, paths.run, hit)
+    return float(1.0 - collided.mean()) if paths.runs else 1.0
+
+
+def window_survival(cspace, origin, heading: float, length: float, paths, mirrors=(1.0,)) -> tuple[np.ndarray, np.ndarray]:
+    """Where along a transient the trials' runs would have collided here: ``paths`` (the first ``L``
+    after a corner or a switch, :class:`rdkbook.risk.success.TurnPaths`) replayed along the line from
+    ``origin`` at ``heading`` up to ``length`` along it, once per mirror image (``1``: the paths'
+    +y to the line's left).  Returns, per replayed run, the distance along the line of its first
+    collision (∞ if none), and the runs' count."""
+    theta = float(HEADING_ANGLES[nearest_heading(heading)])
+    c, s = math.cos(theta), math.sin(theta)
+    keep = paths.x <= length + 1e-9
+    x, y, th, run = paths.x[keep], paths.y[keep], paths.theta[keep], paths.run[keep]
+    hits = []
+    for mirror in mirrors:
+        px = origin[0] + x * c - mirror * y * s
+        py = origin[1] + x * s + mirror * y * c
+        hit = _poses_collide(cspace.map, cspace.footprint, px, py, theta + mirror * th)
+        first = np.full(paths.runs, np.inf)
+        np.minimum.at(first, run[hit], x[hit])
+        hits.append(first)
+    return np.concatenate(hits), np.array(len(hits) * paths.runs)
+
+
+@dataclass(frozen=True)
+class Piece:
+    """A stretch of one plan segment priced with one table (:func:`promise_pieces`).
+
+    Attributes
+    ----------
+    segment : int
+        Index into ``plan.segments``.
+    kind : str
+        ``"steady"``, ``"corner"`` (the first ``L`` after a corner) or ``"switch"`` (the first ``L``
+        after a change of controller).
+    length : float
+        [m].
+    inside, outside : float
+        The free room [m] on the two sides: the inside and the outside of the turn after a corner,
+        the left and the right elsewhere.
+    left, right : float
+        The same by side of the line.
+    p : float
+        Its promise, ``P(S̃(L); inside, outside)^(length/L)``.
+    """
+
+    segment: int
+    kind: str
+    length: float
+    inside: float
+    outside: float
+    left: float
+    right: float
+    p: float
+
+
+#: How a line that starts by turning is priced, by how the robot arrives at its corner: the kind of
+#: its first ``L`` and of its turn (:data:`rdkbook.risk.success.CORNER_KINDS`).
+TURNED = ("corner", "arc", "zigzag", "start")
+
+
+@dataclass(frozen=True)
+class LineStart:
+    """How an executed line of a plan starts (:func:`line_starts`).
+
+    Attributes
+    ----------
+    kind : str
+        ``"steady"`` (a line that goes on as the last one did, or the plan's first, from rest),
+        ``"switch"`` (a change of controller on a straight line), ``"start"`` (the plan's first line
+        when the plan starts by turning on the spot), ``"corner"``, or ``"arc"`` / ``"zigzag"`` (a
+        corner less than ``L`` after the one before, which turned the same way / the other: the
+        robot arrives still in its transient).
+    turn : float
+        The turn at the line's start [rad], positive to the left (0 for other lines).
+    """
+
+    kind: str
+    turn: float
+
+
+def line_starts(plan, length: float) -> tuple[LineStart, ...]:
+    """How each of ``plan``'s executed lines (:func:`rdkbook.planning.lines.plan_lines`) starts; a
+    corner is chained when less than ``length`` was walked since the one before."""
+    out: list[LineStart] = []
+    previous, walked, last_turn = None, math.inf, 0.0  # walked since the last corner, and its turn
+    for line, members in plan_lines(plan):
+        if previous is None:  # from rest: turning on the spot first, it walks off θ_max short
+            turn = math.remainder(line.heading - plan.start[2], 2 * math.pi)
+            starts_turning = plan.segments[members[0]].length <= 0
+            kind = "start" if starts_turning and abs(turn) > 1e-6 else "steady"
+        else:
+            turn = math.remainder(line.heading - previous.heading, 2 * math.pi)
+            if abs(turn) > 1e-6:
+                kind = "corner" if walked >= length - 1e-9 else ("arc" if turn * last_turn > 0 else "zigzag")
+            else:
+                kind = "switch" if line.controller != previous.controller else "steady"
+        if kind in TURNED and kind != "start":  # a turn from rest leaves no transient to chain
+            walked, last_turn = 0.0, turn
+        walked += line.length
+        out.append(LineStart(kind, turn if kind in TURNED else 0.0))
+        previous = line
+    return tuple(out)
+
+
+#: The length [m] of the stretches a piece is priced in: each with its own room on either side.
+HAZARD_STEP = 0.05
+
+
+def _room(cspace, s, heading: float, b0: float, b1: float, along: float) -> tuple[float, float]:
+    """The least room (left, right) [m] of segment ``s`` from ``b0`` to ``b1`` along its line (which
+    reaches the segment's start at ``along``)."""
+    n = max(2, int(math.ceil((b1 - b0) / SIDE_STEP)) + 1)
+    frac = (np.linspace(b0, b1, n) - along) / s.length
+    pts = np.column_stack([s.start[0] + frac * (s.end[0] - s.start[0]), s.start[1] + frac * (s.end[1] - s.start[1])])
+    return float(sideways_room(cspace, pts, heading, 1).min()), float(sideways_room(cspace, pts, heading, -1).min())
+
+
+def promise_pieces(plan, cspace, model, *, window: float | None = None) -> tuple[Piece, ...]:
+    """The walked stretches of ``plan`` as :class:`Piece` s, each priced with the two-sided table of
+    its kind (module docstring).  ``window`` [m]: how far after a corner or a switch its transient is
+    priced (default the tables' length ``L``: the trials measured the first ``L``).
+
+    A transient (the first ``L`` after a corner or a switch) is priced at its least room on either
+    side, as its table was measured (the largest reach over the first ``L``).  Beyond it, a line is
+    priced :data:`HAZARD_STEP` at a time, each step at its own least room (eq. 8 over its length),
+    so that a short narrow spot costs what it is, not a whole segment at its narrowest; and wherever
+    the corridor narrows the robot must be inside the narrower one, which eq. 7's conditional factors
+    leave out: the factor is the ratio of the trials' chances of starting within the new and the old
+    corridor (:meth:`rdkbook.risk.success.SuccessModel.sided_entry_p`).
+    """
+    window = model.length if window is None else float(window)
+    out: list[Piece] = []
+    previous_rooms = None  # (left, right) where the robot was last priced
+    for (line, members), start in zip(plan_lines(plan), line_starts(plan, model.length)):
+        kind = start.kind
+        turned = kind in TURNED
+        flip = turned and start.turn < 0  # a right turn's inside is its right
+        orient = (lambda lr: lr[::-1]) if flip else (lambda lr: lr)
+        walked = [i for i in members if plan.segments[i].length > 0]
+        along = 0.0
+        if kind != "steady":  # the transient: every walked stretch within the window, at its least room
+            parts = []
+            for i in walked:
+                s = plan.segments[i]
+                if along < window - 1e-9:
+                    parts.append((i, along, min(along + s.length, window), along))
+                along += s.length
+            rooms = [_room(cspace, plan.segments[i], line.heading, a0, a1, a) for i, a0, a1, a in parts]
+            least = (min(r[0] for r in rooms), min(r[1] for r in rooms)) if rooms else None
+            runs = model.transient_runs(line.controller, plan.segments[parts[0][0]].terrain, kind) if parts else None
+            if runs is not None and runs.runs:  # the trials' transients replayed here
+                mirrors = (1.0, -1.0) if kind == "switch" else ((1.0,) if start.turn < 0 else (-1.0,))
+                first, n = window_survival(cspace, line.start, line.heading, parts[-1][2], runs, mirrors)
+                survive = lambda d: float(np.mean(first > d))  # noqa: E731
+                for k, ((i, a0, a1, _), room) in enumerate(zip(parts, rooms)):
+                    before = 1.0 if k == 0 else survive(a0)
+                    after = survive(a1)
+                    out.append(Piece(i, kind, a1 - a0, *orient(room), room[0], room[1],
+                                     after / before if before > 0 else 0.0))
+            else:
+                for (i, a0, a1, _), room in zip(parts, rooms):
+                    s = plan.segments[i]
+                    inside, outside = orient(least)
+                    log_p = float(model.sided_log_p(s.controller, s.terrain, inside, outside, a1 - a0, kind))
+                    out.append(Piece(i, kind, a1 - a0, *orient(room), room[0], room[1],
+                                     math.exp(log_p) if log_p > -745 else 0.0))
+            previous_rooms = least if least is not None else previous_rooms
+            along = 0.0
+        for i in walked:  # the rest of the line: the steady table, step by step
+            s = plan.segments[i]
+            a0 = max(along, window if kind != "steady" else 0.0)
+            if a0 >= along + s.length - 1e-9:
+                along += s.length
+                continue
+            steps = max(1, int(math.ceil((along + s.length - a0) / HAZARD_STEP - 1e-9)))
+            edges = np.linspace(a0, along + s.length, steps + 1)
+            log_p, lefts, rights = 0.0, [], []
+            for b0, b1 in zip(edges, edges[1:]):
+                left, right = _room(cspace, s, line.heading, b0, b1, along)
+                lefts.append(left)
+                rights.append(right)
+                log_p += float(model.sided_log_p(s.controller, s.terrain, left, right, b1 - b0, "steady"))
+                if previous_rooms is not None and (left < previous_rooms[0] or right < previous_rooms[1]):
+                    now = float(model.sided_entry_p(s.controller, s.terrain, left, right, "steady"))
+                    was = float(model.sided_entry_p(s.controller, s.terrain, *previous_rooms, "steady"))
+                    if was > 0 and now < was:
+                        log_p += math.log(now / was) if now > 0 else -math.inf
+                previous_rooms = (left, right)
+            out.append(Piece(i, "steady", along + s.length - a0, min(lefts), min(rights), min(lefts), min(rights),
+                             math.exp(log_p) if log_p > -745 else 0.0))
+            along += s.length
+    return tuple(out)
+
+
+def promised_turns(plan, cspace, model) -> dict[int, float]:
+    """The promise of each turn in place of ``plan`` (index into ``plan.segments``): the corner runs'
+    turns replayed at the corner (:func:`replay_turn`; the runs of the same kind: a lone corner, one in
+    an arc or a zig-zag, one from rest).  Empty
+    without turn paths."""
+    out: dict[int, float] = {}
+    if not model.turn_paths:
+        return out
+    for j, ((line, members), start) in enumerate(zip(plan_lines(plan), line_starts(plan, model.length))):
+        for i in members:
+            s = plan.segments[i]
+            if s.controller != TURN_CONTROLLER:
+                continue
+            turn = math.remainder(s.end[2] - s.start[2], 2 * math.pi)
+            runs = model.turn_runs(s.terrain, turn, CORNER_KINDS[start.kind][1] if start.kind in TURNED else "turn")
+            if runs is not None:
+                out[i] = replay_turn(cspace, s.start, s.start[2], s.end[2], runs)
+    return out
+
+
+def promised_segments(plan, cspace, model) -> tuple:
+    """``plan.segments`` with each walked segment's ``p`` its promise (the product of its pieces) and
+    its two-sided clearances ``clearance_left`` / ``clearance_right`` (the least room of its pieces),
+    and each turn in place's ``p`` from the corner runs' turns replayed (:func:`promised_turns`; the
+    turn table's without them).  ``model`` must have two-sided tables."""
+    pieces = promise_pieces(plan, cspace, model)
+    out = list(plan.segments)
+    for i, p in promised_turns(plan, cspace, model).items():
+        out[i] = replace(out[i], p=p)
+    for i in sorted({q.segment for q in pieces}):
+        mine = [q for q in pieces if q.segment == i]
+        out[i] = replace(out[i], p=float(math.prod(q.p for q in mine)),
+                         clearance_left=min(q.left for q in mine), clearance_right=min(q.right for q in mine))
+    return tuple(out)

@@ -1,0 +1,131 @@
+"""A plan's promise along the lines the robot follows (rdkbook.planning.promise, issue 22): the free
+room on each side, corners (lone and chained), switches, and turns by the room in every direction."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from rdkbook.planning.lattice import POINT, RDK_FOOTPRINT, TURN_CONTROLLER, configuration_space
+from rdkbook.planning.maps import map_from_boxes
+from rdkbook.planning.planner import Plan, Planner, Segment
+from rdkbook.planning.promise import line_starts, promise_pieces, replay_turn, sideways_room
+from rdkbook.risk.success import estimate_success
+from rdkbook.risk.trials import read_trials
+
+
+@pytest.fixture(scope="module")
+def model():
+    return estimate_success(read_trials()).model()
+
+
+def wall_map():
+    # 3 × 2 m, a wall from x = 1.5 m to the east edge above y = 1.2 m
+    return map_from_boxes(3.0, 2.0, 0.05, ("carpet", "rocky"), [(1.5, 3.0, 1.2, 2.0)])
+
+
+def test_sideways_room_is_the_distance_to_the_collision_boundary():
+    m = map_from_boxes(2.0, 2.0, 0.05, ("carpet",), [(1.5, 2.0, 0.0, 2.0)])
+    cs = configuration_space(m, POINT)
+    north = math.pi / 2  # heading north: the right is east
+    right = sideways_room(cs, [(1.0, 1.0), (1.2, 0.5)], north, -1)
+    assert right == pytest.approx([0.5, 0.3], abs=0.011)
+    assert sideways_room(cs, [(1.0, 1.0)], north, 1)[0] == pytest.approx(0.6)  # capped at the reach
+    assert sideways_room(cs, [(0.3, 1.0)], north, 1)[0] == pytest.approx(0.3, abs=0.011)  # the map's edge
+    rdk = configuration_space(m, RDK_FOOTPRINT)
+    assert sideways_room(rdk, [(1.0, 1.0)], north, -1)[0] == pytest.approx(0.3, abs=0.06)  # less half the width
+
+
+def test_a_turn_replayed_outside_a_wall_collides_more_than_inside(model):
+    """The same corner runs replayed at a right turn with a wall 10 cm above (its outside) and below
+    (its inside): the corner pushes the robot outwards, so the outside wall is hit more often; in
+    the open no run collides."""
+    paths = model.turn_runs("carpet", math.radians(45))
+    corner, heading_in, heading_out = (1.2, 1.0), math.pi / 4, 0.0
+    open_map = configuration_space(map_from_boxes(3.0, 2.0, 0.05, ("carpet",), []), RDK_FOOTPRINT)
+    above = configuration_space(map_from_boxes(3.0, 2.0, 0.05, ("carpet",), [(0.0, 3.0, 1.3, 2.0)]), RDK_FOOTPRINT)
+    below = configuration_space(map_from_boxes(3.0, 2.0, 0.05, ("carpet",), [(1.0, 3.0, 0.0, 0.7)]), RDK_FOOTPRINT)
+    assert replay_turn(open_map, corner, heading_in, heading_out, paths) == 1.0
+    p_out = replay_turn(above, corner, heading_in, heading_out, paths)
+    p_in = replay_turn(below, corner, heading_in, heading_out, paths)
+    assert p_out < p_in
+    # a left turn (arriving from above) mirrors it: the wall below is now outside
+    assert replay_turn(below, corner, -heading_in, heading_out, paths) < replay_turn(above, corner, -heading_in,
+                                                                                      heading_out, paths)
+
+
+def _plan(segments, start):
+    return Plan(True, tuple(segments), sum(s.time for s in segments), 1.0, 0.0, 1.0, 1.0, 0, 0.0, 0.0, start,
+                segments[-1].end)
+
+
+def seg(a, b, controller="slow"):
+    length = math.hypot(b[0] - a[0], b[1] - a[1])
+    if length == 0:
+        return Segment(a, b, TURN_CONTROLLER, "carpet", 0.3, 0.0, 1.0, 1.0, 1.0)
+    return Segment(a, b, controller, "carpet", 0.3, length, 1.0, 1.0, 1.0)
+
+
+def test_line_starts_name_corners_chains_and_switches():
+    d = math.radians(22.5)
+    p0 = (0.0, 0.0, 0.0)
+    p1 = (2.0, 0.0, 0.0)
+    p1t = (2.0, 0.0, d)
+    p2 = (2.0 + 0.5 * math.cos(d), 0.5 * math.sin(d), d)
+    p2t = (p2[0], p2[1], 0.0)
+    p3 = (p2[0] + 1.5, p2[1], 0.0)
+    p4 = (p3[0] + 1.0, p3[1], 0.0)
+    plan = _plan([seg(p0, p1), seg(p1, p1t), seg(p1t, p2), seg(p2, p2t), seg(p2t, p3, "fast"), seg(p3, p4, "slow")], p0)
+    starts = line_starts(plan, 1.0)
+    assert [s.kind for s in starts] == ["steady", "corner", "zigzag", "switch"]
+    assert starts[1].turn == pytest.approx(d) and starts[2].turn == pytest.approx(-d) and starts[3].turn == 0.0
+    assert [s.kind for s in line_starts(plan, 0.4)] == ["steady", "corner", "corner", "switch"]
+    # the same way twice: an arc; a plan that starts by turning starts from rest, and chains nothing
+    arc = _plan([seg(p0, p1), seg(p1, p1t), seg(p1t, p2), seg(p2, (p2[0], p2[1], 2 * d)),
+                 seg((p2[0], p2[1], 2 * d), (p2[0] + math.cos(2 * d), p2[1] + math.sin(2 * d), 2 * d))], p0)
+    assert [s.kind for s in line_starts(arc, 1.0)] == ["steady", "corner", "arc"]
+    turned = (0.0, 0.0, -d)
+    from_rest = _plan([seg(turned, p0), seg(p0, (0.3, 0.0, 0.0)), seg((0.3, 0.0, 0.0), (0.3, 0.0, d)),
+                       seg((0.3, 0.0, d), (0.3 + math.cos(d), math.sin(d), d))], turned)
+    assert [s.kind for s in line_starts(from_rest, 1.0)] == ["start", "corner"]
+
+
+def test_one_sided_room_promises_more_than_the_search_priced(model):
+    """Along the wall: 10 cm of room above, open below. The search prices the nearest collision on
+    both sides; the promise knows the other side is open."""
+    m = wall_map()
+    planner = Planner(m, RDK_FOOTPRINT, model)
+    plan = planner.plan((0.5, 0.85, 0.0), (2.7, 0.85, 0.0), 0.0)
+    assert plan.found
+    walked = [s for s in plan.segments if s.length > 0]
+    near = [s for s in walked if s.end[0] > 1.6]
+    assert near and all(s.clearance_left < 0.15 and s.clearance_right >= 0.59 for s in near)
+    assert plan.p_success > plan.p_search + 0.05
+    pieces = promise_pieces(plan, planner.cspace, model)
+    assert math.prod(q.p for q in pieces) == pytest.approx(plan.p_success)
+
+
+def test_the_paper_model_promises_what_it_searched(model):
+    planner = Planner(wall_map(), RDK_FOOTPRINT, model.paper())
+    plan = planner.plan((0.5, 0.85, 0.0), (2.7, 0.85, 0.0), 0.0)
+    assert plan.p_success == plan.p_search and all(math.isnan(s.clearance_left) for s in plan.segments)
+
+
+def test_an_obstacle_outside_a_corner_costs_more_than_inside(model):
+    """The same corner, the same room: the wall on the outside of the turn against on its inside."""
+    m_up = map_from_boxes(3.0, 2.0, 0.05, ("carpet",), [(1.3, 3.0, 1.3, 2.0)])  # 10 cm above the exit
+    m_down = map_from_boxes(3.0, 2.0, 0.05, ("carpet",), [(1.3, 3.0, 0.0, 0.7)])  # 10 cm below it
+    d = math.radians(45)
+
+    def corner_plan(y):
+        a = (0.6, y - 0.6, d)
+        c = (1.2, y, d)
+        ct = (1.2, y, 0.0)
+        return _plan([seg(a, c, "fast"), seg(c, ct), seg(ct, (2.6, y, 0.0))], a)
+
+    left_turn_up = corner_plan(1.0)  # arrives heading up-right, turns right: its outside is up
+    p_out = math.prod(q.p for q in promise_pieces(left_turn_up, configuration_space(m_up, RDK_FOOTPRINT), model))
+    p_in = math.prod(q.p for q in promise_pieces(left_turn_up, configuration_space(m_down, RDK_FOOTPRINT), model))
+    assert p_out < p_in
