@@ -101,6 +101,18 @@ def _footprint(value: str):
     return Footprint(length, width)
 
 
+def _mus(value: str) -> tuple[float, ...]:
+    """A comma-separated list of risk weights μ ≥ 0."""
+    parts = [v.strip() for v in value.split(",")]
+    if not value.strip() or any(not v for v in parts):
+        raise argparse.ArgumentTypeError(f"{value!r} must be comma-separated numbers ≥ 0, e.g. 0,1,10,100")
+    out = []
+    for v in parts:
+        x = _non_negative(v)
+        out.append(x)
+    return tuple(out)
+
+
 def _names(value: str) -> tuple[str, ...]:
     """A comma-separated list of names, none empty."""
     names = tuple(n.strip() for n in value.split(","))
@@ -349,30 +361,112 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 def _cmd_validate(args: argparse.Namespace) -> int:
     from .execution.validation import validate, validation_json
 
-    if args.runs < 1:
-        raise ValueError(f"--runs {args.runs} must be a positive number of executions per plan")
-    v = validate(args.runs, fresh=args.fresh, seed=args.seed, jobs=args.jobs)
+    if args.generated is not None or args.map is not None:
+        return _validate_maps(args)
+    for option in ("start", "goal", "mu", "success"):
+        if getattr(args, option) is not None:
+            raise ValueError(f"--{option} is for --map FILE (validate on your own map); without --map, "
+                             "validate checks Examples 1 and 3")
+    runs = 200 if args.runs is None else args.runs
+    v = validate(runs, fresh=args.fresh, seed=0 if args.seed is None else args.seed, jobs=args.jobs, model=args.model)
     if args.json:
         print(json.dumps(validation_json(v), indent=2))
         return 0
-    print(f"Predicted against executed, {v.plans[0].runs} executions per plan; corners charged at "
-          f"{v.turn_rate:.3f} rad/s beyond θ_max")
-    print(f"{'example':<10} {'plan':>6} {'μ':>8} {'P planned':>9} {'executed':>8} {'95 % interval':>15} "
-          f"{'t planned':>9} {'executed':>8} {'length':>7} {'rough':>6}")
-    for c in v.plans:
-        lo, hi = c.p_executed_ci
-        flag = "  optimistic" if c.optimistic else ""
-        print(f"{c.example:<10} {c.label:>6} {c.mu:>8.3g} {c.p_predicted:>9.3f} {c.p_executed:>8.3f} "
-              f"{f'[{lo:.3f}, {hi:.3f}]':>15} {c.time_planned_s:>9.2f} {c.time_executed_s:>8.2f} "
-              f"{c.length_m:>7.2f} {c.rough_length_m:>6.2f}{flag}")
-    s = v.summary()
-    print(f"mean |ΔP| {s['mean_abs_dp']:.3f} (target ≤ {s['targets']['mean_abs_dp']}), largest "
-          f"{s['max_abs_dp']:.3f} (≤ {s['targets']['max_abs_dp']}); largest time error "
-          f"{100 * s['max_time_error']:.1f} % (≤ {100 * s['targets']['time_rel']:.0f} %); optimistic plans: "
-          f"{', '.join(s['optimistic']) or 'none'}")
+    print(f"Predicted against executed, {v.plans[0].runs} executions per plan ({args.model} model); corners "
+          f"charged at {v.turn_rate:.3f} rad/s beyond θ_max")
+    _print_plans(v.plans)
+    _print_summary(v.summary())
+    if v.turn_rate_plans:
+        print("\nThe turn-rate study (Example 1's plans with faster turn-in-place gaits, 100 runs each):")
+        print(f"{'rate':>9} {'plan':>6} {'μ':>8} {'P planned':>9} {'executed':>8} {'95 % interval':>15}  verdict")
+        for r in v.turn_rate_plans:
+            lo, hi = r["p_executed_ci"]
+            print(f"{r['rate']:>5g} r/s {r['plan']:>6} {r['mu']:>8.3g} {r['p_predicted']:>9.3f} {r['p_executed']:>8.3f} "
+                  f"{f'[{lo:.3f}, {hi:.3f}]':>15}  {r['verdict']}")
     if args.pieces:
         _print_pieces(v)
     return 0
+
+
+def _validate_maps(args: argparse.Namespace) -> int:
+    """``validate --generated N`` or ``validate --map FILE --start … --goal …``."""
+    from .execution.generalisation import (GENERATED_MUS, TEST_SEEDS, generated_example, map_example,
+                                           validate_maps)
+    from .execution.validation import validation_json
+
+    if args.generated is not None and args.map is not None:
+        raise ValueError("give --generated N or --map FILE, not both")
+    runs = 100 if args.runs is None else args.runs
+    if args.generated is not None:
+        for option in ("start", "goal", "success"):
+            if getattr(args, option) is not None:
+                raise ValueError(f"--{option} is for --map FILE; generated maps bring their own")
+        first = TEST_SEEDS[0] if args.seed is None else args.seed
+        seeds = list(range(first, first + args.generated))
+        examples = [generated_example(s) for s in seeds]
+        mus = GENERATED_MUS if args.mu is None else args.mu
+    else:
+        from .planning.maps import load_map, resolve_map
+        from .planning.planner import parse_pose
+
+        if args.start is None or args.goal is None:
+            raise ValueError("--map FILE needs --start x,y,θ and --goal x,y,θ (metres, metres, degrees)")
+        m = load_map(resolve_map(args.map))
+        success = args.success
+        if success is not None and not Path(success).is_file():
+            raise ValueError(f"--success {success}: no such file (a success table, data/SUCCESS.md schema)")
+        examples = [map_example(m, parse_pose(args.start, "start"), parse_pose(args.goal, "goal"),
+                                name=Path(args.map).stem, success_table=str(Path(success).resolve()) if success
+                                else "success.csv", localisation_sigma=0.0)]
+        seeds = [None]
+        mus = (0.0, 1.0, 10.0, 100.0) if args.mu is None else args.mu
+    v = validate_maps(examples, runs=runs, mus=mus, model=args.model, jobs=args.jobs, fresh=args.fresh,
+                      seeds=seeds, pieces=args.pieces or args.json)
+    if args.json:
+        print(json.dumps(validation_json(v), indent=2))
+        return 0
+    print(f"Predicted against executed, {runs} executions per plan ({args.model} model), "
+          f"{len(v.maps)} map{'s' if len(v.maps) != 1 else ''}")
+    _print_plans(v.plans, by_map=True)
+    print(f"\n{'map':<16} {'seed':>5} {'plans':>5} {'mean |ΔP|':>9} {'largest':>8} {'Spearman':>8}")
+    for m in v.maps:
+        rho = f"{m.spearman:.2f}" if math.isfinite(m.spearman) else "—"
+        print(f"{m.name:<16} {m.seed if m.seed is not None else '—':>5} {len(m.plans):>5} {m.mean_abs_dp:>9.3f} "
+              f"{m.max_abs_dp:>8.3f} {rho:>8}")
+    s = v.summary()
+    _print_summary(s)
+    rho = s["spearman_min"]
+    print(f"Spearman on maps with ≥ 3 plans: lowest {rho:.2f}, mean {s['spearman_mean']:.2f} (target ≥ "
+          f"{s['targets']['spearman']}); safer plans executing significantly worse than faster ones: "
+          f"{s['safety_violations']}" if math.isfinite(rho) else "no map has three plans or more")
+    if args.pieces:
+        _print_pieces(v)
+    return 0
+
+
+def _print_plans(plans, by_map: bool = False) -> None:
+    first = "map" if by_map else "example"
+    print(f"{first:<16} {'plan':>6} {'risk':>6} {'μ':>8} {'P planned':>9} {'executed':>8} {'95 % interval':>15} "
+          f"{'t planned':>9} {'executed':>8} {'length':>7} {'rough':>6}")
+    for c in plans:
+        lo, hi = c.p_executed_ci
+        flag = "  optimistic" if c.optimistic else "  pessimistic" if c.pessimistic else ""
+        print(f"{c.example:<16} {c.label:>6} {c.risk or '':>6} {c.mu:>8.3g} {c.p_predicted:>9.3f} {c.p_executed:>8.3f} "
+              f"{f'[{lo:.3f}, {hi:.3f}]':>15} {c.time_planned_s:>9.2f} {c.time_executed_s:>8.2f} "
+              f"{c.length_m:>7.2f} {c.rough_length_m:>6.2f}{flag}")
+
+
+def _print_summary(s: dict) -> None:
+    t = s["targets"]
+    print(f"mean |ΔP| {s['mean_abs_dp']:.3f} (target ≤ {t['mean_abs_dp']}), largest {s['max_abs_dp']:.3f} "
+          f"(≤ {t['max_abs_dp']}); mean log error {s['mean_log_error']:.2f} decades, largest "
+          f"{s['max_log_error']:.2f}; largest time error {100 * s['max_time_error']:.1f} % "
+          f"(≤ {100 * t['time_rel']:.0f} %); optimistic plans: {', '.join(s['optimistic']) or 'none'}; "
+          f"pessimistic: {len(s['pessimistic'])}")
+    q = s["pieces"]
+    if q["at_risk"]:
+        print(f"pieces at risk: {q['at_risk']}, mean |ΔP| {q['mean_abs_dp']:.3f}, largest {q['max_abs_dp']:.3f}, "
+              f"optimistic {q['optimistic']}, pessimistic {q['pessimistic']}")
 
 
 def _print_pieces(v) -> None:
@@ -535,11 +629,29 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--jobs", type=_count, default=1, help="worker processes (the data do not depend on it)")
     p.set_defaults(func=_cmd_regenerate)
 
-    p = sub.add_parser("validate", help="predicted against executed success and time for Examples 1 and 3")
-    p.add_argument("--runs", type=_count, default=200, help="executions per plan (default 200)")
+    p = sub.add_parser("validate", help="predicted against executed success and time: Examples 1 and 3, "
+                                        "generated maps (--generated N) or your own (--map FILE)")
+    p.add_argument("--runs", type=_count, default=None,
+                   help="executions per plan (default 200 for the examples, 100 on other maps)")
     p.add_argument("--fresh", action="store_true",
                    help="execute every plan again (nothing is written into data/)")
-    p.add_argument("--seed", type=_seed, default=0, help="base seed (default 0)")
+    p.add_argument("--seed", type=_seed, default=None,
+                   help="the examples: base seed of the executions (default 0); with --generated: the first "
+                        "map's seed (default 2000, the test set)")
+    p.add_argument("--model", choices=("measured", "paper"), default="measured",
+                   help="measured: every section priced as the trials measured it (default); paper: the paper's "
+                        "model, every section from steady state and turns without risk")
+    p.add_argument("--generated", type=_count, default=None, metavar="N",
+                   help="validate on N generated maps (seeds --seed, --seed + 1, …), Example 3's set-up")
+    p.add_argument("--map", default=None, metavar="FILE", help="validate on your own map (with --start, --goal)")
+    p.add_argument("--start", default=None, help="with --map: start pose x,y,θ (metres, metres, degrees)")
+    p.add_argument("--goal", default=None, help="with --map: goal pose x,y,θ (metres, metres, degrees)")
+    p.add_argument("--mu", type=_mus, default=None,
+                   help="with --map or --generated: the μ of the sweep, comma-separated (default 0,1,10,100 on "
+                        "your map, 0,0.3,1,3,10,30,100,300 on generated ones)")
+    p.add_argument("--success", default=None,
+                   help="with --map: success table (default the shipped data/success.csv; executions steer by "
+                        "ground truth)")
     p.add_argument("--jobs", type=_count, default=None, help="worker processes (default: all cores)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--pieces", action="store_true",

@@ -5,7 +5,8 @@ Read in this order:
 - :mod:`~rdkbook.execution.execute` — one execution of a plan, and Monte Carlo over many;
 - :mod:`~rdkbook.execution.results` — the examples' distinct plans and their cached execution studies;
 - :mod:`~rdkbook.execution.validation` — every promise held to its executions, plan by plan and piece by piece;
-- :mod:`~rdkbook.execution.sensitivity` — how the plans and their calibration depend on the turn rate.
+- :mod:`~rdkbook.execution.sensitivity` — how the plans and their calibration depend on the turn rate;
+- :mod:`~rdkbook.execution.generalisation` — the same promises on maps nobody tuned for (generated or your own).
 - :mod:`~rdkbook.execution.fingerprint` — how plans execute, as a hash: the key of the execution studies.
 
 The names below are the wing's public face (``from rdkbook.execution import …``); each is loaded from its
@@ -18,15 +19,22 @@ _PUBLIC = {
     "execute": ("Execution", "execute_segments", "execute_plan", "monte_carlo"),
     "results": (
         "ExamplePlans", "example_plans", "risk_levels", "execution_study", "study_summary",
-        "DATA_DIR", "EXECUTION_COLUMNS", "study_key", "simulator_fingerprint", "study_stream", "study_run"
+        "DATA_DIR", "EXECUTION_COLUMNS", "study_key", "simulator_fingerprint", "study_stream",
+        "study_run"
     ),
     "validation": (
         "PlanCheck", "PieceCheck", "Piece", "PIECE_KINDS", "AT_RISK_P", "plan_pieces",
-        "failed_piece", "piece_checks", "sideways_clearance", "clearance_along", "Validation",
-        "validate", "validation_json", "rough_length", "TARGETS"
+        "failed_piece", "piece_checks", "sideways_clearance", "clearance_along", "plan_checks",
+        "summarise_checks", "Validation", "validate", "turn_rate_verdicts", "validation_json",
+        "rough_length", "TARGETS"
     ),
     "sensitivity": ("TURN_GAITS", "turn_rate_study", "SENSITIVITY_PATH"),
     "fingerprint": ("executor_fingerprint",),
+    "generalisation": (
+        "DEVELOPMENT_SEEDS", "TEST_SEEDS", "GENERATED_MUS", "MAX_PLANS", "GENERATED_STUDY_PATH",
+        "generated_example", "map_example", "chosen_plans", "MapCheck", "MapValidation",
+        "validate_maps", "spearman", "safety_order_violations"
+    ),
 }
 
 __all__, __getattr__, __dir__ = public_face(__name__, _PUBLIC)

@@ -109,10 +109,15 @@ def simulator_fingerprint(controllers=None) -> str:
     return executor_fingerprint(controllers)
 
 
-def study_stream(example: str, plan: int) -> str:
-    """The random stream of plan ``plan`` (1-based) of an example's execution study: no two plans
-    and no two studies share noise (:mod:`rdkbook.seeding`)."""
-    return f"{example} study, plan {plan}"
+def study_stream(example: str, plan: Plan) -> str:
+    """The random stream of ``plan``'s executions on the map of ``example``: the map's name and the
+    lines the robot follows, so that no two plans and no two maps share noise (:mod:`rdkbook.seeding`),
+    and the same plan is executed with the same noise whichever model or sweep found it."""
+    from ..planning.lines import plan_segments
+
+    lines = repr([(tuple(round(v, 6) for v in s.start), tuple(round(v, 6) for v in s.end), s.controller)
+                  for s in plan_segments(plan)])
+    return f"{example}, plan {hashlib.sha256(lines.encode()).hexdigest()[:12]}"
 
 
 def study_key(plan: Plan, world, *, runs: int, seed: int, localisation_sigma: float, controllers=None,
@@ -137,7 +142,7 @@ def study_run(plans: ExamplePlans, index: int, run: int, *, seed: int = 0, keep_
     from .execute import execute_plan
 
     ex = plans.example
-    return execute_plan(plans.plans[index], ex.world, seed=seed, run=run, stream=study_stream(ex.name, index + 1),
+    return execute_plan(plans.plans[index], ex.world, seed=seed, run=run, stream=study_stream(ex.name, plans.plans[index]),
                         localisation_sigma=ex.localisation_sigma, keep_trajectory=keep_trajectory)
 
 
@@ -154,6 +159,7 @@ def execution_study(
     write: bool = False,
     path: str | Path | None = None,
     controllers=None,
+    stream_of=None,
 ) -> pd.DataFrame:
     """Execute the chosen plans ``runs`` times each on the example's world, with the example's
     localisation error (:attr:`rdkbook.planning.examples.Example.localisation_sigma`), reusing a cached
@@ -179,6 +185,9 @@ def execution_study(
         Another cache file.
     controllers : dict, optional
         Controllers by name for the execution (default :data:`rdkbook.robot.controller.CONTROLLERS`).
+    stream_of : callable, optional
+        ``stream_of(i)``: the random stream of plan ``i`` (default :func:`study_stream` of the
+        example and the plan).
 
     Returns
     -------
@@ -188,7 +197,7 @@ def execution_study(
     ex = plans.example
     indices = list(range(len(plans.plans))) if indices is None else list(indices)
     path = Path(path) if path is not None else DATA_DIR / f"executions_{ex.name}.csv"
-    streams = {i: study_stream(ex.name, i + 1) for i in indices}
+    streams = {i: (stream_of(i) if stream_of is not None else study_stream(ex.name, plans.plans[i])) for i in indices}
     keys = {i: study_key(plans.plans[i], ex.world, runs=runs, seed=seed, localisation_sigma=ex.localisation_sigma,
                          controllers=controllers, stream=streams[i]) for i in indices}
     cached = None

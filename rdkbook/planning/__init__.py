@@ -48,12 +48,18 @@ _PUBLIC = {
     "lines": ("plan_lines", "plan_segments"),
     "generated": ("GeneratedMap", "LAYOUTS", "generate"),
     "examples": (
-        "Example", "example_1", "example_2", "example_3", "EXAMPLES", "MU_SWEEP", "sweep",
-        "distinct_plans", "motion", "walking_time", "turning_time", "crossing", "slow_length"
+        "Example", "MODELS", "as_model", "example_1", "example_2", "example_3", "EXAMPLES",
+        "MU_SWEEP", "sweep", "distinct_plans", "motion", "walking_time", "turning_time", "crossing",
+        "slow_length"
     ),
     "lazy": ("LazyLattice", "CostTable", "build_lazy_lattice"),
     "fastsearch": ("SearchSpace", "arastar_lazy"),
     "fingerprint": ("planner_fingerprint", "CANONICAL_MUS"),
+    "promise": (
+        "SIDE_REACH", "SIDE_STEP", "HAZARD_STEP", "TURNED", "sideways_room", "replay_turn",
+        "window_survival", "Piece", "LineStart", "line_starts", "promise_pieces", "promised_turns",
+        "promised_segments"
+    ),
 }
 
 __all__, __getattr__, __dir__ = public_face(__name__, _PUBLIC)

@@ -28,8 +28,22 @@ from .lattice import HEADING_ANGLES, POINT, RDK_FOOTPRINT, TURN_CONTROLLER, Foot
 from .maps import Map, map_from_boxes
 from .planner import Plan, Planner
 
-__all__ = ["Example", "example_1", "example_2", "example_3", "EXAMPLES", "MU_SWEEP", "sweep", "distinct_plans",
+__all__ = ["Example", "MODELS", "as_model", "example_1", "example_2", "example_3", "EXAMPLES", "MU_SWEEP", "sweep",
+           "distinct_plans",
            "motion", "walking_time", "turning_time", "crossing", "slow_length"]
+
+#: The models a planner can promise with: ``"measured"`` prices every section as the trials measured it
+#: (after a corner, the turn in place, after a change of controller); ``"paper"`` is the paper's model
+#: (§IV-B): every section from steady state, turns without risk, eq. 7.
+MODELS: tuple[str, ...] = ("measured", "paper")
+
+
+def as_model(model: SuccessModel, kind: str) -> SuccessModel:
+    """``model`` as ``kind`` of :data:`MODELS` reads it: ``"paper"`` keeps only its steady tables."""
+    if kind not in MODELS:
+        raise ValueError(f"model {kind!r} must be one of {', '.join(MODELS)}")
+    return model.paper() if kind == "paper" else model
+
 
 #: The μ values of the sweeps (0, then log-spaced up to 300).
 MU_SWEEP: tuple[float, ...] = (0.0,) + tuple(float(round(v, 4)) for v in np.geomspace(0.1, 300.0, 60))
@@ -74,16 +88,25 @@ class Example:
     localisation_sigma: float = 0.0
     success_table: str = "success.csv"
 
-    def model(self) -> SuccessModel:
-        """The example's measured success model (:attr:`success_table`)."""
+    def model(self, kind: str = "measured") -> SuccessModel:
+        """The example's success model (:attr:`success_table`, a file of ``data/`` or a path), as
+        ``kind`` of :data:`MODELS` reads it."""
+        from pathlib import Path
+
         from ..risk.success import DEFAULT_SUCCESS_PATH
 
-        return load_success_model(DEFAULT_SUCCESS_PATH.parent / self.success_table)
+        path = Path(self.success_table)
+        model = load_success_model(path if path.is_absolute() or path.exists() else
+                                   DEFAULT_SUCCESS_PATH.parent / self.success_table)
+        return as_model(model, kind)
 
-    def planner(self, model: SuccessModel | None = None, params: LatticeParams | None = None) -> Planner:
-        """A :class:`~rdkbook.planning.planner.Planner` for this example (its measured success model by default)."""
-        return Planner(self.map, self.footprint, model if model is not None else self.model(),
-                       self.params if params is None else params)
+    def planner(self, model: SuccessModel | str | None = None, params: LatticeParams | None = None) -> Planner:
+        """A :class:`~rdkbook.planning.planner.Planner` for this example: with ``model`` (a
+        :class:`~rdkbook.risk.success.SuccessModel`, or a kind of :data:`MODELS` of the example's own
+        table; default ``"measured"``)."""
+        if model is None or isinstance(model, str):
+            model = self.model(model or "measured")
+        return Planner(self.map, self.footprint, model, self.params if params is None else params)
 
 
 def example_1() -> Example:

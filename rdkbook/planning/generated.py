@@ -15,8 +15,9 @@ import numpy as np
 from scipy import ndimage
 
 from ..seeding import generator
-from .lattice import HEADING_ANGLES, RDK_FOOTPRINT, configuration_space, nearest_heading
+from .lattice import HEADING_ANGLES, RDK_FOOTPRINT, LatticeParams, configuration_space, nearest_heading
 from .maps import Map, map_from_boxes
+from .planner import Planner, synthetic_model
 
 __all__ = ["GeneratedMap", "LAYOUTS", "generate"]
 
@@ -155,9 +156,10 @@ def generate(seed: int, *, layout: str | None = None, width: float | None = None
     Walls with gaps 0.5–1.2 m wide, rocky patches in and beside the gaps, convex obstacles to skim,
     open rooms crossed by a rocky band, corridors whose gaps make corners, and zig-zags of baffles
     (:data:`LAYOUTS`), on carpet, 4–6 m wide and 3–5 m high at 5 cm.  The start lies on the left and
-    the goal on the right, at 0° or ±45°.  Every draw comes from the ``generated map`` stream of
+    the goal on the right, each at 0° or ±45°, facing roughly the other (or one corner off it).  Every draw comes from the ``generated map`` stream of
     ``seed`` (:mod:`rdkbook.seeding`): the same seed, the same map.  A draw in which ``footprint``
-    (default the RDK's) cannot reach the goal is drawn again (from the next attempt's stream).
+    (default the RDK's) cannot reach the goal on the default lattice is drawn again (from the next
+    attempt's stream).
 
     Parameters
     ----------
@@ -182,11 +184,15 @@ def generate(seed: int, *, layout: str | None = None, width: float | None = None
         w = float(width) if width is not None else float(np.round(rng.uniform(4.0, 6.0) / 0.5) * 0.5)
         h = float(height) if height is not None else float(np.round(rng.uniform(3.0, 5.0) / 0.5) * 0.5)
         obstacles, patches, features = _layout(rng, kind, w, h)
-        angles = [0.0, math.pi / 4, -math.pi / 4]
-        start = (0.5, float(np.round(rng.uniform(0.6, h - 0.6) / 0.05) * 0.05 + 0.025), angles[int(rng.integers(3))])
-        goal = (w - 0.5, float(np.round(rng.uniform(0.6, h - 0.6) / 0.05) * 0.05 + 0.025), angles[int(rng.integers(3))])
-        start = (start[0] + 0.025, start[1], float(HEADING_ANGLES[nearest_heading(start[2])]))
-        goal = (goal[0] - 0.025, goal[1], float(HEADING_ANGLES[nearest_heading(goal[2])]))
+        y0 = float(np.round(rng.uniform(0.6, h - 0.6) / 0.05) * 0.05 + 0.025)
+        y1 = float(np.round(rng.uniform(0.6, h - 0.6) / 0.05) * 0.05 + 0.025)
+        # facing roughly the other end (0° or ±45°, as in the paper's examples), sometimes a corner off
+        ahead = math.atan2(y1 - y0, w - 1.05)
+        def facing(spread: float) -> float:
+            angle = max(-math.pi / 4, min(math.pi / 4, round((ahead + spread) / (math.pi / 4)) * math.pi / 4))
+            return float(HEADING_ANGLES[nearest_heading(angle)])
+        start = (0.525, y0, facing(rng.choice([-1, 0, 0, 1]) * math.pi / 4))
+        goal = (w - 0.525, y1, facing(0.0))
         m = map_from_boxes(w, h, resolution, ("carpet", "rocky"), obstacles, patches,
                            name=f"generated {seed}")
         cspace = configuration_space(m, footprint)
@@ -196,6 +202,10 @@ def generate(seed: int, *, layout: str | None = None, width: float | None = None
             continue
         labels, _ = ndimage.label(cspace.fits, structure=np.ones((3, 3), dtype=bool))
         if labels[r0, c0] == 0 or labels[r0, c0] != labels[r1, c1]:
+            continue
+        # the lattice must reach it too (corners need their exits; a turn its sweep)
+        planner = Planner(m, footprint, synthetic_model(), LatticeParams())
+        if not planner.plan(start, goal, 0.0).found:
             continue
         return GeneratedMap(m, start, goal, int(seed), kind, tuple(features))
     raise ValueError(f"no reachable map for seed {seed} in 50 draws")  # pragma: no cover

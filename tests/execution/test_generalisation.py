@@ -1,0 +1,87 @@
+"""Validation on maps nobody tuned for (rdkbook.execution.generalisation, issue 22)."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+
+import pytest
+
+from rdkbook.execution.generalisation import (DEVELOPMENT_SEEDS, TEST_SEEDS, MapCheck, chosen_plans,
+                                              safety_order_violations, spearman, generated_example)
+from rdkbook.execution.results import study_stream
+from rdkbook.execution.validation import PlanCheck
+
+
+def check(label, p, k, n=100, example="m"):
+    from rdkbook.risk.success import clopper_pearson
+
+    lo, hi = clopper_pearson(k, n)
+    return PlanCheck(example, label, 0.0, n, p, k / n, (float(lo), float(hi)), 10.0, 10.0, 1.0, 0.0)
+
+
+def test_the_test_set_is_written_down_and_apart_from_the_development_set():
+    assert len(TEST_SEEDS) >= 20 and not set(TEST_SEEDS) & set(DEVELOPMENT_SEEDS)
+
+
+def test_chosen_plans_keep_the_fastest_and_the_safest():
+    assert chosen_plans(3) == [0, 1, 2]
+    picked = chosen_plans(9, 5)
+    assert picked[0] == 0 and picked[-1] == 8 and len(picked) == 5 and picked == sorted(set(picked))
+
+
+def test_spearman_is_rank_correlation():
+    assert spearman([0.1, 0.5, 0.9], [0.2, 0.6, 0.95]) == pytest.approx(1.0)
+    assert spearman([0.1, 0.5, 0.9], [0.9, 0.6, 0.2]) == pytest.approx(-1.0)
+    assert math.isnan(spearman([0.1, 0.5], [0.2, 0.3]))
+
+
+def test_a_safer_plan_that_executes_significantly_worse_is_flagged():
+    faster, safer = check("(1)", 0.5, 80), check("(2)", 0.9, 50)
+    assert safety_order_violations([faster, safer]) == [("(1)", "(2)")]
+    assert safety_order_violations([faster, check("(2)", 0.9, 77)]) == []  # not significant
+
+
+def test_a_map_check_reports_the_contract_keys():
+    m = MapCheck("generated_7", 7, (check("(1)", 0.2, 30), check("(2)", 0.6, 55), check("(3)", 0.9, 88)))
+    d = m.to_dict()
+    assert set(d) >= {"name", "seed", "plans", "mean_abs_dp", "max_abs_dp", "spearman"}
+    assert d["plans"] == 3 and d["mean_abs_dp"] == pytest.approx((0.1 + 0.05 + 0.02) / 3)
+    assert d["max_abs_dp"] == pytest.approx(0.1) and d["spearman"] == pytest.approx(1.0)
+
+
+def test_the_same_plan_has_the_same_stream_whoever_found_it():
+    ex = generated_example(DEVELOPMENT_SEEDS[0])
+    a = ex.planner().plan(ex.start, ex.goal, 0.0)
+    b = ex.planner(model="paper").plan(ex.start, ex.goal, 0.0)
+    assert study_stream(ex.name, a) == study_stream(ex.name, a)
+    if [(s.start, s.end) for s in a.segments] == [(s.start, s.end) for s in b.segments]:
+        assert study_stream(ex.name, a) == study_stream(ex.name, b)
+
+
+def test_validate_generated_json_contract(tmp_path):
+    out = subprocess.run([sys.executable, "-m", "rdkbook", "validate", "--generated", "1", "--seed",
+                          str(DEVELOPMENT_SEEDS[0]), "--runs", "3", "--jobs", "1", "--mu", "0,100", "--json"],
+                         capture_output=True, text=True, cwd=tmp_path, timeout=600)
+    assert out.returncode == 0, out.stderr
+    data = json.loads(out.stdout)
+    assert set(data) >= {"plans", "maps", "summary"}
+    assert data["plans"] and all(p["map"] == f"generated_{DEVELOPMENT_SEEDS[0]}" for p in data["plans"])
+    assert {"name", "seed", "plans", "mean_abs_dp", "max_abs_dp", "spearman"} <= set(data["maps"][0])
+    assert data["maps"][0]["seed"] == DEVELOPMENT_SEEDS[0]
+    assert {"mean_abs_dp", "max_abs_dp", "optimistic", "spearman_min", "model"} <= set(data["summary"])
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--map", "x.map"], "--map FILE needs --start"),
+    (["--generated", "1", "--map", "x.map"], "not both"),
+    (["--start", "0,0,0"], "--start is for --map"),
+    (["--generated", "0"], "must be an integer ≥ 1"),
+    (["--generated", "1", "--mu", "1,-2"], "≥ 0"),
+])
+def test_bad_validate_options_are_one_line(args, message):
+    out = subprocess.run([sys.executable, "-m", "rdkbook", "validate", *args], capture_output=True, text=True,
+                         timeout=120)
+    assert out.returncode == 2 and message in out.stderr and len(out.stderr.strip().splitlines()) == 1, out.stderr
