@@ -1,6 +1,7 @@
 """tools/mutate.py, the mutation-testing script: its bookkeeping (not a mutation run: that takes minutes)."""
 
 import importlib.util
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -52,3 +53,27 @@ def test_command_line_lists_and_rejects_bad_options_in_one_line():
     for bad in (["--only", "no-such-mutation"], ["--jobs", "0"], ["--frobnicate"]):
         out = run(*bad)
         assert out.returncode == 2 and out.stdout == "" and len(out.stderr.strip().splitlines()) == 1, bad
+
+
+def _tree_with_a_link(root: Path) -> None:
+    (root / "notebooks").mkdir(parents=True)
+    (root / "notebooks" / "01.ipynb").write_text("{}")
+    (root / "docs").mkdir()
+    (root / "docs" / "notebooks").symlink_to(Path("..") / "notebooks")
+
+
+@pytest.mark.parametrize("git", [True, False], ids=["git-checkout", "plain-folder"])
+def test_the_scratch_copy_keeps_symbolic_links_pointing_into_the_copy(mutate, tmp_path, git):
+    root = tmp_path / "repo"
+    _tree_with_a_link(root)
+    if git:
+        subprocess.run(["git", "init", "-q", str(root)], check=True)
+        subprocess.run(["git", "-C", str(root), "add", "."], check=True)
+    assert (mutate._repo_files(root) is None) is not git
+    scratch = mutate.make_scratch(root)
+    try:
+        link = scratch / "docs" / "notebooks"
+        assert link.is_symlink() and link.resolve() == (scratch / "notebooks").resolve()
+        assert (link / "01.ipynb").read_text() == "{}"
+    finally:
+        shutil.rmtree(scratch)

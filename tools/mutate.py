@@ -237,25 +237,29 @@ class Result:
 
 # ---------------------------------------------------------------------- the scratch copy
 def _repo_files(root: Path) -> list[Path] | None:
-    """Tracked and untracked-but-not-ignored files (git), or None when git cannot say."""
+    """Tracked and untracked-but-not-ignored files and symbolic links (git), or None when git cannot say."""
     try:
         out = subprocess.run(["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard"], cwd=root,
                              capture_output=True, check=True).stdout
     except (OSError, subprocess.CalledProcessError):
         return None
-    return [Path(p) for p in out.decode().split("\0") if p and (root / p).is_file()]
+    return [Path(p) for p in out.decode().split("\0") if p and ((root / p).is_file() or (root / p).is_symlink())]
 
 
 def make_scratch(root: Path = ROOT) -> Path:
-    """A fresh copy of the repository in a temporary directory."""
+    """A fresh copy of the repository in a temporary directory (symbolic links stay links, e.g.
+    ``docs/notebooks`` → ``../notebooks``, so that they point into the copy)."""
     scratch = Path(tempfile.mkdtemp(prefix="rdkbook-mutate-"))
     files = _repo_files(root)
     if files is None:
-        shutil.copytree(root, scratch, ignore=_IGNORE, dirs_exist_ok=True)
+        shutil.copytree(root, scratch, ignore=_IGNORE, dirs_exist_ok=True, symlinks=True)
     else:
         for rel in files:
             (scratch / rel).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(root / rel, scratch / rel)
+            if (root / rel).is_symlink():
+                os.symlink(os.readlink(root / rel), scratch / rel)
+            else:
+                shutil.copy2(root / rel, scratch / rel)
     return scratch
 
 
