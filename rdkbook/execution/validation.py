@@ -32,7 +32,7 @@ __all__ = ["PlanCheck", "PieceCheck", "Piece", "PIECE_KINDS", "AT_RISK_P", "plan
            "sideways_clearance",
            "clearance_along", "Validation", "validate", "validation_json", "rough_length", "TARGETS"]
 
-#: The issue's targets: optimism allowance over the interval's top, mean and largest |ΔP|, and the
+#: The issue's targets: optimism allowance over the interval's top, mean and largest ``|ΔP|``, and the
 #: largest relative time error.
 TARGETS = {"optimism": 0.03, "mean_abs_dp": 0.08, "max_abs_dp": 0.15, "time_rel": 0.15}
 

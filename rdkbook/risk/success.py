@@ -50,7 +50,7 @@ class SuccessModel:
     ----------
     length : float
         The characteristic length ``L`` [m] the probabilities refer to.
-    delta : array, shape (n,)
+    delta : (n,) array
         Strictly increasing grid of clearances ``δ > 0`` [m].
     p : dict[(str, str), array (n,)]
         ``P(S̃(L))`` at each ``δ`` for each ``(controller, terrain)``; non-decreasing in ``δ``,
@@ -211,12 +211,18 @@ class SuccessModel:
 class SegmentCosts:
     """Eq. 9 costs of many segments, each with its best controller.
 
-    Attributes (arrays of the segments' shape)
+    Every attribute is an array of the segments' shape.
+
+    Attributes
     ----------
-    cost : J = t − μ log P of the best controller (``inf`` where no controller can succeed)
-    controller : index into ``model.controllers`` of the best controller
-    time : t = l / v(κ*, ρ) [s]
-    log_p : log P(S̃_i) of the best controller
+    cost : numpy.ndarray
+        ``J = t − μ log P`` of the best controller (``inf`` where no controller can succeed).
+    controller : numpy.ndarray
+        Index into ``model.controllers`` of the best controller.
+    time : numpy.ndarray
+        ``t = l / v(κ*, ρ)`` [s].
+    log_p : numpy.ndarray
+        ``log P(S̃_i)`` of the best controller.
     """
 
     cost: np.ndarray
@@ -356,15 +362,24 @@ class Sections:
     turned on the line's start, inside the area the turn sweeps, which the planner checks
     separately) — and the largest ``e′`` over it (:func:`lateral_deviation`, ends included).
 
-    Attributes (arrays, one entry per section)
+    The arrays have one entry per section.
+
+    Attributes
     ----------
-    controller, terrain : object arrays of names
-    run, index : int arrays: the run and the section's number within it
-    start_error : deviation at the start of the section [m]
-    max_error : max ``e′`` over the section [m]
-    start : object array, ``"steady"``, ``"corner"`` or ``"turn"``
-    duration : time [s] from the section's start to its end
-    length : L [m]
+    controller, terrain : object array
+        Names.
+    run, index : int array
+        The run and the section's number within it.
+    start_error : numpy.ndarray
+        Deviation at the start of the section [m].
+    max_error : numpy.ndarray
+        Max ``e′`` over the section [m].
+    length : float
+        ``L`` [m], the length of every section.
+    start : object array
+        ``"steady"``, ``"corner"`` or ``"turn"``.
+    duration : numpy.ndarray
+        Time [s] from the section's start to its end.
     """
 
     controller: np.ndarray
@@ -388,9 +403,9 @@ def cut_sections(df, length: float = 1.0, footprint=None, max_heading_error: flo
         A trial table (:mod:`rdkbook.risk.trials`).
     length : float
         ``L`` [m].
-    footprint : Footprint or (length, width), optional
-        The robot whose corridor is scored (default the RDK's 0.50 × 0.40 m; ``(0, 0)`` for a
-        point robot, which gives the paper's ``|e|``).
+    footprint : Footprint or tuple of float, optional
+        The robot whose corridor is scored, or its ``(length, width)`` [m] (default the RDK's
+        0.50 × 0.40 m; ``(0, 0)`` for a point robot, which gives the paper's ``|e|``).
     max_heading_error : float
         ``θ_max`` [rad]: where a corner run's section starts.
 
