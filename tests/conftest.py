@@ -1,15 +1,27 @@
-"""Per-test time limits (pytest-timeout, ``timeout`` in pyproject.toml) that fit each kind of test.
+"""Per-test time limits that fit each kind of test, and the documentation site built once per session.
 
-Every test gets the global limit, except the real-browser tests: each one starts JupyterLab and
-Chromium and runs a whole notebook, and has its own, more informative deadlines for every stage
-(``tests/test_browser.py``: server 120 s, page 120 s, "Run All" 300 s, replan 120 s).  Their
-pytest-timeout limit sits above the sum of those, so that a stage that stalls fails with its own
-message rather than with a bare timeout.
+Every test gets the global limit (pytest-timeout, ``timeout`` in pyproject.toml), except the
+real-browser tests: each one starts JupyterLab and Chromium and runs a whole notebook, and has its
+own, more informative deadlines for every stage (``tests/test_browser.py``: server 120 s, page 120 s,
+"Run All" 300 s, replan 120 s).  Their pytest-timeout limit sits above the sum of those, so that a
+stage that stalls fails with its own message rather than with a bare timeout.
+
+``docs_site`` builds ``docs/`` the way CI does (``sphinx-build -W --keep-going -b html``) into a
+temporary folder, once for ``tests/test_docs.py`` and the browser test that opens its pages.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import hashlib
+import subprocess
+import sys
+import time
+from pathlib import Path
+
 import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
 
 #: pytest-timeout limit [s] of a real-browser test: above the sum of its own stage deadlines.
 BROWSER_TIMEOUT = 900
@@ -19,3 +31,36 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
     for item in items:
         if item.path.name == "test_browser.py" and item.get_closest_marker("timeout") is None:
             item.add_marker(pytest.mark.timeout(BROWSER_TIMEOUT))
+
+
+def _fingerprint(folder: Path) -> dict[str, str]:
+    """Every file under ``folder`` (links not followed; Python's byte-code caches left out) with its
+    bytes' hash."""
+    return {str(f.relative_to(folder)): hashlib.sha256(f.read_bytes()).hexdigest()
+            for f in sorted(folder.rglob("*")) if f.is_file() and "__pycache__" not in f.parts}
+
+
+@dataclasses.dataclass(frozen=True)
+class DocsBuild:
+    """One build of the documentation site."""
+
+    html: Path            # the site
+    returncode: int       # sphinx-build's exit status
+    output: str           # what it printed (with -q: its warnings and errors only)
+    seconds: float        # wall-clock time of the build
+    sources_before: dict  # docs/ and notebooks/, file by file, before the build ...
+    sources_after: dict   # ... and after it
+
+
+@pytest.fixture(scope="session")
+def docs_site(tmp_path_factory) -> DocsBuild:
+    """The site of ``docs/``, built with warnings as errors into a temporary folder (nothing is
+    written into the checkout; the notebooks are rendered as committed, never executed)."""
+    html = tmp_path_factory.mktemp("docs") / "html"
+    sources = {name: _fingerprint(ROOT / name) for name in ("docs", "notebooks")}
+    start = time.perf_counter()
+    proc = subprocess.run([sys.executable, "-m", "sphinx", "-q", "-W", "--keep-going", "-b", "html",
+                           str(ROOT / "docs"), str(html)], capture_output=True, text=True, timeout=280)
+    seconds = time.perf_counter() - start
+    after = {name: _fingerprint(ROOT / name) for name in ("docs", "notebooks")}
+    return DocsBuild(html, proc.returncode, proc.stdout + proc.stderr, seconds, sources, after)

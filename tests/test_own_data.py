@@ -1,5 +1,5 @@
-"""Bring your own robot, terrains and data (issue 10): the README's walkthrough end to end, and
-"rough" terrain taken from the data rather than from a list of names."""
+"""Bring your own robot, terrains and data (issue 10): the walkthrough of docs/own-data.md end to end,
+and "rough" terrain taken from the data rather than from a list of names."""
 
 from __future__ import annotations
 
@@ -30,12 +30,13 @@ def _data_fingerprint() -> dict:
 
 
 def _walkthrough() -> str:
-    readme = (ROOT / "README.md").read_text()
-    section = readme.split("## Bring your own robot's data", 1)[1].split("\n## ", 1)[0]
+    """The shell block of the page's walkthrough section, exactly as the reader sees it."""
+    page = (ROOT / "docs" / "own-data.md").read_text()
+    section = page.split("\n## The walkthrough\n", 1)[1].split("\n## ", 1)[0]
     return re.search(r"```bash\n(.*?)```", section, re.S).group(1)
 
 
-def test_readme_walkthrough_runs_end_to_end(tmp_path):
+def test_the_docs_walkthrough_runs_end_to_end(tmp_path):
     script = _walkthrough()
     assert "mkdir -p /tmp/my-robot && cd /tmp/my-robot" in script
     script = script.replace("/tmp/my-robot", str(tmp_path / "my-robot"))

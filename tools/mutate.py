@@ -219,6 +219,7 @@ MUTATIONS: tuple[Mutation, ...] = (
 #: catch a bug first.  Matched as prefixes of the test id.
 GOLDEN_TESTS: tuple[str, ...] = (
     "tests/course/test_reproduce_and_cli.py::test_readme_table_is_what_reproduce_prints",
+    "tests/course/test_reproduce_and_cli.py::test_docs_table_is_what_reproduce_prints",
     "tests/risk/test_success.py::test_shipped_success_table_is_the_one_the_trials_give",
 )
 

@@ -1,4 +1,4 @@
-"""`rdkbook reproduce`, the CLI contracts, and the README's reproduced numbers."""
+"""`rdkbook reproduce`, the CLI contracts, and the reproduced numbers the README and docs/ quote."""
 
 import json
 import re
@@ -38,10 +38,22 @@ def test_reproduce_rows_are_numbers_beside_the_paper(result):
 
 
 def test_readme_table_is_what_reproduce_prints(result):
-    """The README quotes the reproduced numbers: they must be the ones the code produces."""
+    """The README quotes the numbers the paper gives beside ours: the lines `rdkbook reproduce` prints
+    for every row with a paper value, under its header, in its order."""
     readme = (ROOT / "README.md").read_text()
+    lines = format_rows(result["rows"]).split("\n")
+    header, body = lines[:2], lines[2:]
+    headline = [line for row, line in zip(result["rows"], body, strict=True) if row["paper"] is not None]
+    assert len(headline) >= 10
+    assert "\n".join(header + headline) in readme, (
+        "README's headline numbers are stale: paste the header and the rows with a paper value of `rdkbook reproduce`")
+
+
+def test_docs_table_is_what_reproduce_prints(result):
+    """docs/reproduction.md quotes the whole table: it must be the one the code produces."""
+    page = (ROOT / "docs" / "reproduction.md").read_text()
     table = format_rows(result["rows"])
-    assert table in readme, "README's reproduced-numbers table is stale: paste `rdkbook reproduce` output"
+    assert table in page, "docs/reproduction.md's table is stale: paste `rdkbook reproduce` output"
 
 
 def test_gaits_json_contract(capsys):
