@@ -13,11 +13,16 @@ What a reader of the course does by hand, done by Playwright (sync API) in Debia
 Each server and the browser are shut down in fixture finalizers: the server over its REST API, then its
 process group and every process it started (kernels run in sessions of their own) are killed.
 
+The documentation site gets the same reader: ``tests/conftest.py``'s ``docs_site`` builds it, a static
+HTTP server on 127.0.0.1 serves it, and Chromium opens a notebook's page and checks that its figures
+load (every request to anywhere else is refused, so the page is checked as it stands without a network).
+
 Without Chromium or the playwright package the tests skip, except under CI=true, where they fail.
 """
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import hashlib
 import os
@@ -657,3 +662,76 @@ def test_example_1_mu_slider_replans(lab_server_for, lab_page, tmp_path):
     assert hashlib.sha256(NOTEBOOK_06_PATH.read_bytes()).hexdigest() == committed, (
         "the browser run changed notebooks/06-example-1.ipynb on disk"
     )
+
+
+# --------------------------------------------------------------------------------------------------
+# The documentation site, as a reader's browser shows it
+
+
+@contextlib.contextmanager
+def static_server(folder: Path):
+    """``python -m http.server`` on 127.0.0.1 serving ``folder``; yields its base URL."""
+    port = _free_port()
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "http.server", str(port), "--bind", "127.0.0.1", "--directory", str(folder)],
+        stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+    )  # fmt: skip
+    base = f"http://127.0.0.1:{port}"
+    try:
+        deadline = time.monotonic() + SERVER_START_TIMEOUT
+        while True:
+            if proc.poll() is not None:
+                raise RuntimeError(f"http.server exited with {proc.returncode}")
+            try:
+                with urllib.request.urlopen(base + "/index.html", timeout=5) as response:  # noqa: S310 - 127.0.0.1
+                    if response.status == 200:
+                        break
+            except (urllib.error.URLError, ConnectionError, TimeoutError):
+                pass
+            if time.monotonic() > deadline:
+                raise RuntimeError(f"http.server did not answer within {SERVER_START_TIMEOUT} s")
+            time.sleep(POLL)
+        yield base
+    finally:
+        proc.terminate()
+        try:
+            proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+
+
+DOCS_NOTEBOOK = "notebooks/06-example-1"
+
+#: What a figure looks like to the reader: every image of the notebook's outputs, loaded or not.
+FIGURES_JS = """() => Array.from(document.querySelectorAll('div.body .cell_output img'),
+    img => ({src: img.getAttribute('src'), complete: img.complete, width: img.naturalWidth}))"""
+
+
+def test_the_docs_site_shows_a_notebook_with_its_figures(browser_context, docs_site):
+    assert docs_site.returncode == 0, f"the documentation did not build:\n{docs_site.output[-3000:]}"
+    title = nbformat.read(REPO / f"{DOCS_NOTEBOOK}.ipynb", as_version=4).cells[0].source.splitlines()[0]
+    refused = []
+    with static_server(docs_site.html) as base:
+
+        def only_this_server(route):
+            if route.request.url.startswith(base + "/"):
+                route.continue_()
+            else:
+                refused.append(route.request.url)
+                route.abort()
+
+        page = browser_context.new_page()
+        try:
+            page.route("**/*", only_this_server)
+            response = page.goto(f"{base}/{DOCS_NOTEBOOK}.html", wait_until="load", timeout=PAGE_TIMEOUT * 1000)
+            assert response is not None and response.status == 200
+            heading = page.locator("div.body h1").first.inner_text()
+            figures = page.evaluate(FIGURES_JS)
+        finally:
+            page.close()
+    assert heading.rstrip("¶").strip() == title.lstrip("# ").strip()
+    assert len(figures) >= 2, f"{DOCS_NOTEBOOK}: {len(figures)} figures on the page"
+    broken = [f["src"] for f in figures if not (f["complete"] and f["width"] > 0)]
+    assert not broken, f"figures that did not load: {broken}"
+    assert all("mathjax" in url for url in refused), f"the page asks for more than MathJax elsewhere: {refused}"
