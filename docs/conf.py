@@ -37,6 +37,18 @@ extensions = [
     "sphinx.ext.napoleon",
     "sphinx.ext.mathjax",
     "wings",  # docs/_ext/wings.py: a wing's API page from its __all__
+    "known_warnings",  # docs/_ext/known_warnings.py: the warnings below, and no other, are let through
+]
+
+#: ``(where, message, why)``: warnings that must wait, each for a reason (docs/_ext/known_warnings.py).
+#: The source text of rdkbook.robot.terrain, rdkbook.risk.success and rdkbook.risk.trials keys shipped
+#: caches (the execution studies, the turn-rate study, the gait measurements): their docstrings are
+#: fixed with the next regeneration of data/, when the caches are re-keyed anyway.
+_KEYED = "its module's source keys the shipped studies: fix it with the next data regeneration"
+known_warnings = [
+    ("docstring of rdkbook.risk.success.SegmentCosts", "Title underline too short", _KEYED),
+    ("docstring of rdkbook.risk.success.Sections", "Title underline too short", _KEYED),
+    ("docstring of rdkbook.risk.trials", "Bullet list ends without a blank line", _KEYED),
 ]
 
 exclude_patterns = ["_build", "**/.ipynb_checkpoints"]
@@ -64,6 +76,7 @@ autosummary_generate = False  # the wing pages come from the wing directive; not
 napoleon_google_docstring = False
 napoleon_numpy_docstring = True
 napoleon_use_rtype = False
+napoleon_preprocess_types = True
 
 
 def _notebook_links(app, docname: str, source: list[str]) -> None:

@@ -14,7 +14,10 @@ import hashlib
 import html
 import importlib
 import inspect
+import json
 import re
+import subprocess
+import sys
 from pathlib import Path
 
 import nbformat
@@ -59,6 +62,14 @@ def _page(site, relative: str) -> str:
 def test_the_site_builds_with_warnings_as_errors(docs_site):
     assert docs_site.returncode == 0, f"sphinx-build -W failed:\n{docs_site.output[-5000:]}"
     assert "WARNING" not in docs_site.output and "ERROR" not in docs_site.output, docs_site.output[-5000:]
+
+
+def test_every_warning_let_through_is_still_met(docs_site):
+    # docs/conf.py's known_warnings: each must still occur, so that it is dropped once it is fixed
+    known = json.loads((docs_site.html / ".doctrees" / "known-warnings.json").read_text())
+    assert all(why for _where, _message, why in known["known"])
+    assert known["met"] == known["known"], f"not met any more, remove from known_warnings: " \
+        f"{[k for k in known['known'] if k not in known['met']]}"
 
 
 def test_building_the_site_writes_nothing_into_the_checkout(docs_site):
@@ -171,3 +182,31 @@ def test_the_api_reference_shows_nothing_of_the_machine_that_built_it(docs_site)
     for page in sorted((docs_site.html / "api").glob("*.html")):
         text = page.read_text()
         assert str(ROOT) not in text and " at 0x" not in text, page.name
+
+
+def _tiny_site(folder: Path, pages: dict[str, str]) -> subprocess.CompletedProcess:
+    """Build a site of ``pages`` with docs/_ext/known_warnings.py letting one warning of known.rst through."""
+    src = folder / "src"
+    src.mkdir(parents=True)
+    (src / "conf.py").write_text(f"import sys\nsys.path.insert(0, {str(ROOT / 'docs' / '_ext')!r})\n"
+                                 "extensions = ['known_warnings']\n"
+                                 "known_warnings = [('known.rst', 'Title underline too short', 'a test')]\n")
+    toctree = "".join(f"   {name}\n" for name in pages)
+    (src / "index.rst").write_text(f"Index\n=====\n\n.. toctree::\n\n{toctree}")
+    for name, text in pages.items():
+        (src / f"{name}.rst").write_text(text)
+    return subprocess.run([sys.executable, "-m", "sphinx", "-q", "-W", "--keep-going", "-b", "html", str(src),
+                           str(folder / "html")], capture_output=True, text=True, timeout=120)
+
+
+SHORT_UNDERLINE = "A page\n======\n\nA longer section\n----\n\nText.\n"  # docutils: "Title underline too short."
+
+
+def test_only_the_listed_warning_is_let_through(tmp_path):
+    proc = _tiny_site(tmp_path / "both", {"known": SHORT_UNDERLINE, "other": SHORT_UNDERLINE})
+    assert proc.returncode != 0                               # the other page's warning fails the build
+    assert "other.rst" in proc.stderr and "known.rst" not in proc.stderr
+    proc = _tiny_site(tmp_path / "known", {"known": SHORT_UNDERLINE})
+    assert proc.returncode == 0, proc.stderr
+    met = json.loads((tmp_path / "known" / "html" / ".doctrees" / "known-warnings.json").read_text())["met"]
+    assert met == [["known.rst", "Title underline too short", "a test"]]

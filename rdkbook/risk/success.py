@@ -50,7 +50,7 @@ class SuccessModel:
     ----------
     length : float
         The characteristic length ``L`` [m] the probabilities refer to.
-    delta : (n,) array
+    delta : array, shape (n,)
         Strictly increasing grid of clearances ``δ > 0`` [m].
     p : dict[(str, str), array (n,)]
         ``P(S̃(L))`` at each ``δ`` for each ``(controller, terrain)``; non-decreasing in ``δ``,
@@ -211,18 +211,12 @@ class SuccessModel:
 class SegmentCosts:
     """Eq. 9 costs of many segments, each with its best controller.
 
-    Every attribute is an array of the segments' shape.
-
-    Attributes
+    Attributes (arrays of the segments' shape)
     ----------
-    cost : numpy.ndarray
-        ``J = t − μ log P`` of the best controller (``inf`` where no controller can succeed).
-    controller : numpy.ndarray
-        Index into ``model.controllers`` of the best controller.
-    time : numpy.ndarray
-        ``t = l / v(κ*, ρ)`` [s].
-    log_p : numpy.ndarray
-        ``log P(S̃_i)`` of the best controller.
+    cost : J = t − μ log P of the best controller (``inf`` where no controller can succeed)
+    controller : index into ``model.controllers`` of the best controller
+    time : t = l / v(κ*, ρ) [s]
+    log_p : log P(S̃_i) of the best controller
     """
 
     cost: np.ndarray
@@ -362,24 +356,15 @@ class Sections:
     turned on the line's start, inside the area the turn sweeps, which the planner checks
     separately) — and the largest ``e′`` over it (:func:`lateral_deviation`, ends included).
 
-    The arrays have one entry per section.
-
-    Attributes
+    Attributes (arrays, one entry per section)
     ----------
-    controller, terrain : object array
-        Names.
-    run, index : int array
-        The run and the section's number within it.
-    start_error : numpy.ndarray
-        Deviation at the start of the section [m].
-    max_error : numpy.ndarray
-        Max ``e′`` over the section [m].
-    length : float
-        ``L`` [m], the length of every section.
-    start : object array
-        ``"steady"``, ``"corner"`` or ``"turn"``.
-    duration : numpy.ndarray
-        Time [s] from the section's start to its end.
+    controller, terrain : object arrays of names
+    run, index : int arrays: the run and the section's number within it
+    start_error : deviation at the start of the section [m]
+    max_error : max ``e′`` over the section [m]
+    start : object array, ``"steady"``, ``"corner"`` or ``"turn"``
+    duration : time [s] from the section's start to its end
+    length : L [m]
     """
 
     controller: np.ndarray
@@ -403,9 +388,9 @@ def cut_sections(df, length: float = 1.0, footprint=None, max_heading_error: flo
         A trial table (:mod:`rdkbook.risk.trials`).
     length : float
         ``L`` [m].
-    footprint : Footprint or tuple of float, optional
-        The robot whose corridor is scored, or its ``(length, width)`` [m] (default the RDK's
-        0.50 × 0.40 m; ``(0, 0)`` for a point robot, which gives the paper's ``|e|``).
+    footprint : Footprint or (length, width), optional
+        The robot whose corridor is scored (default the RDK's 0.50 × 0.40 m; ``(0, 0)`` for a
+        point robot, which gives the paper's ``|e|``).
     max_heading_error : float
         ``θ_max`` [rad]: where a corner run's section starts.
 

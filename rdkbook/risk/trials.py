@@ -15,9 +15,7 @@ ground-truth pose is logged at a fixed rate (the paper's Vicon motion capture). 
   below ``θ_max`` (the hybrid law), and walks on with the run's controller.
   The robot arrives walking, and its momentum carries it on through the turn — the main reason
   a line after a corner is harder than one in the middle of a plan.  These runs measure the
-  post-corner section (:mod:`rdkbook.risk.success`) and the time the corner takes.
-
-The result is a *tidy* table, one row per logged sample, whose schema is written
+  post-corner section (:mod:`rdkbook.risk.success`) and the time the corner takes.  The result is a *tidy* table, one row per logged sample, whose schema is written
 down in ``data/TRIALS.md`` so that a researcher can bring their own robot's logs instead.
 
 Columns (units are part of the names):

@@ -99,7 +99,7 @@ class TerrainMap:
 
     Parameters
     ----------
-    codes : (ny, nx) int array
+    codes : array of int, shape (ny, nx)
         Index into ``terrains`` for every cell; row 0 is the lowest ``y``.
     resolution : float
         Cell size [m].
