@@ -34,7 +34,7 @@ __all__ = ["PlanCheck", "PieceCheck", "Piece", "PIECE_KINDS", "AT_RISK_P", "plan
            "turn_rate_verdicts", "validation_json", "rough_length", "TARGETS"]
 
 #: What a model's promises are held to: the allowance over the executed interval's top before a
-#: promise counts as optimistic, the mean and the largest |ΔP|, the largest relative time error and
+#: promise counts as optimistic, the mean and the largest ``|ΔP|``, the largest relative time error and
 #: the smallest rank correlation of predicted and executed P on a map with three plans or more.
 TARGETS = {"optimism": 0.03, "mean_abs_dp": 0.08, "max_abs_dp": 0.20, "time_rel": 0.15, "spearman": 0.9}
 
