@@ -41,15 +41,8 @@ extensions = [
 ]
 
 #: ``(where, message, why)``: warnings that must wait, each for a reason (docs/_ext/known_warnings.py).
-#: The source text of rdkbook.robot.terrain, rdkbook.risk.success and rdkbook.risk.trials keys shipped
-#: caches (the execution studies, the turn-rate study, the gait measurements): their docstrings are
-#: fixed with the next regeneration of data/, when the caches are re-keyed anyway.
-_KEYED = "its module's source keys the shipped studies: fix it with the next data regeneration"
-known_warnings = [
-    ("docstring of rdkbook.risk.success.SegmentCosts", "Title underline too short", _KEYED),
-    ("docstring of rdkbook.risk.success.Sections", "Title underline too short", _KEYED),
-    ("docstring of rdkbook.risk.trials", "Bullet list ends without a blank line", _KEYED),
-]
+#: None must wait now: the caches are keyed by behaviour, not by source text.
+known_warnings: list[tuple[str, str, str]] = []
 
 exclude_patterns = ["_build", "**/.ipynb_checkpoints"]
 html_theme = "alabaster"

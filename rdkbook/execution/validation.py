@@ -338,7 +338,7 @@ class PlanCheck:
 
 def summarise_checks(checks) -> dict:
     """Plans against :data:`TARGETS`: which were optimistic or pessimistic, the mean and largest
-    |ΔP| and log error, the largest time error; and the at-risk pieces (:data:`AT_RISK_P`) held to
+    ``|ΔP|`` and log error, the largest time error; and the at-risk pieces (:data:`AT_RISK_P`) held to
     the same measures."""
     checks = list(checks)
     dp = [abs(c.p_predicted - c.p_executed) for c in checks]

@@ -88,9 +88,9 @@ class Map:
 
     Parameters
     ----------
-    obstacle : bool array, shape (ny, nx)
+    obstacle : (ny, nx) bool array
         True where a cell is (part of) an obstacle.  Row 0 is the lowest ``y``.
-    terrain : int array, shape (ny, nx)
+    terrain : (ny, nx) int array
         Index into ``terrains`` of every cell; set to 0 under obstacles, where no footprint of a
         collision-free state can reach.
     terrains : tuple of str

@@ -51,7 +51,7 @@ class SuccessModel:
     ----------
     length : float
         The characteristic length ``L`` [m] the probabilities refer to.
-    delta : array, shape (n,)
+    delta : (n,) array
         Strictly increasing grid of clearances ``δ > 0`` [m].
     p : dict[(str, str), array (n,)]
         ``P(S̃(L))`` at each ``δ`` for each ``(controller, terrain)``; non-decreasing in ``δ``,
@@ -338,12 +338,18 @@ def _bilinear(grid, table, inside, outside) -> np.ndarray:
 class SegmentCosts:
     """Eq. 9 costs of many segments, each with its best controller.
 
-    Attributes (arrays of the segments' shape)
+    Every attribute is an array of the segments' shape.
+
+    Attributes
     ----------
-    cost : J = t − μ log P of the best controller (``inf`` where no controller can succeed)
-    controller : index into ``model.controllers`` of the best controller
-    time : t = l / v(κ*, ρ) [s]
-    log_p : log P(S̃_i) of the best controller
+    cost : numpy.ndarray
+        ``J = t − μ log P`` of the best controller (``inf`` where no controller can succeed).
+    controller : numpy.ndarray
+        Index into ``model.controllers`` of the best controller.
+    time : numpy.ndarray
+        ``t = l / v(κ*, ρ)`` [s].
+    log_p : numpy.ndarray
+        ``log P(S̃_i)`` of the best controller.
     """
 
     cost: np.ndarray
@@ -493,28 +499,37 @@ class Sections:
     turned on the line's start, inside the area the turn sweeps, which the planner checks
     separately) — and the largest ``e′`` over it (:func:`lateral_deviation`, ends included).
 
-    Attributes (arrays, one entry per section)
+    The arrays have one entry per section.
+
+    Attributes
     ----------
-    controller, terrain : object arrays of names
-    run, index : int arrays: the run and the section's number within it
-    start_error : deviation at the start of the section [m]
-    max_error : max ``e′`` over the section [m]
-    start : object array, ``"steady"``, ``"rest"``, ``"switch"``, or the section and the turn of a
-        run that starts at a corner (:data:`CORNER_KINDS`: ``"corner"`` and ``"turn"``, ``"arc"`` and
-        ``"arc-turn"`` …)
-    duration : time [s] from the section's start to its end
-    length : L [m]
-    start_side, max_side : float arrays (n, 2)
-        The same on each side separately (:func:`lateral_reach`): how far the outline reaches to the
-        **inside** and the **outside** of the turn for a section after a corner, to the **left** and
-        the **right** for any other (NaN for a turn).  A corner section starts with the centre's
-        displacement ``±e`` (as ``|e|`` above).
-    turn_path : list of (k, 3) arrays or None
-        The robot's path over a turn (from arriving at the corner to the end of the turn), over the
-        section after a corner (from the end of its turn to ``L`` further) or over a switch section:
-        the centre ``(x, y)`` [m] and heading [rad] in the line's frame (along the line from the corner
-        or the switch; after a corner, the outside of the turn to +y); None for other sections.
-    turn_angle : float array (n,)
+    controller, terrain : object array
+        Names.
+    run, index : int array
+        The run and the section's number within it.
+    start_error : numpy.ndarray
+        Deviation at the start of the section [m].
+    max_error : numpy.ndarray
+        Max ``e′`` over the section [m].
+    length : float
+        ``L`` [m], the length of every section.
+    start : object array
+        ``"steady"``, ``"rest"``, ``"switch"``, or the section and the turn of a run that starts at a
+        corner (:data:`CORNER_KINDS`: ``"corner"`` and ``"turn"``, ``"arc"`` and ``"arc-turn"`` …).
+    duration : numpy.ndarray
+        Time [s] from the section's start to its end.
+    start_side, max_side : numpy.ndarray
+        ``(n, 2)``: the same on each side separately (:func:`lateral_reach`), how far the outline
+        reaches to the **inside** and the **outside** of the turn for a section after a corner, to the
+        **left** and the **right** for any other (NaN for a turn).  A corner section starts with the
+        centre's displacement ``±e`` (as ``|e|`` above).
+    turn_path : list
+        ``(k, 3)`` arrays or None: the robot's path over a turn (from arriving at the corner to the end
+        of the turn), over the section after a corner (from the end of its turn to ``L`` further) or
+        over a switch section, the centre ``(x, y)`` [m] and heading [rad] in the line's frame (along
+        the line from the corner or the switch; after a corner, the outside of the turn to +y); None
+        for other sections.
+    turn_angle : numpy.ndarray
         The corner's angle [rad] (NaN for other sections).
     """
 
@@ -555,9 +570,9 @@ def cut_sections(df, length: float = 1.0, footprint=None, max_heading_error: flo
         A trial table (:mod:`rdkbook.risk.trials`).
     length : float
         ``L`` [m].
-    footprint : Footprint or (length, width), optional
-        The robot whose corridor is scored (default the RDK's 0.50 × 0.40 m; ``(0, 0)`` for a
-        point robot, which gives the paper's ``|e|``).
+    footprint : Footprint or tuple of float, optional
+        The robot whose corridor is scored, or its ``(length, width)`` [m] (default the RDK's
+        0.50 × 0.40 m; ``(0, 0)`` for a point robot, which gives the paper's ``|e|``).
     max_heading_error : float
         ``θ_max`` [rad]: where a corner run's section starts.
 

@@ -99,7 +99,7 @@ class TerrainMap:
 
     Parameters
     ----------
-    codes : array of int, shape (ny, nx)
+    codes : (ny, nx) int array
         Index into ``terrains`` for every cell; row 0 is the lowest ``y``.
     resolution : float
         Cell size [m].
