@@ -9,7 +9,10 @@ the experiments of the paper again with the shipped seeds and rewrites ``data/``
    controllers steering by the 5 cm laser localisation of §V-D);
 3. the success tables (§IV-B): ``success.csv`` (the RDK's outline), ``success_point.csv`` (a point
    robot, Example 2) and ``success_laser.csv`` (from the laser trials, Example 3);
-4. the cached studies (§V-D): the execution studies of Examples 1 and 3 and the turn-rate study.
+4. the cached studies (§V-D): the execution studies of Examples 1 and 3 (the plans of both models,
+   :data:`rdkbook.planning.examples.MODELS`), the turn-rate study, and the executions of the
+   generated maps, the development and the test set (:data:`rdkbook.execution.generalisation.TEST_SEEDS`,
+   both models, 100 runs a plan).
 
 Same code, same seeds: the same bytes.  It takes a few minutes on two cores.
 """
@@ -38,7 +41,13 @@ def regenerate(jobs: int = 1, *, report: Callable[[str], None] = print, seed: in
     seed : int
         The base seed of every experiment (the shipped data use 0).
     """
+    import pandas as pd
+
+    from ..execution.generalisation import (DEVELOPMENT_SEEDS, GENERATED_STUDY_PATH, TEST_SEEDS, generated_example,
+                                            validate_maps)
     from ..execution.results import execution_study, example_plans
+    from ..io import write_csv_atomic
+    from ..planning.examples import MODELS
     from ..execution.sensitivity import SENSITIVITY_PATH, turn_rate_study
     from ..paths import data_dir
     from ..planning.examples import example_1, example_3
@@ -71,10 +80,21 @@ def regenerate(jobs: int = 1, *, report: Callable[[str], None] = print, seed: in
         done(write_success(estimate_success(table, footprint=footprint), data / name), t0)
     for example in (example_1(), example_3()):
         t0 = time.perf_counter()
-        plans = example_plans(example)
-        execution_study(plans, runs=200, seed=seed, fresh=True, write=True, jobs=jobs)
+        tables = []
+        for kind in MODELS:  # the plans of both models, in one cache
+            plans = example_plans(example, planner=example.planner(model=kind))
+            tables.append(execution_study(plans, runs=200, seed=seed, fresh=True, jobs=jobs))
+        table = pd.concat(tables, ignore_index=True).drop_duplicates(["study_key", "run"])
+        write_csv_atomic(table, data / f"executions_{example.name}.csv", "%.6g")
         done(data / f"executions_{example.name}.csv", t0)
     t0 = time.perf_counter()
     turn_rate_study(runs=100, seed=seed, fresh=True, write=True, jobs=jobs)
     done(SENSITIVITY_PATH, t0)
+    t0 = time.perf_counter()
+    GENERATED_STUDY_PATH.unlink(missing_ok=True)
+    seeds = DEVELOPMENT_SEEDS + TEST_SEEDS
+    examples = [generated_example(s) for s in seeds]
+    for kind in MODELS:  # the second keeps the first's executions and adds its own
+        validate_maps(examples, runs=100, seed=seed, model=kind, jobs=jobs, write=True, seeds=seeds, pieces=False)
+    done(GENERATED_STUDY_PATH, t0)
     return written

@@ -369,6 +369,37 @@ def step_sensitivity(outdir: Path, seed: int, fresh: bool = False) -> tuple[list
     return rows, []
 
 
+def step_generalisation(outdir: Path, seed: int, fresh: bool = False) -> tuple[list[Row], list[Path]]:
+    """The promises on the test set of generated maps (beyond the paper), the paper's model and the
+    measured one (:func:`rdkbook.execution.generalisation.validate_maps`; cached executions, live plans),
+    and the calibration figure of both."""
+    import matplotlib.pyplot as plt
+
+    from ..execution.generalisation import TEST_SEEDS, generated_example, validate_maps
+    from ..plots import plot_calibration
+
+    test = [generated_example(s) for s in TEST_SEEDS]
+    rows, checked = [], {}
+    for model in ("paper", "measured"):
+        v = validate_maps(test, model=model, seeds=TEST_SEEDS, seed=seed, fresh=fresh, write=fresh, pieces=False)
+        checked[model] = v
+        s = v.summary()
+        rows += [Row(f"test set, {model} model: plans executed", float(s["plans_checked"]), None, "—"),
+                 Row(f"test set, {model} model: mean |P(predicted) − P(executed)|", float(s["mean_abs_dp"]), None, "—"),
+                 Row(f"test set, {model} model: largest |P(predicted) − P(executed)|", float(s["max_abs_dp"]), None, "—"),
+                 Row(f"test set, {model} model: plans optimistic beyond their interval", float(len(s["optimistic"])),
+                     None, "—"),
+                 Row(f"test set, {model} model: mean Spearman(predicted, executed)", float(s["spearman_mean"]), None, "—")]
+    fig, axes = plt.subplots(1, 2, figsize=(12, 5.5))
+    for ax, (model, v) in zip(axes, checked.items()):
+        plot_calibration(ax, v.frame(), label=model)
+        ax.set_title(f"{model} model on the {len(TEST_SEEDS)} test maps", fontsize=10)
+    fig.tight_layout()
+    path = _figure(fig, outdir, "generalisation_test_set.png")
+    plt.close(fig)
+    return rows, [path]
+
+
 STEPS: list[tuple[str, Callable[[Path, int, bool], tuple[list[Row], list[Path]]]]] = [
     ("Fig. 1 control structure", step_structure),
     ("Figs. 2-3, Tables I-II gaits", step_gaits),
@@ -378,6 +409,7 @@ STEPS: list[tuple[str, Callable[[Path, int, bool], tuple[list[Row], list[Path]]]
     ("Fig. 8 example 2", step_example_2),
     ("Fig. 9 example 3, executions", step_example_3),
     ("turn-rate sensitivity", step_sensitivity),
+    ("generated maps: the test set", step_generalisation),
 ]
 
 
