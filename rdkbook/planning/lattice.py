@@ -85,6 +85,7 @@ __all__ = [
     "configuration_space",
     "clearance_of",
     "corner_turn_log_p",
+    "turn_risk",
     "TURN_CLEARANCE_REACH",
     "turn_d2_cap",
     "LatticeParams",
@@ -632,7 +633,7 @@ class Lattice:
             extra = self.params.corner_time(self.class_turn[sel]) if is_corner else 0.0
             turn_log_p = corner_turn_log_p(model, terrains[self.class_turn_terrain[sel]],
                                            self.class_turn_clearance[sel]) if is_corner else 0.0
-            cost[sel], time[sel] = seg.cost + extra - mu * turn_log_p, seg.time + extra
+            cost[sel], time[sel] = seg.cost + extra + turn_risk(mu, turn_log_p), seg.time + extra
             log_p[sel], controller[sel] = seg.log_p + turn_log_p, seg.controller
         time[turn] = np.abs(self.class_turn[turn]) / self.params.turn_rate
         cost[turn] = 0.0
@@ -669,6 +670,21 @@ def corner_turn_log_p(model: SuccessModel, terrain, clearance) -> np.ndarray:
         if here.any():
             out[here] = model.turn_log_p(name, clearance[here])
     return out
+
+
+def turn_risk(mu: float, turn_log_p) -> np.ndarray:
+    """Eq. 9's risk term ``−μ log P_turn`` of corners' turns in place, for an array of ``log P_turn``.
+
+    The one place the term is computed: the eager lattice's classes, the lazy cost table (whose last
+    row the compiled successor generator adds to a corner's exit) and a plan's turn segments all call
+    it.  At ``μ = 0`` the term vanishes (eq. 9 weighs the time alone: ``J = t``), also for a turn the
+    table says never succeeds (``log P_turn = −∞``, where ``0 · (−∞)`` would be NaN); for ``μ > 0``
+    such a turn costs ``+∞``.
+    """
+    log_p = np.asarray(turn_log_p, dtype=float)
+    if mu == 0:
+        return np.zeros(log_p.shape)
+    return -mu * log_p
 
 
 def build_lattice(m: Map, footprint: Footprint = RDK_FOOTPRINT, params: LatticeParams = LatticeParams(),

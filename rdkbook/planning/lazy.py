@@ -58,6 +58,7 @@ from .lattice import (
     supercover,
     swept_kernel,
     turn_d2_cap,
+    turn_risk,
 )
 from .maps import Map
 
@@ -207,8 +208,7 @@ class LazyLattice:
             turn_log_p = corner_turn_log_p(model, np.broadcast_to(terrains[:, None], (n_terr, n_d2)),
                                            np.broadcast_to(clearance[None, :], (n_terr, n_d2)))
             log_p[-1] = turn_log_p
-            with np.errstate(invalid="ignore"):
-                cost[-1] = np.where(np.isneginf(turn_log_p), np.inf, -mu * turn_log_p)
+            cost[-1] = turn_risk(mu, turn_log_p)
         if np.isnan(cost).any():
             raise ValueError("an edge has cost nan; ARA* needs edge costs ≥ 0")
         if (cost < 0).any():

@@ -40,6 +40,7 @@ from .lattice import (
     corner_turn_log_p,
     nearest_heading,
     state_pose,
+    turn_risk,
 )
 from .lattice import state_id as lattice_state_id
 from .lattice import state_of as lattice_state_of
@@ -584,10 +585,15 @@ class Planner:
                 turn_time = float(self.params.corner_time(turn))
                 clear = self._state_clearance(k0, k1, row, col)
                 terr = terrains[max(cs.terrain[k0, row, col], cs.terrain[k1, row, col])]
-                turn_cost = turn_time - float(costs.mu) * turn_log_p
+                turn_cost = turn_time + float(turn_risk(costs.mu, turn_log_p))
                 out.append(Segment(start, turned, TURN_CONTROLLER, terr, clear, 0.0, turn_time,
                                    float(math.exp(turn_log_p)), turn_cost))
-                start, time_s, cost, log_p = turned, time_s - turn_time, cost - turn_cost, log_p - turn_log_p
+                if turn_log_p == -math.inf:  # a turn that cannot succeed (taken at μ = 0): the exit's own P
+                    log_p = float(self.model.log_p(self.model.controllers[ctrl], terrains[terrain], clearance,
+                                                   length, corner=True))
+                else:
+                    log_p -= turn_log_p
+                start, time_s, cost = turned, time_s - turn_time, cost - turn_cost
             out.append(Segment(start, self.pose(b), self.model.controllers[ctrl], terrains[terrain], clearance,
                                length, time_s, float(math.exp(log_p)), cost))
         return tuple(out)

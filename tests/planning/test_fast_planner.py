@@ -28,6 +28,7 @@ from rdkbook.planning.maps import Map, example_map
 from rdkbook.planning.planner import Planner, synthetic_model
 from rdkbook.planning.search import arastar, arastar_ids
 
+from engines import search_both
 from strategies import small_maps
 
 MODEL = synthetic_model()
@@ -145,45 +146,11 @@ def test_fast_arastar_expands_the_same_states_in_the_same_order_as_the_generic_a
     """The generic arastar, with a successor function that records its calls, gives the order of
     expansions over all iterations; the fast path, paused after every expansion (a chunk of one),
     shows which state it closed each time.  Both orders must be the same."""
-    from rdkbook.planning import _kernels, fastsearch
-
     m = example_map()
-    eager, lazy, reference, fast, (s, t, h, costs) = _runs(m, RDK_FOOTPRINT, PARAMS[params], (0.4, 0.875),
-                                                           (3.6, 0.875), 0.0)
-    cost = eager.edge_costs(costs)
-    generic_order: list[int] = []
-
-    def successors(state):
-        generic_order.append(state)
-        lo, hi = eager.indptr[state], eager.indptr[state + 1]
-        return zip(eager.target[lo:hi].tolist(), cost[lo:hi].tolist())
-
-    generic = list(arastar(s, t, successors, h.__getitem__))
-    _same(generic, fast)
-    _same(generic, reference)
-
-    space = SearchSpace(lazy.n_states)
-    fast_order: list[int] = []
-    previous: set[int] = set()
-
-    def look(_=None):
-        nonlocal previous
-        closed = {int(x) for x in space.touched[:space.ctr[4]] if space.meta[x, 3] & _kernels.CLOSED}
-        new = closed - previous if previous <= closed else closed  # CLOSED is emptied between iterations
-        assert len(new) <= 1
-        fast_order.extend(new)
-        previous = closed
-
-    grid = heuristic_grid(eager.cspace, MODEL, m.cell(3.6, 0.875), 0.0)
-    saved = fastsearch.CHUNK
-    try:
-        fastsearch.CHUNK = 1
-        for _ in arastar_lazy(s, t, lazy, lazy.costs(MODEL, 0.0), grid, turn_bound(0, PARAMS[params]),
-                              space=space, progress=look):
-            look()
-    finally:
-        fastsearch.CHUNK = saved
-    assert fast_order == generic_order and len(set(generic_order)) > 30
+    s, t = (build_lazy_lattice(m, POINT, PARAMS[params]).state_id(0, *m.cell(*xy)) for xy in ((0.4, 0.875), (3.6, 0.875)))
+    run = search_both(m, RDK_FOOTPRINT, PARAMS[params], MODEL, s, t, 0.0, order=True)
+    _same(run.reference, run.fast)
+    assert run.fast_order == run.reference_order and len(set(run.reference_order)) > 30
 
 
 @pytest.mark.parametrize("eps,eps_step", [(1.0, 0.5), (5.0, 1.0), (2.0, 0.25)])
