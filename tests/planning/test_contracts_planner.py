@@ -69,16 +69,45 @@ def test_edge_costs_follow_mu():
         assert np.array_equal(costs.cost, reused.lattice.costs(MODEL, mu).cost)
 
 
-def test_plan_reports_what_it_found_eq7_and_eq9():
-    p = Planner(example_map(), model=MODEL).plan(EXAMPLE_START, EXAMPLE_GOAL, 5.0)
-    assert p.found and p.eps == 1.0 and p.bound == 1.0
-    assert p.cost == pytest.approx(sum(s.cost for s in p.segments), rel=1e-12)
-    assert p.p_success == pytest.approx(math.prod(s.p for s in p.segments), rel=1e-12)
-    assert p.time == pytest.approx(sum(s.time for s in p.segments), rel=1e-12)
-    assert p.cost == pytest.approx(p.time - 5.0 * math.log(p.p_success), rel=1e-9)
-    assert p.expansions == p.solutions[-1].expansions
+SPREAD = {("slow", "carpet"): 0.04, ("fast", "carpet"): 0.06, ("slow", "rocky"): 0.07, ("fast", "rocky"): 0.12}
+SPEEDS = {("slow", "carpet"): 0.391, ("fast", "carpet"): 0.623, ("slow", "rocky"): 0.356, ("fast", "rocky"): 0.591}
 
 
+@pytest.mark.parametrize("mu", [0.0, 5.0, 60.0])
+def test_plan_reports_eqs_7_to_9_of_its_segments_measured_on_the_map(mu):
+    """Each walked segment's clearance, terrain, controller, time and P are what the map and the
+    model's closed form give (brute force, tests/oracles.py); each corner's turn in place costs
+    (|Δθ| − θ_max)/ω plus the overhead and is sure (no turn table); and the plan's P, time and cost
+    are eq. 7's product, the sum of the times and eq. 9's J of those."""
+    from rdkbook.risk.success import SuccessModel
+
+    from oracles import point_clearance, roughest_terrain, synthetic_segment
+
+    grid = np.linspace(0.01, 0.5, 50)
+    model = SuccessModel.synthetic(SPREAD, SPEEDS, delta=grid)
+    m = example_map()
+    plan = Planner(m, footprint=POINT, model=model).plan(EXAMPLE_START, OTHER_GOAL, mu)
+    assert plan.found and plan.eps == 1.0 and plan.expansions == plan.solutions[-1].expansions
+    p_total, time_total, cost_total, corners = 1.0, 0.0, 0.0, 0
+    for s in plan.segments:
+        if s.controller == "turn_in_place":
+            turn = abs((s.end[2] - s.start[2] + math.pi) % (2 * math.pi) - math.pi)
+            beyond = max(0.0, turn - math.radians(15.0))
+            time, p, cost = beyond / 0.2096 + (0.25 if beyond > 0 else 0.0), 1.0, None
+            corners += 1
+        else:
+            length = math.hypot(s.end[0] - s.start[0], s.end[1] - s.start[1])
+            delta = point_clearance(m, s.start, s.end)
+            terrain = roughest_terrain(m, s.start, s.end)
+            controller, time, p, cost = synthetic_segment(SPREAD, SPEEDS, terrain, length, delta, mu, grid)
+            assert (s.controller, s.terrain) == (controller, terrain), s
+            assert s.clearance == pytest.approx(delta, abs=1e-9) and s.length == pytest.approx(length, rel=1e-9)
+        assert s.time == pytest.approx(time, rel=1e-9) and s.p == pytest.approx(p, rel=1e-9), s
+        p_total, time_total, cost_total = p_total * p, time_total + time, cost_total + (time if cost is None else cost)
+    assert corners > 0 and len(plan.segments) > corners
+    assert plan.p_success == pytest.approx(p_total, rel=1e-9)
+    assert plan.time == pytest.approx(time_total, rel=1e-9)
+    assert plan.cost == pytest.approx(cost_total, rel=1e-9)
 def test_start_and_goal_snap_to_the_nearest_state():
     pl = Planner(example_map(), footprint=POINT, model=MODEL)
     s = pl.state((1.01, 2.04, math.radians(40)))

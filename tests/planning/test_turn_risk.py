@@ -148,19 +148,37 @@ def test_a_corner_costs_the_risk_of_its_turn_on_top_of_its_exit():
 
 @pytest.mark.parametrize("engine", ["fast", "eager"])
 def test_a_plan_s_turns_carry_their_p_and_the_plan_s_p_includes_them(engine):
+    """Every piece of Example 1's plans priced from the shipped table itself (read with pandas,
+    tests/oracles.py): a turn in place its turn row at its clearance, the exit after it the corner
+    rows, the rest the steady rows; the plan's P is eq. 7's product of those and its time the sum
+    of the walked times and the turns' (|Δθ| − θ_max)/ω plus the overhead."""
+    from rdkbook.paths import data_dir
     from rdkbook.planning.examples import example_1
-
-    ex = example_1()
     from rdkbook.planning.planner import Planner
 
+    from oracles import MeasuredTable
+
+    ex = example_1()
+    table = MeasuredTable(data_dir() / ex.success_table)
     planner = Planner(ex.map, ex.footprint, ex.model(), ex.params, engine=engine)
     for mu in (0.0, 1.0):
         plan = planner.plan(ex.start, ex.goal, mu)
+        p_total, time_total, after_turn = 1.0, 0.0, False
+        for s in plan.segments:
+            if s.controller == "turn_in_place":
+                turn = abs((s.end[2] - s.start[2] + math.pi) % (2 * math.pi) - math.pi)
+                beyond = max(0.0, turn - ex.params.max_heading_error)
+                p, time = table.p_turn(s.terrain, s.clearance), beyond / ex.params.turn_rate + ex.params.turn_overhead
+                after_turn = True
+            else:
+                p = table.p_segment(s.controller, s.terrain, s.clearance, s.length, corner=after_turn)
+                time = s.length / table.speed(s.controller, s.terrain, corner=after_turn)
+                after_turn = False
+            assert s.p == pytest.approx(p, rel=1e-9) and s.time == pytest.approx(time, rel=1e-9), s
+            p_total, time_total = p_total * p, time_total + time
+        assert plan.p_success == pytest.approx(p_total, rel=1e-9)
+        assert plan.time == pytest.approx(time_total, rel=1e-9)
         turns = [s for s in plan.segments if s.controller == "turn_in_place"]
         assert turns
-        for s in turns:
-            assert s.p == pytest.approx(math.exp(planner.model.turn_log_p(s.terrain, s.clearance)))
-        assert math.prod(s.p for s in plan.segments) == pytest.approx(plan.p_success, rel=1e-9)
-        assert sum(s.cost for s in plan.segments) == pytest.approx(plan.cost, rel=1e-9)
         if mu == 0:  # the fastest plan turns at gap 1's mouth, 2.5 cm from the wall
             assert min(s.p for s in turns) < 0.7
