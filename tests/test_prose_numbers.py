@@ -10,7 +10,8 @@ Every number followed by a unit (m, cm, s, rad/s, %) in a markdown cell must be 
 - ``expr EXPRESSION``: a result, pinned here: the Python expression (with ``rdkbook``'s modules
   imported by their own names, e.g. ``examples.example_1().world.width``) evaluates to the stated number(s) in
   the stated unit, to the digits stated;
-- ``pinned tests/FILE.py::TEST``: checked by that test.
+- ``pinned tests/FILE.py::TEST``: checked by that test, which states the number (in SI units, or as
+  the prose writes it) as a numeric literal.
 
 A result that is none of these belongs in a code cell (``IPython.display.Markdown``), not in prose.
 Lines of the list read ``NN | the text as scanned | kind [argument]``; ``#`` starts a comment.
@@ -118,6 +119,25 @@ def in_code(notebook: str, number: str, unit: str) -> bool:
     return any(math.isclose(value, x, rel_tol=1e-9, abs_tol=1e-12) for x in code_literals(notebook))
 
 
+def si_values(number: str, unit: str) -> tuple[float, ...]:
+    """The stated number in SI units (cm and % divided by 100), and as stated."""
+    return (float(number) / (100 if unit in ("cm", "%") else 1), float(number))
+
+
+def literals_of_test(path: Path, name: str) -> tuple[float, ...] | None:
+    """The numeric literals of test function ``name`` in ``path`` (None: no such test), so that a
+    pinned number is one the test checks, not one it merely sits beside."""
+    import ast
+
+    if not path.exists():
+        return None
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.FunctionDef) and node.name == name:
+            return tuple(float(n.value) for n in ast.walk(node)
+                         if isinstance(n, ast.Constant) and type(n.value) in (int, float))
+    return None
+
+
 @cache
 def namespace() -> dict:
     import importlib
@@ -154,10 +174,12 @@ def check(notebook: str, text: str, kind: str) -> str | None:
         return None
     if word == "pinned":
         file, _, test = argument.partition("::")
-        source = ROOT / file
-        if not source.exists() or f"def {test}(" not in source.read_text():
+        literals = literals_of_test(ROOT / file, test)
+        if literals is None:
             return f"no test {argument}"
-        return None
+        missing = [n for n in stated if not any(math.isclose(v, x, rel_tol=1e-9, abs_tol=1e-12)
+                                                 for v in si_values(n, unit) for x in literals)]
+        return f"{missing} ({unit}) not a literal of {argument}" if missing else None
     return f"kind {kind!r}: expected paper, code, expr … or pinned …"
 
 
@@ -176,6 +198,9 @@ def test_the_checks_can_fail():
     assert check("08", "33 m", "paper") is not None  # the paper's 33 is seconds
     assert check("06", "1234.5 m", "code") is not None
     assert check("06", "1 m", "pinned tests/test_prose_numbers.py::no_such_test") is not None
+    # a pinned number must be a literal of its test: Table I's η within rel=0.15, not 16 %
+    eta = "pinned tests/robot/test_vehicle.py::test_turning_gain_eta_matches_table_i"
+    assert check("02", "15 %", eta) is None and check("02", "16 %", eta) is not None
 
 
 @pytest.mark.skipif(not PAPER.exists(), reason="the paper's text is not on this machine")

@@ -38,25 +38,36 @@ def trajectory(execution) -> np.ndarray:
     return execution.trajectory.as_array()
 
 
+STRAIGHT = (Segment((0.5, 1.0), (2.5, 1.0), "slow"),)
+
+
+def rms_cross_track(runs) -> float:
+    """The root-mean-square distance from the line y = 1 m of every logged pose, over the runs."""
+    return float(np.sqrt(np.mean(np.concatenate([(trajectory(r)[:, 2] - 1.0) ** 2 for r in runs]))))
+
+
 def test_execution_with_localisation_error_differs_from_execution_without():
-    exact = execute_segments(LINES, WORLD, START, seed=0, run=0, localisation_sigma=0.0)
-    noisy = execute_segments(LINES, WORLD, START, seed=0, run=0, localisation_sigma=0.05)
-    assert exact.success and noisy.success
-    a, b = trajectory(exact), trajectory(noisy)
-    assert a.shape != b.shape or not np.allclose(a, b)
-    # … and the error is the one asked for: the default is the paper's 5 cm laser localisation
-    default = execute_segments(LINES, WORLD, START, seed=0, run=0)
-    assert np.array_equal(trajectory(default), b)
-    assert LOCALISATION_SIGMA == 0.05
+    """The controller steers on the position estimate, so the robot strays from its line in proportion
+    to the estimate's error: 12 runs of a 2 m line wander about 1.4 cm without localisation error and
+    about 2 and 4 cm with 5 and 10 cm of it (§V-D)."""
+    spread = {sigma: rms_cross_track([execute_segments(STRAIGHT, WORLD, START, seed=0, run=r, localisation_sigma=sigma)
+                                      for r in range(12)]) for sigma in (0.0, 0.05, 0.1)}
+    assert spread[0.0] < 0.02 and spread[0.0] < spread[0.05] < spread[0.1]
+    assert spread[0.1] > 2 * spread[0.0]
+    # the default is the paper's 5 cm laser localisation
+    default = execute_segments(STRAIGHT, WORLD, START, seed=0, run=3)
+    assert np.array_equal(trajectory(default),
+                          trajectory(execute_segments(STRAIGHT, WORLD, START, seed=0, run=3, localisation_sigma=0.05)))
 
 
 def test_monte_carlo_executes_with_the_localisation_error_it_is_given():
-    plan = plan_of(((0.5, 1.0, 0.0), (1.5, 1.0, 0.0), "slow"))
-    runs = {s: monte_carlo(plan, WORLD, 2, seed=1, jobs=1, localisation_sigma=s, keep_trajectories=True)
-            for s in (0.0, 0.05)}
-    for r in range(2):
-        a, b = trajectory(runs[0.0][r]), trajectory(runs[0.05][r])
-        assert a.shape != b.shape or not np.allclose(a, b)
+    """Run r of a Monte Carlo study is the execution of run r with the study's localisation error."""
+    plan = plan_of(((0.5, 1.0, 0.0), (2.5, 1.0, 0.0), "slow"))
+    for sigma in (0.0, 0.1):
+        runs = monte_carlo(plan, WORLD, 3, seed=1, jobs=1, localisation_sigma=sigma, keep_trajectories=True)
+        for r, run in enumerate(runs):
+            alone = execute_segments(plan_segments(plan), WORLD, START, seed=1, run=r, localisation_sigma=sigma)
+            assert run.run == r and np.array_equal(trajectory(run), trajectory(alone))
 
 
 def test_example_3_is_executed_with_the_laser_localisation_error():

@@ -11,7 +11,7 @@ import pytest
 from rdkbook.risk.approximations import chain_check
 from rdkbook.robot.controller import CONTROLLERS, FAST_CONTROLLER, Segment, follow_segments
 from rdkbook.execution.execute import execute_segments
-from rdkbook.robot.gait import FAST, SLOW, GaitCommand
+from rdkbook.robot.gait import FAST, SLOW, TURN_IN_PLACE, GaitCommand, GaitMode
 from rdkbook.planning.lattice import RDK_FOOTPRINT, LatticeParams
 from rdkbook.planning.maps import map_from_boxes
 from rdkbook.planning.planner import Planner, synthetic_model
@@ -283,7 +283,18 @@ def validation_json():
 def test_validate_json_contract(validation_json):
     d = validation_json
     assert set(d) >= {"plans", "turn_rate"}
-    assert d["turn_rate"] == pytest.approx(0.2096)
+    # the turn rate the plans are charged is the simulator's: its turn-in-place gait over 20 s, after settling
+    rates = []
+    for seed in (400, 401, 402):
+        robot = Hexapod(np.random.default_rng(seed))
+        command = GaitCommand(TURN_IN_PLACE, 0.0, GaitMode.TURN, 1)
+        for _ in range(4):
+            robot.half_cycle(command)
+        theta0, t0 = robot.pose[2], robot.time
+        for _ in range(40):
+            robot.half_cycle(command)
+        rates.append((robot.pose[2] - theta0) / (robot.time - t0))
+    assert d["turn_rate"] == pytest.approx(np.mean(rates), rel=0.02)
     keys = {"example", "label", "mu", "runs", "p_predicted", "p_executed", "p_executed_ci", "time_planned_s",
             "time_executed_s", "length_m", "rough_length_m"}
     assert all(set(c) >= keys for c in d["plans"])
@@ -295,18 +306,15 @@ def test_validate_json_contract(validation_json):
 
 
 def test_plans_keep_their_promises(validation_json):
-    """Issue 9's targets: no plan optimistic, predictions tight on average, times within 15 %.
-
-    The largest |ΔP| is pinned where it stands, not at the target of 0.15: Example 1's plan (5) is
-    *pessimistic* by 0.21 (eq. 7's product over its long rocky gap, see notebook 08)."""
+    """Issue 9's targets: no plan optimistic (its prediction no more than 0.03 above the executed
+    interval's top), |ΔP| within 0.08 on average and 0.15 at most, times within 15 %."""
     plans = validation_json["plans"]
     for c in plans:
         assert c["p_predicted"] <= c["p_executed_ci"][1] + 0.03, c
         assert abs(c["time_planned_s"] - c["time_executed_s"]) <= 0.15 * c["time_executed_s"], c
     dp = [abs(c["p_predicted"] - c["p_executed"]) for c in plans]
     assert np.mean(dp) <= 0.08
-    worst = max(plans, key=lambda c: abs(c["p_predicted"] - c["p_executed"]))
-    assert max(dp) <= 0.25 and (max(dp) <= 0.15 or worst["p_predicted"] < worst["p_executed"])
+    assert max(dp) <= 0.15
 
 
 def test_example_3_times_in_the_papers_proportions(validation_json):
@@ -405,12 +413,28 @@ def test_a_failure_is_charged_to_the_piece_where_the_run_ended(example_1_plans):
 
 
 def test_the_shipped_pieces_agree_with_their_plans(validation_json):
-    """Every validated plan's pieces: predictions multiply to the plan's, the runs that pass the last
-    piece are the plan's successes, and no piece is reached by more runs than the one before passed."""
+    """Every validated plan's pieces: each one-segment piece promises what the shipped table says
+    (read with pandas: a turn its turn row, an exit the corner rows, a straight the steady rows), the
+    runs that pass the last piece are the plan's successes, and no piece is reached by more runs than
+    the one before passed."""
+    from rdkbook.paths import data_dir
+    from rdkbook.planning.examples import example_1, example_3
+
+    from oracles import MeasuredTable
+
+    tables = {ex.name: MeasuredTable(data_dir() / ex.success_table) for ex in (example_1(), example_3())}
+    checked = 0
     for c in validation_json["plans"]:
         pieces = c["pieces"]
-        assert pieces and math.prod(p["p_predicted"] for p in pieces) == pytest.approx(c["p_predicted"], rel=1e-6)
-        assert pieces[0]["entered"] == c["runs"]
+        table = tables[c["example"]]
+        for p in pieces:
+            if len(p["segments"]) == 1:
+                expected = (table.p_turn(p["terrain"], p["clearance_m"]) if p["kind"] == "turn" else
+                            table.p_segment(p["controller"], p["terrain"], p["clearance_m"], p["length_m"],
+                                            corner=p["kind"] == "exit"))
+                assert p["p_predicted"] == pytest.approx(expected, rel=1e-6), (c["example"], c["label"], p)
+                checked += 1
+        assert pieces and pieces[0]["entered"] == c["runs"]
         assert pieces[-1]["passed"] == round(c["p_executed"] * c["runs"])
         for a, b in zip(pieces, pieces[1:]):
             assert b["entered"] == a["passed"]
@@ -423,6 +447,7 @@ def test_the_shipped_pieces_agree_with_their_plans(validation_json):
                 assert p["inside_m"] >= p["clearance_m"] - 0.025 and p["outside_m"] >= p["clearance_m"] - 0.025
             else:
                 assert p["inside_m"] is None and p["outside_m"] is None
+    assert checked >= 20  # turns, exits and one-segment straights of every kind
 
 
 def test_validate_pieces_prints_every_piece_at_risk(capsys, monkeypatch):

@@ -17,6 +17,7 @@ from rdkbook.planning.lattice import (
     HEADING_VECTORS,
     POINT,
     RDK_FOOTPRINT,
+    STRAIGHT,
     LatticeParams,
     build_lattice,
     clearance_of,
@@ -25,7 +26,7 @@ from rdkbook.planning.lattice import (
 )
 from rdkbook.planning.maps import map_from_boxes
 from rdkbook.planning.planner import synthetic_model
-from rdkbook.risk.success import segment_costs
+from rdkbook.risk.success import SuccessModel
 
 MAP = map_from_boxes(2.0, 1.5, 0.05, ("carpet", "rocky"), obstacles=[(0.9, 1.1, 0.0, 0.6)],
                      patches=[("rocky", (0.2, 0.7, 0.9, 1.5))], name="small")
@@ -64,24 +65,45 @@ def test_state_ids_and_poses_round_trip():
         assert lat.pose(s) == pytest.approx((*MAP.centre(row, col), HEADING_ANGLES[k]))
 
 
+SPREAD = {("slow", "carpet"): 0.04, ("fast", "carpet"): 0.06, ("slow", "rocky"): 0.07, ("fast", "rocky"): 0.12}
+SPEEDS = {("slow", "carpet"): 0.391, ("fast", "carpet"): 0.623, ("slow", "rocky"): 0.356, ("fast", "rocky"): 0.591}
+
+
 @pytest.mark.parametrize("mu", [0.0, 4.0, 60.0])
 def test_straight_edges_cost_eq9_of_their_length_terrain_and_clearance(mu):
-    lat = build_lattice(MAP, RDK_FOOTPRINT)
-    costs = lat.costs(MODEL, mu)
-    straight = lat.class_turn == 0
-    direct = segment_costs(MODEL, mu, lat.class_length[straight], lat.model_terrains(MODEL)[lat.class_terrain[straight]],
-                           lat.class_clearance[straight])
-    assert np.array_equal(costs.cost[straight], direct.cost)
-    assert np.array_equal(costs.time[straight], direct.time)
+    """A sample of a point robot's straight edges, each against the map itself (tests/oracles.py):
+    it joins two cell centres a whole number of its heading's steps apart, and its length,
+    clearance (brute force over the cells under it), terrain (the roughest under it), time, P and
+    eq. 9 cost are what that geometry and the synthetic model's closed form give."""
+    from oracles import point_clearance, roughest_terrain, synthetic_segment
+
+    grid = np.linspace(0.01, 0.5, 50)
+    model = SuccessModel.synthetic(SPREAD, SPEEDS, delta=grid)
+    lat = build_lattice(MAP, POINT)
+    costs = lat.costs(model, mu)
+    edge_cost = lat.edge_costs(costs)
     assert costs.cost_list == costs.cost.tolist()
-    # every straight edge really is a whole number of its heading's steps long
-    edge_len = lat.class_length[lat.edge_class]
-    prim = lat.primitive
-    for i, m in enumerate(lat.params.steps):
-        sel = (prim == i) & (lat.class_turn[lat.edge_class] == 0)
-        k = np.array([lat.state_of(s)[0] for s in np.repeat(np.arange(lat.n_states), np.diff(lat.indptr))[sel][:50]])
-        unit = np.hypot(*np.array(HEADING_VECTORS)[k].T) * MAP.resolution
-        assert edge_len[sel][:50] == pytest.approx(m * unit)
+    source = np.repeat(np.arange(lat.n_states), np.diff(lat.indptr))
+    ny, nx = MAP.shape
+    straight = np.flatnonzero(lat.class_kind[lat.edge_class] == STRAIGHT)
+    sample = np.random.default_rng(7).choice(straight, 80, replace=False)
+    assert set(lat.primitive[sample]) == set(range(len(lat.params.steps)))
+    for j in sample:
+        (k, r0, c0), (k1, r1, c1) = (np.unravel_index(int(x), (16, ny, nx)) for x in (source[j], lat.target[j]))
+        vx, vy = HEADING_VECTORS[k]
+        steps = lat.params.steps[lat.primitive[j]]
+        assert (k1, c1 - c0, r1 - r0) == (k, steps * vx, steps * vy)
+        a = ((c0 + 0.5) * MAP.resolution, (r0 + 0.5) * MAP.resolution)
+        b = ((c1 + 0.5) * MAP.resolution, (r1 + 0.5) * MAP.resolution)
+        length, delta = math.hypot(b[0] - a[0], b[1] - a[1]), point_clearance(MAP, a, b)
+        terrain = roughest_terrain(MAP, a, b)
+        controller, time, p, cost = synthetic_segment(SPREAD, SPEEDS, terrain, length, delta, mu, grid)
+        cls = lat.edge_class[j]
+        assert lat.class_length[cls] == pytest.approx(length, rel=1e-12)
+        assert lat.class_clearance[cls] == pytest.approx(delta, abs=1e-12)
+        assert MAP.terrains[lat.class_terrain[cls]] == terrain
+        assert model.controllers[costs.controller[cls]] == controller
+        assert (costs.time[cls], math.exp(costs.log_p[cls]), edge_cost[j]) == pytest.approx((time, p, cost), rel=1e-9)
 
 
 def test_turns_cost_time_when_charged_and_nothing_when_free():

@@ -11,35 +11,44 @@ import pytest
 
 from rdkbook.risk.success import SuccessModel, check_mu, fit_success_curve, segment_costs, trajectory_success
 
+from oracles import synthetic_p_length
+
 SPEEDS = {("slow", "carpet"): 0.4, ("fast", "carpet"): 0.6}
 SPREAD = {("slow", "carpet"): 0.05, ("fast", "carpet"): 0.1}
 MODEL = SuccessModel.synthetic(SPREAD, SPEEDS, length=1.0)
+GRID = np.linspace(0.01, 0.5, 50)  # SuccessModel.synthetic's δ grid
+
+
+def closed_form(controller: str, delta) -> np.ndarray:
+    """P(S̃(L); δ) = 1 − exp(−(δ/σ)²) on the grid, linear in between (tests/oracles.py)."""
+    return np.array([synthetic_p_length(SPREAD[(controller, "carpet")], d, GRID) for d in np.atleast_1d(delta)])
 
 
 @pytest.mark.parametrize("length", [0.25, 0.5, 2.0, 3.0])
 def test_eq8_probability_of_a_segment_is_p_of_L_to_the_power_l_over_L(length):
     """P(S̃(l)) = P(S̃(L))^(l/L): a longer segment is less likely to stay in its corridor."""
-    delta = np.array([0.03, 0.08, 0.2])
-    p_L = MODEL.p_length("fast", "carpet", delta)
+    delta = np.array([0.03, 0.08, 0.2, 0.125])
+    p_L = closed_form("fast", delta)
     assert np.all((p_L > 0) & (p_L < 1))
-    log_p = MODEL.log_p("fast", "carpet", delta, np.full(3, length))
+    assert MODEL.p_length("fast", "carpet", delta) == pytest.approx(p_L, rel=1e-12)
+    log_p = MODEL.log_p("fast", "carpet", delta, np.full(4, length))
     assert log_p == pytest.approx(length / MODEL.length * np.log(p_L), rel=1e-12)
     if length > MODEL.length:
         assert np.all(np.exp(log_p) < p_L)
-    assert MODEL.log_p("fast", "carpet", delta, np.zeros(3)) == pytest.approx(np.zeros(3))
+    assert MODEL.log_p("fast", "carpet", delta, np.zeros(4)) == pytest.approx(np.zeros(4))
 
 
 def test_eq8_uses_the_models_own_characteristic_length():
     half = SuccessModel.synthetic(SPREAD, SPEEDS, length=0.5)
     delta = np.array([0.05])
-    assert half.log_p("slow", "carpet", delta, [1.0]) == pytest.approx(2 * np.log(half.p_length("slow", "carpet", delta)))
+    assert half.log_p("slow", "carpet", delta, [1.0]) == pytest.approx(2 * np.log(closed_form("slow", delta)))
 
 
 def test_eq9_cost_is_time_minus_mu_log_p_with_the_cheapest_controller():
     length, clearance = np.array([0.5, 0.5, 2.0]), np.array([0.03, 0.3, 0.1])
     for mu in (0.0, 1.0, 30.0):
         costs = segment_costs(MODEL, mu, length, np.zeros(3, dtype=int), clearance)
-        by_controller = {c: length / SPEEDS[(c, "carpet")] - mu * MODEL.log_p(c, "carpet", clearance, length)
+        by_controller = {c: length / SPEEDS[(c, "carpet")] - mu * length * np.log(closed_form(c, clearance))
                          for c in MODEL.controllers}
         best = np.minimum(by_controller["slow"], by_controller["fast"])
         assert costs.cost == pytest.approx(best, rel=1e-12)
@@ -48,7 +57,7 @@ def test_eq9_cost_is_time_minus_mu_log_p_with_the_cheapest_controller():
         for j, c in enumerate(chosen):
             assert by_controller[c][j] == pytest.approx(best[j], rel=1e-12)
             assert costs.time[j] == pytest.approx(length[j] / SPEEDS[(c, "carpet")])
-            assert costs.log_p[j] == pytest.approx(MODEL.log_p(c, "carpet", clearance[j:j + 1], length[j:j + 1])[0])
+            assert costs.log_p[j] == pytest.approx(length[j] * np.log(closed_form(c, clearance[j]))[0], rel=1e-12)
 
 
 def test_mu_zero_picks_the_fastest_controller_and_large_mu_the_safest_at_small_clearance():

@@ -52,9 +52,12 @@ def test_eq2_sign_steers_back_towards_the_line():
 
 
 def test_eq2_by_hand():
-    c = SLOW_CONTROLLER
+    """Δts = −(k_d/η) θ_error − (k_p/(η v)) e with Table I's η and v and t_r = 3 s: k_p = (3.3/3)² = 1.21,
+    k_d = 2√1.21 = 2.2."""
     e, th = 0.01, -0.004
-    assert c.delta_ts(e, th) == pytest.approx(-(c.kd / c.eta) * th - (c.kp / (c.eta * c.speed)) * e, rel=1e-12)
+    assert SLOW_CONTROLLER.delta_ts(e, th) == pytest.approx(-(2.2 / 2.4) * th - (1.21 / (2.4 * 0.39)) * e, rel=1e-12)
+    assert FAST_CONTROLLER.delta_ts(e, th) == pytest.approx(-(2.2 / 6.45) * th - (1.21 / (6.45 * 0.62)) * e, rel=1e-12)
+    assert SLOW_CONTROLLER.delta_ts(e, th) == pytest.approx(-0.00926068, abs=1e-8)
 
 
 @pytest.mark.parametrize("ctrl", [SLOW_CONTROLLER, FAST_CONTROLLER], ids=lambda c: c.name)

@@ -21,14 +21,18 @@ def walk(terrain, seed=0, half_cycles=8, noise=True, start=(0.0, 0.0, 0.0)) -> n
     return robot.trajectory().as_array()
 
 
-def test_rocky_noise_differs_from_carpet_noise():
-    """Rocky ground perturbs the feet with its own spread: the same robot, seed and ground
-    (rocky traction and resistance) with carpet's noise moves differently."""
+def test_rocky_ground_perturbs_the_feet_with_its_own_noise_and_drift_alone():
+    """The footfall noise is the terrain's: rocky ground with its noise and drift set to 0 walks
+    exactly the noiseless walk, and with both doubled deviates from it twice as far (the contacts are
+    linear) — so with carpet's noise it would deviate less (ROCKY is the noisier ground)."""
     assert ROCKY.noise > CARPET.noise and ROCKY.drift > CARPET.drift
-    rocky_with_carpet_noise = dataclasses.replace(ROCKY, name="rocky-quiet", noise=CARPET.noise, drift=CARPET.drift)
-    a, b = walk(ROCKY), walk(rocky_with_carpet_noise)
-    assert not np.allclose(a[:, 2], b[:, 2], atol=1e-6)   # lateral positions differ
-    assert not np.allclose(a[:, 3], b[:, 3], atol=1e-6)   # and headings
+    base = walk(ROCKY, noise=False)
+    silent = dataclasses.replace(ROCKY, name="rocky-silent", noise=0.0, drift=0.0)
+    assert np.array_equal(walk(silent), base)
+    loud = dataclasses.replace(ROCKY, name="rocky-loud", noise=2 * ROCKY.noise, drift=2 * ROCKY.drift)
+    ratios = [[np.abs((walk(loud, seed) - base)[:, k]).sum() / np.abs((walk(ROCKY, seed) - base)[:, k]).sum()
+               for k in (2, 3)] for seed in range(4)]  # y and θ
+    assert np.mean(ratios, axis=0) == pytest.approx([2.0, 2.0], rel=0.2)
 
 
 def test_footfall_noise_scales_with_the_noise_of_the_terrain_under_the_feet():
