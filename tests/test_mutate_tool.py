@@ -27,8 +27,59 @@ def test_at_least_twenty_distinct_mutations_each_saying_what_it_breaks(mutate):
         assert m.original != m.replacement and m.breaks and (ROOT / m.path).suffix == ".py"
 
 
+def test_every_mutation_applies_and_names_existing_non_golden_tests(mutate):
+    """The bookkeeping the run checks before it starts: each mutation's text is in its file exactly
+    once, and the tests that must catch it exist and are not golden."""
+    assert mutate.check_mutations(mutate.MUTATIONS) == []
+    for m in mutate.MUTATIONS:
+        assert m.edit((ROOT / m.path).read_text(encoding="utf-8"))[1] == "", m.name
+    assert mutate.check_mutations([mutate.Mutation("x", "f.py", "a", "b", "c", ())]) == ["x: names no test"]
+    golden = mutate.GOLDEN_TESTS[0]
+    assert mutate.check_mutations([mutate.Mutation("x", "f.py", "a", "b", "c", (golden,))]) == [f"x: {golden} is golden"]
+    missing = "tests/test_mutate_tool.py::test_no_such_test"
+    assert mutate.check_mutations([mutate.Mutation("x", "f.py", "a", "b", "c", (missing,))]) == [f"x: no test {missing}"]
+
+
+def test_the_default_engine_validation_caching_maps_and_the_studies_are_mutated(mutate):
+    mutated = {m.path for m in mutate.MUTATIONS}
+    for module in ("planning/_kernels.py", "planning/fastsearch.py", "planning/lazy.py", "planning/maps.py",
+                   "execution/validation.py", "execution/results.py", "execution/sensitivity.py"):
+        assert f"rdkbook/{module}" in mutated, module
+
+
+def test_only_a_failed_test_of_the_mutation_s_own_counts_as_caught(mutate, tmp_path):
+    """A failing assertion in one of the mutation's tests is "caught"; a broken fixture there is an
+    "error"; a failure only in another test is "elsewhere"."""
+    import argparse
+
+    tests = tmp_path / "tests"
+    tests.mkdir()
+    (tests / "test_own.py").write_text(
+        "import pytest\n\n@pytest.fixture\ndef broken():\n    raise RuntimeError('fixture')\n\n"
+        "def test_fails():\n    assert 1 == 2\n\ndef test_errors(broken):\n    pass\n\ndef test_passes():\n    pass\n")
+    (tests / "test_other.py").write_text("def test_other_fails():\n    assert False\n")
+    args = argparse.Namespace(timeout=60.0, run_timeout=120.0, pytest_args=[], tests=["tests"])
+    own = "tests/test_own.py::"
+
+    def result(*names):
+        return mutate.run_tests(tmp_path, args, mutate.Mutation("m", "f.py", "a", "b", "c", tuple(own + n for n in names)))
+
+    assert result("test_fails") == ("caught", own + "test_fails")
+    assert result("test_errors")[0] == "error"
+    assert result("test_passes") == ("elsewhere", "tests/test_other.py::test_other_fails")
+
+
+def test_a_mutation_that_no_longer_applies_fails_the_run(mutate, monkeypatch, capsys):
+    stale = mutate.Mutation("stale", "tools/mutate.py", "text that is nowhere " * 3, "x", "nothing",
+                            ("tests/test_mutate_tool.py::test_a_mutation_that_no_longer_applies_fails_the_run",))
+    monkeypatch.setattr(mutate, "MUTATIONS", (stale,))
+    assert mutate.main(["--no-baseline"]) == 1
+    captured = capsys.readouterr()
+    assert "stale  not-applied" in captured.out and "no longer apply" in captured.err
+
+
 def test_a_mutation_applies_only_where_its_text_occurs_exactly_once(mutate):
-    m = mutate.Mutation("x", "f.py", "a + b", "a - b", "adds", (("c * d", "c / d"),))
+    m = mutate.Mutation("x", "f.py", "a + b", "a - b", "adds", ("t",), (("c * d", "c / d"),))
     assert m.edit("y = a + b\n") == ("y = a - b\n", "")
     assert m.edit("y = c * d\n") == ("y = c / d\n", "")          # the alternative
     assert m.edit("y = a + b + (a + b)\n") == (None, "original text occurs 2 times")

@@ -1,0 +1,75 @@
+"""Direct contracts of the execution studies (:mod:`rdkbook.execution.results`, §V-D): what a study's
+summary says of its runs, which cached runs it may reuse, and what its key covers.
+
+Each test names the behaviour it protects; a plausible one-line bug in the module fails one of them
+by name (``tools/mutate.py`` keeps that true).
+"""
+
+import inspect
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from rdkbook.execution import results
+from rdkbook.planning.examples import example_3
+from rdkbook.planning.lattice import RDK_FOOTPRINT
+from rdkbook.planning.planner import Planner, synthetic_model
+
+
+def test_the_summary_counts_each_plan_s_successes_and_times():
+    """Plan 1: 8 of 10 runs succeed (95 % Clopper–Pearson interval 0.4439–0.9748, from the tables),
+    the executed time the mean of the successful runs only; plan 2: none of 2 (0–0.8419), no time."""
+    times = [20.0, 21.0, 22.0, 23.0, 24.0, 25.0, 26.0, 27.0, 90.0, 95.0]
+    rows = [{"plan": 1, "mu": 0.5, "predicted_p": 0.7, "predicted_time_s": 22.0, "run": r, "success": r < 8,
+             "time_s": t} for r, t in enumerate(times)]
+    rows += [{"plan": 2, "mu": 3.0, "predicted_p": 0.9, "predicted_time_s": 30.0, "run": r, "success": False,
+              "time_s": 5.0} for r in range(2)]
+    summary = results.study_summary(pd.DataFrame(rows))
+    one, two = summary.loc[1], summary.loc[2]
+    assert (one["runs"], one["success_rate"], one["mu"], one["predicted_p"]) == (10, 0.8, 0.5, 0.7)
+    assert (one["success_low"], one["success_high"]) == pytest.approx((0.443905, 0.974789), abs=1e-6)
+    assert one["executed_time_s"] == pytest.approx(23.5) and one["predicted_time_s"] == 22.0
+    assert one["executed_time_sd"] == pytest.approx(np.std(times[:8], ddof=1))
+    assert (two["runs"], two["success_rate"]) == (2, 0.0)
+    assert (two["success_low"], two["success_high"]) == pytest.approx((0.0, 0.841886), abs=1e-6)
+    assert math.isnan(two["executed_time_s"])
+
+
+@pytest.fixture(scope="module")
+def one_plan():
+    ex = example_3()
+    plan = Planner(ex.map, RDK_FOOTPRINT, synthetic_model()).plan(ex.start, ex.goal, 0.0)
+    return results.ExamplePlans(ex, (0.0,), (plan,), ())
+
+
+def test_a_cached_study_is_used_only_whole(one_plan, tmp_path, monkeypatch):
+    """Cached runs are reused only when every run asked for is there: a cache of 2 runs serves a
+    study of 2 runs, not one of 3, nor one of 2 after a run was lost."""
+    path = tmp_path / "study.csv"
+    first = results.execution_study(one_plan, runs=2, path=path, write=True, jobs=1)
+    calls = []
+    real = results.monte_carlo
+    monkeypatch.setattr(results, "monte_carlo", lambda *a, **k: calls.append(a[2]) or real(*a, **k))
+    assert results.execution_study(one_plan, runs=2, path=path, jobs=1).equals(first) and calls == []
+    # the 2 cached runs are not a study of 3 (whose key differs anyway), and a study of 2 missing a run is redone
+    results.execution_study(one_plan, runs=3, path=path, jobs=1)
+    first.iloc[:1].to_csv(path, index=False, float_format="%.6g")
+    again = results.execution_study(one_plan, runs=2, path=path, jobs=1)
+    assert calls == [3, 2] and len(again) == 2 and again.equals(first)
+
+
+def test_the_simulator_fingerprint_covers_every_module_that_executes_a_plan(monkeypatch):
+    """A change to the source of the gait, terrain, vehicle, controller or execution module changes
+    the fingerprint the studies are keyed by (so a cached study cannot outlive how plans execute)."""
+    from rdkbook.execution import execute
+    from rdkbook.robot import controller, gait, terrain, vehicle
+
+    base = results.simulator_fingerprint()
+    real = inspect.getsource
+    for module in (gait, terrain, vehicle, controller, execute):
+        monkeypatch.setattr(inspect, "getsource", lambda m, _changed=module: real(m) + ("\n# edited" if m is _changed else ""))
+        assert results.simulator_fingerprint() != base, f"{module.__name__} is not in the fingerprint"
+    monkeypatch.setattr(inspect, "getsource", real)
+    assert results.simulator_fingerprint() == base
