@@ -1,26 +1,30 @@
 """Every bad input is one line on stderr naming the culprit, exit status 2, and leaves no file behind
 (issue 10).  The table covers maps, trials, poses, μ, options and files.
 
-All the cases run through ``rdkbook.cli.main`` in ONE ``python`` subprocess (a driver that captures
-each case's stdout, stderr, exit status and any escaping traceback, and checks after each case that
-the shipped data and the working directory are unchanged), so the table stays cheap; a few cases
-(broken pipe, Ctrl-C, ``--version``) run as real ``python -m rdkbook`` processes.
+All the cases run through ``rdkbook.cli.main`` in the test process (capturing each case's stdout,
+stderr, exit status and any escaping traceback, and checking after each case that the shipped data
+and the working directory are unchanged), so the table stays cheap; a few cases (the one-line error
+of ``python -m rdkbook``, broken pipe, Ctrl-C, ``--version``) run end to end as real processes.
 """
 
 from __future__ import annotations
 
-import json
+import contextlib
+import hashlib
+import io
 import os
 import signal
 import subprocess
 import sys
-import textwrap
 import time
+import traceback
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
+
+from rdkbook.cli import main
 
 ROOT = Path(__file__).resolve().parent.parent
 DATA = ROOT / "data"
@@ -215,40 +219,13 @@ def _write_inputs(folder: Path) -> None:
     success[success.terrain == "carpet"].to_csv(folder / "success_carpet.csv", index=False)
 
 
-DRIVER = textwrap.dedent('''
-    import contextlib, hashlib, io, json, os, sys, traceback
-    from pathlib import Path
-    from rdkbook.cli import main
+def _snapshot(folder: Path) -> dict[str, object]:
+    """Every file under ``folder`` by its size and modification time (and every directory)."""
+    return {str(p): (p.stat().st_size, p.stat().st_mtime_ns) if p.is_file() else "dir" for p in sorted(folder.rglob("*"))}
 
-    data = Path(sys.argv[1])
 
-    def snapshot(folder):
-        out = {}
-        for p in sorted(Path(folder).rglob("*")):
-            if p.is_file():
-                out[str(p)] = hashlib.sha1(p.read_bytes()).hexdigest()
-            else:
-                out[str(p)] = "dir"
-        return out
-
-    cases = json.load(sys.stdin)
-    data_before, cwd_before = snapshot(data), snapshot(".")
-    results = {}
-    for name, argv in cases:
-        out, err = io.StringIO(), io.StringIO()
-        escaped = None
-        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-            try:
-                code = main(argv)
-            except SystemExit as exc:
-                code = exc.code
-            except BaseException:
-                code, escaped = None, traceback.format_exc()
-        results[name] = {"code": code, "out": out.getvalue(), "err": err.getvalue(), "escaped": escaped,
-                         "data_unchanged": snapshot(data) == data_before,
-                         "cwd_unchanged": snapshot(".") == cwd_before}
-    print(json.dumps(results))
-''')
+def _digest(folder: Path) -> dict[str, str]:
+    return {str(p): hashlib.sha1(p.read_bytes()).hexdigest() for p in sorted(folder.rglob("*")) if p.is_file()}
 
 
 def _git_status_data() -> str | None:
@@ -261,14 +238,29 @@ def _git_status_data() -> str | None:
 
 @pytest.fixture(scope="module")
 def results(tmp_path_factory):
+    """Every case through ``rdkbook.cli.main`` in this process, in a folder of its input files: its
+    exit status, stdout and stderr, any traceback that escaped, and whether the shipped data and the
+    folder were left as they were."""
     folder = tmp_path_factory.mktemp("bad-input")
     _write_inputs(folder)
-    status_before = _git_status_data()
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
-    proc = subprocess.run([sys.executable, "-c", DRIVER, str(DATA)], input=json.dumps([(n, a) for n, a, _ in CASES]), cwd=folder,
-                          capture_output=True, text=True, env=env, timeout=600)
-    assert proc.returncode == 0, proc.stderr
-    out = json.loads(proc.stdout)
+    status_before, digest_before = _git_status_data(), _digest(DATA)
+    data_before, cwd_before = _snapshot(DATA), _snapshot(folder)
+    out: dict[str, dict] = {}
+    with pytest.MonkeyPatch.context() as mp:
+        mp.chdir(folder)
+        for name, argv, _ in CASES:
+            stdout, stderr = io.StringIO(), io.StringIO()
+            escaped = None
+            with contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(stderr):
+                try:
+                    code = main(list(argv))
+                except SystemExit as exc:
+                    code = exc.code
+                except BaseException:  # noqa: BLE001 - a traceback that would reach the user
+                    code, escaped = None, traceback.format_exc()
+            out[name] = {"code": code, "out": stdout.getvalue(), "err": stderr.getvalue(), "escaped": escaped,
+                         "data_unchanged": _snapshot(DATA) == data_before, "cwd_unchanged": _snapshot(folder) == cwd_before}
+    out["_data_unchanged"] = _digest(DATA) == digest_before
     out["_git_status_unchanged"] = _git_status_data() == status_before
     return out
 
@@ -295,7 +287,7 @@ def test_bad_input_is_one_line_naming_the_culprit(results, name, argv, culprit):
 
 
 def test_git_status_of_data_is_unchanged(results):
-    assert results["_git_status_unchanged"]
+    assert results["_git_status_unchanged"] and results["_data_unchanged"]
 
 
 # ---------------------------------------------------------------------- real processes
