@@ -19,3 +19,23 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
     for item in items:
         if item.path.name == "test_browser.py" and item.get_closest_marker("timeout") is None:
             item.add_marker(pytest.mark.timeout(BROWSER_TIMEOUT))
+
+
+# ---------------------------------------------------------------------- shared, expensive, immutable
+# The μ sweeps of Examples 1 and 3 (the planner over the whole sweep, a few seconds each): several
+# test modules read them, and nothing can change them (ExamplePlans and its plans are frozen), so each
+# worker computes each once.
+@pytest.fixture(scope="session")
+def example_1_plans():
+    from rdkbook.execution.results import example_plans
+    from rdkbook.planning.examples import example_1
+
+    return example_plans(example_1())
+
+
+@pytest.fixture(scope="session")
+def example_3_plans():
+    from rdkbook.execution.results import example_plans
+    from rdkbook.planning.examples import example_3
+
+    return example_plans(example_3())

@@ -339,14 +339,6 @@ def test_an_execution_records_the_line_it_failed_on_and_where():
     assert ok.success and ok.lines_completed == 1
 
 
-@pytest.fixture(scope="module")
-def example_1_plans():
-    from rdkbook.planning.examples import example_1
-    from rdkbook.execution.results import example_plans
-
-    return example_plans(example_1())
-
-
 def test_the_pieces_of_a_plan_are_its_segments_once_each_and_multiply_to_its_p(example_1_plans):
     from rdkbook.planning.lines import plan_lines
     from rdkbook.execution.validation import plan_pieces

@@ -13,13 +13,13 @@ from rdkbook.execution.results import example_plans, execution_study, risk_level
 
 
 @pytest.fixture(scope="module")
-def ex1():
-    return example_plans(example_1())
+def ex1(example_1_plans):
+    return example_1_plans  # tests/conftest.py
 
 
 @pytest.fixture(scope="module")
-def ex3():
-    return example_plans(example_3())
+def ex3(example_3_plans):
+    return example_3_plans
 
 
 def _crossings(plan, x):
