@@ -17,6 +17,7 @@ from rdkbook.planning.lattice import (
     HEADING_VECTORS,
     POINT,
     RDK_FOOTPRINT,
+    CORNER,
     STRAIGHT,
     LatticeParams,
     build_lattice,
@@ -113,6 +114,18 @@ def test_turns_cost_time_when_charged_and_nothing_when_free():
     costs = charged.costs(MODEL, 0.0)
     turning = charged.class_turn != 0
     assert turning.any() and np.all(costs.cost[turning] > 0) and np.all(costs.time[turning] > 0)
+    # a corner takes its exit's walk plus the turn in place beyond θ_max = 15° at ω = 0.2096 rad/s and
+    # the 0.25 s overhead (the synthetic model's corner speeds are its speeds)
+    model = SuccessModel.synthetic(SPREAD, SPEEDS)
+    at_mu_0 = charged.costs(model, 0.0)
+    for cls in np.flatnonzero(charged.class_kind == CORNER):
+        controller, terrain = model.controllers[at_mu_0.controller[cls]], MAP.terrains[charged.class_terrain[cls]]
+        beyond = abs(charged.class_turn[cls]) - math.radians(15.0)
+        turn_time = beyond / 0.2096 + 0.25 if beyond > 0 else 0.0
+        walk = charged.class_length[cls] / SPEEDS[(controller, terrain)]
+        assert at_mu_0.time[cls] == pytest.approx(walk + turn_time, rel=1e-12)
+        assert at_mu_0.cost[cls] == pytest.approx(walk + turn_time, rel=1e-12)  # μ = 0: J = t
+    assert (np.abs(charged.class_turn[charged.class_kind == CORNER]) > math.radians(15.0)).any()
     free = build_lattice(MAP, POINT, LatticeParams(charge_turns=False))
     fc = free.costs(MODEL, 0.0)
     turning = free.class_turn != 0
