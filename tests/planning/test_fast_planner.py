@@ -14,6 +14,7 @@ from rdkbook.planning.examples import example_1, example_2, example_3
 from rdkbook.planning.fastsearch import SearchSpace, arastar_lazy
 from rdkbook.planning.heuristic import cell_rates, heuristic_grid, lattice_heuristic, turn_bound
 from rdkbook.planning.lattice import (
+    CORNER,
     POINT,
     RDK_FOOTPRINT,
     Footprint,
@@ -72,6 +73,7 @@ def test_edge_info_describes_the_eager_class():
     eager = build_lattice(m)
     lazy = build_lazy_lattice(m, cspace=eager.cspace)
     rng = np.random.default_rng(3)
+    corners = 0
     for s in rng.choice(eager.n_states, 300, replace=False):
         for j in range(eager.indptr[s], eager.indptr[s + 1]):
             e = lazy.edge(int(s), int(eager.target[j]))
@@ -81,6 +83,11 @@ def test_edge_info_describes_the_eager_class():
             assert e["clearance"] == eager.class_clearance[cls]
             assert e["terrain"] == eager.class_terrain[cls]
             assert e["turn"] == eager.class_turn[cls]
+            if e["kind"] == CORNER:  # its turn in place: the nearest collision over every heading turned through
+                assert e["turn_clearance"] == eager.class_turn_clearance[cls]
+                assert e["turn_terrain"] == eager.class_turn_terrain[cls]
+                corners += 1
+    assert corners > 100
     with pytest.raises(ValueError, match="no edge"):
         lazy.edge(0, 1)
 
