@@ -107,6 +107,24 @@ def test_lazy_edges_cost_the_eager_edges_under_the_measured_models(m, footprint,
         assert np.array_equal(edge_costs, eager.edge_costs(costs))
 
 
+@pytest.mark.parametrize("model_name", ["shipped", "laser"])
+def test_lazy_edges_cost_the_eager_edges_on_the_example_map_under_the_measured_models(model_name):
+    """The RDK's footprint on the example map (corners of 22.5° and 45°, whose turn clearance is the
+    nearest collision over every heading turned through, each heading's own), both measured tables."""
+    from rdkbook.planning.lattice import RDK_FOOTPRINT
+    from rdkbook.planning.maps import example_map
+
+    m, model = example_map(), MODELS[model_name]
+    cs = configuration_space(m, RDK_FOOTPRINT)
+    eager = build_lattice(m, RDK_FOOTPRINT, cspace=cs)
+    lazy = build_lazy_lattice(m, RDK_FOOTPRINT, cspace=cs)
+    assert np.any(eager.class_turn_clearance[eager.class_kind == CORNER] < 0.3)  # turns the tables price
+    for mu in (0.0, 3.0):
+        indptr, targets, edge_costs = lazy.all_edges(lazy.costs(model, mu))
+        assert np.array_equal(targets, eager.target)
+        assert np.array_equal(edge_costs, eager.edge_costs(eager.costs(model, mu)))
+
+
 def _corner_map() -> Map:
     """A 1.5 × 1.5 m room (5 cm cells) with a pillar near its middle: corners at every clearance."""
     obstacle = np.zeros((30, 30), dtype=bool)
