@@ -160,6 +160,25 @@ def test_fast_arastar_expands_the_same_states_in_the_same_order_as_the_generic_a
     assert run.fast_order == run.reference_order and len(set(run.reference_order)) > 30
 
 
+def test_the_fast_lower_bound_is_the_least_g_plus_h_over_open_and_incons():
+    """Lines 05'/13': min over OPEN ∪ INCONS of g(s) + h(s), h(s) = grid[cell] + turn bound[heading]
+    (a 2 × 2 map: state s is heading s // 4, cell s % 4)."""
+    from rdkbook.planning import _kernels
+
+    grid, turn = np.array([0.0, 1.0, 2.0, 3.0]), np.arange(16, dtype=float) * 10
+    g = np.zeros(64)
+    g[[1, 6, 9]] = [5.0, 0.5, 1.0]       # h: 1 + 0, 2 + 10, 1 + 20
+    heap = np.zeros((4, 4))
+    heap[:2, 3] = [1, 6]                  # OPEN = {1, 6}: g + h = 6, 12.5
+    incons = np.array([9, 0, 0, 0])
+    for n_incons, lower in ((0, 6.0), (1, 6.0)):
+        ctr = np.array([0, 0, 2, n_incons, 0])
+        assert _kernels.lower_bound(grid, turn, g, heap, incons, ctr) == lower
+    g[9] = -20.0                          # INCONS = {9}: g + h = 1 < 6
+    assert _kernels.lower_bound(grid, turn, g, heap, incons, np.array([0, 0, 2, 1, 0])) == 1.0
+    assert _kernels.lower_bound(grid, turn, g, heap, incons, np.array([0, 0, 0, 0, 0])) == math.inf
+
+
 @pytest.mark.parametrize("eps,eps_step", [(1.0, 0.5), (5.0, 1.0), (2.0, 0.25)])
 def test_fast_arastar_follows_any_schedule(eps, eps_step):
     *_, reference, fast, _ = _runs(example_map(), RDK_FOOTPRINT, PARAMS["free"], (0.4, 0.875), (3.6, 0.875),
