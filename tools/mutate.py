@@ -332,7 +332,7 @@ MUTATIONS: tuple[Mutation, ...] = (
              "mu: float = 0.0, neighbours=NEIGHBOURS_16)", "mu: float = 0.0, neighbours=NEIGHBOURS_8)",
              "the heuristic is admissible along every lattice direction (16-connected)",
              (HEURISTIC + "test_heuristic_is_tight_along_every_lattice_direction",
-              HEURISTIC + "test_heuristic_is_admissible_and_consistent")),
+              FAST + "test_compact_heuristic_equals_the_sparse_dijkstra")),
     # ---------------------------------------------------------------- ARA* (§IV-A)
     Mutation("search-incons-dropped", "rdkbook/planning/search.py",
              "incons[s2] = None    # 12–13", "pass    # 12–13",

@@ -61,10 +61,12 @@ def test_heuristic_is_tight_where_the_robot_can_drive_straight_to_the_goal(plann
     assert np.any((1.3 * h > truth * (1 + 1e-9)) & np.isfinite(truth))
 
 
-def test_heuristic_is_tight_along_every_lattice_direction():
+@pytest.mark.parametrize("engine", ["eager", "fast"])
+def test_heuristic_is_tight_along_every_lattice_direction(engine):
     """The 16-connected 2-D graph follows every heading's direction vector: from a state a few steps
-    behind the goal along heading k, the lattice's straight run and the heuristic agree."""
-    planner = Planner(MAP, POINT, MODEL, LatticeParams(charge_turns=False))
+    behind the goal along heading k, the lattice's straight run and the heuristic agree (the eager
+    engine's heuristic.heuristic_grid and the lazy lattice's own)."""
+    planner = Planner(MAP, POINT, MODEL, LatticeParams(charge_turns=False), engine=engine)
     lat = planner.lattice
     centre = (1.525, 1.125)  # open carpet
     for k in (0, 1, 2, 3):

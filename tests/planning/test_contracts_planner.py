@@ -86,8 +86,10 @@ def test_plan_reports_eqs_7_to_9_of_its_segments_measured_on_the_map(mu):
     grid = np.linspace(0.01, 0.5, 50)
     model = SuccessModel.synthetic(SPREAD, SPEEDS, delta=grid)
     m = example_map()
-    plan = Planner(m, footprint=POINT, model=model).plan(EXAMPLE_START, OTHER_GOAL, mu)
+    start = (0.075, 0.875, 0.0)  # 7.5 cm from the map's west edge: the first segment is at risk too
+    plan = Planner(m, footprint=POINT, model=model).plan(start, OTHER_GOAL, mu)
     assert plan.found and plan.eps == 1.0 and plan.expansions == plan.solutions[-1].expansions
+    assert plan.segments[0].p < 1
     p_total, time_total, cost_total, corners = 1.0, 0.0, 0.0, 0
     for s in plan.segments:
         if s.controller == "turn_in_place":
