@@ -5,6 +5,7 @@ Each test names the behaviour it protects; a plausible one-line bug in the modul
 by name (``tools/mutate.py`` keeps that true).
 """
 
+import dataclasses
 import inspect
 import math
 
@@ -73,3 +74,17 @@ def test_the_simulator_fingerprint_covers_every_module_that_executes_a_plan(monk
         assert results.simulator_fingerprint() != base, f"{module.__name__} is not in the fingerprint"
     monkeypatch.setattr(inspect, "getsource", real)
     assert results.simulator_fingerprint() == base
+
+
+def test_a_study_key_covers_the_world_s_obstacles_and_terrain(one_plan):
+    """One more obstacle cell, or one cell of other terrain, anywhere in the world: another key (a
+    cached study cannot outlive the world it was executed in)."""
+    ex, plan = one_plan.example, one_plan.plans[0]
+    base = dict(runs=2, seed=0, localisation_sigma=ex.localisation_sigma)
+    key = results.study_key(plan, ex.world, **base)
+    obstacle, terrain = ex.world.obstacle.copy(), ex.world.terrain.copy()
+    obstacle[0, 0] = not obstacle[0, 0]
+    terrain[-1, -1] = (terrain[-1, -1] + 1) % len(ex.world.terrains)
+    assert results.study_key(plan, dataclasses.replace(ex.world, obstacle=obstacle), **base) != key
+    assert results.study_key(plan, dataclasses.replace(ex.world, terrain=terrain), **base) != key
+    assert results.study_key(plan, dataclasses.replace(ex.world), **base) == key

@@ -23,11 +23,14 @@ GOAL = (1.6, 0.9, 0.0)
 MODEL = synthetic_model()
 
 
-@pytest.fixture(scope="module", params=[(POINT, True), (RDK_FOOTPRINT, True), (POINT, False)],
-                ids=["point", "rdk", "point-free-turns"])
+@pytest.fixture(scope="module", params=[(POINT, True, "fast"), (RDK_FOOTPRINT, True, "fast"), (POINT, False, "fast"),
+                                        (RDK_FOOTPRINT, True, "eager")],
+                ids=["point", "rdk", "point-free-turns", "rdk-eager"])
 def planner(request) -> Planner:
-    footprint, charge = request.param
-    return Planner(MAP, footprint, MODEL, LatticeParams(charge_turns=charge))
+    """Planners of both engines: the default's heuristic is the lazy lattice's compiled grid, the
+    eager engine's :func:`rdkbook.planning.heuristic.heuristic_grid`."""
+    footprint, charge, engine = request.param
+    return Planner(MAP, footprint, MODEL, LatticeParams(charge_turns=charge), engine=engine)
 
 
 def truth_and_h(planner: Planner, mu: float):
