@@ -14,6 +14,7 @@ from rdkbook.planning.examples import example_1, example_2, example_3
 from rdkbook.planning.fastsearch import SearchSpace, arastar_lazy
 from rdkbook.planning.heuristic import cell_rates, heuristic_grid, lattice_heuristic, turn_bound
 from rdkbook.planning.lattice import (
+    CORNER,
     POINT,
     RDK_FOOTPRINT,
     Footprint,
@@ -28,6 +29,7 @@ from rdkbook.planning.maps import Map, example_map
 from rdkbook.planning.planner import Planner, synthetic_model
 from rdkbook.planning.search import arastar, arastar_ids
 
+from engines import search_both
 from strategies import small_maps
 
 MODEL = synthetic_model()
@@ -71,6 +73,7 @@ def test_edge_info_describes_the_eager_class():
     eager = build_lattice(m)
     lazy = build_lazy_lattice(m, cspace=eager.cspace)
     rng = np.random.default_rng(3)
+    corners = 0
     for s in rng.choice(eager.n_states, 300, replace=False):
         for j in range(eager.indptr[s], eager.indptr[s + 1]):
             e = lazy.edge(int(s), int(eager.target[j]))
@@ -80,6 +83,11 @@ def test_edge_info_describes_the_eager_class():
             assert e["clearance"] == eager.class_clearance[cls]
             assert e["terrain"] == eager.class_terrain[cls]
             assert e["turn"] == eager.class_turn[cls]
+            if e["kind"] == CORNER:  # its turn in place: the nearest collision over every heading turned through
+                assert e["turn_clearance"] == eager.class_turn_clearance[cls]
+                assert e["turn_terrain"] == eager.class_turn_terrain[cls]
+                corners += 1
+    assert corners > 100
     with pytest.raises(ValueError, match="no edge"):
         lazy.edge(0, 1)
 
@@ -145,45 +153,30 @@ def test_fast_arastar_expands_the_same_states_in_the_same_order_as_the_generic_a
     """The generic arastar, with a successor function that records its calls, gives the order of
     expansions over all iterations; the fast path, paused after every expansion (a chunk of one),
     shows which state it closed each time.  Both orders must be the same."""
-    from rdkbook.planning import _kernels, fastsearch
-
     m = example_map()
-    eager, lazy, reference, fast, (s, t, h, costs) = _runs(m, RDK_FOOTPRINT, PARAMS[params], (0.4, 0.875),
-                                                           (3.6, 0.875), 0.0)
-    cost = eager.edge_costs(costs)
-    generic_order: list[int] = []
+    s, t = (build_lazy_lattice(m, POINT, PARAMS[params]).state_id(0, *m.cell(*xy)) for xy in ((0.4, 0.875), (3.6, 0.875)))
+    run = search_both(m, RDK_FOOTPRINT, PARAMS[params], MODEL, s, t, 0.0, order=True)
+    _same(run.reference, run.fast)
+    assert run.fast_order == run.reference_order and len(set(run.reference_order)) > 30
 
-    def successors(state):
-        generic_order.append(state)
-        lo, hi = eager.indptr[state], eager.indptr[state + 1]
-        return zip(eager.target[lo:hi].tolist(), cost[lo:hi].tolist())
 
-    generic = list(arastar(s, t, successors, h.__getitem__))
-    _same(generic, fast)
-    _same(generic, reference)
+def test_the_fast_lower_bound_is_the_least_g_plus_h_over_open_and_incons():
+    """Lines 05'/13': min over OPEN ∪ INCONS of g(s) + h(s), h(s) = grid[cell] + turn bound[heading]
+    (a 2 × 2 map: state s is heading s // 4, cell s % 4)."""
+    from rdkbook.planning import _kernels
 
-    space = SearchSpace(lazy.n_states)
-    fast_order: list[int] = []
-    previous: set[int] = set()
-
-    def look(_=None):
-        nonlocal previous
-        closed = {int(x) for x in space.touched[:space.ctr[4]] if space.meta[x, 3] & _kernels.CLOSED}
-        new = closed - previous if previous <= closed else closed  # CLOSED is emptied between iterations
-        assert len(new) <= 1
-        fast_order.extend(new)
-        previous = closed
-
-    grid = heuristic_grid(eager.cspace, MODEL, m.cell(3.6, 0.875), 0.0)
-    saved = fastsearch.CHUNK
-    try:
-        fastsearch.CHUNK = 1
-        for _ in arastar_lazy(s, t, lazy, lazy.costs(MODEL, 0.0), grid, turn_bound(0, PARAMS[params]),
-                              space=space, progress=look):
-            look()
-    finally:
-        fastsearch.CHUNK = saved
-    assert fast_order == generic_order and len(set(generic_order)) > 30
+    grid, turn = np.array([0.0, 1.0, 2.0, 3.0]), np.arange(16, dtype=float) * 10
+    g = np.zeros(64)
+    g[[1, 6, 9]] = [5.0, 0.5, 1.0]       # h: 1 + 0, 2 + 10, 1 + 20
+    heap = np.zeros((4, 4))
+    heap[:2, 3] = [1, 6]                  # OPEN = {1, 6}: g + h = 6, 12.5
+    incons = np.array([9, 0, 0, 0])
+    for n_incons, lower in ((0, 6.0), (1, 6.0)):
+        ctr = np.array([0, 0, 2, n_incons, 0])
+        assert _kernels.lower_bound(grid, turn, g, heap, incons, ctr) == lower
+    g[9] = -20.0                          # INCONS = {9}: g + h = 1 < 6
+    assert _kernels.lower_bound(grid, turn, g, heap, incons, np.array([0, 0, 2, 1, 0])) == 1.0
+    assert _kernels.lower_bound(grid, turn, g, heap, incons, np.array([0, 0, 0, 0, 0])) == math.inf
 
 
 @pytest.mark.parametrize("eps,eps_step", [(1.0, 0.5), (5.0, 1.0), (2.0, 0.25)])
