@@ -39,15 +39,16 @@ SENSITIVITY_PATH = data_dir() / "sensitivity_turn_rate.csv"
 
 
 def _model_with_corners(turn_gait: GaitParams, seed: int, runs: int):
-    """The shipped steady sections (carpet and rocky) with corner runs measured with ``turn_gait``."""
+    """The shipped steady and switch sections (carpet and rocky) with every kind of corner run (lone, in an
+    arc or a zig-zag, from rest) measured with ``turn_gait``."""
     from ..risk.success import estimate_success
-    from ..risk.trials import characterize, read_trials
+    from ..risk.trials import CORNER_PROTOCOLS, characterize, read_trials
 
-    corner_trials = characterize(runs, terrains=("carpet", "rocky"), seed=seed, protocols=("corner",),
-                                 turn_gait=turn_gait)
+    corner_trials = characterize(runs, terrains=("carpet", "rocky"), seed=seed, turn_gait=turn_gait,
+                                 protocols=CORNER_PROTOCOLS)
     corner_trials["run"] += 1000  # apart from the shipped runs' ids
     shipped = read_trials()
-    steady = shipped[shipped["terrain"].isin(["carpet", "rocky"]) & (shipped["protocol"] == "steady")]
+    steady = shipped[shipped["terrain"].isin(["carpet", "rocky"]) & shipped["protocol"].isin(["steady", "switch"])]
     return estimate_success(pd.concat([steady, corner_trials], ignore_index=True)).model()
 
 
