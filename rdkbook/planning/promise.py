@@ -259,7 +259,10 @@ def promise_pieces(plan, cspace, model, *, window: float | None = None) -> tuple
                 along += s.length
             rooms = [_room(cspace, plan.segments[i], line.heading, a0, a1, a) for i, a0, a1, a in parts]
             least = (min(r[0] for r in rooms), min(r[1] for r in rooms)) if rooms else None
-            runs = model.transient_runs(line.controller, plan.segments[parts[0][0]].terrain, kind) if parts else None
+            # the runs of the roughest ground the transient crosses (§IV-C), the map's order smoothest first
+            order = cspace.map.terrains
+            rough = max((plan.segments[i].terrain for i, *_ in parts), key=order.index) if parts else None
+            runs = model.transient_runs(line.controller, rough, kind) if parts else None
             if runs is not None and runs.runs:  # the trials' transients replayed here
                 mirrors = (1.0, -1.0) if kind == "switch" else ((1.0,) if start.turn < 0 else (-1.0,))
                 first, n = window_survival(cspace, line.start, line.heading, parts[-1][2], runs, mirrors)
