@@ -61,18 +61,40 @@ def test_a_cached_study_is_used_only_whole(one_plan, tmp_path, monkeypatch):
     assert calls == [3, 2] and len(again) == 2 and again.equals(first)
 
 
-def test_the_simulator_fingerprint_covers_every_module_that_executes_a_plan(monkeypatch):
-    """A change to the source of the gait, terrain, vehicle, controller or execution module changes
-    the fingerprint the studies are keyed by (so a cached study cannot outlive how plans execute)."""
-    from rdkbook.execution import execute
-    from rdkbook.robot import controller, gait, terrain, vehicle
+def test_the_simulator_fingerprint_follows_behaviour_not_source(monkeypatch):
+    """The studies' key is how plans execute, measured: a change in the robot (another controller
+    gain), in the executor (its random streams) or in the world's edges re-keys; running it again, or
+    editing source text that changes nothing, does not."""
+    import inspect
+
+    from rdkbook.execution import execute, fingerprint
+    from rdkbook.planning import maps
+    from rdkbook.robot import fingerprint as robot_fingerprint
+    from rdkbook.robot.controller import CONTROLLERS
 
     base = results.simulator_fingerprint()
+    assert results.simulator_fingerprint() == base
     real = inspect.getsource
-    for module in (gait, terrain, vehicle, controller, execute):
-        monkeypatch.setattr(inspect, "getsource", lambda m, _changed=module: real(m) + ("\n# edited" if m is _changed else ""))
-        assert results.simulator_fingerprint() != base, f"{module.__name__} is not in the fingerprint"
+    monkeypatch.setattr(inspect, "getsource", lambda m: real(m) + "\n# edited")
+    assert results.simulator_fingerprint() == base  # source text is not what keys it
     monkeypatch.setattr(inspect, "getsource", real)
+    slower = {name: dataclasses.replace(c, rise_time=c.rise_time * 1.5) for name, c in CONTROLLERS.items()}
+    assert results.simulator_fingerprint(slower) != base
+    # the executor alone: its streams (the robot's rollouts do not go through it)
+    fingerprint._fingerprint.cache_clear()
+    monkeypatch.setattr(execute, "_run_rngs", lambda stream, seed, run: execute.spawn("execution", stream, seed + 1,
+                                                                                        run, n=2))
+    assert results.simulator_fingerprint() != base
+    monkeypatch.undo()
+    fingerprint._fingerprint.cache_clear()
+    robot_fingerprint._fingerprint.cache_clear()
+    # the world's edges: walls a little further out
+    real_obstacles = maps.Map.obstacles
+    monkeypatch.setattr(maps.Map, "obstacles", lambda self, edges=True: [
+        type(o)(tuple((x * 1.01, y * 1.01) for x, y in o.vertices)) for o in real_obstacles(self, edges)])
+    assert results.simulator_fingerprint() != base
+    monkeypatch.undo()
+    fingerprint._fingerprint.cache_clear()
     assert results.simulator_fingerprint() == base
 
 

@@ -1,5 +1,6 @@
 """From trials to probabilities and costs (paper §IV-B/C, eqs. 5–9, Fig. 6)."""
 
+import hashlib
 import json
 import math
 
@@ -203,7 +204,9 @@ def test_shipped_success_table_is_the_one_the_trials_give(tmp_path):
     shipped = read_success(DEFAULT_SUCCESS_PATH)
     fresh = estimate_success(read_trials())
     path = write_success(fresh, tmp_path / "s.csv")
-    assert path.read_bytes() == DEFAULT_SUCCESS_PATH.read_bytes(), "data/success.csv is stale: run `rdkbook success`"
+    fresh_digest = hashlib.sha256(path.read_bytes()).hexdigest()
+    shipped_digest = hashlib.sha256(DEFAULT_SUCCESS_PATH.read_bytes()).hexdigest()
+    assert fresh_digest == shipped_digest, "data/success.csv is stale: run `rdkbook success`"
     model = shipped.model()
     assert set(model.terrains) == {"carpet", "rocky", "easy", "tough", "tougher", "toughest"}
     assert model.p_length("slow", "carpet", 0.1) >= 0.95 and model.p_length("fast", "rocky", 0.1) <= 0.7
