@@ -327,12 +327,19 @@ def test_broken_pipe_is_one_line(tmp_path):
                                 "(broken pipe)"]
 
 
+def _interruptible() -> None:
+    """In the child: Ctrl-C's default disposition.  An xdist worker ignores SIGINT, and a process
+    started with SIGINT ignored keeps ignoring it (Python installs its KeyboardInterrupt handler only
+    over the default), so without this the command would run to the end."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 @pytest.mark.parametrize("jobs", ["1", "2"])
 def test_ctrl_c_during_characterize_exits_130_and_writes_nothing(tmp_path, jobs):
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
     proc = subprocess.Popen([sys.executable, "-m", "rdkbook", "characterize", "--runs", "38", "--jobs", jobs,
                              "--json"], cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env,
-                            start_new_session=True)
+                            start_new_session=True, preexec_fn=_interruptible)
     time.sleep(2.0 if jobs == "1" else 3.0)                # imports done, trials under way (456 runs: ≥ 6 s)
     assert proc.poll() is None, "characterize finished before it could be interrupted"
     os.killpg(proc.pid, signal.SIGINT)                     # Ctrl-C: the command and its worker processes

@@ -61,7 +61,10 @@ def test_example_2_gaps_safer_to_the_right():
         gaps.append(int(np.argmin(np.abs(centres - np.mean(x)))))
     assert gaps == sorted(gaps)  # higher μ: gaps further right
     assert set(gaps) == {0, 1, 2}
-    assert plans[-1].p_success > 0.99 and plans[0].p_success < 0.2
+    # as the search prices them (eq. 7 over the one-sided tables) the safest is near certain, the fastest
+    # not; the promise (the room on each side, the transients) keeps the safest plan the safest
+    assert plans[-1].p_search > 0.99 and plans[0].p_search < 0.2
+    assert plans[-1].p_success == max(q.p_success for q in plans) and plans[0].p_success < 0.2
     assert all(q.segments[-1].end[2] == pytest.approx(np.pi) for q in plans)
 
 

@@ -160,7 +160,10 @@ def test_a_plan_s_turns_carry_their_p_and_the_plan_s_p_includes_them(engine):
 
     ex = example_1()
     table = MeasuredTable(data_dir() / ex.success_table)
-    planner = Planner(ex.map, ex.footprint, ex.model(), ex.params, engine=engine)
+    # the search's pricing: the model without its two-sided tables, so the plan's segments are the
+    # ones the search priced (the promise that replaces them is checked in test_promise.py)
+    searched = dataclasses.replace(ex.model(), sided=None, sided_delta=None, sided_entry=None)
+    planner = Planner(ex.map, ex.footprint, searched, ex.params, engine=engine)
     for mu in (0.0, 1.0):
         plan = planner.plan(ex.start, ex.goal, mu)
         p_total, time_total, after_turn = 1.0, 0.0, False
