@@ -227,6 +227,24 @@ def _room(cspace, s, heading: float, b0: float, b1: float, along: float) -> tupl
     return float(sideways_room(cspace, pts, heading, 1).min()), float(sideways_room(cspace, pts, heading, -1).min())
 
 
+#: Whose corner runs a transient replays when the turn and the walk after it lie on different ground:
+#: ``"turn"``, the terrain of the turn in place (where the heading error the transient unwinds is
+#: made), or ``"roughest"``, the roughest terrain the transient's window crosses.
+TRANSIENT_TERRAIN = "turn"
+
+
+def _transient_terrain(plan, members, parts, order, kind: str, rule: str | None = None) -> str:
+    """The terrain whose trials' transients stand for this one (:data:`TRANSIENT_TERRAIN`): after a
+    corner, the terrain of its turn in place (or the roughest the window crosses); after a switch,
+    where the switch happens."""
+    rule = TRANSIENT_TERRAIN if rule is None else rule
+    walked = [plan.segments[i].terrain for i, *_ in parts]
+    if rule == "roughest":
+        return max(walked, key=order.index)
+    turns = [plan.segments[i].terrain for i in members if plan.segments[i].controller == TURN_CONTROLLER]
+    return turns[-1] if (kind in TURNED and turns) else walked[0]
+
+
 def promise_pieces(plan, cspace, model, *, window: float | None = None) -> tuple[Piece, ...]:
     """The walked stretches of ``plan`` as :class:`Piece` s, each priced with the two-sided table of
     its kind (module docstring).  ``window`` [m]: how far after a corner or a switch its transient is
@@ -259,10 +277,8 @@ def promise_pieces(plan, cspace, model, *, window: float | None = None) -> tuple
                 along += s.length
             rooms = [_room(cspace, plan.segments[i], line.heading, a0, a1, a) for i, a0, a1, a in parts]
             least = (min(r[0] for r in rooms), min(r[1] for r in rooms)) if rooms else None
-            # the runs of the roughest ground the transient crosses (§IV-C), the map's order smoothest first
-            order = cspace.map.terrains
-            rough = max((plan.segments[i].terrain for i, *_ in parts), key=order.index) if parts else None
-            runs = model.transient_runs(line.controller, rough, kind) if parts else None
+            source = _transient_terrain(plan, members, parts, cspace.map.terrains, kind) if parts else None
+            runs = model.transient_runs(line.controller, source, kind) if parts else None
             if runs is not None and runs.runs:  # the trials' transients replayed here
                 mirrors = (1.0, -1.0) if kind == "switch" else ((1.0,) if start.turn < 0 else (-1.0,))
                 first, n = window_survival(cspace, line.start, line.heading, parts[-1][2], runs, mirrors)

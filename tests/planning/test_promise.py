@@ -129,3 +129,28 @@ def test_an_obstacle_outside_a_corner_costs_more_than_inside(model):
     p_out = math.prod(q.p for q in promise_pieces(left_turn_up, configuration_space(m_up, RDK_FOOTPRINT), model))
     p_in = math.prod(q.p for q in promise_pieces(left_turn_up, configuration_space(m_down, RDK_FOOTPRINT), model))
     assert p_out < p_in
+
+
+def test_a_transient_replays_the_runs_of_the_ground_it_turned_on(model):
+    """A corner turned on carpet whose exit runs onto rock unwinds the heading error of a turn on
+    carpet: its transient is the carpet corner runs' (as if the exit were carpet too), and a corner
+    turned on rock, with the rocky runs' larger errors, promises less."""
+    import dataclasses
+
+    cs = configuration_space(map_from_boxes(3.0, 2.0, 0.05, ("carpet", "rocky"), [(1.3, 3.0, 1.3, 2.0)]),
+                             RDK_FOOTPRINT)
+    d = math.radians(45)
+    a, c, ct, end = (0.6, 0.4, d), (1.2, 1.0, d), (1.2, 1.0, 0.0), (2.6, 1.0, 0.0)
+
+    def corner_plan(turn_terrain, exit_terrain):
+        turn = dataclasses.replace(seg(c, ct), terrain=turn_terrain)
+        walk = dataclasses.replace(seg(ct, end, "fast"), terrain=exit_terrain)
+        return _plan([seg(a, c, "fast"), turn, walk], a)
+
+    def transient(plan):
+        return math.prod(q.p for q in promise_pieces(plan, cs, model) if q.kind != "steady")
+
+    carpet_to_rock = transient(corner_plan("carpet", "rocky"))
+    assert carpet_to_rock < 1.0  # the wall 10 cm outside the exit matters
+    assert carpet_to_rock == pytest.approx(transient(corner_plan("carpet", "carpet")), rel=1e-12)
+    assert transient(corner_plan("rocky", "rocky")) < carpet_to_rock
