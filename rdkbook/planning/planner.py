@@ -340,6 +340,7 @@ class Planner:
         self.risk_heuristic = bool(risk_heuristic)
         self.progress = progress
         self.model = default_model() if model is None else model
+        self._promises: dict = {}  # promised segments by the search's segments (:meth:`plan`)
         if min(footprint.length, footprint.width) > max(m.width, m.height):
             raise ValueError(f"the footprint {footprint.length:g} × {footprint.width:g} m fits on map {m.name!r} "
                              f"({m.width:g} × {m.height:g} m) in no heading: expected metres")
@@ -540,7 +541,16 @@ class Planner:
         if self.model.has_sided:  # the promise, with everything the trials measured
             from .promise import promised_segments
 
-            promised = promised_segments(plan, self.cspace, self.model)
+            # a sweep meets the same path at many μ: its promise depends on the path alone (where
+            # each segment runs, with which controller on which terrain, on this planner's map and
+            # model), so it is computed once per path and only the μ-dependent costs are the plan's
+            key = (plan.start, tuple((g.start, g.end, g.controller, g.terrain) for g in segments))
+            found = self._promises.get(key)
+            if found is None:
+                found = self._promises[key] = tuple(
+                    (g.p, g.clearance_left, g.clearance_right) for g in promised_segments(plan, self.cspace, self.model))
+            promised = tuple(replace(g, p=p, clearance_left=left, clearance_right=right)
+                             for g, (p, left, right) in zip(segments, found))
             plan = replace(plan, segments=promised, p_success=_product(seg.p for seg in promised))
         return replace(plan, planning_s=time.perf_counter() - t0)
 

@@ -154,3 +154,16 @@ def test_a_transient_replays_the_runs_of_the_ground_it_turned_on(model):
     assert carpet_to_rock < 1.0  # the wall 10 cm outside the exit matters
     assert carpet_to_rock == pytest.approx(transient(corner_plan("carpet", "carpet")), rel=1e-12)
     assert transient(corner_plan("rocky", "rocky")) < carpet_to_rock
+
+
+def test_a_planner_reusing_a_path_s_promise_equals_a_fresh_promise(model):
+    """One planner meets the same path at several μ and computes its promise once: every plan equals
+    a fresh planner's, segment for segment (p, two-sided clearances and the μ-dependent costs)."""
+    m = wall_map()
+    reused = Planner(m, RDK_FOOTPRINT, model)
+    start, goal = (0.5, 0.85, 0.0), (2.7, 0.85, 0.0)
+    for mu in (0.0, 0.5, 0.0, 5.0, 0.5):
+        mine = reused.plan(start, goal, mu)
+        fresh = Planner(m, RDK_FOOTPRINT, model).plan(start, goal, mu)
+        assert mine.segments == fresh.segments and mine.p_success == fresh.p_success, f"μ={mu}"
+    assert len(reused._promises) < 5  # some path met twice
