@@ -229,8 +229,9 @@ def _room(cspace, s, heading: float, b0: float, b1: float, along: float) -> tupl
 
 #: Whose corner runs a transient replays when the turn and the walk after it lie on different ground:
 #: ``"turn"``, the terrain of the turn in place (where the heading error the transient unwinds is
-#: made), or ``"roughest"``, the roughest terrain the transient's window crosses.
-TRANSIENT_TERRAIN = "turn"
+#: made), ``"turn+ground"``, the same runs with what walking rougher ground adds
+#: (:func:`_ground_factor`), or ``"roughest"``, the roughest terrain the transient's window crosses.
+TRANSIENT_TERRAIN = "turn+ground"
 
 
 def _transient_terrain(plan, members, parts, order, kind: str, rule: str | None = None) -> str:
@@ -243,6 +244,17 @@ def _transient_terrain(plan, members, parts, order, kind: str, rule: str | None 
         return max(walked, key=order.index)
     turns = [plan.segments[i].terrain for i in members if plan.segments[i].controller == TURN_CONTROLLER]
     return turns[-1] if (kind in TURNED and turns) else walked[0]
+
+
+def _ground_factor(model, controller: str, ground: str, source: str, room, length: float) -> float:
+    """What walking ``length`` on rougher ``ground`` adds to a transient replayed from the runs of
+    ``source``: the steady two-sided tables' ratio of the two terrains at that room (eq. 8 for the
+    length), at most 1 (the replayed runs already walked ``source``)."""
+    mine = float(model.sided_log_p(controller, ground, room[0], room[1], length, "steady"))
+    theirs = float(model.sided_log_p(controller, source, room[0], room[1], length, "steady"))
+    if not math.isfinite(mine):
+        return 0.0
+    return min(1.0, math.exp(mine - theirs)) if math.isfinite(theirs) else 0.0
 
 
 def promise_pieces(plan, cspace, model, *, window: float | None = None) -> tuple[Piece, ...]:
@@ -286,8 +298,11 @@ def promise_pieces(plan, cspace, model, *, window: float | None = None) -> tuple
                 for k, ((i, a0, a1, _), room) in enumerate(zip(parts, rooms)):
                     before = 1.0 if k == 0 else survive(a0)
                     after = survive(a1)
-                    out.append(Piece(i, kind, a1 - a0, *orient(room), room[0], room[1],
-                                     after / before if before > 0 else 0.0))
+                    factor = after / before if before > 0 else 0.0
+                    s = plan.segments[i]
+                    if TRANSIENT_TERRAIN == "turn+ground" and s.terrain != source:
+                        factor *= _ground_factor(model, s.controller, s.terrain, source, room, a1 - a0)
+                    out.append(Piece(i, kind, a1 - a0, *orient(room), room[0], room[1], factor))
             else:
                 for (i, a0, a1, _), room in zip(parts, rooms):
                     s = plan.segments[i]

@@ -11,6 +11,7 @@ import pytest
 from rdkbook.planning.lattice import POINT, RDK_FOOTPRINT, TURN_CONTROLLER, configuration_space
 from rdkbook.planning.maps import map_from_boxes
 from rdkbook.planning.planner import Plan, Planner, Segment
+from rdkbook.planning import promise
 from rdkbook.planning.promise import line_starts, promise_pieces, replay_turn, sideways_room
 from rdkbook.risk.success import estimate_success
 from rdkbook.risk.trials import read_trials
@@ -131,10 +132,11 @@ def test_an_obstacle_outside_a_corner_costs_more_than_inside(model):
     assert p_out < p_in
 
 
-def test_a_transient_replays_the_runs_of_the_ground_it_turned_on(model):
+def test_a_transient_replays_the_runs_of_the_ground_it_turned_on(model, monkeypatch):
     """A corner turned on carpet whose exit runs onto rock unwinds the heading error of a turn on
-    carpet: its transient is the carpet corner runs' (as if the exit were carpet too), and a corner
-    turned on rock, with the rocky runs' larger errors, promises less."""
+    carpet, walking rock: it promises less than the same corner all on carpet and more than one
+    turned on rock, with the rocky runs' larger heading errors.  Without the ground's factor it is
+    the carpet corner's transient exactly."""
     import dataclasses
 
     cs = configuration_space(map_from_boxes(3.0, 2.0, 0.05, ("carpet", "rocky"), [(1.3, 3.0, 1.3, 2.0)]),
@@ -151,9 +153,10 @@ def test_a_transient_replays_the_runs_of_the_ground_it_turned_on(model):
         return math.prod(q.p for q in promise_pieces(plan, cs, model) if q.kind != "steady")
 
     carpet_to_rock = transient(corner_plan("carpet", "rocky"))
-    assert carpet_to_rock < 1.0  # the wall 10 cm outside the exit matters
-    assert carpet_to_rock == pytest.approx(transient(corner_plan("carpet", "carpet")), rel=1e-12)
-    assert transient(corner_plan("rocky", "rocky")) < carpet_to_rock
+    carpet = transient(corner_plan("carpet", "carpet"))
+    assert transient(corner_plan("rocky", "rocky")) < carpet_to_rock < carpet < 1.0
+    monkeypatch.setattr(promise, "TRANSIENT_TERRAIN", "turn")
+    assert transient(corner_plan("carpet", "rocky")) == pytest.approx(carpet, rel=1e-12)
 
 
 def test_a_planner_reusing_a_path_s_promise_equals_a_fresh_promise(model):
