@@ -208,11 +208,13 @@ def execution_study(
     frames = []
     for i in indices:
         if cached is not None:
-            rows = cached[(cached["plan"] == i + 1) & (cached["study_key"] == keys[i])]
+            # by key alone: the key covers everything the executions depend on, so the same path
+            # found by another model or at another place in a sweep reuses them
+            rows = cached[cached["study_key"] == keys[i]].drop_duplicates("run")
             if len(rows) == runs and set(rows["run"]) == set(range(runs)):
                 # the executions are the cache's; the predictions are the live plan's
                 plan = plans.plans[i]
-                frames.append(rows.assign(mu=plans.mus[i], plan_key=_plan_key(plans.mus[i], plan),
+                frames.append(rows.assign(plan=i + 1, mu=plans.mus[i], plan_key=_plan_key(plans.mus[i], plan),
                                           predicted_p=plan.p_success, predicted_time_s=plan.time))
                 continue
         plan = plans.plans[i]

@@ -61,6 +61,19 @@ def test_a_cached_study_is_used_only_whole(one_plan, tmp_path, monkeypatch):
     assert calls == [3, 2] and len(again) == 2 and again.equals(first)
 
 
+def test_a_cached_path_serves_whichever_place_it_has_in_a_sweep(one_plan, tmp_path, monkeypatch):
+    """The same plan cached as plan 3 (another model's sweep, or another μ) is the same study: reused
+    by its key, renumbered as the plan asking for it, with nothing executed."""
+    path = tmp_path / "study.csv"
+    first = results.execution_study(one_plan, runs=2, path=path, write=True, jobs=1)
+    first.assign(plan=3).to_csv(path, index=False, float_format="%.6g")
+    calls = []
+    real = results.monte_carlo
+    monkeypatch.setattr(results, "monte_carlo", lambda *a, **k: calls.append(a[2]) or real(*a, **k))
+    again = results.execution_study(one_plan, runs=2, path=path, jobs=1)
+    assert calls == [] and again.equals(first)
+
+
 def test_the_simulator_fingerprint_follows_behaviour_not_source(monkeypatch):
     """The studies' key is how plans execute, measured: a change in the robot (another controller
     gain), in the executor (its random streams) or in the world's edges re-keys; running it again, or
