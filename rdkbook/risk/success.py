@@ -10,6 +10,7 @@ and the controller's speed on that terrain (Table II).  Eq. 8 scales it to any s
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -1142,7 +1143,26 @@ def read_success(path: str | Path = DEFAULT_SUCCESS_PATH) -> SuccessEstimate:
 
 
 def load_success_model(path: str | Path = DEFAULT_SUCCESS_PATH) -> SuccessModel:
-    """The planner's :class:`SuccessModel` from a saved success table (no simulation needed)."""
+    """The planner's :class:`SuccessModel` from a saved success table (no simulation needed).
+
+    A process reads each table once: the model is kept by the files' identity (the table's and its
+    turn paths' resolved path, size and modification time), so planning many maps with one table
+    (chapter 09, ``validate --generated``) does not parse its turn paths again for each map, and an
+    edited table is read afresh."""
+    path = Path(path)
+    return _load_success_model(_file_identity(path), _file_identity(turns_path(path)), path)
+
+
+def _file_identity(path: Path) -> tuple:
+    try:
+        st = path.resolve().stat()
+    except OSError:  # missing: read_success says so (the turn paths are optional)
+        return (str(path), None)
+    return (str(path.resolve()), st.st_size, st.st_mtime_ns)
+
+
+@functools.lru_cache(maxsize=8)
+def _load_success_model(table: tuple, turns: tuple, path: Path) -> SuccessModel:
     return read_success(path).model()
 
 

@@ -280,3 +280,25 @@ def test_a_corner_outlasts_its_exit():
     assert late.loc[("slow", "carpet"), "corner_second"] < table.loc[("slow", "carpet"), "corner_first"]
     with pytest.raises(ValueError, match="split"):
         corner_transient(read_trials(), split=1.0, length=0.5)
+
+
+def test_a_process_reads_a_table_once_and_an_edited_table_again(tmp_path):
+    """load_success_model keeps a model by its files' identity: the same table twice is one read; a
+    table rewritten with other numbers gives the other model."""
+    import os
+    import shutil
+
+    from rdkbook.risk.success import load_success_model, turns_path
+
+    path = tmp_path / "s.csv"
+    shutil.copy(DEFAULT_SUCCESS_PATH, path)
+    first = load_success_model(path)
+    assert load_success_model(path) is first
+    table = pd.read_csv(path)
+    table["p_model"] = table["p_model"] * 0.5
+    table.to_csv(path, index=False)
+    os.utime(path, ns=(1, 1))  # whatever the clock's resolution, the file is not the one read before
+    halved = load_success_model(path)
+    assert halved is not first
+    assert halved.p_length("fast", "rocky", 0.1) == pytest.approx(0.5 * first.p_length("fast", "rocky", 0.1))
+    assert not turns_path(path).exists() and halved.turn_paths is None and first.turn_paths is None
