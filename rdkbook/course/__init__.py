@@ -27,7 +27,7 @@ _PUBLIC = {
     "gallery": ("write_example_3_gif",),
     "regeneration": ("regenerate", "LASER_TERRAINS"),
     "student_copy": ("COURSE_DIR", "CourseCopy", "course_files", "copy_course"),
-    "report": ("validation_table", "describe_generalisation", "worst_pieces", "map_plans_table"),
+    "report": ("validation_table", "describe_generalisation", "worst_pieces", "misses_by_kind", "map_plans_table"),
 }
 
 __all__, __getattr__, __dir__ = public_face(__name__, _PUBLIC)

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["validation_table", "describe_generalisation", "worst_pieces", "map_plans_table"]
+__all__ = ["validation_table", "describe_generalisation", "worst_pieces", "misses_by_kind", "map_plans_table"]
 
 
 def validation_table(validations: dict) -> "pd.DataFrame":
@@ -52,16 +52,18 @@ def describe_generalisation(measured, paper, *, what: str = "the test set") -> s
     )
 
 
-def worst_pieces(validation, n: int = 10) -> "pd.DataFrame":
+def worst_pieces(validation, n: int = 10, *, min_runs: int = 20) -> "pd.DataFrame":
     """The ``n`` pieces (a corner's turn, its exit, a straight stretch) whose promise missed their
     executions most, with what they were: map, plan, line, kind, controller, terrain, clearance,
-    length, the promise and what the runs that reached them gave."""
+    length, the promise and what the runs that reached them gave.  Only misses that are more than
+    chance count: pieces reached by at least ``min_runs`` runs, whose promise lies outside the
+    executed interval by more than the allowance (a verdict)."""
     import pandas as pd
 
     rows = []
     for c in validation.plans:
         for q in c.pieces:
-            if not q.entered:
+            if q.entered < min_runs or not q.verdict:
                 continue
             p = q.piece
             rows.append({"map": c.example, "plan": c.label, "line": p.line, "kind": p.kind,
@@ -73,6 +75,20 @@ def worst_pieces(validation, n: int = 10) -> "pd.DataFrame":
         return table
     table["|ΔP|"] = (table["P promised"] - table["P executed"]).abs()
     return table.sort_values("|ΔP|", ascending=False).head(n).reset_index(drop=True)
+
+
+def misses_by_kind(validation, *, min_runs: int = 20) -> "pd.DataFrame":
+    """How many pieces of each kind (turn, exit, straight) missed beyond chance, optimistic and
+    pessimistic, out of those reached by at least ``min_runs`` runs (:func:`worst_pieces`)."""
+    import pandas as pd
+
+    rows = [{"kind": q.piece.kind, "verdict": q.verdict or "held"}
+            for c in validation.plans for q in c.pieces if q.entered >= min_runs]
+    table = pd.DataFrame(rows, columns=["kind", "verdict"])
+    counts = pd.crosstab(table["kind"], table["verdict"]).reindex(columns=["held", "optimistic", "pessimistic"],
+                                                                  fill_value=0)
+    counts.columns.name = None
+    return counts
 
 
 def map_plans_table(check) -> "pd.DataFrame":
