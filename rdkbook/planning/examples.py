@@ -5,8 +5,8 @@ keeping the plans whose probability of success differs gives the distinct trade-
 time and safety, from fastest to safest; nothing is chosen by hand but the map.
 
 - **Example 1** (Fig. 7): 4 × 4 m at 5 cm, the RDK's 0.50 × 0.40 m footprint, carpet and rocky
-  terrain.  A wall with two gaps: gap 1 low down, rocky all through, whose lower side is the leftmost
-  obstacle; gap 2 higher up, rocky only in its 0.4 m throat; and the way round above the wall.
+  terrain.  A wall with three openings: opening 1 low down, rocky for 1.4 m; opening 2 higher up,
+  rocky only in its 0.4 m throat; opening 3 the way round above the wall.
 - **Example 2** (Fig. 8): 6.5 × 5 m, a point robot, the four graded terrains; a thick wall with
   three gaps whose terrain gets easier to the right (toughest, tougher, tough); the last is also wider.
 - **Example 3** (Fig. 9): 5 × 4 m, the RDK, executed with the 5 cm laser localisation (§V-D); three
@@ -74,6 +74,9 @@ class Example:
         The success table in ``data/`` the example plans with: ``success.csv`` (trials steered by
         ground truth, the paper's Vicon) or ``success_laser.csv`` (trials steered by the 5 cm
         laser localisation, for Example 3).
+    wall : (float, float) or None
+        The x-extent [m] of the wall whose openings the paper's story tells apart (Examples 1 and 3;
+        :mod:`rdkbook.course.story`), or ``None``.
     """
 
     name: str
@@ -87,6 +90,7 @@ class Example:
     description: str
     localisation_sigma: float = 0.0
     success_table: str = "success.csv"
+    wall: tuple[float, float] | None = None
 
     def model(self, kind: str = "measured") -> SuccessModel:
         """The example's success model (:attr:`success_table`, a file of ``data/`` or a path), as
@@ -112,26 +116,33 @@ class Example:
 def example_1() -> Example:
     """Example 1 (§V-B, Fig. 7): 4 × 4 m, RDK footprint, carpet and rocky, plans from fastest to safest.
 
-    A wall (x = 1.3–2.7 m) with gap 1 (y = 0.95–1.6 m), rocky all along, and gap 2 (y = 2.2–2.8 m),
-    rocky only in its 0.4 m throat; the way round lies above the wall.  Start and goal face 45° up
-    and 45° down, so every route has corners.
+    A wall (x = 1.6–2.4 m) with three openings, numbered from the bottom: opening 1 (y = 0.85–1.45 m)
+    on the direct route, rocky for 1.4 m (x = 1.3–2.7 m, the wall and 0.3 m either side of it);
+    opening 2 (y = 1.6–2.2 m) a little higher, rocky only in its 0.4 m throat; opening 3 the way round
+    above the wall (y > 2.8 m), carpet and 1.2 m wide.  Both narrow openings are 0.6 m wide, 10 cm
+    more than the robot.  Start and goal face 45° up and 45° down, so every route has corners.
+
+    Planned with the paper's model (``model="paper"``), the μ sweep gives the paper's five plans
+    (§V-B): (1) the fastest, through opening 1 2.5 cm from the block below it; (2) through the middle of
+    opening 1; (3) the slow controller through opening 1; (4) the slow controller through opening 2,
+    whose rocky section is shorter; (5) the way round, far from every obstacle.
     """
     obstacles = [
-        (1.3, 2.7, 0.0, 0.95),    # below gap 1: the leftmost obstacle
-        (1.3, 2.7, 1.6, 2.2),     # between gap 1 and gap 2
-        (1.8, 2.2, 2.8, 3.2),     # above gap 2; the way round (y > 3.2 m) is open
+        (1.6, 2.4, 0.0, 0.85),    # below opening 1: the obstacle the fastest plan grazes
+        (1.6, 2.4, 1.45, 1.6),    # between openings 1 and 2
+        (1.6, 2.4, 2.2, 2.8),     # above opening 2; the way round (y > 2.8 m) is open
     ]
     patches = [
-        ("rocky", (1.3, 2.7, 0.95, 1.6)),   # gap 1: a 1.4 m rocky stretch
-        ("rocky", (1.8, 2.2, 2.2, 2.8)),    # gap 2: only its throat is rocky
+        ("rocky", (1.3, 2.7, 0.85, 1.45)),  # opening 1: a 1.4 m rocky stretch
+        ("rocky", (1.8, 2.2, 1.6, 2.2)),    # opening 2: only its 0.4 m throat is rocky
     ]
     m = map_from_boxes(4.0, 4.0, 0.05, ("carpet", "rocky"), obstacles, patches, name="example_1")
     up, down = float(HEADING_ANGLES[2]), float(HEADING_ANGLES[-2])
     return Example("example_1", m, m, (0.475, 0.725, up), (3.525, 0.725, down), RDK_FOOTPRINT,
                    LatticeParams(), 0.0,
-                   "4 × 4 m, 5 cm, 22.5°, RDK footprint; a wall with gap 1 (0.65 m, rocky all through) and gap 2 "
-                   "(0.6 m, rocky in its 0.4 m throat), the way round above; start and goal at ±45°; corners cost "
-                   "what the controller does")
+                   "4 × 4 m, 5 cm, 22.5°, RDK footprint; a wall with opening 1 (0.6 m, rocky for 1.4 m), opening 2 "
+                   "(0.6 m, rocky in its 0.4 m throat) and the way round above it (opening 3); start and goal at ±45°; "
+                   "corners cost what the controller does", wall=(1.6, 2.4))
 
 
 def example_2() -> Example:
