@@ -64,3 +64,23 @@ def docs_site(tmp_path_factory) -> DocsBuild:
     seconds = time.perf_counter() - start
     after = {name: _fingerprint(ROOT / name) for name in ("docs", "notebooks")}
     return DocsBuild(html, proc.returncode, proc.stdout + proc.stderr, seconds, sources, after)
+
+
+# ---------------------------------------------------------------------- shared, expensive, immutable
+# The μ sweeps of Examples 1 and 3 (the planner over the whole sweep, a few seconds each): several
+# test modules read them, and nothing can change them (ExamplePlans and its plans are frozen), so each
+# worker computes each once.
+@pytest.fixture(scope="session")
+def example_1_plans():
+    from rdkbook.execution.results import example_plans
+    from rdkbook.planning.examples import example_1
+
+    return example_plans(example_1())
+
+
+@pytest.fixture(scope="session")
+def example_3_plans():
+    from rdkbook.execution.results import example_plans
+    from rdkbook.planning.examples import example_3
+
+    return example_plans(example_3())
