@@ -229,26 +229,51 @@ def _plans_grid(example_plans, title: str, outdir: Path, name: str, turning: boo
 
 
 def step_example_1(outdir: Path, seed: int, fresh: bool = False) -> tuple[list[Row], list[Path]]:
-    """Fig. 7: the distinct plans of Example 1's μ sweep (§V-B), each with its planned and executed
-    success and time (200 executions per plan, cached; ``fresh`` recomputes and rewrites them)."""
-    from ..execution.results import example_plans, execution_study, study_summary
-    from ..planning.examples import example_1
+    """Fig. 7: the distinct plans of Example 1's μ sweep with the paper's model (§V-B), each with its
+    planned and executed success and time (200 executions per plan, cached; ``fresh`` recomputes and
+    rewrites them).  The figure shows the paper's five plans (:func:`rdkbook.course.story.fig7_indices`)
+    and names the others; each paper value is paired with its own plan."""
+    import matplotlib.pyplot as plt
 
-    plans = example_plans(example_1())
-    paths = [_plans_grid(plans, "Fig. 7  Example 1: planned trajectories from fastest (1) to safest; "
-                                "black obstacles, white carpet, yellow rocky, red fast, blue slow",
-                         outdir, "fig7_example_1_plans.png", turning=True)]
+    from ..execution.results import example_plans, execution_study, study_summary
+    from ..planning.examples import example_1, turning_time
+    from ..plots import plot_plans_panel
+    from .story import STORY_MODEL, fig7_indices
+
+    ex = example_1()
+    plans = example_plans(ex, planner=ex.planner(model=STORY_MODEL))
+    chosen = fig7_indices(plans)
+    fig, axes = plt.subplots(2, 3, figsize=(12.6, 8.8))
+    for ax, (paper, i) in zip(axes.flat, chosen.items()):
+        plan = plans.plans[i]
+        plot_plans_panel(ax, ex.world, [plan], numbers=[i + 1], legend=(paper == 1), lw=1.6,
+                         turning=[turning_time(plan)])
+        ax.set_title(f"the paper's ({paper}): " + ax.get_title() + f"\nμ = {plans.mus[i]:.3g}", fontsize=9)
+    for ax in list(axes.flat)[len(chosen):]:
+        ax.set_axis_off()
+    others = [f"({i + 1})" for i in range(len(plans.plans)) if i not in chosen.values()]
+    axes.flat[-1].text(0.0, 0.5, ("the sweep's other plans, " + ", ".join(others) + ", lie between these\n"
+                                  "in time and P (same openings, other clearances)") if others else
+                       "the sweep finds no other plans", transform=axes.flat[-1].transAxes, fontsize=9, va="center")
+    fig.suptitle("Fig. 7  Example 1: planned trajectories from fastest (1) to safest (5); "
+                 "black obstacles, white carpet, yellow rocky, red fast, blue slow", fontsize=10)
+    fig.tight_layout()
+    paths = [_figure(fig, outdir, "fig7_example_1_plans.png")]
+    plt.close(fig)
     summary = study_summary(execution_study(plans, runs=200, seed=seed, fresh=fresh, write=fresh))
-    # the paper's (4) is "around 75 percent" (the first plan above 0.7), its safest "100 percent"
-    via_gap_2 = next((i for i, p in enumerate(plans.plans) if p.p_success > 0.7), None)
-    rows = [Row("Fig. 7   number of distinct plans (μ sweep)", float(len(plans.plans)), 5.0, "—")]
+    # the paper gives two of Fig. 7's probabilities: (4) "around 75 percent" and (5) "100 percent"
+    paper_p = {4: 0.75, 5: 1.0}
+    paper_of = {i: paper for paper, i in chosen.items()}
+    rows = [Row("Fig. 7   number of distinct plans (μ sweep, the paper's model)", float(len(plans.plans)), 5.0, "—")]
     for i, (mu, p) in enumerate(zip(plans.mus, plans.plans)):
         r = summary.loc[i + 1]
-        paper = 1.0 if i == len(plans.plans) - 1 else (0.75 if i == via_gap_2 else None)
-        rows.append(Row(f"Fig. 7   plan ({i + 1}) P(success), from μ = {mu:.3g}", p.p_success, paper, "—"))
-        rows.append(Row(f"Fig. 7   plan ({i + 1}) executed success ({int(r['runs'])} runs)", r["success_rate"], None, "—"))
-        rows.append(Row(f"Fig. 7   plan ({i + 1}) planned time", p.time, None, "s"))
-        rows.append(Row(f"Fig. 7   plan ({i + 1}) executed time", r["executed_time_s"], None, "s"))
+        name = f"plan ({i + 1})" + (f" = the paper's ({paper_of[i]})" if i in paper_of else "")
+        rows.append(Row(f"Fig. 7   {name} P(success), from μ = {mu:.3g}", p.p_success,
+                        paper_p.get(paper_of.get(i)), "—"))
+        rows.append(Row(f"Fig. 7   {name} executed success ({int(r['runs'])} runs)", r["success_rate"],
+                        paper_p.get(paper_of.get(i)), "—"))
+        rows.append(Row(f"Fig. 7   {name} planned time", p.time, None, "s"))
+        rows.append(Row(f"Fig. 7   {name} executed time", r["executed_time_s"], None, "s"))
     return rows, paths
 
 
@@ -288,8 +313,10 @@ def step_example_3(outdir: Path, seed: int, fresh: bool = False) -> tuple[list[R
     from ..planning.examples import example_1, example_3
     from ..plots import plot_calibration, plot_executions, plot_pareto, plot_plans_panel
 
-    plans = example_plans(example_3())
-    ex = plans.example
+    from .story import STORY_MODEL
+
+    ex = example_3()
+    plans = example_plans(ex, planner=ex.planner(model=STORY_MODEL))
     levels = risk_levels(plans)
     chosen = [levels["high"], levels["medium"], levels["low"]]
     summary = study_summary(execution_study(plans, runs=200, seed=seed, fresh=fresh, write=fresh))
@@ -414,7 +441,8 @@ STEPS: list[tuple[str, Callable[[Path, int, bool], tuple[list[Row], list[Path]]]
 
 
 def reproduce(outdir: str | Path = "figures", seed: int = 0, progress: bool = True, fresh: bool = False) -> dict:
-    """Run every step; return ``{"rows": [...], "figures": [...]}``.
+    """Run every step; return ``{"rows": [...], "figures": [...], "story": {...}}`` (the paper's story,
+    :func:`rdkbook.course.story.story`).
 
     Parameters
     ----------
@@ -440,7 +468,9 @@ def reproduce(outdir: str | Path = "figures", seed: int = 0, progress: bool = Tr
         r, f = step(out, seed, fresh)
         rows += r
         figures += f
-    return {"rows": [r.as_dict() for r in rows], "figures": [str(p) for p in figures]}
+    from .story import story
+
+    return {"rows": [r.as_dict() for r in rows], "figures": [str(p) for p in figures], "story": story(seed)}
 
 
 def format_rows(rows: list[dict]) -> str:

@@ -74,3 +74,61 @@ def test_bad_cli_input_is_a_clear_error(capsys):
     with pytest.raises(SystemExit):
         main(["gaits", "--seed", "x"])
     assert re.search(r"invalid int value: 'x'", capsys.readouterr().err)
+
+
+# ---------------------------------------------------------------- the paper's story (issue 23), from the JSON
+PAPER_TIMES = {"high": 28.0, "medium": 30.5, "low": 33.0}  # §V-D
+
+
+@pytest.fixture(scope="module")
+def story_json(result):
+    """The story as `rdkbook reproduce --json` prints it (through JSON, as a reader gets it)."""
+    from rdkbook.course.reproduction import to_json
+
+    return json.loads(to_json(result))["story"]
+
+
+def test_story_json_has_the_issue_keys(story_json):
+    assert [e["paper_plan"] for e in story_json["fig7"]] == [1, 2, 3, 4, 5]
+    assert [e["paper_plan"] for e in story_json["fig9"]] == ["high", "medium", "low"]
+    assert set(story_json["fig7"][0]) == {"paper_plan", "label", "mu", "opening", "slow_in_opening", "clearance_m",
+                                          "rough_length_m", "p_predicted", "p_executed", "time_s"}
+    assert set(story_json["fig9"][0]) == {"paper_plan", "label", "mu", "length_m", "rough_length_m", "slow_length_m",
+                                          "p_predicted", "p_executed", "time_executed_s"}
+    for entries in story_json.values():
+        labels = [int(e["label"].strip("()")) for e in entries]
+        assert labels == sorted(set(labels)), "the paper's plans are distinct plans of the sweep, fastest first"
+
+
+def test_fig7_tells_the_papers_five_plans(story_json):
+    """§V-B: (1)–(3) through one opening, clearance rising from (1) to (2), the slow controller in it
+    for (3); (4) slow through another opening with less rock, P ≈ 0.75; (5) safe, clear of everything."""
+    one, two, three, four, five = story_json["fig7"]
+    assert one["opening"] == two["opening"] == three["opening"] == 1  # numbered from the bottom
+    assert one["clearance_m"] < two["clearance_m"]
+    assert not one["slow_in_opening"] and not two["slow_in_opening"] and three["slow_in_opening"]
+    assert one["p_predicted"] < two["p_predicted"] < three["p_predicted"]
+    assert four["slow_in_opening"] and four["opening"] not in (None, one["opening"])
+    assert four["rough_length_m"] < three["rough_length_m"]
+    assert abs(four["p_predicted"] - 0.75) <= 0.10 and abs(four["p_executed"] - 0.75) <= 0.10
+    assert five["p_executed"] >= 0.97
+    assert five["clearance_m"] > max(e["clearance_m"] for e in (one, two, three, four))
+    times = [e["time_s"] for e in story_json["fig7"]]
+    assert times == sorted(times)
+
+
+def test_fig9_tells_the_papers_three_routes(story_json):
+    """§V-D: high fast throughout across rock; medium slow near obstacles, still on some rock; low no
+    rock, the longest; executed success high < medium < low, low ≥ 0.97; executed time ratios as the
+    paper's 28, 30.5 and 33 s within 0.05."""
+    high, medium, low = story_json["fig9"]
+    assert high["slow_length_m"] == 0.0 and high["rough_length_m"] > 0.0
+    assert medium["slow_length_m"] > 0.0 and medium["rough_length_m"] > 0.0
+    assert low["rough_length_m"] == 0.0
+    assert low["length_m"] > max(high["length_m"], medium["length_m"])
+    assert high["p_executed"] < medium["p_executed"] < low["p_executed"]
+    assert low["p_executed"] >= 0.97
+    for risk in ("medium", "low"):
+        e = next(x for x in story_json["fig9"] if x["paper_plan"] == risk)
+        ratio = e["time_executed_s"] / high["time_executed_s"]
+        assert abs(ratio - PAPER_TIMES[risk] / PAPER_TIMES["high"]) <= 0.05, (risk, ratio)

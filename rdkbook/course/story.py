@@ -1,0 +1,208 @@
+"""The paper's story, figure by figure: which computed plan is which of the paper's (§V-B, §V-D).
+
+The paper tells its examples as stories.  Fig. 7 (§V-B): (1) the fastest plan, passing very close to
+the leftmost obstacle; (2) P slightly higher, through the middle of the first gap; (3) the slow
+controller through the first gap; (4) "around 75 percent", the slow controller through a gap with a
+shorter section of rocky terrain; (5) 100 percent, far from every obstacle.  Fig. 9 (§V-D): high
+risk, the fast controller throughout; medium risk, a slightly longer path with the slow controller
+near obstacles; low risk, avoiding the rocky terrain entirely on a long path.
+
+This module finds those plans among the distinct plans of each example's μ sweep, planned with the
+paper's model (``model="paper"``, :data:`rdkbook.planning.examples.MODELS`), by features computed
+from the plans — never by hand:
+
+- :func:`openings`: the openings of an example's wall (:attr:`rdkbook.planning.examples.Example.wall`),
+  numbered from the bottom of the map;
+- :func:`opening_of`: the opening a plan crosses the wall through;
+- :func:`slow_in_opening`: whether the slow controller drives the whole stretch inside it;
+- :func:`smallest_clearance`: the smallest clearance ``δ`` along the plan (§IV-B).
+
+:func:`story` returns what ``rdkbook reproduce --json`` prints under ``"story"``: one entry per paper
+plan with its features and its predicted and executed success (the cached execution studies,
+:func:`rdkbook.execution.results.execution_study`, 200 runs a plan).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..execution.results import ExamplePlans, example_plans, execution_study, risk_levels, study_summary
+from ..execution.validation import rough_length
+from ..planning.examples import Example, example_1, example_3, slow_length
+from ..planning.planner import Plan
+
+__all__ = ["STORY_MODEL", "FIG7_PLANS", "FIG9_PLANS", "PlanFeatures", "openings", "opening_of", "slow_in_opening",
+           "smallest_clearance", "features", "fig7_indices", "fig9_indices", "story"]
+
+#: The model the story's plans are planned with: the paper's (§IV-B).
+STORY_MODEL = "paper"
+#: The paper's plans of Fig. 7, fastest first.
+FIG7_PLANS: tuple[int, ...] = (1, 2, 3, 4, 5)
+#: The paper's plans of Fig. 9, riskiest first.
+FIG9_PLANS: tuple[str, ...] = ("high", "medium", "low")
+
+
+def openings(example: Example) -> tuple[tuple[float, float], ...]:
+    """The openings of ``example``'s wall, bottom first: the ``(y0, y1)`` [m] stretches where every
+    cell of the wall's x-extent is free.
+
+    Raises
+    ------
+    ValueError
+        If the example has no wall.
+    """
+    if example.wall is None:
+        raise ValueError(f"{example.name} has no wall whose openings the story numbers")
+    m = example.world
+    r = m.resolution
+    columns = [c for c in range(m.shape[1]) if example.wall[0] <= (c + 0.5) * r <= example.wall[1]]
+    free = ~np.asarray(m.obstacle)[:, columns].any(axis=1)  # row 0 is the bottom of the map
+    out, start = [], None
+    for row, ok in enumerate(list(free) + [False]):
+        if ok and start is None:
+            start = row
+        elif not ok and start is not None:
+            out.append((start * r, row * r))
+            start = None
+    return tuple(out)
+
+
+def _inside_wall(plan: Plan, wall: tuple[float, float]):
+    """The plan's moving segments that overlap the wall's x-extent."""
+    for s in plan.segments:
+        if s.length <= 0:
+            continue
+        lo, hi = sorted((s.start[0], s.end[0]))
+        if hi > wall[0] and lo < wall[1]:
+            yield s
+
+
+def opening_of(plan: Plan, example: Example) -> int | None:
+    """The number (from 1, bottom first, :func:`openings`) of the opening ``plan`` crosses the wall
+    through: the one holding the middle of its stretch inside the wall; ``None`` if it never enters it."""
+    inside = list(_inside_wall(plan, example.wall))
+    if not inside:
+        return None
+    ys = [y for s in inside for y in (s.start[1], s.end[1])]
+    y = (min(ys) + max(ys)) / 2
+    for k, (y0, y1) in enumerate(openings(example), start=1):
+        if y0 <= y <= y1:
+            return k
+    return None
+
+
+def slow_in_opening(plan: Plan, example: Example) -> bool:
+    """True when the slow controller drives every segment of ``plan`` inside the wall's x-extent."""
+    inside = list(_inside_wall(plan, example.wall))
+    return bool(inside) and all(s.controller == "slow" for s in inside)
+
+
+def smallest_clearance(plan: Plan) -> float:
+    """The smallest clearance ``δ`` [m] of the plan's moving segments (§IV-B)."""
+    return float(min(s.clearance for s in plan.segments if s.length > 0))
+
+
+@dataclass(frozen=True)
+class PlanFeatures:
+    """What the story tells a plan by (:func:`features`); lengths in metres."""
+
+    opening: int | None
+    slow_in_opening: bool
+    clearance_m: float
+    length_m: float
+    rough_length_m: float
+    slow_length_m: float
+
+
+def features(plan: Plan, example: Example) -> PlanFeatures:
+    """The computed features of ``plan`` on ``example``: its opening, whether it is slow in it, its
+    smallest clearance, its length, its length on rougher terrain than the map's smoothest, and its
+    length under the slow controller."""
+    return PlanFeatures(opening_of(plan, example), slow_in_opening(plan, example), smallest_clearance(plan),
+                        float(sum(s.length for s in plan.segments)), rough_length(plan, example.world.terrains[0]),
+                        float(slow_length(plan)))
+
+
+def fig7_indices(plans: ExamplePlans) -> dict[int, int]:
+    """Which of ``plans`` (0-based) is each of the paper's Fig. 7 plans, as §V-B tells them apart:
+
+    (1) the fastest; (3) the first plan through (1)'s opening with the slow controller in it;
+    (2) of the plans between (1) and (3) through the same opening without the slow controller, the
+    one with the largest clearance (the middle of the gap); (4) the first plan after (3) with the
+    slow controller through a different opening; (5) the safest.  A paper plan with no counterpart
+    is left out.
+    """
+    feats = [features(p, plans.example) for p in plans.plans]
+    n = len(feats)
+    found = {1: 0, 5: n - 1} if n else {}
+    if n < 3:
+        return found
+    first = feats[0].opening
+    three = next((i for i in range(1, n - 1) if feats[i].opening == first and feats[i].slow_in_opening), None)
+    if three is not None:
+        found[3] = three
+        between = [i for i in range(1, three) if feats[i].opening == first and not feats[i].slow_in_opening]
+        if between:
+            found[2] = max(between, key=lambda i: (feats[i].clearance_m, -i))
+        four = next((i for i in range(three + 1, n - 1)
+                     if feats[i].opening not in (None, first) and feats[i].slow_in_opening), None)
+        if four is not None:
+            found[4] = four
+    return dict(sorted(found.items()))
+
+
+def fig9_indices(plans: ExamplePlans) -> dict[str, int]:
+    """Which of ``plans`` (0-based) is each of the paper's Fig. 9 plans
+    (:func:`rdkbook.execution.results.risk_levels`)."""
+    return risk_levels(plans)
+
+
+def _executed(plans: ExamplePlans, indices, seed: int) -> dict:
+    summary = study_summary(execution_study(plans, sorted(set(indices)), runs=200, seed=seed))
+    return {i: summary.loc[i + 1] for i in indices}
+
+
+def story(seed: int = 0, fig7: ExamplePlans | None = None, fig9: ExamplePlans | None = None) -> dict:
+    """The paper's story as computed: ``{"fig7": [...], "fig9": [...]}``, one entry per paper plan.
+
+    Each ``fig7`` entry: ``paper_plan`` (1–5), ``label`` (the plan's number in the sweep, ``"(k)"``),
+    ``mu``, ``opening`` (numbered from the bottom), ``slow_in_opening``, ``clearance_m`` (the smallest
+    along the plan), ``rough_length_m``, ``p_predicted``, ``p_executed`` and ``time_s`` (planned).
+    Each ``fig9`` entry: ``paper_plan`` (``"high"``, ``"medium"``, ``"low"``), ``label``, ``mu``,
+    ``length_m``, ``rough_length_m``, ``slow_length_m``, ``p_predicted``, ``p_executed`` and
+    ``time_executed_s`` (the mean of the successful runs).
+
+    Parameters
+    ----------
+    seed : int
+        The execution studies' seed (their cache holds seed 0).
+    fig7, fig9 : ExamplePlans, optional
+        The sweeps of Examples 1 and 3 (default: planned now with :data:`STORY_MODEL`).
+    """
+    if fig7 is None:
+        ex = example_1()
+        fig7 = example_plans(ex, planner=ex.planner(model=STORY_MODEL))
+    if fig9 is None:
+        ex = example_3()
+        fig9 = example_plans(ex, planner=ex.planner(model=STORY_MODEL))
+    out: dict[str, list[dict]] = {"fig7": [], "fig9": []}
+    chosen7 = fig7_indices(fig7)
+    executed = _executed(fig7, chosen7.values(), seed)
+    for paper, i in chosen7.items():
+        plan, f, r = fig7.plans[i], features(fig7.plans[i], fig7.example), executed[i]
+        out["fig7"].append({"paper_plan": paper, "label": f"({i + 1})", "mu": float(fig7.mus[i]), "opening": f.opening,
+                            "slow_in_opening": f.slow_in_opening, "clearance_m": f.clearance_m,
+                            "rough_length_m": f.rough_length_m, "p_predicted": float(plan.p_success),
+                            "p_executed": float(r["success_rate"]), "time_s": float(plan.time)})
+    chosen9 = fig9_indices(fig9)
+    executed = _executed(fig9, chosen9.values(), seed)
+    for paper in FIG9_PLANS:
+        i = chosen9[paper]
+        plan, f, r = fig9.plans[i], features(fig9.plans[i], fig9.example), executed[i]
+        out["fig9"].append({"paper_plan": paper, "label": f"({i + 1})", "mu": float(fig9.mus[i]),
+                            "length_m": f.length_m, "rough_length_m": f.rough_length_m,
+                            "slow_length_m": f.slow_length_m, "p_predicted": float(plan.p_success),
+                            "p_executed": float(r["success_rate"]), "time_executed_s": float(r["executed_time_s"])})
+    return out

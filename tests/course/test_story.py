@@ -1,0 +1,47 @@
+"""rdkbook.course.story: the features the paper's story tells plans apart by (issue 23)."""
+
+import dataclasses
+
+import pytest
+
+from rdkbook.course.story import STORY_MODEL, features, fig7_indices, opening_of, openings, slow_in_opening
+from rdkbook.execution.results import example_plans
+from rdkbook.planning.examples import example_1, example_2, example_3
+
+
+@pytest.fixture(scope="module")
+def fig7():
+    ex = example_1()
+    return example_plans(ex, planner=ex.planner(model=STORY_MODEL))
+
+
+def test_openings_are_numbered_from_the_bottom():
+    # the gaps of example_1's docstring: y = 0.85–1.45, 1.6–2.2 and above 2.8 m (a flipped map breaks this)
+    flat = lambda gaps: [y for gap in gaps for y in gap]  # noqa: E731
+    assert flat(openings(example_1())) == pytest.approx([0.85, 1.45, 1.6, 2.2, 2.8, 4.0])
+    assert flat(openings(example_3())) == pytest.approx([1.1, 1.85, 2.05, 3.0])
+
+
+def test_an_example_without_a_wall_has_no_openings():
+    with pytest.raises(ValueError, match="example_2 has no wall"):
+        openings(example_2())
+
+
+def test_each_plan_is_told_by_its_opening_and_controller(fig7):
+    ex = fig7.example
+    got = [(opening_of(p, ex), slow_in_opening(p, ex)) for p in fig7.plans]
+    assert got[0] == (1, False) and got[-1][1] is False and got[-1][0] == 3
+    assert (1, True) in got and (2, True) in got
+    safest = features(fig7.plans[-1], ex)
+    assert safest.rough_length_m == 0.0 and safest.slow_length_m == 0.0
+
+
+def test_a_paper_plan_without_its_counterpart_is_left_out(fig7):
+    full = fig7_indices(fig7)
+    assert sorted(full) == [1, 2, 3, 4, 5]
+    three = full[3]
+    keep = [i for i in range(len(fig7.plans)) if i != three]
+    without = dataclasses.replace(fig7, mus=tuple(fig7.mus[i] for i in keep), plans=tuple(fig7.plans[i] for i in keep))
+    found = fig7_indices(without)
+    # with no slow plan through the first opening there is no (3), and neither (2) nor (4) can be placed
+    assert sorted(found) == [1, 5]
