@@ -34,7 +34,9 @@ from ..planning.examples import Example, example_1, example_3, slow_length
 from ..planning.planner import Plan
 
 __all__ = ["STORY_MODEL", "FIG7_PLANS", "FIG9_PLANS", "PlanFeatures", "openings", "opening_of", "slow_in_opening",
-           "smallest_clearance", "features", "fig7_indices", "fig9_indices", "story"]
+           "smallest_clearance", "features", "fig7_indices", "fig9_indices", "fig7_story", "fig9_story", "story",
+           "FIG7_WORDS", "FIG9_WORDS", "describe_fig7", "describe_fig9", "PAPER_FIG9_TIMES", "TimeBudget",
+           "time_budget", "describe_paper_times"]
 
 #: The model the story's plans are planned with: the paper's (§IV-B).
 STORY_MODEL = "paper"
@@ -164,6 +166,44 @@ def _executed(plans: ExamplePlans, indices, seed: int) -> dict:
     return {i: summary.loc[i + 1] for i in indices}
 
 
+def _planned(example: Example | None, default) -> ExamplePlans:
+    ex = default() if example is None else example
+    return example_plans(ex, planner=ex.planner(model=STORY_MODEL))
+
+
+def fig7_story(plans: ExamplePlans | None = None, seed: int = 0) -> list[dict]:
+    """Fig. 7's entries of :func:`story` for the sweep ``plans`` (default: Example 1 planned with
+    :data:`STORY_MODEL`)."""
+    plans = _planned(None, example_1) if plans is None else plans
+    chosen = fig7_indices(plans)
+    executed = _executed(plans, chosen.values(), seed)
+    out = []
+    for paper, i in chosen.items():
+        plan, f, r = plans.plans[i], features(plans.plans[i], plans.example), executed[i]
+        out.append({"paper_plan": paper, "label": f"({i + 1})", "mu": float(plans.mus[i]), "opening": f.opening,
+                    "slow_in_opening": f.slow_in_opening, "clearance_m": f.clearance_m,
+                    "rough_length_m": f.rough_length_m, "p_predicted": float(plan.p_success),
+                    "p_executed": float(r["success_rate"]), "time_s": float(plan.time)})
+    return out
+
+
+def fig9_story(plans: ExamplePlans | None = None, seed: int = 0) -> list[dict]:
+    """Fig. 9's entries of :func:`story` for the sweep ``plans`` (default: Example 3 planned with
+    :data:`STORY_MODEL`)."""
+    plans = _planned(None, example_3) if plans is None else plans
+    chosen = fig9_indices(plans)
+    executed = _executed(plans, chosen.values(), seed)
+    out = []
+    for paper in FIG9_PLANS:
+        i = chosen[paper]
+        plan, f, r = plans.plans[i], features(plans.plans[i], plans.example), executed[i]
+        out.append({"paper_plan": paper, "label": f"({i + 1})", "mu": float(plans.mus[i]),
+                    "length_m": f.length_m, "rough_length_m": f.rough_length_m,
+                    "slow_length_m": f.slow_length_m, "p_predicted": float(plan.p_success),
+                    "p_executed": float(r["success_rate"]), "time_executed_s": float(r["executed_time_s"])})
+    return out
+
+
 def story(seed: int = 0, fig7: ExamplePlans | None = None, fig9: ExamplePlans | None = None) -> dict:
     """The paper's story as computed: ``{"fig7": [...], "fig9": [...]}``, one entry per paper plan.
 
@@ -181,28 +221,111 @@ def story(seed: int = 0, fig7: ExamplePlans | None = None, fig9: ExamplePlans | 
     fig7, fig9 : ExamplePlans, optional
         The sweeps of Examples 1 and 3 (default: planned now with :data:`STORY_MODEL`).
     """
-    if fig7 is None:
-        ex = example_1()
-        fig7 = example_plans(ex, planner=ex.planner(model=STORY_MODEL))
-    if fig9 is None:
-        ex = example_3()
-        fig9 = example_plans(ex, planner=ex.planner(model=STORY_MODEL))
-    out: dict[str, list[dict]] = {"fig7": [], "fig9": []}
-    chosen7 = fig7_indices(fig7)
-    executed = _executed(fig7, chosen7.values(), seed)
-    for paper, i in chosen7.items():
-        plan, f, r = fig7.plans[i], features(fig7.plans[i], fig7.example), executed[i]
-        out["fig7"].append({"paper_plan": paper, "label": f"({i + 1})", "mu": float(fig7.mus[i]), "opening": f.opening,
-                            "slow_in_opening": f.slow_in_opening, "clearance_m": f.clearance_m,
-                            "rough_length_m": f.rough_length_m, "p_predicted": float(plan.p_success),
-                            "p_executed": float(r["success_rate"]), "time_s": float(plan.time)})
-    chosen9 = fig9_indices(fig9)
-    executed = _executed(fig9, chosen9.values(), seed)
-    for paper in FIG9_PLANS:
-        i = chosen9[paper]
-        plan, f, r = fig9.plans[i], features(fig9.plans[i], fig9.example), executed[i]
-        out["fig9"].append({"paper_plan": paper, "label": f"({i + 1})", "mu": float(fig9.mus[i]),
-                            "length_m": f.length_m, "rough_length_m": f.rough_length_m,
-                            "slow_length_m": f.slow_length_m, "p_predicted": float(plan.p_success),
-                            "p_executed": float(r["success_rate"]), "time_executed_s": float(r["executed_time_s"])})
-    return out
+    return {"fig7": fig7_story(fig7, seed), "fig9": fig9_story(fig9, seed)}
+
+
+#: How §V-B describes each of Fig. 7's plans.
+FIG7_WORDS = {1: "the fastest, passing very close to the leftmost obstacle",
+              2: "P slightly higher, through the middle of the first gap",
+              3: "the slow controller through the first gap",
+              4: "around 75 percent: the slow controller through a gap with a shorter section of rocky terrain",
+              5: "100 percent, far from all obstacles"}
+#: How §V-D describes each of Fig. 9's plans.
+FIG9_WORDS = {"high": "the fast controller throughout",
+              "medium": "a slightly longer path, the slow controller near obstacles",
+              "low": "avoids the rocky terrain entirely, on a long path"}
+
+
+def describe_fig7(entries: list[dict], runs: int = 200) -> str:
+    """A Markdown list: each of :func:`fig7_story`'s entries beside what the paper says of its plan."""
+    lines = []
+    for e in entries:
+        lines.append(f"- **the paper's ({e['paper_plan']})**, {FIG7_WORDS[e['paper_plan']]} — our plan {e['label']} "
+                     f"(from μ = {e['mu']:.3g}): opening {e['opening']}, "
+                     + ("the slow controller all through it" if e["slow_in_opening"] else "fast in it")
+                     + f", {100 * e['clearance_m']:.1f} cm of clearance at its closest, {e['rough_length_m']:.2f} m "
+                     f"on rock; P = {e['p_predicted']:.3f} planned, {e['p_executed']:.3f} in {runs} runs; "
+                     f"{e['time_s']:.1f} s planned")
+    return "\n".join(lines)
+
+
+def describe_fig9(entries: list[dict], runs: int = 200) -> str:
+    """A Markdown list: each of :func:`fig9_story`'s entries beside what the paper says of its plan."""
+    high = next(e for e in entries if e["paper_plan"] == "high")
+    lines = []
+    for e in entries:
+        ratio = e["time_executed_s"] / high["time_executed_s"]
+        lines.append(f"- **{e['paper_plan']} risk**, {FIG9_WORDS[e['paper_plan']]} — our plan {e['label']} "
+                     f"(from μ = {e['mu']:.3g}): {e['length_m']:.2f} m long, {e['rough_length_m']:.2f} m on rock, "
+                     f"{e['slow_length_m']:.2f} m with the slow controller; P = {e['p_predicted']:.3f} planned, "
+                     f"{e['p_executed']:.3f} in {runs} runs; {e['time_executed_s']:.1f} s executed"
+                     + ("" if e is high else f", {ratio:.2f} × the high-risk plan's"))
+    return "\n".join(lines)
+
+
+#: Fig. 9's executed times in the paper [s] (§V-D: "28 seconds … 30.5 seconds … 33 seconds").
+PAPER_FIG9_TIMES: dict[str, float] = {"high": 28.0, "medium": 30.5, "low": 33.0}
+
+
+@dataclass(frozen=True)
+class TimeBudget:
+    """Where a plan's time goes (eq. 9's ``t``, §IV-C): walking and turning in place.
+
+    Attributes
+    ----------
+    length_m : float
+        Path length.
+    walking_s, turning_s : float
+        Planned time walking and turning in place at the measured rate.
+    corners : int
+        Turns in place.
+    turn_rad : float
+        The heading change of all its turns in place together.
+    """
+
+    length_m: float
+    walking_s: float
+    turning_s: float
+    corners: int
+    turn_rad: float
+
+
+def time_budget(plan: Plan) -> TimeBudget:
+    """:class:`TimeBudget` of ``plan``."""
+    import math
+
+    from ..planning.examples import turning_time, walking_time
+    from ..planning.lattice import TURN_CONTROLLER
+
+    turns = [s for s in plan.segments if s.controller == TURN_CONTROLLER]
+    angle = sum(abs(math.remainder(s.end[2] - s.start[2], 2 * math.pi)) for s in turns)
+    return TimeBudget(float(sum(s.length for s in plan.segments)), walking_time(plan), turning_time(plan), len(turns),
+                      float(angle))
+
+
+def describe_paper_times(plans: ExamplePlans, entries: list[dict]) -> str:
+    """A Markdown paragraph setting Fig. 9's executed times beside the paper's 28, 30.5 and 33 s: the
+    paths' lengths, their turns at the measured turn-in-place rate, and the average speed the paper's
+    times imply on paths this long (§V-D, Table II)."""
+    from ..planning.lattice import LatticeParams
+    from ..risk.trials import PAPER_TABLE_II
+
+    rate = LatticeParams().turn_rate
+    fast = PAPER_TABLE_II["fast"]["carpet"]
+    lines, factors = [], []
+    for e in entries:
+        b = time_budget(plans.plans[int(e["label"].strip("()")) - 1])
+        paper = PAPER_FIG9_TIMES[e["paper_plan"]]
+        factors.append(paper / e["time_executed_s"])
+        lines.append(f"- **{e['paper_plan']} risk**: {b.length_m:.2f} m, planned as {b.walking_s:.1f} s walking and "
+                     f"{b.turning_s:.1f} s turning in place ({b.corners} turns at {rate:.3f} rad/s); executed in "
+                     f"{e['time_executed_s']:.1f} s. The paper's {paper:g} s over this length is "
+                     f"{b.length_m / paper:.2f} m/s on average, {100 * b.length_m / paper / fast:.0f} % of Table II's "
+                     f"fast speed on carpet ({fast:.3f} m/s): at that speed {paper - b.length_m / fast:.1f} s of the "
+                     f"run would be spent not walking, {(paper - b.length_m / fast) / max(b.turning_s, 1e-9):.1f} "
+                     "times our turning.")
+    return ("\n".join(lines) + f"\n\nThe paper's times are {min(factors):.1f}–{max(factors):.1f} times ours, plan for "
+            "plan, so their ratios can be reproduced and the seconds cannot. Walking at Table II's speeds and turning at "
+            "the rate measured here, the paper's robot would have spent most of each run neither walking nor turning "
+            "as ours does; the paper does not say what it did (a much slower turn in place, or stops for the laser "
+            "localisation, would each account for it).")

@@ -45,3 +45,19 @@ def test_a_paper_plan_without_its_counterpart_is_left_out(fig7):
     found = fig7_indices(without)
     # with no slow plan through the first opening there is no (3), and neither (2) nor (4) can be placed
     assert sorted(found) == [1, 5]
+
+
+def test_time_budget_counts_the_turns_a_plan_makes():
+    """Example 3 starts heading 45° up and ends heading 45° down: every route turns through at least
+    90° in all, in turns in place (the lattice changes heading nowhere else)."""
+    import math
+
+    from rdkbook.course.story import time_budget
+
+    ex = example_3()
+    plans = example_plans(ex, planner=ex.planner(model=STORY_MODEL))
+    for plan in plans.plans:
+        b = time_budget(plan)
+        assert b.corners == sum(s.controller == "turn_in_place" for s in plan.segments) >= 2
+        assert math.pi / 2 - 1e-9 <= b.turn_rad < 2 * math.pi
+        assert b.walking_s > 0 and b.turning_s > 0 and b.length_m > 0
