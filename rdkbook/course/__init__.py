@@ -3,6 +3,7 @@
 - :mod:`~rdkbook.course.analysis` — analyses the notebooks show (wall gaps, corner strays, calibration tables);
 - :mod:`~rdkbook.course.widgets` — sliders and live views for JupyterLab;
 - :mod:`~rdkbook.course.reproduction` — ``rdkbook reproduce``: every figure and number beside the paper's;
+- :mod:`~rdkbook.course.story` — the paper's story of Figs. 7 and 9: which computed plan is which of the paper's;
 - :mod:`~rdkbook.course.gallery` — the README's animation;
 - :mod:`~rdkbook.course.regeneration` — ``rdkbook regenerate``: every shipped data file rewritten from the code;
 - :mod:`~rdkbook.course.student_copy` — ``rdkbook course DIR``: a student's own copy of the notebooks.
@@ -24,6 +25,12 @@ _PUBLIC = {
         "simulate_command", "noise_explorer", "watch_run"
     ),
     "reproduction": ("Row", "STEPS", "reproduce", "format_rows"),
+    "story": (
+        "STORY_MODEL", "FIG7_PLANS", "FIG9_PLANS", "PlanFeatures", "openings", "opening_of", "slow_in_opening",
+        "smallest_clearance", "features", "fig7_indices", "fig9_indices", "fig7_story", "fig9_story", "paper_story",
+        "FIG7_WORDS", "FIG9_WORDS", "describe_fig7", "describe_fig9", "PAPER_FIG9_TIMES", "TimeBudget",
+        "time_budget", "describe_paper_times"
+    ),
     "gallery": ("write_example_3_gif",),
     "regeneration": ("regenerate", "LASER_TERRAINS"),
     "student_copy": ("COURSE_DIR", "CourseCopy", "course_files", "copy_course"),

@@ -243,7 +243,7 @@ def step_example_1(outdir: Path, seed: int, fresh: bool = False) -> tuple[list[R
     ex = example_1()
     plans = example_plans(ex, planner=ex.planner(model=STORY_MODEL))
     chosen = fig7_indices(plans)
-    fig, axes = plt.subplots(2, 3, figsize=(12.6, 8.8))
+    fig, axes = plt.subplots(2, 3, figsize=(12.6, 9.4))
     for ax, (paper, i) in zip(axes.flat, chosen.items()):
         plan = plans.plans[i]
         plot_plans_panel(ax, ex.world, [plan], numbers=[i + 1], legend=(paper == 1), lw=1.6,
@@ -442,7 +442,7 @@ STEPS: list[tuple[str, Callable[[Path, int, bool], tuple[list[Row], list[Path]]]
 
 def reproduce(outdir: str | Path = "figures", seed: int = 0, progress: bool = True, fresh: bool = False) -> dict:
     """Run every step; return ``{"rows": [...], "figures": [...], "story": {...}}`` (the paper's story,
-    :func:`rdkbook.course.story.story`).
+    :func:`rdkbook.course.story.paper_story`).
 
     Parameters
     ----------
@@ -468,9 +468,9 @@ def reproduce(outdir: str | Path = "figures", seed: int = 0, progress: bool = Tr
         r, f = step(out, seed, fresh)
         rows += r
         figures += f
-    from .story import story
+    from .story import paper_story
 
-    return {"rows": [r.as_dict() for r in rows], "figures": [str(p) for p in figures], "story": story(seed)}
+    return {"rows": [r.as_dict() for r in rows], "figures": [str(p) for p in figures], "story": paper_story(seed)}
 
 
 def format_rows(rows: list[dict]) -> str:

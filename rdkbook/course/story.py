@@ -17,7 +17,7 @@ from the plans — never by hand:
 - :func:`slow_in_opening`: whether the slow controller drives the whole stretch inside it;
 - :func:`smallest_clearance`: the smallest clearance ``δ`` along the plan (§IV-B).
 
-:func:`story` returns what ``rdkbook reproduce --json`` prints under ``"story"``: one entry per paper
+:func:`paper_story` returns what ``rdkbook reproduce --json`` prints under ``"story"``: one entry per paper
 plan with its features and its predicted and executed success (the cached execution studies,
 :func:`rdkbook.execution.results.execution_study`, 200 runs a plan).
 """
@@ -34,7 +34,7 @@ from ..planning.examples import Example, example_1, example_3, slow_length
 from ..planning.planner import Plan
 
 __all__ = ["STORY_MODEL", "FIG7_PLANS", "FIG9_PLANS", "PlanFeatures", "openings", "opening_of", "slow_in_opening",
-           "smallest_clearance", "features", "fig7_indices", "fig9_indices", "fig7_story", "fig9_story", "story",
+           "smallest_clearance", "features", "fig7_indices", "fig9_indices", "fig7_story", "fig9_story", "paper_story",
            "FIG7_WORDS", "FIG9_WORDS", "describe_fig7", "describe_fig9", "PAPER_FIG9_TIMES", "TimeBudget",
            "time_budget", "describe_paper_times"]
 
@@ -172,7 +172,7 @@ def _planned(example: Example | None, default) -> ExamplePlans:
 
 
 def fig7_story(plans: ExamplePlans | None = None, seed: int = 0) -> list[dict]:
-    """Fig. 7's entries of :func:`story` for the sweep ``plans`` (default: Example 1 planned with
+    """Fig. 7's entries of :func:`paper_story` for the sweep ``plans`` (default: Example 1 planned with
     :data:`STORY_MODEL`)."""
     plans = _planned(None, example_1) if plans is None else plans
     chosen = fig7_indices(plans)
@@ -188,7 +188,7 @@ def fig7_story(plans: ExamplePlans | None = None, seed: int = 0) -> list[dict]:
 
 
 def fig9_story(plans: ExamplePlans | None = None, seed: int = 0) -> list[dict]:
-    """Fig. 9's entries of :func:`story` for the sweep ``plans`` (default: Example 3 planned with
+    """Fig. 9's entries of :func:`paper_story` for the sweep ``plans`` (default: Example 3 planned with
     :data:`STORY_MODEL`)."""
     plans = _planned(None, example_3) if plans is None else plans
     chosen = fig9_indices(plans)
@@ -204,7 +204,7 @@ def fig9_story(plans: ExamplePlans | None = None, seed: int = 0) -> list[dict]:
     return out
 
 
-def story(seed: int = 0, fig7: ExamplePlans | None = None, fig9: ExamplePlans | None = None) -> dict:
+def paper_story(seed: int = 0, fig7: ExamplePlans | None = None, fig9: ExamplePlans | None = None) -> dict:
     """The paper's story as computed: ``{"fig7": [...], "fig9": [...]}``, one entry per paper plan.
 
     Each ``fig7`` entry: ``paper_plan`` (1–5), ``label`` (the plan's number in the sweep, ``"(k)"``),
