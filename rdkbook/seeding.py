@@ -31,6 +31,7 @@ __all__ = ["DOMAINS", "seed_sequence", "generator", "spawn"]
 DOMAINS: dict[str, str] = {
     "trial": "a characterisation run's dynamics noise (and its localisation error, spawned from it)",
     "execution": "an execution of a plan: its dynamics noise and its localisation error (two children)",
+    "localisation": "an execution's laser localiser: scan noise, odometry noise, the particle filter (three children)",
     "gait measurement": "the footfall noise of one run of a gait measurement (Table I, Fig. 3)",
     "turn measurement": "the footfall noise of a turn-in-place measurement",
     "step response": "the noise of a step response (notebook 03)",

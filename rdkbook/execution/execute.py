@@ -2,9 +2,16 @@
 
 A plan's straight segments are followed one after the other by their planned controllers (the
 hybrid line-following controllers of :mod:`rdkbook.robot.controller`, which turn in place at corners), on
-the map's terrain, among the map's obstacles as pymunk shapes, with a position estimate whose error
-models the laser localisation (§V-D: about 5 cm).  A run **fails** when the robot touches an
-obstacle.
+the map's terrain, among the map's obstacles as pymunk shapes, following a position estimate.  A run
+**fails** when the robot touches an obstacle.  The estimate comes from one of :data:`LOCALISATIONS`:
+
+- ``"gaussian"`` (default, the paper's assumption): the laser localisation as a wandering error of
+  about 5 cm (§V-D; :class:`rdkbook.robot.controller.Localisation`);
+- ``"laser"``: the simulated URG-04LX and a Monte Carlo localiser on the map's occupancy grid at
+  10 Hz (:mod:`rdkbook.robot.localiser`), whose error depends on where the robot is (§VI); its
+  draws come from the ``localisation`` stream of ``(stream, seed, run)``, so the robot's dynamics
+  noise is the same as with the Gaussian error;
+- ``"none"``: the ground truth.
 
 Monte Carlo takes any :class:`concurrent.futures.Executor` (default: a local process pool).  Every
 run's random generators come from the ``execution`` stream of ``(stream, seed, run)`` alone
@@ -26,11 +33,13 @@ import numpy as np
 from ..planning.lines import plan_segments
 from ..planning.maps import Map
 from ..robot.controller import LOCALISATION_SIGMA, follow_segments
+from ..robot.localiser import LaserLocalisation, LocaliserParams, likelihood_field
 from ..robot.vehicle import Hexapod, Trajectory
 from ..seeding import spawn
 
 __all__ = [
     "Execution",
+    "LOCALISATIONS",
     "execute_segments",
     "execute_plan",
     "monte_carlo",
@@ -58,6 +67,14 @@ class Execution:
         Ground-truth ``(x, y, θ)`` [m, m, rad] at the end of the run: where a failed run touched.
     trajectory : Trajectory or None
         The logged ground-truth poses, when kept.
+    localisation_error : float
+        With the laser localiser: the largest distance [m] between estimate and truth at a scan
+        (NaN otherwise).
+    lost : bool
+        With the laser localiser: that error exceeded
+        :attr:`rdkbook.robot.localiser.LocaliserParams.lost_distance` (the localiser lost the robot).
+    localisation_log : LocalisationLog or None
+        With the laser localiser and ``keep_trajectory``: its estimate at every scan.
     """
 
     run: int
@@ -68,6 +85,25 @@ class Execution:
     lines_completed: int = 0
     end_pose: tuple[float, float, float] = (math.nan, math.nan, math.nan)
     trajectory: Trajectory | None = None
+    localisation_error: float = math.nan
+    lost: bool = False
+    localisation_log: object = None
+
+
+#: The position estimates an execution can follow (see the module docstring).
+LOCALISATIONS = ("gaussian", "laser", "none")
+
+_FIELDS: dict[int, tuple[Map, np.ndarray]] = {}
+
+
+def _likelihood_field(world: Map) -> np.ndarray:
+    """The likelihood field of ``world``'s grid, computed once per map object in a process."""
+    hit = _FIELDS.get(id(world))
+    if hit is None or hit[0] is not world:
+        if len(_FIELDS) > 16:
+            _FIELDS.clear()
+        hit = _FIELDS[id(world)] = (world, likelihood_field(world.obstacle, world.resolution))
+    return hit[1]
 
 
 def _run_rngs(stream: str, seed: int, run: int) -> tuple[np.random.Generator, np.random.Generator]:
@@ -86,26 +122,43 @@ def execute_segments(
     localisation_sigma: float = LOCALISATION_SIGMA,
     keep_trajectory: bool = True,
     controllers=None,
+    localisation: str = "gaussian",
+    localiser: LocaliserParams | None = None,
 ) -> Execution:
     """Follow ``segments`` on ``world`` from ``start = (x, y, θ)`` once.
 
     The robot's dynamics noise and its localisation errors come from two generators spawned from
     the ``execution`` stream of ``(stream, seed, run)`` (:mod:`rdkbook.seeding`).  The world ends at the map's edge (:meth:`rdkbook.planning.maps.Map.obstacles`).
     ``controllers``: controllers by name (default :data:`rdkbook.robot.controller.CONTROLLERS`), e.g.
-    with another turn-in-place gait.
+    with another turn-in-place gait.  ``localisation``: one of :data:`LOCALISATIONS`
+    (``localisation_sigma`` is the Gaussian's; ``localiser`` the laser localiser's settings).
     """
     if not segments:
         raise ValueError("no segments to execute")
     if not (math.isfinite(localisation_sigma) and localisation_sigma >= 0):
         raise ValueError(f"localisation_sigma={localisation_sigma!r} m must be ≥ 0")
+    if localisation not in LOCALISATIONS:
+        raise ValueError(f"localisation={localisation!r}; expected one of {', '.join(LOCALISATIONS)}")
     dynamics, pose = _run_rngs(stream, seed, run)
     robot = Hexapod(dynamics, terrain=world.terrain_map(), obstacles=world.obstacles(), start=tuple(start))
-    result = follow_segments(robot, segments, localisation_sigma=localisation_sigma, pose_rng=pose,
-                             stop_on_contact=True, controllers=controllers)
+    estimator = None
+    if localisation == "laser":
+        estimator = LaserLocalisation(world.obstacle, world.resolution, tuple(start),
+                                      spawn("localisation", stream, seed, run, n=3),
+                                      localiser if localiser is not None else LocaliserParams(),
+                                      field=_likelihood_field(world))
+    sigma = localisation_sigma if localisation == "gaussian" else 0.0
+    result = follow_segments(robot, segments, localisation_sigma=sigma, pose_rng=pose,
+                             stop_on_contact=True, controllers=controllers, localisation=estimator)
     x, y, theta = robot.pose
+    error, lost, log = math.nan, False, None
+    if estimator is not None:
+        errors = estimator.log.errors()
+        error, lost = float(errors.max()), estimator.lost
+        log = estimator.log if keep_trajectory else None
     return Execution(run, result.success, result.collided, result.completed, robot.time,
                      sum(s.completed for s in result.segments), (float(x), float(y), float(theta)),
-                     result.trajectory if keep_trajectory else None)
+                     result.trajectory if keep_trajectory else None, error, lost, log)
 
 
 def execute_plan(plan, world: Map, **kwargs) -> Execution:
@@ -113,9 +166,11 @@ def execute_plan(plan, world: Map, **kwargs) -> Execution:
     return execute_segments(plan_segments(plan), world, plan.start, **kwargs)
 
 
-def _batch(segments, world, start, stream, seed, runs, localisation_sigma, keep, controllers=None) -> list[Execution]:
+def _batch(segments, world, start, stream, seed, runs, localisation_sigma, keep, controllers=None,
+           localisation="gaussian", localiser=None) -> list[Execution]:
     return [execute_segments(segments, world, start, seed=seed, run=r, stream=stream,
-                             localisation_sigma=localisation_sigma, keep_trajectory=keep, controllers=controllers)
+                             localisation_sigma=localisation_sigma, keep_trajectory=keep, controllers=controllers,
+                             localisation=localisation, localiser=localiser)
             for r in runs]
 
 
@@ -132,6 +187,8 @@ def monte_carlo(
     keep_trajectories: bool = False,
     batch: int = 10,
     controllers=None,
+    localisation: str = "gaussian",
+    localiser: LocaliserParams | None = None,
 ) -> list[Execution]:
     """Execute a plan ``runs`` times with independent noise (paper §V-D; Fig. 9 panel 4).
 
@@ -156,6 +213,10 @@ def monte_carlo(
         Runs per submitted task.
     controllers : dict, optional
         Controllers by name (default :data:`rdkbook.robot.controller.CONTROLLERS`).
+    localisation : str
+        One of :data:`LOCALISATIONS` (default ``"gaussian"``, the paper's assumption).
+    localiser : LocaliserParams, optional
+        The laser localiser's settings.
 
     Returns
     -------
@@ -164,16 +225,20 @@ def monte_carlo(
     """
     if runs < 1:
         raise ValueError(f"runs={runs} must be at least 1")
+    if localisation not in LOCALISATIONS:
+        raise ValueError(f"localisation={localisation!r}; expected one of {', '.join(LOCALISATIONS)}")
     segments = plan_segments(plan)
     groups = [list(range(i, min(i + batch, runs))) for i in range(0, runs, batch)]
     args = (segments, world, tuple(plan.start), stream, seed)
     if executor is None and jobs == 1:
-        out = [e for g in groups for e in _batch(*args, g, localisation_sigma, keep_trajectories, controllers)]
+        out = [e for g in groups for e in _batch(*args, g, localisation_sigma, keep_trajectories, controllers,
+                                                      localisation, localiser)]
     else:
         own = executor is None
         pool = ProcessPoolExecutor(max_workers=jobs or os.cpu_count() or 1) if own else executor
         try:
-            futures = [pool.submit(_batch, *args, g, localisation_sigma, keep_trajectories, controllers) for g in groups]
+            futures = [pool.submit(_batch, *args, g, localisation_sigma, keep_trajectories, controllers,
+                                   localisation, localiser) for g in groups]
             out = [e for f in futures for e in f.result()]
         finally:
             if own:

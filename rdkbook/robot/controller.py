@@ -434,6 +434,7 @@ def follow_segments(
     pose_rng: np.random.Generator | None = None,
     stop_on_contact: bool = True,
     land_on_corners: bool = True,
+    localisation=None,
 ) -> PlanRun:
     """Follow a plan: segment after segment, each with its own controller, turning in place at
     corners (the hybrid law turns whenever the heading error exceeds ``θ_max``).  Each segment
@@ -458,6 +459,10 @@ def follow_segments(
         P(largest e′ over the 0.5 m exit < 0.125 m) swings between 0.50 and 0.98 with the run-up,
         period one half step), which no success table indexed by clearance can price
         (``rdkbook.course.analysis.corner_overshoot``).  ``False`` is the ablation.
+    localisation : callable, optional
+        An estimator ``localisation(robot) → (x, y, θ)`` to follow instead of the Gaussian error of
+        ``localisation_sigma`` (e.g. :class:`rdkbook.robot.localiser.LaserLocalisation`); the
+        controllers see only its estimate.
     """
     table = CONTROLLERS if controllers is None else controllers
     for segment in segments:
@@ -465,7 +470,10 @@ def follow_segments(
             raise ValueError(f"segment controller {segment.controller!r} is not one of {', '.join(table)}")
     if localisation_sigma > 0 and not isinstance(pose_rng, np.random.Generator):
         raise ValueError("localisation_sigma > 0 needs a numpy.random.Generator as pose_rng")
-    estimator = Localisation(localisation_sigma, pose_rng) if localisation_sigma > 0 else None
+    if localisation is not None and localisation_sigma > 0:
+        raise ValueError("give localisation_sigma or a localisation estimator, not both")
+    estimator = localisation if localisation is not None else (
+        Localisation(localisation_sigma, pose_rng) if localisation_sigma > 0 else None)
     runs = []
     walking = tuple({c.name: c for c in table.values()}.values())
     for i, segment in enumerate(segments):

@@ -292,6 +292,13 @@ class Hexapod:
         arr = np.asarray(self._log, dtype=float)
         return Trajectory(arr[:, 0].copy(), arr[:, 1].copy(), arr[:, 2].copy(), arr[:, 3].copy())
 
+    def poses_since(self, time: float) -> list[tuple[float, float, float, float]]:
+        """The logged ``(t, x, y, θ)`` with ``t > time``, oldest first (no copy of the whole log)."""
+        i = len(self._log)
+        while i > 0 and self._log[i - 1][0] > time + 1e-12:
+            i -= 1
+        return self._log[i:]
+
     def _world(self, point_body: tuple[float, float]) -> tuple[float, float]:
         x, y, th = self.pose
         c, s = math.cos(th), math.sin(th)
