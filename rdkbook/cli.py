@@ -368,12 +368,13 @@ def _cmd_validate(args: argparse.Namespace) -> int:
             raise ValueError(f"--{option} is for --map FILE (validate on your own map); without --map, "
                              "validate checks Examples 1 and 3")
     runs = 200 if args.runs is None else args.runs
-    v = validate(runs, fresh=args.fresh, seed=0 if args.seed is None else args.seed, jobs=args.jobs, model=args.model)
+    v = validate(runs, fresh=args.fresh, seed=0 if args.seed is None else args.seed, jobs=args.jobs, model=args.model,
+                 localisation=args.localisation)
     if args.json:
         print(json.dumps(validation_json(v), indent=2))
         return 0
-    print(f"Predicted against executed, {v.plans[0].runs} executions per plan ({args.model} model); corners "
-          f"charged at {v.turn_rate:.3f} rad/s beyond θ_max")
+    print(f"Predicted against executed, {v.plans[0].runs} executions per plan ({args.model} model, "
+          f"{_LOCALISATION_WORDS[args.localisation]}); corners charged at {v.turn_rate:.3f} rad/s beyond θ_max")
     _print_plans(v.plans)
     _print_summary(v.summary())
     if v.turn_rate_plans:
@@ -421,12 +422,12 @@ def _validate_maps(args: argparse.Namespace) -> int:
         seeds = [None]
         mus = (0.0, 1.0, 10.0, 100.0) if args.mu is None else args.mu
     v = validate_maps(examples, runs=runs, mus=mus, model=args.model, jobs=args.jobs, fresh=args.fresh,
-                      seeds=seeds, pieces=args.pieces or args.json)
+                      seeds=seeds, pieces=args.pieces or args.json, localisation=args.localisation)
     if args.json:
         print(json.dumps(validation_json(v), indent=2))
         return 0
-    print(f"Predicted against executed, {runs} executions per plan ({args.model} model), "
-          f"{len(v.maps)} map{'s' if len(v.maps) != 1 else ''}")
+    print(f"Predicted against executed, {runs} executions per plan ({args.model} model, "
+          f"{_LOCALISATION_WORDS[args.localisation]}), {len(v.maps)} map{'s' if len(v.maps) != 1 else ''}")
     _print_plans(v.plans, by_map=True)
     print(f"\n{'map':<16} {'seed':>5} {'plans':>5} {'mean |ΔP|':>9} {'largest':>8} {'Spearman':>8}")
     for m in v.maps:
@@ -442,6 +443,11 @@ def _validate_maps(args: argparse.Namespace) -> int:
     if args.pieces:
         _print_pieces(v)
     return 0
+
+
+#: How ``--localisation`` reads in a report.
+_LOCALISATION_WORDS = {"gaussian": "5 cm Gaussian localisation", "laser": "laser localiser",
+                       "none": "no localisation error"}
 
 
 def _print_plans(plans, by_map: bool = False) -> None:
@@ -654,6 +660,9 @@ def build_parser() -> argparse.ArgumentParser:
                         "ground truth)")
     p.add_argument("--jobs", type=_count, default=None, help="worker processes (default: all cores)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--localisation", choices=("laser", "gaussian", "none"), default="gaussian",
+                   help="what the executed robot follows: the paper's 5 cm Gaussian error (default), the "
+                        "simulated URG-04LX with Monte Carlo localisation, or the ground truth")
     p.add_argument("--pieces", action="store_true",
                    help="also check each plan piece by piece: every corner's turn and exit, and every straight stretch")
     p.set_defaults(func=_cmd_validate)

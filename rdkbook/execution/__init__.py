@@ -16,7 +16,7 @@ module when first used.
 from .._face import public_face
 
 _PUBLIC = {
-    "execute": ("Execution", "execute_segments", "execute_plan", "monte_carlo"),
+    "execute": ("Execution", "LOCALISATIONS", "execute_segments", "execute_plan", "monte_carlo"),
     "results": (
         "ExamplePlans", "example_plans", "risk_levels", "execution_study", "study_summary",
         "DATA_DIR", "EXECUTION_COLUMNS", "study_key", "simulator_fingerprint", "study_stream",

@@ -176,7 +176,8 @@ class MapValidation:
 
 def validate_maps(examples, *, runs: int = 100, seed: int = 0, mus=GENERATED_MUS, model: str = "measured",
                   jobs: int | None = None, executor=None, cache: bool = True, fresh: bool = False,
-                  write: bool = False, path=None, seeds=None, pieces: bool = True) -> MapValidation:
+                  write: bool = False, path=None, seeds=None, pieces: bool = True,
+                  localisation: str = "gaussian") -> MapValidation:
     """Sweep μ on every map of ``examples``, execute its chosen plans and check every promise.
 
     Parameters
@@ -198,6 +199,9 @@ def validate_maps(examples, *, runs: int = 100, seed: int = 0, mus=GENERATED_MUS
         The maps' seeds, for the report.
     pieces : bool
         Check every plan piece by piece too.
+    localisation : str
+        What the executed robot follows (:data:`rdkbook.execution.execute.LOCALISATIONS`; default the
+        Gaussian error of each example).
     """
     import pandas as pd
 
@@ -207,6 +211,9 @@ def validate_maps(examples, *, runs: int = 100, seed: int = 0, mus=GENERATED_MUS
 
     if not (isinstance(runs, (int, np.integer)) and runs >= 1):
         raise ValueError(f"runs={runs!r} must be a positive integer")
+    if write and path is None and localisation != "gaussian":
+        raise ValueError(f"the shipped execution studies are the Gaussian localisation's; write the "
+                         f"{localisation!r} study to a path of its own")
     path = GENERATED_STUDY_PATH if path is None else path
     seeds = list(seeds) if seeds is not None else [None] * len(examples)
     maps, tables = [], []
@@ -217,7 +224,7 @@ def validate_maps(examples, *, runs: int = 100, seed: int = 0, mus=GENERATED_MUS
             continue
         chosen = chosen_plans(len(plans.plans))
         table = execution_study(plans, chosen, runs=runs, seed=seed, executor=executor, jobs=jobs, cache=cache,
-                                fresh=fresh, path=path)
+                                fresh=fresh, path=path, localisation=localisation)
         tables.append(table)
         checks = plan_checks(plans, chosen, [f"({i + 1})" for i in chosen], table, pieces=pieces)
         maps.append(MapCheck(ex.name, map_seed, tuple(checks)))

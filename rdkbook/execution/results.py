@@ -14,6 +14,7 @@ P and time are the live plan's.  The shipped tables are written only when asked 
 from __future__ import annotations
 
 import hashlib
+import math
 from concurrent.futures import Executor
 from dataclasses import dataclass
 from pathlib import Path
@@ -121,10 +122,12 @@ def study_stream(example: str, plan: Plan) -> str:
 
 
 def study_key(plan: Plan, world, *, runs: int, seed: int, localisation_sigma: float, controllers=None,
-              stream: str = "") -> str:
+              stream: str = "", localisation: str = "gaussian") -> str:
     """The cache key of one plan's execution study (16 hex digits): :func:`simulator_fingerprint`,
     the world's grids, the plan's execution lines (:func:`rdkbook.planning.lines.plan_segments`) and
-    start, ``localisation_sigma``, ``stream``, ``seed`` and ``runs``."""
+    start, ``localisation_sigma``, ``stream``, ``seed`` and ``runs``, and ``localisation`` when it is
+    not the Gaussian (:data:`rdkbook.execution.execute.LOCALISATIONS`; the Gaussian studies keep the keys
+    they had before there was a choice)."""
     from ..planning.lines import plan_segments
 
     h = hashlib.sha256(simulator_fingerprint(controllers).encode())
@@ -133,6 +136,12 @@ def study_key(plan: Plan, world, *, runs: int, seed: int, localisation_sigma: fl
     h.update(repr((tuple(world.terrains), float(world.resolution), world.shape)).encode())
     lines = [(s.start, s.end, s.controller) for s in plan_segments(plan)]
     h.update(repr((lines, tuple(plan.start), float(localisation_sigma), str(stream), int(seed), int(runs))).encode())
+    if localisation != "gaussian":
+        from .execute import LOCALISATIONS
+
+        if localisation not in LOCALISATIONS:
+            raise ValueError(f"localisation={localisation!r}; expected one of {', '.join(LOCALISATIONS)}")
+        h.update(f"localisation {localisation}".encode())
     return h.hexdigest()[:16]
 
 
@@ -160,6 +169,7 @@ def execution_study(
     path: str | Path | None = None,
     controllers=None,
     stream_of=None,
+    localisation: str = "gaussian",
 ) -> pd.DataFrame:
     """Execute the chosen plans ``runs`` times each on the example's world, with the example's
     localisation error (:attr:`rdkbook.planning.examples.Example.localisation_sigma`), reusing a cached
@@ -188,18 +198,32 @@ def execution_study(
     stream_of : callable, optional
         ``stream_of(i)``: the random stream of plan ``i`` (default :func:`study_stream` of the
         example and the plan).
+    localisation : str
+        The position estimate the robot follows (:data:`rdkbook.execution.execute.LOCALISATIONS`):
+        the example's Gaussian error (default), the laser localiser (its ``localisation_sigma``
+        column is NaN) or the ground truth (0).  Only the Gaussian studies are shipped; ``write``
+        with another must name its own ``path``.
 
     Returns
     -------
     pandas.DataFrame
         One row per execution, columns :data:`EXECUTION_COLUMNS`.
     """
+    from .execute import LOCALISATIONS
+
     ex = plans.example
+    if localisation not in LOCALISATIONS:
+        raise ValueError(f"localisation={localisation!r}; expected one of {', '.join(LOCALISATIONS)}")
+    if write and path is None and localisation != "gaussian":
+        raise ValueError(f"the shipped execution studies are the Gaussian localisation's; write the "
+                         f"{localisation!r} study to a path of its own")
+    sigma = {"gaussian": ex.localisation_sigma, "none": 0.0, "laser": math.nan}[localisation]
     indices = list(range(len(plans.plans))) if indices is None else list(indices)
     path = Path(path) if path is not None else DATA_DIR / f"executions_{ex.name}.csv"
     streams = {i: (stream_of(i) if stream_of is not None else study_stream(ex.name, plans.plans[i])) for i in indices}
-    keys = {i: study_key(plans.plans[i], ex.world, runs=runs, seed=seed, localisation_sigma=ex.localisation_sigma,
-                         controllers=controllers, stream=streams[i]) for i in indices}
+    keys = {i: study_key(plans.plans[i], ex.world, runs=runs, seed=seed,
+                         localisation_sigma=0.0 if localisation == "laser" else sigma,
+                         controllers=controllers, stream=streams[i], localisation=localisation) for i in indices}
     cached = None
     if cache and not fresh and path.exists():
         cached = pd.read_csv(path, dtype={"study_key": str})
@@ -217,11 +241,12 @@ def execution_study(
                 continue
         plan = plans.plans[i]
         executions = monte_carlo(plan, ex.world, runs, seed=seed, stream=streams[i], executor=executor, jobs=jobs,
-                                 localisation_sigma=ex.localisation_sigma, controllers=controllers)
+                                 localisation_sigma=0.0 if localisation == "laser" else sigma, controllers=controllers,
+                                 localisation=localisation)
         frames.append(pd.DataFrame({
             "example": ex.name, "plan": i + 1, "mu": plans.mus[i], "plan_key": _plan_key(plans.mus[i], plan),
             "predicted_p": plan.p_success, "predicted_time_s": plan.time, "seed": seed,
-            "localisation_sigma": ex.localisation_sigma, "run": [e.run for e in executions],
+            "localisation_sigma": sigma, "run": [e.run for e in executions],
             "success": [e.success for e in executions], "collided": [e.collided for e in executions],
             "completed": [e.completed for e in executions], "time_s": [e.time for e in executions],
             "lines_completed": [e.lines_completed for e in executions],

@@ -464,7 +464,8 @@ def plan_checks(plans, indices, labels, table, *, pieces: bool = True) -> list[P
 
 
 def validate(runs: int = 200, *, fresh: bool = False, seed: int = 0, executor=None, jobs: int | None = None,
-             write: bool = False, model: str = "measured", turn_rates: bool = True) -> Validation:
+             write: bool = False, model: str = "measured", turn_rates: bool = True,
+             localisation: str = "gaussian") -> Validation:
     """Predicted against executed success and time for Examples 1 and 3 (see the module docstring).
 
     Parameters
@@ -481,7 +482,12 @@ def validate(runs: int = 200, *, fresh: bool = False, seed: int = 0, executor=No
     model : str
         ``"measured"`` (default) or ``"paper"`` (:data:`rdkbook.planning.examples.MODELS`).
     turn_rates : bool
-        Also give the turn-rate study's plans their verdicts (the measured model only).
+        Also give the turn-rate study's plans their verdicts (the measured model and the Gaussian
+        localisation only).
+    localisation : str
+        What the executed robot follows (:data:`rdkbook.execution.execute.LOCALISATIONS`): the
+        paper's Gaussian error (default, the shipped studies), the laser localiser or the truth;
+        the plans are the same.
     """
     from ..planning.examples import example_1, example_3
     from .results import example_plans, execution_study, risk_levels
@@ -493,7 +499,7 @@ def validate(runs: int = 200, *, fresh: bool = False, seed: int = 0, executor=No
     for example in (example_1(), example_3()):
         plans = example_plans(example, planner=example.planner(model=model))
         table = execution_study(plans, runs=runs, seed=seed, fresh=fresh, write=write, executor=executor,
-                                jobs=jobs)
+                                jobs=jobs, localisation=localisation)
         indices = range(len(plans.plans))
         found = plan_checks(plans, indices, [f"({i + 1})" for i in indices], table)
         if example.name == "example_3":  # every executed plan, the paper's three risk levels marked
@@ -501,7 +507,7 @@ def validate(runs: int = 200, *, fresh: bool = False, seed: int = 0, executor=No
             found = [dataclasses.replace(c, risk=risk.get(i, "")) for i, c in zip(indices, found)]
         checks += found
     study = turn_rate_verdicts(turn_rate_study(runs=100, seed=seed, fresh=fresh, write=write, jobs=jobs)) \
-        if turn_rates and model == "measured" else ()
+        if turn_rates and model == "measured" and localisation == "gaussian" else ()
     return Validation(tuple(checks), float(example_1().params.turn_rate), study)
 
 

@@ -7,6 +7,8 @@ Read in this order:
 - :mod:`~rdkbook.robot.vehicle` — the planar pymunk hexapod: legs push the body, footfall noise (§II);
 - :mod:`~rdkbook.robot.controller` — the hybrid line-following controllers of eq. 2 and the plan follower (§III-C);
 - :mod:`~rdkbook.robot.calibration` — measuring speed, η and the turning radius (Table I, Fig. 3).
+- :mod:`~rdkbook.robot.laser` — the Hokuyo URG-04LX range-finder, ray-cast on an occupancy grid (§V-D);
+- :mod:`~rdkbook.robot.localiser` — Monte Carlo localisation with it, at 10 Hz inside executions (§V-D, §VI).
 - :mod:`~rdkbook.robot.fingerprint` — how the robot behaves, as a hash: the key of caches of simulated results.
 
 The names below are the wing's public face (``from rdkbook.robot import …``); each is loaded from its
@@ -34,6 +36,11 @@ _PUBLIC = {
     "calibration": (
         "GaitMeasurement", "TurnInPlaceMeasurement", "measure_gait", "measure_eta",
         "measure_turn_in_place", "min_turn_radius", "sweep_gait_sets", "SWEEP_GAITS", "gaits_report"
+    ),
+    "laser": ("RangeFinder", "URG_04LX", "true_ranges", "scan", "readings", "MISS_FACE"),
+    "localiser": (
+        "FIELD_SUBDIVISION", "LocaliserParams", "MonteCarloLocaliser", "LocalisationLog", "LaserLocalisation",
+        "likelihood_field", "odometry_increment", "compose"
     ),
     "fingerprint": ("robot_fingerprint", "digest_rollout"),
 }

@@ -39,8 +39,8 @@ from scipy import ndimage
 
 from .laser import URG_04LX, RangeFinder, readings
 
-__all__ = ["FIELD_SUBDIVISION", "LocaliserParams", "MonteCarloLocaliser", "LaserLocalisation", "likelihood_field",
-           "odometry_increment", "compose"]
+__all__ = ["FIELD_SUBDIVISION", "LocaliserParams", "MonteCarloLocaliser", "LocalisationLog", "LaserLocalisation",
+           "likelihood_field", "odometry_increment", "compose"]
 
 
 @dataclass(frozen=True)
@@ -298,10 +298,13 @@ class LaserLocalisation:
         See :class:`LocaliserParams` and :class:`rdkbook.robot.laser.RangeFinder`.
     field : array, optional
         A precomputed :func:`likelihood_field`.
+    believed_start : (x, y, θ), optional
+        Where the localiser is told the robot starts (default ``start``: the known start of the
+        paper's runs; another pose makes a kidnapped robot).
     """
 
     def __init__(self, occupied, resolution: float, start, rngs, params: LocaliserParams = LocaliserParams(),
-                 finder: RangeFinder = URG_04LX, field: np.ndarray | None = None) -> None:
+                 finder: RangeFinder = URG_04LX, field: np.ndarray | None = None, believed_start=None) -> None:
         scan_rng, odometry_rng, filter_rng = rngs
         for r in (scan_rng, odometry_rng):
             if not isinstance(r, np.random.Generator):
@@ -315,13 +318,14 @@ class LaserLocalisation:
         self._angles = np.ascontiguousarray(finder.angles)
         self._ranges = np.empty(finder.beams)
         self._face = np.empty(finder.beams, dtype=np.int8)
-        self.filter = MonteCarloLocaliser(self.occupied, resolution, start, filter_rng, params, finder, field)
-        self.log = LocalisationLog()
         start = tuple(float(v) for v in start)
+        believed = start if believed_start is None else tuple(float(v) for v in believed_start)
+        self.filter = MonteCarloLocaliser(self.occupied, resolution, believed, filter_rng, params, finder, field)
+        self.log = LocalisationLog()
         self._last_time = 0.0
         self._last_truth = start
-        self._odometry = start            # the dead-reckoned pose
-        self._odometry_at_scan = start    # … at the last scan
+        self._odometry = believed            # the dead-reckoned pose
+        self._odometry_at_scan = believed    # … at the last scan
         self._next_scan = 0.0
         self._step(0.0, start)            # a first scan at the start
 
