@@ -32,6 +32,7 @@ DOMAINS: dict[str, str] = {
     "trial": "a characterisation run's dynamics noise (and its localisation error, spawned from it)",
     "execution": "an execution of a plan: its dynamics noise and its localisation error (two children)",
     "localisation": "an execution's laser localiser: scan noise, odometry noise, the particle filter (three children)",
+    "localisation check": "the poses and the localiser's draws of the check of σ_loc against the particle filter",
     "gait measurement": "the footfall noise of one run of a gait measurement (Table I, Fig. 3)",
     "turn measurement": "the footfall noise of a turn-in-place measurement",
     "step response": "the noise of a step response (notebook 03)",

@@ -15,6 +15,8 @@ Read in this order — the readable reference first:
   lattice built lazily and the same ARA* compiled (its kernels, ``_kernels``, are private), proven
   equal to the reference.
 - :mod:`~rdkbook.planning.fingerprint` — how the planner plans, as a hash (a cache key).
+- :mod:`~rdkbook.planning.localisation_error` — σ_loc(x, y), the laser localiser's expected error
+  cell by cell (beyond the paper, its §VI), for a buffer that depends on where the robot is.
 
 The names below are the wing's public face (``from rdkbook.planning import …``); each is loaded from its
 module when first used.
@@ -46,6 +48,10 @@ _PUBLIC = {
         "ROUGHNESS_DELTAS", "synthetic_model", "default_model", "ENGINES"
     ),
     "lines": ("plan_lines", "plan_segments"),
+    "localisation_error": (
+        "LEAD_IN", "HEADINGS", "LocalisationErrorMap", "localisation_error_map", "localisation_cache_dir",
+        "check_against_localiser", "LocaliserCheck"
+    ),
     "generated": ("GeneratedMap", "LAYOUTS", "generate"),
     "examples": (
         "Example", "MODELS", "as_model", "example_1", "example_2", "example_3", "EXAMPLES",

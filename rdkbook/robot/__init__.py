@@ -40,7 +40,7 @@ _PUBLIC = {
     "laser": ("RangeFinder", "URG_04LX", "true_ranges", "scan", "readings", "MISS_FACE"),
     "localiser": (
         "FIELD_SUBDIVISION", "LocaliserParams", "MonteCarloLocaliser", "LocalisationLog", "LaserLocalisation",
-        "likelihood_field", "odometry_increment", "compose"
+        "likelihood_field", "odometry_increment", "compose", "StraightWalk", "expected_errors", "measured_errors"
     ),
     "fingerprint": ("robot_fingerprint", "digest_rollout"),
 }

@@ -40,7 +40,7 @@ from scipy import ndimage
 from .laser import URG_04LX, RangeFinder, readings
 
 __all__ = ["FIELD_SUBDIVISION", "LocaliserParams", "MonteCarloLocaliser", "LocalisationLog", "LaserLocalisation",
-           "likelihood_field", "odometry_increment", "compose"]
+           "likelihood_field", "odometry_increment", "compose", "StraightWalk", "expected_errors", "measured_errors"]
 
 
 @dataclass(frozen=True)
@@ -225,7 +225,7 @@ class MonteCarloLocaliser:
         logw = np.empty(p.particles)
         log_weights(self.particles, self._cos, self._sin, used, self.log_field, self._occupied, self.resolution,
                     FIELD_SUBDIVISION, float(self.finder.max_range), p.sigma_hit, p.z_hit, p.z_rand, logw)
-        logw = logw / p.temper + np.log(self.weights)
+        logw = logw / p.temper + np.log(np.maximum(self.weights, 1e-300))
         logw -= logw.max()
         w = np.exp(logw)
         self.weights = w / w.sum()
@@ -369,3 +369,114 @@ class LaserLocalisation:
         """The estimate strayed beyond ``params.lost_distance`` from the truth at some scan."""
         errors = self.log.errors()
         return bool(errors.size and errors.max() > self.params.lost_distance)
+
+
+class StraightWalk:
+    """A robot that walks a straight line at constant speed, logging its pose every 20 ms like
+    :class:`rdkbook.robot.vehicle.Hexapod`: what :func:`measured_errors` localises (the laser
+    localiser reads only ``time``, ``pose`` and ``poses_since``)."""
+
+    def __init__(self, start, heading: float, speed: float, log_interval: float = 0.02) -> None:
+        self.start = (float(start[0]), float(start[1]))
+        self.heading = float(heading)
+        self.speed = float(speed)
+        self.log_interval = float(log_interval)
+        self.time = 0.0
+        self._log = [(0.0, *self._at(0.0))]
+
+    def _at(self, t: float) -> tuple[float, float, float]:
+        d = self.speed * t
+        return (self.start[0] + d * math.cos(self.heading), self.start[1] + d * math.sin(self.heading), self.heading)
+
+    @property
+    def pose(self) -> tuple[float, float, float]:
+        return self._at(self.time)
+
+    def advance(self, duration: float) -> None:
+        """Walk on for ``duration`` seconds (whole log intervals)."""
+        for _ in range(int(round(duration / self.log_interval))):
+            self.time = round(self.time + self.log_interval, 9)
+            self._log.append((self.time, *self._at(self.time)))
+
+    def poses_since(self, time: float) -> list[tuple[float, float, float, float]]:
+        i = len(self._log)
+        while i > 0 and self._log[i - 1][0] > time + 1e-12:
+            i -= 1
+        return self._log[i:]
+
+
+def _walk_start(occupied, resolution: float, end, heading: float, lead_in: float, step: float) -> tuple[float, float]:
+    """Where a straight walk of at most ``lead_in`` metres at ``heading`` to ``end`` starts: as far
+    back as the cells stay free and on the grid, in whole ``step``s (as :func:`expected_errors`)."""
+    ny, nx = occupied.shape
+    steps = int(round(lead_in / step))
+    c, s = math.cos(heading), math.sin(heading)
+    first = 0
+    for j in range(steps, -1, -1):
+        back = (steps - j) * step
+        cx, cy = math.floor((end[0] - back * c) / resolution), math.floor((end[1] - back * s) / resolution)
+        if not (0 <= cx < nx and 0 <= cy < ny) or occupied[cy, cx]:
+            first = j + 1
+            break
+    back = (steps - first) * step
+    return end[0] - back * c, end[1] - back * s
+
+
+def expected_errors(occupied, resolution: float, *, lead_in: float = 2.0, speed: float = 0.39, headings: int = 8,
+                    params: LocaliserParams = LocaliserParams(), finder: RangeFinder = URG_04LX) -> np.ndarray:
+    """The expected variance [m²] of each position component of the localiser's estimate, per
+    heading and cell, after walking straight at that heading to the cell's centre (paper §VI).
+
+    The information bound of the scan (Cramér–Rao, linearised: each beam that hits a wall measures
+    the pose error along the wall's normal) in the localiser's own model — the likelihood field's
+    ``σ_hit`` tempered by ``temper``, over every ``beam_stride``-th beam — gives the filter's gains
+    along a walk of ``lead_in`` metres at ``speed`` (one scan per ``speed / rate`` metres, from the
+    known pose at its start, or from just past the last obstacle behind); the same gains applied to
+    the true noise (the odometry's, and the readings' ±1 % normal to the wall plus the fine field's
+    quantisation) give the error's covariance, as for any Kalman filter with a mis-stated model.  The
+    particle filter is not linear; :func:`measured_errors` runs it along the same walks to check.
+
+    Returns
+    -------
+    (headings, ny, nx) float array
+        NaN inside obstacles; heading ``h`` is ``2π h / headings``.
+    """
+    from ._laser_kernels import scan_information, walk_errors
+
+    grid = np.ascontiguousarray(occupied, dtype=np.bool_)
+    angles = np.ascontiguousarray(finder.angles[::params.beam_stride])
+    heading_angles = 2 * np.pi * np.arange(headings) / headings
+    ny, nx = grid.shape
+    info = np.empty((headings, ny, nx, 6))
+    true_info = np.empty((headings, ny, nx, 6))
+    fine = resolution / FIELD_SUBDIVISION
+    scan_information(grid, float(resolution), angles, float(finder.max_range), float(finder.noise),
+                     fine / math.sqrt(12.0), params.temper * params.sigma_hit ** 2, heading_angles, info, true_info)
+    step = speed / finder.rate
+    out = np.empty((headings, ny, nx))
+    a, b, _ = params.odometry
+    walk_errors(grid, float(resolution), info, true_info, heading_angles, int(round(lead_in / step)), step, a, b,
+                params.motion_inflation, np.array(params.initial_sigma, dtype=float), out)
+    return out
+
+
+def measured_errors(occupied, resolution: float, poses, rngs, *, lead_in: float = 2.0, speed: float = 0.39,
+                    params: LocaliserParams = LocaliserParams(), finder: RangeFinder = URG_04LX) -> np.ndarray:
+    """The localiser's position error [m] at each of ``poses = [(x, y, θ), …]``, having walked
+    straight to it as :func:`expected_errors` assumes; ``rngs(i)`` gives walk ``i``'s three
+    generators (scan, odometry, filter)."""
+    grid = np.ascontiguousarray(occupied, dtype=np.bool_)
+    field = likelihood_field(grid, resolution)
+    step = speed / finder.rate
+    out = []
+    for i, (x, y, heading) in enumerate(poses):
+        sx, sy = _walk_start(grid, resolution, (x, y), heading, lead_in, step)
+        walk = StraightWalk((sx, sy), heading, speed)
+        loc = LaserLocalisation(grid, resolution, walk.pose, rngs(i), params, finder, field)
+        duration = math.hypot(x - sx, y - sy) / speed
+        while walk.time < duration - 1e-9:
+            walk.advance(min(0.2, duration - walk.time))
+            loc(walk)
+        est = loc.log.estimate[-1]
+        out.append(math.hypot(est[0] - x, est[1] - y))
+    return np.asarray(out)
