@@ -4,6 +4,7 @@ only this package imports matplotlib (computation never does)."""
 from .animation import animate_runs, leg_pose, run_frames, save_gif
 from .examples import plot_calibration, plot_executions, plot_pareto, plot_plans_panel, plot_time_probability
 from .gait import plot_leg_angles, plot_leg_trajectory
+from .localisation import plot_localisation_error, plot_particles, plot_scan
 from .motion import plot_achievable_motion, plot_path
 from .planning import (
     map_image,
@@ -57,4 +58,7 @@ __all__ = [
     "plot_field",
     "plot_expanded",
     "plot_anytime",
+    "plot_localisation_error",
+    "plot_scan",
+    "plot_particles",
 ]
