@@ -7,6 +7,7 @@ Read in this order:
 - :mod:`~rdkbook.execution.validation` — every promise held to its executions, plan by plan and piece by piece;
 - :mod:`~rdkbook.execution.sensitivity` — how the plans and their calibration depend on the turn rate;
 - :mod:`~rdkbook.execution.generalisation` — the same promises on maps nobody tuned for (generated or your own).
+- :mod:`~rdkbook.execution.localisation_study` — constant against local buffers, executed with the laser localiser (§VI).
 - :mod:`~rdkbook.execution.fingerprint` — how plans execute, as a hash: the key of the execution studies.
 
 The names below are the wing's public face (``from rdkbook.execution import …``); each is loaded from its
@@ -29,6 +30,7 @@ _PUBLIC = {
         "rough_length", "TARGETS"
     ),
     "sensitivity": ("TURN_GAITS", "turn_rate_study", "SENSITIVITY_PATH"),
+    "localisation_study": ("room_and_corridor", "ROOM_START", "ROOM_GOAL", "BufferComparison", "compare_buffers"),
     "fingerprint": ("executor_fingerprint",),
     "generalisation": (
         "DEVELOPMENT_SEEDS", "TEST_SEEDS", "GENERATED_MUS", "MAX_PLANS", "GENERATED_STUDY_PATH",

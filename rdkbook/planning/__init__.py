@@ -49,8 +49,9 @@ _PUBLIC = {
     ),
     "lines": ("plan_lines", "plan_segments"),
     "localisation_error": (
-        "LEAD_IN", "HEADINGS", "LocalisationErrorMap", "localisation_error_map", "localisation_cache_dir",
-        "check_against_localiser", "LocaliserCheck"
+        "LEAD_IN", "HEADINGS", "BUFFER_K", "LocalisationErrorMap", "localisation_error_map",
+        "localisation_cache_dir", "local_margin", "buffered_map", "BUFFERS", "check_against_localiser",
+        "LocaliserCheck"
     ),
     "generated": ("GeneratedMap", "LAYOUTS", "generate"),
     "examples": (

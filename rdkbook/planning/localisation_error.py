@@ -37,14 +37,19 @@ from ..robot.localiser import LocaliserParams, expected_errors, measured_errors
 from ..seeding import spawn
 from .maps import Map
 
-__all__ = ["LEAD_IN", "HEADINGS", "LocalisationErrorMap", "localisation_error_map", "localisation_cache_dir",
-           "check_against_localiser", "LocaliserCheck"]
+__all__ = ["LEAD_IN", "HEADINGS", "BUFFER_K", "LocalisationErrorMap", "localisation_error_map",
+           "localisation_cache_dir", "local_margin", "buffered_map", "BUFFERS", "check_against_localiser",
+           "LocaliserCheck"]
 
 #: How far [m] the robot has walked straight to a cell, at most (stopping short at an obstacle behind
 #: it), when its error there is taken.
 LEAD_IN = 5.0
 #: Headings the error is averaged over.
 HEADINGS = 8
+#: The local buffer is this many σ_loc.
+BUFFER_K = 2.0
+#: How :func:`buffered_map` buffers a map's obstacles.
+BUFFERS = ("constant", "local", "none")
 
 
 @dataclass(frozen=True, eq=False)
@@ -153,6 +158,38 @@ def localisation_error_map(world: Map, *, lead_in: float = LEAD_IN, speed: float
                 pass  # a read-only cache: computed, not remembered
     sigma = np.sqrt(np.mean(by_heading ** 2, axis=0))
     return LocalisationErrorMap(sigma, by_heading, float(world.resolution), float(lead_in), speed)
+
+
+def local_margin(error_map: LocalisationErrorMap, k: float = BUFFER_K, reach: float = 0.25) -> np.ndarray:
+    """The local buffer ``k·σ_loc`` [m] of every cell: with σ_loc the largest within ``reach`` of
+    the cell (where the robot's centre is when its edge is there; the RDK is 0.4 m wide), 0 where no
+    free cell is that near.  Obstacles then count as nearer by the error the robot would have beside
+    them: little along a feature-rich wall, more in the open."""
+    from scipy import ndimage
+
+    if not (math.isfinite(k) and k >= 0):
+        raise ValueError(f"k={k!r} must be ≥ 0")
+    r = int(math.ceil(reach / error_map.resolution))
+    yy, xx = np.mgrid[-r:r + 1, -r:r + 1]
+    disc = (xx ** 2 + yy ** 2) * error_map.resolution ** 2 <= reach ** 2 + 1e-12
+    sigma = np.nan_to_num(error_map.sigma, nan=0.0)
+    return k * ndimage.maximum_filter(sigma, footprint=disc, mode="constant", cval=0.0)
+
+
+def buffered_map(world: Map, buffer: str = "constant", *, k: float = BUFFER_K, constant: float | None = None,
+                 error_map: LocalisationErrorMap | None = None) -> Map:
+    """``world`` with its obstacles buffered for planning (:data:`BUFFERS`): by the paper's constant
+    (``constant``, default :data:`rdkbook.robot.controller.LOCALISATION_SIGMA`, 5 cm, §V-D), by
+    :func:`local_margin` (``k·σ_loc``), or not at all."""
+    from ..robot.controller import LOCALISATION_SIGMA
+
+    if buffer not in BUFFERS:
+        raise ValueError(f"buffer={buffer!r}; expected one of {', '.join(BUFFERS)}")
+    if buffer == "none":
+        return world
+    if buffer == "constant":
+        return world.inflated(LOCALISATION_SIGMA if constant is None else constant)
+    return world.inflated(local_margin(error_map if error_map is not None else localisation_error_map(world), k))
 
 
 @dataclass(frozen=True)

@@ -174,18 +174,31 @@ class Map:
         return ((col + 0.5) * self.resolution, (row + 0.5) * self.resolution)
 
     # ------------------------------------------------------------------ derived maps
-    def inflated(self, margin: float) -> "Map":
+    def inflated(self, margin) -> "Map":
         """Buffer the obstacles by ``margin`` metres (§V-D: the localisation accuracy, 5 cm there).
 
         Every cell whose centre lies within ``margin`` of the centre of an obstacle cell becomes an
         obstacle, and so does every cell within ``margin`` of the map's edge (the world ends there,
-        :meth:`obstacles`); ``margin = 0`` returns the map unchanged.
+        :meth:`obstacles`); ``margin = 0`` returns the map unchanged.  ``margin`` may be an
+        ``(ny, nx)`` array, a margin per cell: a **local** buffer, where cell ``c`` becomes an
+        obstacle when an obstacle lies within ``margin[c]`` of it (beyond the paper, §VI: the
+        localisation error depends on where the robot is, :mod:`rdkbook.planning.localisation_error`).
         """
-        margin = float(margin)
-        if not (math.isfinite(margin) and margin >= 0):
-            raise ValueError(f"obstacle margin={margin!r} m must be a finite number ≥ 0")
-        if margin == 0:
-            return self
+        local = np.ndim(margin) > 0
+        if local:
+            margin = np.asarray(margin, dtype=float)
+            if margin.shape != self.shape:
+                raise ValueError(f"a local obstacle margin must have the map's shape {self.shape}, got {margin.shape}")
+            if not (np.all(np.isfinite(margin)) and margin.min() >= 0):
+                raise ValueError("a local obstacle margin must be finite and ≥ 0 in every cell")
+            if not margin.any():
+                return self
+        else:
+            margin = float(margin)
+            if not (math.isfinite(margin) and margin >= 0):
+                raise ValueError(f"obstacle margin={margin!r} m must be a finite number ≥ 0")
+            if margin == 0:
+                return self
         # the ring of cells just outside the map counts as obstacle
         free = np.pad(~self.obstacle, 1, constant_values=False)
         distance = ndimage.distance_transform_edt(free)[1:-1, 1:-1] * self.resolution

@@ -58,3 +58,24 @@ def test_the_bound_agrees_with_the_particle_filter(room_error):
     check = check_against_localiser(ROOM, room_error, samples=16, repeats=3)
     assert check.log_correlation > 0.6
     assert 0.6 < check.rms_ratio < 1.6
+
+
+def test_a_local_margin_buffers_little_by_walls_and_more_in_the_open(room_error):
+    from rdkbook.planning.localisation_error import buffered_map, local_margin
+
+    margin = local_margin(room_error, k=2.0)
+    assert margin[90, 90] > 0.05                         # more than the constant 5 cm in the open middle
+    assert margin[int(4.5 / 0.05), int(4.5 / 0.05)] == pytest.approx(2 * np.nanmax(room_error.sigma[85:95, 85:95]),
+                                                                     rel=0.01)
+    pillar = map_from_boxes(12.0, 9.0, 0.05, ("carpet",), WALLS + [(3.0, 3.2, 4.4, 4.6)])
+    buffered = buffered_map(pillar, "local", k=2.0, error_map=room_error)
+    constant = buffered_map(pillar, "constant")
+    grown = lambda m: int(m.obstacle.sum() - pillar.obstacle.sum())  # noqa: E731
+    # the corridor's walls grow less than by 5 cm, the whole map's walls grow by less in total
+    corridor_rows = slice(int(3.9 / 0.05) - 3, int(5.1 / 0.05) + 3)
+    assert buffered.obstacle[corridor_rows, 190:230].sum() < constant.obstacle[corridor_rows, 190:230].sum()
+    assert 0 < grown(buffered) < grown(constant)
+    with pytest.raises(ValueError, match="shape"):
+        pillar.inflated(np.zeros((3, 3)))
+    with pytest.raises(ValueError, match="buffer='wide'"):
+        buffered_map(pillar, "wide")
