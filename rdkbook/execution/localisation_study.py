@@ -24,21 +24,21 @@ from .generalisation import GENERATED_MUS, MapValidation, map_example, validate_
 __all__ = ["room_and_corridor", "ROOM_START", "ROOM_GOAL", "BufferComparison", "compare_buffers"]
 
 #: Start and goal of :func:`room_and_corridor`: across the open room, then down the corridor.
-ROOM_START = (0.6, 1.0, math.pi / 4)
-ROOM_GOAL = (11.4, 4.5, 0.0)
+ROOM_START = (0.6, 5.025, 0.0)
+ROOM_GOAL = (15.4, 5.025, 0.0)
 
 
 def room_and_corridor() -> Map:
-    """A 12 × 9 m map: an open 8.5 × 9 m room with two small blocks, a 1.2 m corridor with niches
-    leaving it to the right (x = 8.5–12 m, y = 3.9–5.1 m), rocky in the room's lower right."""
-    obstacles = [(8.5, 12.0, 0.0, 3.9), (8.5, 12.0, 5.1, 9.0), (3.0, 3.4, 5.5, 5.9), (5.6, 6.0, 2.0, 2.4)]
-    obstacles = [o for o in obstacles]
-    # niches in the corridor's walls every metre: features along it
-    notches = [(x, x + 0.2, 3.75, 3.9) for x in (9.0, 10.0, 11.0)]
-    patches = [("rocky", (5.0, 8.5, 0.0, 3.0))]
-    m = map_from_boxes(12.0, 9.0, 0.05, ("carpet", "rocky"), obstacles, patches, name="room_and_corridor")
-    free = map_from_boxes(12.0, 9.0, 0.05, ("carpet",), notches).obstacle
-    return Map(m.obstacle & ~free, m.terrain, m.terrains, m.resolution, m.name)
+    """A 16 × 10 m map with both kinds of place: an open 10 × 10 m room (nothing within the laser's
+    4 m of its middle), and a 0.7 m corridor with niches every metre leaving it to the right
+    (x = 10–16 m, y = 4.65–5.35 m); rocky terrain in the room's lower right."""
+    obstacles = [(10.0, 16.0, 0.0, 4.65), (10.0, 16.0, 5.35, 10.0)]
+    niches = [(x, x + 0.2, 4.5, 4.65) for x in (11.0, 12.0, 13.0, 14.0)] + \
+             [(x, x + 0.2, 5.35, 5.5) for x in (11.5, 12.5, 13.5, 14.5)]
+    patches = [("rocky", (6.0, 10.0, 0.0, 3.5))]
+    m = map_from_boxes(16.0, 10.0, 0.05, ("carpet", "rocky"), obstacles, patches, name="room_and_corridor")
+    cut = map_from_boxes(16.0, 10.0, 0.05, ("carpet",), niches).obstacle
+    return Map(m.obstacle & ~cut, m.terrain, m.terrains, m.resolution, m.name)
 
 
 @dataclasses.dataclass(frozen=True)

@@ -86,3 +86,19 @@ def test_validate_localisation_laser_on_a_map(tmp_path, monkeypatch, capsys):
         main(["validate", "--map", "strip.map", *poses, "--runs", "3", "--localisation", "lidar"])
     err = capsys.readouterr().err
     assert exit_.value.code == 2 and "'lidar'" in err and len(err.strip().splitlines()) == 1
+
+
+def test_compare_buffers_plans_both_and_executes_with_the_laser(tmp_path, monkeypatch):
+    from rdkbook.execution.localisation_study import compare_buffers
+
+    monkeypatch.setenv("RDKBOOK_CACHE_DIR", str(tmp_path))
+    # a corridor 0.6 m wide: the constant buffer leaves the RDK 5 cm a side, the local one more
+    world = map_from_boxes(3.0, 1.6, 0.05, ("carpet",), [(1.0, 2.0, 0.0, 0.5), (1.0, 2.0, 1.1, 1.6)], name="narrows")
+    before = _data_digest()
+    c = compare_buffers([(world, (0.425, 0.825, 0.0), (2.575, 0.825, 0.0))], runs=2, mus=(1.0,), jobs=1)
+    rows = c.rows()
+    assert {r["buffer"] for r in rows} == {"constant", "local"}
+    assert all(r["runs"] == 2 for r in rows)
+    constant, local = (next(r for r in rows if r["buffer"] == b) for b in ("constant", "local"))
+    assert local["p_predicted"] > constant["p_predicted"]     # more room planned where the laser localises well
+    assert _data_digest() == before
