@@ -18,7 +18,9 @@ import sys
 import time
 from pathlib import Path
 
-YARDSTICK = Path(__file__).resolve().parent.parent.parent / "shared" / "bench" / "yardstick.py"
+#: Beside the checkout (``/work/main`` → ``/work/shared``), else the machine's shared copy (a worktree).
+YARDSTICK = next((p for p in (Path(__file__).resolve().parent.parent.parent / "shared" / "bench" / "yardstick.py",
+                              Path("/work/shared/bench/yardstick.py")) if p.is_file()), None)
 REPEATS = 3
 
 CHILD = r"""
@@ -41,6 +43,8 @@ print(json.dumps({"sim_s": e.time, "process_s": warm - start, "execution_s": don
 
 
 def _yardstick() -> float:
+    if YARDSTICK is None:
+        raise SystemExit("no yardstick.py beside the checkout nor in /work/shared/bench")
     spec = importlib.util.spec_from_file_location("yardstick", YARDSTICK)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
