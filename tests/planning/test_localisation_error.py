@@ -1,0 +1,81 @@
+"""σ_loc(x, y): the open middle of a room is where the laser localises worst, the bound agrees with
+the particle filter, and the maps are cached by content outside data/."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from rdkbook.planning.localisation_error import (HEADINGS, check_against_localiser, localisation_cache_dir,
+                                                 localisation_error_map)
+from rdkbook.planning.maps import map_from_boxes
+
+#: An open 9 × 9 m room, a 1.2 m corridor leaving it to the right.
+WALLS = [(9.0, 12.0, 0.0, 3.9), (9.0, 12.0, 5.1, 9.0)]
+ROOM = map_from_boxes(12.0, 9.0, 0.05, ("carpet",), WALLS, name="room")
+
+
+@pytest.fixture(scope="module")
+def room_error():
+    return localisation_error_map(ROOM, cache=False)
+
+
+@pytest.fixture
+def cache(tmp_path, monkeypatch):
+    monkeypatch.setenv("RDKBOOK_CACHE_DIR", str(tmp_path))
+    return tmp_path / "localisation-error"
+
+
+def test_the_open_middle_glows_and_the_corridor_stays_dark(room_error):
+    e = room_error
+    middle, corridor, by_wall = e.at(4.5, 4.5), e.at(10.5, 4.5), e.at(4.5, 0.6)
+    assert middle > 4 * corridor and middle > 1.5 * by_wall
+    assert 0.0 < corridor < 0.02 and middle > 0.03
+    assert np.isnan(e.at(10.5, 1.0))                    # inside the corridor's wall
+    assert e.by_heading.shape == (HEADINGS, *ROOM.shape)
+    # a pillar in the open room localises its surroundings
+    pillar = map_from_boxes(12.0, 9.0, 0.05, ("carpet",), WALLS + [(4.8, 5.2, 4.8, 5.2)], name="pillar")
+    assert localisation_error_map(pillar, cache=False).at(4.5, 4.5) < 0.5 * middle
+
+
+def test_cached_by_content_outside_data(cache):
+    small = map_from_boxes(3.0, 2.0, 0.05, ("carpet",), [(1.0, 1.2, 0.0, 1.0)])
+    first = localisation_error_map(small)
+    files = sorted(cache.glob("*.npy"))
+    assert len(files) == 1
+    np.save(files[0], np.full_like(first.by_heading, 0.123))   # what the cache holds is what is read
+    assert localisation_error_map(small).at(2.0, 1.5) == pytest.approx(0.123)
+    same_content = map_from_boxes(3.0, 2.0, 0.05, ("carpet", "rocky"), [(1.0, 1.2, 0.0, 1.0)],
+                                  [("rocky", (2.0, 2.5, 1.0, 1.5))], name="other name")
+    assert localisation_error_map(same_content).at(2.0, 1.5) == pytest.approx(0.123)   # terrain does not matter
+    moved = map_from_boxes(3.0, 2.0, 0.05, ("carpet",), [(1.0, 1.2, 0.0, 1.2)])
+    assert localisation_error_map(moved).at(2.0, 1.5) != pytest.approx(0.123)
+    assert len(list(cache.glob("*.npy"))) == 2
+    assert localisation_cache_dir() == cache
+
+
+def test_the_bound_agrees_with_the_particle_filter(room_error):
+    check = check_against_localiser(ROOM, room_error, samples=16, repeats=3)
+    assert check.log_correlation > 0.6
+    assert 0.6 < check.rms_ratio < 1.6
+
+
+def test_a_local_margin_buffers_little_by_walls_and_more_in_the_open(room_error):
+    from rdkbook.planning.localisation_error import buffered_map, local_margin
+
+    margin = local_margin(room_error, k=2.0)
+    assert margin[90, 90] > 0.05                         # more than the constant 5 cm in the open middle
+    assert margin[int(4.5 / 0.05), int(4.5 / 0.05)] == pytest.approx(2 * np.nanmax(room_error.sigma[85:95, 85:95]),
+                                                                     rel=0.01)
+    pillar = map_from_boxes(12.0, 9.0, 0.05, ("carpet",), WALLS + [(3.0, 3.2, 4.4, 4.6)])
+    buffered = buffered_map(pillar, "local", k=2.0, error_map=room_error)
+    constant = buffered_map(pillar, "constant")
+    grown = lambda m: int(m.obstacle.sum() - pillar.obstacle.sum())  # noqa: E731
+    # the corridor's walls grow less than by 5 cm, the whole map's walls grow by less in total
+    corridor_rows = slice(int(3.9 / 0.05) - 3, int(5.1 / 0.05) + 3)
+    assert buffered.obstacle[corridor_rows, 190:230].sum() < constant.obstacle[corridor_rows, 190:230].sum()
+    assert 0 < grown(buffered) < grown(constant)
+    with pytest.raises(ValueError, match="shape"):
+        pillar.inflated(np.zeros((3, 3)))
+    with pytest.raises(ValueError, match="buffer='wide'"):
+        buffered_map(pillar, "wide")
