@@ -179,8 +179,8 @@ def test_success_and_characterize_write_into_the_current_directory(tmp_path, mon
 
 
 def test_plan_turn_margin_reaches_the_lattice(tmp_path, capsys):
-    """--turn-margin is LatticeParams(turn_margin=…): Example 1's fastest plan turns at gap 1's mouth,
-    2.5 cm from the wall; with turns kept 5 cm clear of their sweep it is the Python API's other plan."""
+    """--turn-margin is LatticeParams(turn_margin=…): Example 1's fastest plan turns close to the wall
+    at opening 1's mouth; with turns kept 15 cm clear of their sweep it is the Python API's other plan."""
     from rdkbook.planning.examples import example_1
     from rdkbook.planning.maps import save_map
 
@@ -190,11 +190,11 @@ def test_plan_turn_margin_reaches_the_lattice(tmp_path, capsys):
             "--mu", "0", "--json"]
     assert main(argv) == 0
     bare = json.loads(capsys.readouterr().out)
-    assert main([*argv, "--turn-margin", "0.05"]) == 0
+    assert main([*argv, "--turn-margin", "0.15"]) == 0
     out, err = capsys.readouterr()
     kept = json.loads(out)
     assert err == ""
-    expected = Planner(ex.map, ex.footprint, load_success_model(), LatticeParams(turn_margin=0.05)).plan(
+    expected = Planner(ex.map, ex.footprint, load_success_model(), LatticeParams(turn_margin=0.15)).plan(
         ex.start, ex.goal, 0.0)
     assert kept["cost"] == pytest.approx(expected.cost) and len(kept["segments"]) == len(expected.segments)
     assert kept["cost"] > bare["cost"]      # the tight turn was the fastest way

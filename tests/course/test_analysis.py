@@ -35,7 +35,7 @@ def test_wall_gaps_of_example_2_are_its_three_gaps_left_to_right():
 
 def test_wall_gaps_along_a_column_of_example_1():
     gaps = wall_gaps(example_1().world, x=2.0)
-    assert [(round(g.start, 2), round(g.end, 2)) for g in gaps] == [(0.95, 1.6), (2.2, 2.8), (3.2, 4.0)]
+    assert [(round(g.start, 2), round(g.end, 2)) for g in gaps] == [(0.85, 1.45), (1.6, 2.2), (2.8, 4.0)]
     with pytest.raises(ValueError, match="exactly one"):
         wall_gaps(example_1().world)
 

@@ -488,7 +488,9 @@ def test_the_shipped_pieces_agree_with_their_plans(validation_json):
             if p["kind"] == "exit" and line_before:
                 # sideways, the corridor is at least as wide as the nearest collision in any direction,
                 # up to the half cell by which δ's grid convention differs from a scan to the boundary
-                assert p["inside_m"] >= p["clearance_m"] - 0.025 and p["outside_m"] >= p["clearance_m"] - 0.025
+                # (the scan reaches 0.6 m: a wider corridor reads as 0.6 m)
+                wide = min(p["clearance_m"], 0.6) - 0.025
+                assert p["inside_m"] >= wide and p["outside_m"] >= wide
             else:
                 assert p["inside_m"] is None and p["outside_m"] is None
     assert checked >= 40

@@ -31,9 +31,11 @@ def test_example_1_tells_the_papers_story(ex1):
 
     plans = ex1.plans
     assert len(plans) >= 5
-    p = [q.p_success for q in plans]
+    # fastest to safest as the search trades them (eq. 9 at ε = 1: a larger μ never buys less of the
+    # search's P nor less time), corners included; the promise need not be monotone
+    p = [q.p_search for q in plans]
     t = [q.time for q in plans]
-    assert p == sorted(p) and t == sorted(t)  # fastest to safest, corners included
+    assert p == sorted(p) and t == sorted(t)
     first = plans[0]
     # (1) minimum time: fast throughout, passing very close to an obstacle
     assert {s.controller for s in first.segments} - {"turn_in_place"} == {"fast"}
@@ -141,11 +143,13 @@ def test_distinct_plans_move_differently(ex1, ex3):
         assert mus == sorted(mus)
 
 
-def test_exits_a_metre_long_close_example_1():
-    """Notebook 04's reason for the 0.5 m exit: corners a metre apart leave Example 1 no route."""
+def test_exits_a_metre_long_force_example_1_round_about():
+    """Why the exit is 0.5 m: corners at least a metre apart cannot thread Example 1's openings, so the
+    plan at the same μ becomes a long detour of metre-long lines."""
     import dataclasses
 
     ex = example_1()
-    assert ex.planner().plan(ex.start, ex.goal, 1.0).found
+    short = ex.planner().plan(ex.start, ex.goal, 1.0)
     longer = ex.planner(params=dataclasses.replace(ex.params, exit_length=1.0)).plan(ex.start, ex.goal, 1.0)
-    assert not longer.found and "cannot be reached" in longer.message
+    assert short.found and longer.found
+    assert longer.time > 3 * short.time

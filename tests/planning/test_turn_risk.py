@@ -148,22 +148,27 @@ def test_a_corner_costs_the_risk_of_its_turn_on_top_of_its_exit():
 
 @pytest.mark.parametrize("engine", ["fast", "eager"])
 def test_a_plan_s_turns_carry_their_p_and_the_plan_s_p_includes_them(engine):
-    """Every piece of Example 1's plans priced from the shipped table itself (read with pandas,
-    tests/oracles.py): a turn in place its turn row at its clearance, the exit after it the corner
-    rows, the rest the steady rows; the plan's P is eq. 7's product of those and its time the sum
-    of the walked times and the turns' (|Δθ| − θ_max)/ω plus the overhead."""
+    """Every piece of the plans on a wall with a tight gap (Example 1's set-up on its earlier map,
+    whose fastest plan turns at the gap's mouth 2.5 cm from the wall) priced from the shipped table
+    itself (read with pandas, tests/oracles.py): a turn in place its turn row at its clearance, the
+    exit after it the corner rows, the rest the steady rows; the plan's P is eq. 7's product of those
+    and its time the sum of the walked times and the turns' (|Δθ| − θ_max)/ω plus the overhead."""
     from rdkbook.paths import data_dir
     from rdkbook.planning.examples import example_1
+    from rdkbook.planning.maps import map_from_boxes
     from rdkbook.planning.planner import Planner
 
     from oracles import MeasuredTable
 
     ex = example_1()
+    tight = map_from_boxes(4.0, 4.0, 0.05, ("carpet", "rocky"),
+                           [(1.3, 2.7, 0.0, 0.95), (1.3, 2.7, 1.6, 2.2), (1.8, 2.2, 2.8, 3.2)],
+                           [("rocky", (1.3, 2.7, 0.95, 1.6)), ("rocky", (1.8, 2.2, 2.2, 2.8))])
     table = MeasuredTable(data_dir() / ex.success_table)
     # the search's pricing: the model without its two-sided tables, so the plan's segments are the
     # ones the search priced (the promise that replaces them is checked in test_promise.py)
     searched = dataclasses.replace(ex.model(), sided=None, sided_delta=None, sided_entry=None)
-    planner = Planner(ex.map, ex.footprint, searched, ex.params, engine=engine)
+    planner = Planner(tight, ex.footprint, searched, ex.params, engine=engine)
     for mu in (0.0, 1.0):
         plan = planner.plan(ex.start, ex.goal, mu)
         p_total, time_total, after_turn = 1.0, 0.0, False
