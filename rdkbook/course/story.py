@@ -129,9 +129,8 @@ def features(plan: Plan, example: Example) -> PlanFeatures:
 
 def fig7_indices(plans: ExamplePlans) -> dict[int, int]:
     """Which of ``plans`` (0-based) is each of the paper's Fig. 7 plans, as §V-B tells them apart:
-
-    (1) the fastest; (3) the first plan through (1)'s opening with the slow controller in it;
-    (2) of the plans between (1) and (3) through the same opening without the slow controller, the
+    plan (1) is the fastest; (3) the first plan through (1)'s opening with the slow controller in it;
+    (2), of the plans between (1) and (3) through the same opening without the slow controller, the
     one with the largest clearance (the middle of the gap); (4) the first plan after (3) with the
     slow controller through a different opening; (5) the safest.  A paper plan with no counterpart
     is left out.
