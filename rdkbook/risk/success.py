@@ -660,26 +660,45 @@ def estimate_success(trials, length: float = 1.0, delta=DELTA_GRID, confidence: 
 
 
 def _model_from_table(table) -> SuccessModel:
-    lengths = table["length_m"].unique()
+    """The :class:`SuccessModel` of a success table (a DataFrame in the :data:`SUCCESS_COLUMNS` schema)."""
+    names = ["length_m", "delta_m", "controller", "terrain", "p_model", "speed_m_s"]
+    columns = {c: table[c].to_numpy() for c in names + (["start"] if "start" in table.columns else [])}
+    if "start" in columns:
+        columns["start"] = table["start"].astype(str).to_numpy()
+    return _model_from_columns(columns)
+
+
+def _model_from_columns(columns: dict) -> SuccessModel:
+    """The :class:`SuccessModel` of a success table given as columns, one array of one value per row
+    (``length_m``, ``delta_m``, ``controller``, ``terrain``, ``p_model``, ``speed_m_s`` and optionally
+    ``start``, as text): the rows of each (section kind, controller, terrain), in the order they first
+    appear, sorted by ``δ``; every group on the same ``δ`` grid."""
+    lengths = list(dict.fromkeys(np.asarray(columns["length_m"], dtype=float).tolist()))
     if len(lengths) != 1:
         raise ValueError(f"a success table must have one characteristic length, found {sorted(lengths)}")
-    starts = table["start"].astype(str) if "start" in table.columns else None
-    if starts is not None and not starts.isin(SECTION_STARTS).all():
-        bad = starts[~starts.isin(SECTION_STARTS)].iloc[0]
-        raise ValueError(f"column 'start' has {bad!r}; expected one of {', '.join(SECTION_STARTS)}")
+    n = len(columns["length_m"])
+    starts = np.asarray(columns["start"], dtype=object) if "start" in columns else np.full(n, "steady", dtype=object)
+    bad = [s for s in starts if s not in SECTION_STARTS]
+    if bad:
+        raise ValueError(f"column 'start' has {bad[0]!r}; expected one of {', '.join(SECTION_STARTS)}")
+    delta_all = np.asarray(columns["delta_m"], dtype=float)
+    p_all = np.asarray(columns["p_model"], dtype=float)
+    speed_all = np.asarray(columns["speed_m_s"], dtype=float)
+    groups: dict[tuple, list[int]] = {}
+    for i, key in enumerate(zip(starts.tolist(), np.asarray(columns["controller"]).tolist(),
+                                np.asarray(columns["terrain"]).tolist())):
+        groups.setdefault(key, []).append(i)
     tables = {k: ({}, {}) for k in SECTION_STARTS}
     grid = None
-    groups = table.assign(start=starts if starts is not None else "steady").groupby(
-        ["start", "controller", "terrain"], sort=False)
-    for (start, c, t), rows in groups:
-        rows = rows.sort_values("delta_m")
-        d = rows["delta_m"].to_numpy(dtype=float)
+    for (start, c, t), rows in groups.items():
+        rows = np.asarray(rows)[np.argsort(delta_all[rows], kind="stable")]
+        d = delta_all[rows]
         if grid is None:
             grid = d
         elif not np.array_equal(grid, d):
             raise ValueError(f"the δ grid of ({c}, {t}) differs from the others")
-        tables[start][0][(c, t)] = rows["p_model"].to_numpy(dtype=float)
-        tables[start][1][(c, t)] = float(rows["speed_m_s"].iloc[0])
+        tables[start][0][(c, t)] = p_all[rows]
+        tables[start][1][(c, t)] = float(speed_all[rows[0]])
     (p, speeds), (corner_p, corner_speeds), (turn_p, _) = tables["steady"], tables["corner"], tables["turn"]
     return SuccessModel(float(lengths[0]), grid, p, speeds, corner_p or None, corner_speeds or None, turn_p or None)
 
@@ -691,31 +710,42 @@ def write_success(estimate: SuccessEstimate, path: str | Path = DEFAULT_SUCCESS_
     return write_csv_atomic(estimate.table, path, "%.6g")
 
 
-def read_success(path: str | Path = DEFAULT_SUCCESS_PATH) -> SuccessEstimate:
-    """Load a success table saved by :func:`write_success` (or written by hand in its schema)."""
-    import io
-
-    import pandas as pd
-
+def _success_text(path: Path) -> str:
+    """The text of a success table file, after the checks both readers share: it exists, is text,
+    is not empty and is comma-separated."""
     from ..io import check_csv_delimiter, read_text_file
 
-    path = Path(path)
     if not path.exists() and not path.is_dir():
         raise FileNotFoundError(f"no success table at {path}; run `rdkbook success` to make one")
     text = read_text_file(path, "success table (CSV)")
     if not text.strip():
         raise ValueError(f"{path}: the file is empty; expected a success table (see data/SUCCESS.md)")
     check_csv_delimiter(text.lstrip().splitlines()[0], str(path), SUCCESS_COLUMNS)
+    return text
+
+
+def _check_success_columns(path: Path, columns, n_rows: int) -> None:
+    missing = [c for c in SUCCESS_COLUMNS if c not in columns]
+    if missing:
+        raise ValueError(f"{path}: missing column(s) {', '.join(missing)}; expected {', '.join(SUCCESS_COLUMNS)}")
+    if n_rows == 0:
+        raise ValueError(f"{path}: the success table has no rows")
+
+
+def read_success(path: str | Path = DEFAULT_SUCCESS_PATH) -> SuccessEstimate:
+    """Load a success table saved by :func:`write_success` (or written by hand in its schema)."""
+    import io
+
+    import pandas as pd
+
+    path = Path(path)
+    text = _success_text(path)
     try:
         table = pd.read_csv(io.StringIO(text))
     except pd.errors.ParserError as exc:
         detail = str(exc).strip().splitlines()[-1]
         raise ValueError(f"{path}: not a well-formed CSV table ({detail})") from None
-    missing = [c for c in SUCCESS_COLUMNS if c not in table.columns]
-    if missing:
-        raise ValueError(f"{path}: missing column(s) {', '.join(missing)}; expected {', '.join(SUCCESS_COLUMNS)}")
-    if table.empty:
-        raise ValueError(f"{path}: the success table has no rows")
+    _check_success_columns(path, table.columns, len(table))
     try:
         model = _model_from_table(table)  # validates probabilities, monotonicity and speeds
     except (TypeError, ValueError) as exc:
@@ -723,9 +753,43 @@ def read_success(path: str | Path = DEFAULT_SUCCESS_PATH) -> SuccessEstimate:
     return SuccessEstimate(model.length, model.delta, table)
 
 
+#: The texts ``pandas.read_csv`` reads as a missing value by default (:func:`load_success_model` too).
+_MISSING_TEXT = frozenset({"", "#N/A", "#N/A N/A", "#NA", "-1.#IND", "-1.#QNAN", "-NaN", "-nan", "1.#IND",
+                           "1.#QNAN", "<NA>", "N/A", "NA", "NULL", "NaN", "None", "n/a", "nan", "null"})
+
+
 def load_success_model(path: str | Path = DEFAULT_SUCCESS_PATH) -> SuccessModel:
-    """The planner's :class:`SuccessModel` from a saved success table (no simulation needed)."""
-    return read_success(path).model()
+    """The planner's :class:`SuccessModel` from a saved success table (no simulation needed).
+
+    The same model as ``read_success(path).model()`` and the same errors, read with the standard
+    library's ``csv`` instead of pandas: ``rdkbook plan`` needs the model, not the table, and
+    pandas takes longer to import than the planner takes to plan a small map.
+    """
+    import csv
+    import io
+
+    path = Path(path)
+    text = _success_text(path)
+    rows = [row for row in csv.reader(io.StringIO(text)) if row and not (len(row) == 1 and not row[0].strip())]
+    header, rows = rows[0], rows[1:]
+    line_of = [i for i, line in enumerate(text.splitlines(), start=1) if line.strip()][1:]
+    for row, line in zip(rows, line_of):
+        if len(row) > len(header):
+            raise ValueError(f"{path}: not a well-formed CSV table (Error tokenizing data. C error: Expected "
+                             f"{len(header)} fields in line {line}, saw {len(row)})")
+    _check_success_columns(path, header, len(rows))
+    wanted = ["length_m", "delta_m", "controller", "terrain", "p_model", "speed_m_s", "start"]
+    columns = {}
+    for name in wanted:
+        if name not in header:
+            continue
+        j = header.index(name)
+        values = [row[j] if j < len(row) else "" for row in rows]
+        columns[name] = np.array([math.nan if v in _MISSING_TEXT else v for v in values], dtype=object)
+    try:
+        return _model_from_columns(columns)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{path}: {exc}") from None
 
 
 def trajectory_success(log_p) -> tuple[float, float]:

@@ -1,0 +1,114 @@
+"""load_success_model reads a success table without pandas (issue 24): the same model as
+read_success(path).model(), to the bit, and the same one-line errors."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from rdkbook.paths import shipped
+from rdkbook.risk.success import SUCCESS_COLUMNS, load_success_model, read_success
+
+SHIPPED = [shipped(name) for name in ("success.csv", "success_laser.csv", "success_point.csv")]
+
+
+def same_model(a, b) -> None:
+    assert a.length == b.length and a.delta.tobytes() == b.delta.tobytes()
+    assert a.controllers == b.controllers and a.terrains == b.terrains
+    for name in ("p", "speeds", "corner_p", "corner_speeds", "turn_p"):
+        x, y = getattr(a, name), getattr(b, name)
+        assert list(x) == list(y), name
+        for key in x:
+            assert np.asarray(x[key]).tobytes() == np.asarray(y[key]).tobytes(), (name, key)
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=[p.name for p in SHIPPED])
+def test_the_shipped_tables_give_the_same_model_to_the_bit(path):
+    same_model(load_success_model(path), read_success(path).model())
+
+
+def test_loading_the_model_does_not_import_pandas():
+    code = ("import sys; from rdkbook.risk.success import load_success_model; load_success_model(); "
+            "print('pandas' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "False"
+
+
+def _table(rng, n_delta: int, starts: tuple[str, ...], fmt: str) -> str:
+    """A success table of two controllers on two terrains in ``fmt`` (rows shuffled within the file)."""
+    delta = np.sort(rng.choice(np.arange(1, 400), n_delta, replace=False)) * 0.0025
+    rows = []
+    for start in starts:
+        for c in ("slow", "fast"):
+            for t in ("carpet", "rocky"):
+                p = np.sort(rng.random(n_delta))
+                speed = rng.uniform(0.1, 0.7)
+                for d, pv in zip(delta, p):
+                    rows.append([c, t, 1, fmt % float(d), 10, 5, "", 0, 1, fmt % float(pv), fmt % speed, start, 0.5, 0.4])
+    order = rng.permutation(len(rows))
+    header = ",".join(SUCCESS_COLUMNS + ("start", "footprint_length_m", "footprint_width_m"))
+    return header + "\n" + "\n".join(",".join(str(v) for v in rows[i]) for i in order) + "\n"
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), n_delta=st.integers(1, 12),
+       starts=st.sampled_from([("steady",), ("steady", "corner"), ("steady", "corner", "turn")]),
+       fmt=st.sampled_from(["%.6g", "%r", "%.17g", "%.3f"]))
+def test_random_tables_give_the_same_model(tmp_path_factory, seed, n_delta, starts, fmt):
+    path = tmp_path_factory.mktemp("success") / "s.csv"
+    path.write_text(_table(np.random.default_rng(seed), n_delta, starts, fmt))
+    same_model(load_success_model(path), read_success(path).model())
+
+
+def _bad(text: str) -> dict[str, str]:
+    good = shipped("success.csv").read_text().splitlines()
+    return {
+        "extra-field": "\n".join(good[:5] + [good[5] + ",1"] + good[6:]) + "\n",
+        "text-in-p": "\n".join(good[:3] + [good[3].replace("0.0810811", "soon")] + good[4:]) + "\n",
+        "missing-p": "\n".join(good[:3] + [good[3].replace("0.0810811", "")] + good[4:]) + "\n",
+        "p-above-one": "\n".join(good[:3] + [good[3].replace("0.0810811", "1.5")] + good[4:]) + "\n",
+        "bad-start": "\n".join(good[:3] + [good[3].replace(",steady,", ",middle,")] + good[4:]) + "\n",
+        "missing-start": "\n".join(good[:3] + [good[3].replace(",steady,", ",,")] + good[4:]) + "\n",
+        "two-lengths": "\n".join(good[:3] + [good[3].replace("slow,carpet,1,", "slow,carpet,2,")] + good[4:]) + "\n",
+        "short-grid": "\n".join(good[:3] + good[4:]) + "\n",
+        "no-rows": good[0] + "\n",
+        "no-column": "\n".join(",".join(line.split(",")[:-5]) for line in good) + "\n",
+        "blank-lines": "\n\n" + "\n\n".join(good) + "\n\n",
+        "empty": "  \n",
+    }[text]
+
+
+BAD = [  # (case, what the one error says; None: a good table)
+    ("extra-field", "not a well-formed CSV table (Error tokenizing data. C error: Expected 14 fields in line 6, saw 15)"),
+    ("text-in-p", "could not convert string to float: 'soon'"),
+    ("missing-p", "P for (slow, carpet) must lie in [0, 1]"),
+    ("p-above-one", "P for (slow, carpet) must lie in [0, 1]"),
+    ("bad-start", "column 'start' has 'middle'"),
+    ("missing-start", "column 'start' has nan"),
+    ("two-lengths", "must have one characteristic length, found [1.0, 2.0]"),
+    ("short-grid", "the δ grid of"),
+    ("no-rows", "the success table has no rows"),
+    ("no-column", "missing column(s)"),
+    ("empty", "the file is empty"),
+    ("blank-lines", None),
+]
+
+
+@pytest.mark.parametrize("case, says", BAD, ids=[c for c, _ in BAD])
+def test_a_bad_table_gives_the_same_error_as_the_pandas_reader(tmp_path, case, says):
+    path = tmp_path / "s.csv"
+    path.write_text(_bad(case))
+    if says is None:
+        same_model(load_success_model(path), read_success(path).model())
+        return
+    with pytest.raises(ValueError) as pandas_error:
+        read_success(path)
+    with pytest.raises(ValueError) as our_error:
+        load_success_model(path)
+    assert str(our_error.value) == str(pandas_error.value)
+    assert str(our_error.value).startswith(f"{path}: ") and says in str(our_error.value)
