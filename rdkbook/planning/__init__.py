@@ -38,8 +38,8 @@ _PUBLIC = {
         "write_example_maps"
     ),
     "heuristic": (
-        "NEIGHBOURS_16", "NEIGHBOURS_8", "cell_rates", "grid_graph", "heuristic_grid", "turn_bound",
-        "lattice_heuristic"
+        "NEIGHBOURS_16", "NEIGHBOURS_8", "cell_rates", "grid_graph", "heuristic_grid", "RELAX_CELLS",
+        "relaxed_distances", "turn_bound", "lattice_heuristic"
     ),
     "planner": (
         "Segment", "Plan", "Planner", "plan", "parse_pose", "terrain_roughness", "order_terrains",

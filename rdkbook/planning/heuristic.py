@@ -33,15 +33,19 @@ the lattice.
 
 from __future__ import annotations
 
+import sys
+from typing import TYPE_CHECKING
+
 import numpy as np
-from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import dijkstra
 
 from ..risk.success import SuccessModel, segment_costs
 from .lattice import HEADING_ANGLES, ConfigurationSpace, LatticeParams
 
-__all__ = ["NEIGHBOURS_16", "NEIGHBOURS_8", "cell_rates", "grid_graph", "heuristic_grid", "turn_bound",
-           "lattice_heuristic"]
+if TYPE_CHECKING:  # pragma: no cover
+    from scipy.sparse import csr_matrix
+
+__all__ = ["NEIGHBOURS_16", "NEIGHBOURS_8", "cell_rates", "grid_graph", "heuristic_grid", "RELAX_CELLS",
+           "relaxed_distances", "turn_bound", "lattice_heuristic"]
 
 #: The 16-connected moves ``(drow, dcol)``: the lattice's direction vectors.
 NEIGHBOURS_16: tuple[tuple[int, int], ...] = (
@@ -85,6 +89,8 @@ def grid_graph(rates: np.ndarray, resolution: float, neighbours=NEIGHBOURS_16) -
     A move of ``d`` metres between cells ``a`` and ``b`` costs ``d · max(w(a), w(b))``: a segment
     passes through both, so its cost per metre is at least either rate.
     """
+    from scipy.sparse import csr_matrix
+
     fits = np.isfinite(rates)
     ny, nx = fits.shape
     ids = np.arange(ny * nx).reshape(ny, nx)
@@ -117,15 +123,68 @@ def heuristic_grid(cspace: ConfigurationSpace, model: SuccessModel, goal_cell: t
         for the same μ of eq. 9.
     neighbours : sequence of (drow, dcol)
         The connectivity; keep the default :data:`NEIGHBOURS_16` (see the module docstring).
+
+    scipy's Dijkstra over :func:`grid_graph`, or on a small grid while scipy's graph module is not
+    loaded :func:`relaxed_distances`, which gives the same numbers without importing scipy.
     """
     m = cspace.map
     row, col = goal_cell
     if not cspace.fits[row, col]:
         raise ValueError(f"goal cell {goal_cell} is in collision at every heading")
-    graph = grid_graph(cell_rates(cspace, model, mu), m.resolution, neighbours)
+    rates = cell_rates(cspace, model, mu)
+    if rates.size <= RELAX_CELLS and "scipy.sparse.csgraph" not in sys.modules:  # the same numbers
+        return relaxed_distances(rates, m.resolution, goal_cell, neighbours)
+    from scipy.sparse.csgraph import dijkstra
+
+    graph = grid_graph(rates, m.resolution, neighbours)
     ny, nx = m.shape
     # the graph is symmetric, so distances from the goal are the costs to go
     return dijkstra(graph, directed=True, indices=row * nx + col).reshape(ny, nx)
+
+
+#: Grids of at most this many cells get their distances from :func:`relaxed_distances` (numpy alone)
+#: rather than scipy's Dijkstra when scipy's graph module is not loaded yet: its import takes longer
+#: than a small map's whole plan.
+RELAX_CELLS = 20_000
+
+
+def relaxed_distances(rates: np.ndarray, resolution: float, goal_cell: tuple[int, int],
+                      neighbours=NEIGHBOURS_16) -> np.ndarray:
+    """The distances of :func:`heuristic_grid` without scipy: every move of :func:`grid_graph`, whole
+    grid at a time, lowers ``d(b)`` to ``d(a) + w(a, b)`` until nothing changes (Bellman–Ford).
+
+    The same numbers as Dijkstra's, to the last bit: both end at ``d(b) = min over a of d(a) + w(a, b)``
+    (in floating point; Dijkstra's later neighbours cannot lower it, since ``d(a) ≥ d(b)`` for them), and
+    with positive weights that system has one solution — at the least ``d`` where two solutions
+    differed, the neighbour giving it would differ at a smaller one.  The rounds grow with the map's
+    size, so it serves small maps (:data:`RELAX_CELLS`).
+    """
+    ny, nx = rates.shape
+    fits = np.isfinite(rates)
+    row, col = goal_cell
+    dist = np.full((ny, nx), np.inf)
+    dist[row, col] = 0.0
+    moves = []
+    for dr, dc in neighbours:  # the weights exactly as grid_graph computes them
+        r0, r1 = max(0, -dr), min(ny, ny - dr)
+        c0, c1 = max(0, -dc), min(nx, nx - dc)
+        a = (slice(r0, r1), slice(c0, c1))
+        b = (slice(r0 + dr, r1 + dr), slice(c0 + dc, c1 + dc))
+        ok = fits[a] & fits[b]
+        w = np.full(ok.shape, np.inf)
+        w[ok] = np.hypot(dr, dc) * resolution * np.maximum(rates[a][ok], rates[b][ok])
+        moves.append((a, b, w))
+    changed = True
+    while changed:
+        changed = False
+        for a, b, w in moves:
+            through = dist[a] + w
+            here = dist[b]
+            lower = through < here
+            if lower.any():
+                here[lower] = through[lower]
+                changed = True
+    return dist
 
 
 def turn_bound(goal_heading: int, params: LatticeParams) -> np.ndarray:

@@ -60,7 +60,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import ndimage
 
 from ..risk.success import SuccessModel, check_mu, segment_costs
 from ..robot.vehicle import RDK, VehicleParams
@@ -276,6 +275,8 @@ def _shift(a: np.ndarray, dr: int, dc: int, fill) -> np.ndarray:
 
 def _under(grid: np.ndarray, kernel: np.ndarray, outside: int) -> np.ndarray:
     """``out[p] = max over the kernel's cells o of grid[p + o]`` (``outside`` off the map)."""
+    from scipy import ndimage
+
     return ndimage.maximum_filter(grid, footprint=kernel, mode="constant", cval=outside)
 
 

@@ -43,7 +43,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from scipy import ndimage
 
 from ..paths import shipped
 from ..robot.terrain import TERRAIN_ORDER, TERRAINS, TerrainMap
@@ -186,6 +185,8 @@ class Map:
             raise ValueError(f"obstacle margin={margin!r} m must be a finite number ≥ 0")
         if margin == 0:
             return self
+        from scipy import ndimage
+
         # the ring of cells just outside the map counts as obstacle
         free = np.pad(~self.obstacle, 1, constant_values=False)
         distance = ndimage.distance_transform_edt(free)[1:-1, 1:-1] * self.resolution

@@ -143,3 +143,37 @@ def test_goal_in_collision_is_an_error():
     cs = configuration_space(m, RDK_FOOTPRINT)
     with pytest.raises(ValueError, match="collision"):
         heuristic_grid(cs, synthetic_model(), (5, 40))
+
+
+# ---------------------------------------------------------------------- without scipy (issue 24)
+@settings(max_examples=40, deadline=None)
+@given(st.data())
+def test_relaxed_distances_are_scipys_dijkstra_to_the_bit(data):
+    from rdkbook.planning.heuristic import grid_graph, relaxed_distances
+
+    from strategies import small_maps
+
+    m = data.draw(small_maps(max_cells=30))
+    rates = np.where(m.obstacle, np.inf, 1.0 / np.array([0.6, 0.37, 0.21])[m.terrain])
+    rates = rates * data.draw(st.sampled_from([1.0, 1.7, 13.3]))
+    free = np.argwhere(np.isfinite(rates))
+    if not len(free):
+        return
+    goal = tuple(int(v) for v in free[data.draw(st.integers(0, len(free) - 1))])
+    neighbours = data.draw(st.sampled_from([NEIGHBOURS_16, NEIGHBOURS_8]))
+    ours = relaxed_distances(rates, m.resolution, goal, neighbours)
+    scipys = dijkstra(grid_graph(rates, m.resolution, neighbours), directed=True,
+                      indices=goal[0] * m.shape[1] + goal[1]).reshape(m.shape)
+    assert ours.tobytes() == scipys.tobytes()
+
+
+@pytest.mark.parametrize("mu", [0.0, 10.0])
+def test_the_example_heuristic_is_the_same_without_scipy(mu):
+    from rdkbook.planning.heuristic import grid_graph, relaxed_distances
+
+    m = example_map()
+    cs = configuration_space(m, RDK_FOOTPRINT)
+    goal = m.cell(*EXAMPLE_GOAL[:2])
+    rates = cell_rates(cs, synthetic_model(), mu)
+    scipys = dijkstra(grid_graph(rates, m.resolution), directed=True, indices=goal[0] * m.shape[1] + goal[1])
+    assert relaxed_distances(rates, m.resolution, goal).tobytes() == scipys.reshape(m.shape).tobytes()
