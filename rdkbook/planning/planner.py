@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..risk.success import SuccessModel, check_mu
+from . import _twins  # noqa: F401  (a small map's configuration space without numba)
 from .heuristic import heuristic_grid, lattice_heuristic
 from .lattice import (
     CORNER,
