@@ -288,7 +288,7 @@ def _plot_output(value: str | None) -> Path | None:
 def _cmd_plan(args: argparse.Namespace) -> int:
     from .planning.lattice import POINT, RDK_FOOTPRINT, LatticeParams
     from .planning.maps import load_map, resolve_map
-    from .planning.planner import Planner
+    from .planning.planner import Planner, engine_for, kernels_cold
     from .risk.success import load_success_model
 
     plot = _plot_output(args.plot)
@@ -303,9 +303,12 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     params = LatticeParams(charge_turns=not args.free_turns, turn_margin=args.turn_margin,
                            **({"turn_rate": args.turn_rate} if args.turn_rate is not None else {}))
     budget = _time_budget(args.time_budget)
+    if engine_for(m, args.engine) == "fast" and kernels_cold():
+        print("rdkbook plan: compiling the planner once, about 10 s (numba keeps it for the next runs; "
+              "`rdkbook warmup` compiles it ahead)", file=sys.stderr)
     t0 = time.perf_counter()
     with _plan_progress(enabled=not args.json) as progress:
-        planner = Planner(m, footprint, model, params, args.margin, progress=progress,
+        planner = Planner(m, footprint, model, params, args.margin, engine=args.engine, progress=progress,
                           terrain_order=args.terrain_order)
         if budget is not None:  # the budget covers building the lattice too
             budget = max(0.0, budget - (time.perf_counter() - t0))
@@ -401,6 +404,26 @@ def _print_pieces(v) -> None:
               f"{w.predicted_p:.3f} planned, {w.success_rate:.3f} executed")
 
 
+def _cmd_warmup(args: argparse.Namespace) -> int:
+    from ._jit import cache_dir
+    from .planning.planner import kernels_cold, warm_up
+
+    cold = kernels_cold()
+    if cold and not args.json:
+        print("compiling the planner's kernels, about 10 s …", file=sys.stderr)
+    t0 = time.perf_counter()
+    names = warm_up()
+    elapsed = time.perf_counter() - t0
+    where = cache_dir() or "numba's cache next to the installed code (__pycache__)"
+    if args.json:
+        print(json.dumps({"kernels": names, "compiled": bool(cold), "seconds": round(elapsed, 3), "cache": where},
+                         indent=2))
+        return 0
+    print(f"{len(names)} kernels {'compiled' if cold else 'loaded from the cache'} in {elapsed:.1f} s "
+          f"(cache: {where}); `rdkbook plan` now starts without compiling")
+    return 0
+
+
 def _cmd_course(args: argparse.Namespace) -> int:
     from .course.student_copy import copy_course
 
@@ -424,10 +447,11 @@ def _time_budget(value: float | None) -> float | None:
 
 class _plan_progress:
     """A context giving ``progress(stage, done, total)`` for :func:`rdkbook.planning.planner.plan`: a tqdm bar
-    on stderr for the build and one for the search, each shown only once it has run about 2 s."""
+    on stderr for the build and one for the search, each shown only once it has run about 2 s (tqdm is
+    imported then: a quick plan never loads it)."""
 
     def __init__(self, enabled: bool = True, delay: float = 2.0) -> None:
-        self.enabled, self.delay, self.bars = enabled, delay, {}
+        self.enabled, self.delay, self.bars, self.started = enabled, delay, {}, {}
 
     def __enter__(self):
         if not self.enabled:
@@ -435,13 +459,16 @@ class _plan_progress:
         return self.update
 
     def update(self, stage: str, done: int, total: int | None) -> None:
-        from tqdm import tqdm
-
         bar = self.bars.get(stage)
         if bar is None:
+            started = self.started.setdefault(stage, time.perf_counter())
+            if time.perf_counter() - started < self.delay:
+                return
+            from tqdm import tqdm
+
             desc = {"build": "building the lattice", "search": "ARA* expansions"}.get(stage, stage)
-            bar = self.bars[stage] = tqdm(total=total, desc=desc, file=sys.stderr, delay=self.delay,
-                                          unit="" if total else " exp", leave=False)
+            bar = self.bars[stage] = tqdm(total=total, desc=desc, file=sys.stderr, unit="" if total else " exp",
+                                          leave=False)
         bar.update(done - bar.n)
 
     def __exit__(self, *exc) -> None:
@@ -571,9 +598,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--eps-step", type=_positive, default=0.5, help="how much each ARA* iteration lowers ε")
     p.add_argument("--time-budget", type=_positive, default=None,
                    help="seconds for the whole query, building the lattice included (ARA* stops with its best plan)")
+    p.add_argument("--engine", choices=("auto", "fast", "eager"), default="auto",
+                   help="the planner's engine: the compiled lazy lattice (fast), the eager reference (eager), or "
+                        "by the map's size (auto, the default: eager on small maps, which then need no numba); "
+                        "the plans are the same")
     p.add_argument("--plot", default=None, help="draw the plan on its map into FILE.png (or .pdf, .svg)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_cmd_plan)
+
+    p = sub.add_parser("warmup", help="compile the planner's kernels into numba's cache now (once per install), "
+                                      "so that no later `rdkbook plan` waits for it")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=_cmd_warmup)
 
     p = sub.add_parser("course", help="copy the notebooks and the maps they read into DIR, a student's own copy")
     p.add_argument("dir", metavar="DIR", help="folder for the copy (new or empty)")

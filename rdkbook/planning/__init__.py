@@ -43,7 +43,8 @@ _PUBLIC = {
     ),
     "planner": (
         "Segment", "Plan", "Planner", "plan", "parse_pose", "terrain_roughness", "order_terrains",
-        "ROUGHNESS_DELTAS", "synthetic_model", "default_model", "ENGINES"
+        "ROUGHNESS_DELTAS", "synthetic_model", "default_model", "ENGINES", "AUTO_EAGER_CELLS",
+        "engine_for", "PLAN_KERNELS", "kernels_cold", "warm_up"
     ),
     "lines": ("plan_lines", "plan_segments"),
     "generated": ("GeneratedMap", "LAYOUTS", "generate"),

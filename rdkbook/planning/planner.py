@@ -59,10 +59,60 @@ __all__ = [
     "synthetic_model",
     "default_model",
     "ENGINES",
+    "AUTO_EAGER_CELLS",
+    "engine_for",
+    "PLAN_KERNELS",
+    "kernels_cold",
+    "warm_up",
 ]
 
 #: The planner's engines: the lazy compiled path (default) and the eager reference.
 ENGINES = ("fast", "eager")
+#: ``engine="auto"`` plans a map of at most this many cells with the eager engine, which needs no
+#: numba (its numpy twins stand in, :mod:`rdkbook.planning._twins`), and a larger one with the fast
+#: engine: loading numba's compiled kernels takes longer than the eager engine's whole plan on a map
+#: that small (``benchmarks/bench_planner_scale.py`` measures both).
+AUTO_EAGER_CELLS = 20_000
+#: The compiled kernels every plan of the fast engine calls first (numba compiles them on a cold cache).
+PLAN_KERNELS = ("grid_dijkstra", "start_search", "improve_path")
+_KERNELS = "rdkbook.planning._kernels"
+
+
+def engine_for(m: Map, engine: str = "auto") -> str:
+    """The engine :class:`Planner` uses for ``engine`` on map ``m``: ``"auto"`` is ``"eager"`` on a
+    map of at most :data:`AUTO_EAGER_CELLS` cells and ``"fast"`` on a larger one."""
+    if engine == "auto":
+        return "eager" if m.obstacle.size <= AUTO_EAGER_CELLS else "fast"
+    if engine not in ENGINES:
+        raise ValueError(f"engine={engine!r} must be one of {', '.join(map(repr, ENGINES + ('auto',)))}")
+    return engine
+
+
+def kernels_cold() -> bool | None:
+    """Whether the fast engine's first plan in this process will compile its kernels (numba's cache
+    lacks them for the current source: seconds, once per machine); ``None`` if that cannot be told.
+    Imports numba (:func:`rdkbook._jit.cold`)."""
+    from .._jit import cold
+
+    return cold(_KERNELS, PLAN_KERNELS)
+
+
+def warm_up() -> list[str]:
+    """Compile every compiled kernel of the planner into numba's cache (or load it from there), as
+    ``rdkbook warmup`` does: plan Example 1's map once with the fast engine, its configuration space
+    included (the numpy twins set aside), and list every edge once.  Returns the kernels' names."""
+    from .. import _jit
+    from .maps import EXAMPLE_GOAL, EXAMPLE_START, example_map
+
+    _jit.load(_KERNELS)
+    planner = Planner(example_map(), RDK_FOOTPRINT, synthetic_model(), engine="fast")
+    planner.plan(EXAMPLE_START, EXAMPLE_GOAL, 5.0)
+    lazy, table = planner.lazy_lattice, planner.cost_table(5.0)
+    lazy.all_edges(table)
+    s = planner.state(EXAMPLE_START)
+    corner = next(t for t in lazy.successors(s, table)[0].tolist() if planner.state_of(t)[0] != planner.state_of(s)[0])
+    lazy.edge(s, corner)  # a corner's edge and turn codes
+    return _jit.kernel_names(_KERNELS)
 
 
 # ---------------------------------------------------------------------- success models
@@ -300,12 +350,15 @@ class Planner:
         True (default): the 2-D Dijkstra heuristic also charges the least risk term a segment can
         have (:func:`rdkbook.planning.heuristic.cell_rates`), a tighter lower bound.  False: the paper's,
         time at the fastest controller's speed.  Both are admissible; the plans are the same.
-    engine : {"fast", "eager"}
+    engine : {"fast", "eager", "auto"}
         ``"fast"`` (default): the lazy lattice (:mod:`rdkbook.planning.lazy`) and the compiled ARA*
         (:func:`rdkbook.planning.fastsearch.arastar_lazy`) — successors generated when a state is expanded.
         ``"eager"``: every edge built beforehand (:func:`rdkbook.planning.lattice.build_lattice`) and
         :func:`rdkbook.planning.search.arastar_ids`, the readable reference.  Both give the same plans (the
-        tests check the same expansions in the same order).
+        tests check the same expansions in the same order).  ``"auto"``: ``"eager"`` on a map of at
+        most :data:`AUTO_EAGER_CELLS` cells, ``"fast"`` on a larger one (``rdkbook plan`` uses it: a
+        process planning once on a small map is done before numba would be loaded).  :attr:`engine`
+        is the engine chosen.
     progress : callable, optional
         ``progress(stage, done, total)`` (fast engine): ``("build", headings done, headings in
         all)`` while the lazy lattice is built, ``("search", expansions, None)`` every few thousand
@@ -318,8 +371,7 @@ class Planner:
     def __init__(self, m: Map, footprint: Footprint = RDK_FOOTPRINT, model: SuccessModel | None = None,
                  params: LatticeParams = LatticeParams(), margin: float = 0.0, risk_heuristic: bool = True,
                  engine: str = "fast", progress=None, *, terrain_order: Sequence[str] | None = None) -> None:
-        if engine not in ENGINES:
-            raise ValueError(f"engine={engine!r} must be one of {', '.join(map(repr, ENGINES))}")
+        engine = engine_for(m, engine)
         self.engine = engine
         self.risk_heuristic = bool(risk_heuristic)
         self.progress = progress
