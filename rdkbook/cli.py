@@ -406,21 +406,24 @@ def _print_pieces(v) -> None:
 
 def _cmd_warmup(args: argparse.Namespace) -> int:
     from ._jit import cache_dir
-    from .planning.planner import kernels_cold, warm_up
+    from .planning.planner import warm_up
 
-    cold = kernels_cold()
-    if cold and not args.json:
-        print("compiling the planner's kernels, about 10 s …", file=sys.stderr)
+    if not args.json:
+        print("compiling the planner's kernels: numba's JIT (about 10 s unless cached), then "
+              + ("nothing more (--jit-only)" if args.jit_only else "the ahead-of-time build (about 30 s)") + " …",
+              file=sys.stderr)
     t0 = time.perf_counter()
-    names = warm_up()
+    result = warm_up(ahead=not args.jit_only)
     elapsed = time.perf_counter() - t0
     where = cache_dir() or "numba's cache next to the installed code (__pycache__)"
     if args.json:
-        print(json.dumps({"kernels": names, "compiled": bool(cold), "seconds": round(elapsed, 3), "cache": where},
-                         indent=2))
+        print(json.dumps({**result, "seconds": round(elapsed, 3), "cache": where}, indent=2))
         return 0
-    print(f"{len(names)} kernels {'compiled' if cold else 'loaded from the cache'} in {elapsed:.1f} s "
-          f"(cache: {where}); `rdkbook plan` now starts without compiling")
+    print(f"{len(result['kernels'])} kernels compiled in {elapsed:.1f} s (cache: {where})")
+    if result["ahead"]:
+        print(f"ahead-of-time build: {result['ahead']}; `rdkbook plan` now loads it without numba")
+    elif result["ahead_error"]:
+        print(f"no ahead-of-time build ({result['ahead_error']}); `rdkbook plan` loads the kernels from numba's cache")
     return 0
 
 
@@ -606,8 +609,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_cmd_plan)
 
-    p = sub.add_parser("warmup", help="compile the planner's kernels into numba's cache now (once per install), "
-                                      "so that no later `rdkbook plan` waits for it")
+    p = sub.add_parser("warmup", help="compile the planner's kernels now, once per install: into numba's cache and "
+                                      "ahead of time, so that `rdkbook plan` neither compiles nor imports numba")
+    p.add_argument("--jit-only", action="store_true",
+                   help="only fill numba's cache: no ahead-of-time build (which needs a C compiler)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_cmd_warmup)
 

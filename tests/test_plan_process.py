@@ -21,14 +21,19 @@ EXAMPLE = ["--map", "example_4x4", "--start", "0.4,0.875,0", "--goal", "3.6,0.87
 NEVER = {"pandas", "matplotlib", "dask", "distributed", "tqdm", "scipy.stats", "scipy.ndimage", "IPython"}
 
 
-def _modules_after_plan(*argv: str) -> tuple[set[str], dict]:
-    code = ("import contextlib, io, json, sys\nfrom rdkbook.cli import main\nout = io.StringIO()\n"
-            f"with contextlib.redirect_stdout(out):\n    status = main({list(argv)!r})\n"
-            "print(json.dumps({'status': status, 'plan': json.loads(out.getvalue()), 'modules': sorted(sys.modules)}))")
-    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT)
+def _modules_after_plan(*argv: str, env: dict | None = None, jit: bool = False) -> tuple[set[str], dict]:
+    """The modules a process running ``rdkbook`` with ``argv`` has loaded at its end, and its JSON plan
+    (``jit``: the kernels bound to numba's JIT even if there is an ahead-of-time build)."""
+    code = ("import contextlib, io, json, sys\nfrom rdkbook.cli import main\nfrom rdkbook import _jit\nout = io.StringIO()\n"
+            + ("_jit.load('rdkbook.planning._kernels', ahead=False)\n" if jit else "")
+            + f"with contextlib.redirect_stdout(out):\n    status = main({list(argv)!r})\n"
+            "print(json.dumps({'status': status, 'plan': json.loads(out.getvalue()), 'modules': sorted(sys.modules),"
+            " 'bound': _jit.loaded('rdkbook.planning._kernels')}))")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT,
+                          env={**os.environ, **(env or {})})
     out = json.loads(proc.stdout.splitlines()[-1])
     assert out["status"] == 0 and out["plan"]["found"]
-    return set(out["modules"]), out["plan"]
+    return set(out["modules"]) | {f"bound:{out['bound']}"}, out["plan"]
 
 
 def test_a_small_map_s_plan_imports_neither_numba_nor_scipy_nor_pandas():
@@ -37,10 +42,12 @@ def test_a_small_map_s_plan_imports_neither_numba_nor_scipy_nor_pandas():
     assert {"numpy", "rdkbook.planning.lattice", "rdkbook.planning.search"} <= modules
 
 
-def test_the_fast_engine_s_plan_imports_numba_and_not_pandas_matplotlib_or_dask():
+def test_the_fast_engine_s_plan_imports_neither_pandas_nor_matplotlib_nor_dask():
     modules, _ = _modules_after_plan("plan", *EXAMPLE, "--engine", "fast", "--json")
-    assert {"numba", "rdkbook.planning._kernels", "rdkbook.planning.fastsearch"} <= modules
+    assert {"rdkbook.planning._kernels", "rdkbook.planning.fastsearch"} <= modules
     assert not (NEVER & modules), sorted(NEVER & modules)
+    # numba's JIT, or the ahead-of-time build of `rdkbook warmup` without numba
+    assert ("numba" in modules) == ("bound:jit" in modules) and ({"bound:jit", "bound:ahead"} & modules)
 
 
 def test_auto_picks_the_eager_engine_on_small_maps_only():
@@ -100,19 +107,65 @@ def test_the_first_compile_is_reported_once(tmp_path):
     assert small.returncode == 0 and small.stderr == "" and not (tmp_path / "another-cache").exists()
 
 
-def test_warmup_compiles_every_kernel_so_that_plan_does_not(tmp_path):
+@pytest.mark.timeout(900)  # numba's JIT of every kernel, then pycc's build: minutes on a busy machine
+def test_warmup_compiles_every_kernel_so_that_plan_neither_compiles_nor_imports_numba(tmp_path):
     cache = tmp_path / "numba-cache"
     warm = _rdkbook(["warmup", "--json"], cache, tmp_path)
     assert warm.returncode == 0, warm.stderr
     report = json.loads(warm.stdout)
-    assert report["compiled"] is True and report["cache"] == str(cache)
+    assert report["cache"] == str(cache) and report["ahead_error"] is None
     from rdkbook import _jit
 
-    called = [n for n in report["kernels"] if _jit._KERNELS[("rdkbook.planning._kernels", n)].options.get("inline") is None]
+    kernels = "rdkbook.planning._kernels"
+    called = [n for n in report["kernels"] if _jit._KERNELS[(kernels, n)].options.get("inline") is None]
     assert {"improve_path", "expand", "expand_all", "grid_dijkstra", "any_in_runs", "squared_edt", "turn_code"} <= set(called)
     indexed = {p.name.split(".")[1].rsplit("-", 1)[0] for p in cache.rglob("*.nbi")}
-    assert set(called) <= indexed, sorted(set(called) - indexed)  # every kernel called from Python is cached
+    assert set(called) <= indexed, sorted(set(called) - indexed)  # numba's cache holds every kernel called
+    ahead = Path(report["ahead"])
+    assert ahead.parent == cache and ahead.exists() and ahead.with_suffix(".json").exists()
+    from_python = {"expand", "expand_all", "turn_code", "edge_info", "improve_path", "start_search", "reset",
+                   "lower_bound", "back_path", "reopen", "grid_dijkstra", "any_in_runs", "squared_edt"}
+    assert set(json.loads(ahead.with_suffix(".json").read_text())) == from_python  # every kernel Python calls
+
+    env = {"NUMBA_CACHE_DIR": str(cache)}
     plan = _rdkbook(["plan", *EXAMPLE, "--engine", "fast"], cache, tmp_path)
     assert plan.returncode == 0 and plan.stderr == ""
+    modules, ahead_plan = _modules_after_plan("plan", *EXAMPLE, "--engine", "fast", "--mu", "30", "--json", env=env)
+    assert "bound:ahead" in modules and "numba" not in modules
+    modules, jit_plan = _modules_after_plan("plan", *EXAMPLE, "--engine", "fast", "--mu", "30", "--json", env=env,
+                                            jit=True)
+    assert "bound:jit" in modules and "numba" in modules
+    ahead_plan.pop("planning_s"), jit_plan.pop("planning_s")
+    assert ahead_plan == jit_plan and len(ahead_plan["segments"]) > 3
+
+    # arguments the build was not made for: numba compiles them, with the same answer
+    code = ("import sys, numpy as np\nfrom rdkbook import _jit\nfrom rdkbook.planning import _kernels, _twins\n"
+            "_jit.load('rdkbook.planning._kernels')\nbefore = _jit.loaded('rdkbook.planning._kernels')\n"
+            "f = np.pad(np.random.default_rng(3).random((90, 300)) < 0.1, 1, constant_values=True)\n"
+            "a = _kernels.squared_edt(f)\nb = _kernels.squared_edt(np.asfortranarray(f))\n"
+            "print(before, _jit.loaded('rdkbook.planning._kernels'), 'numba' in sys.modules, "
+            "np.array_equal(a, b), np.array_equal(a, _twins.squared_edt(f)))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                         env={**os.environ, **env}).stdout.split()
+    assert out == ["ahead", "jit", "True", "True", "True"]
+
     again = _rdkbook(["warmup"], cache, tmp_path)
-    assert again.returncode == 0 and "loaded from the cache" in again.stdout and again.stderr == ""
+    assert again.returncode == 0 and "ahead-of-time build:" in again.stdout
+    assert sorted(p.name for p in cache.glob("*.ahead-*")) == sorted([ahead.name, ahead.with_suffix(".json").name])
+
+
+def test_the_ahead_of_time_build_takes_only_the_types_it_was_made_for():
+    from rdkbook._jit import _accepts
+
+    array = ["array", np.dtype(np.int32).str, 2, "C"]
+    good = np.zeros((3, 4), dtype=np.int32)
+    assert _accepts(array, good)
+    assert not _accepts(array, good.astype(np.int64)) and not _accepts(array, good[:, ::2])
+    assert not _accepts(array, good[0]) and not _accepts(array, good.tolist())
+    assert _accepts(["array", np.dtype(np.int32).str, 2, "A"], good[:, ::2])
+    i64, f64 = ["int", np.dtype(np.int64).str], ["float", np.dtype(np.float64).str]
+    assert _accepts(i64, 3) and _accepts(i64, np.int64(3)) and not _accepts(i64, np.int32(3)) and not _accepts(i64, 3.0)
+    assert _accepts(f64, 3.0) and not _accepts(f64, 3) and not _accepts(f64, np.float32(3))
+    assert _accepts(["bool"], True) and _accepts(["bool"], np.bool_(False)) and not _accepts(["bool"], 1)
+    pair = ["tuple", [array, ["bool"]]]
+    assert _accepts(pair, (good, True)) and not _accepts(pair, (good,)) and not _accepts(pair, [good, True])

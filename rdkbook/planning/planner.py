@@ -72,7 +72,7 @@ ENGINES = ("fast", "eager")
 #: numba (its numpy twins stand in, :mod:`rdkbook.planning._twins`), and a larger one with the fast
 #: engine: loading numba's compiled kernels takes longer than the eager engine's whole plan on a map
 #: that small (``benchmarks/bench_planner_scale.py`` measures both).
-AUTO_EAGER_CELLS = 20_000
+AUTO_EAGER_CELLS = 15_000
 #: The compiled kernels every plan of the fast engine calls first (numba compiles them on a cold cache).
 PLAN_KERNELS = ("grid_dijkstra", "start_search", "improve_path")
 _KERNELS = "rdkbook.planning._kernels"
@@ -97,14 +97,12 @@ def kernels_cold() -> bool | None:
     return cold(_KERNELS, PLAN_KERNELS)
 
 
-def warm_up() -> list[str]:
-    """Compile every compiled kernel of the planner into numba's cache (or load it from there), as
-    ``rdkbook warmup`` does: plan Example 1's map once with the fast engine, its configuration space
-    included (the numpy twins set aside), and list every edge once.  Returns the kernels' names."""
-    from .. import _jit
+def _warm_up_work() -> None:
+    """Call every kernel of the planner with the argument types planning gives them: plan Example 1's
+    map once with the fast engine (its configuration space too: the module must be bound, so that the
+    numpy twins stand aside), list every edge, and a corner's."""
     from .maps import EXAMPLE_GOAL, EXAMPLE_START, example_map
 
-    _jit.load(_KERNELS)
     planner = Planner(example_map(), RDK_FOOTPRINT, synthetic_model(), engine="fast")
     planner.plan(EXAMPLE_START, EXAMPLE_GOAL, 5.0)
     lazy, table = planner.lazy_lattice, planner.cost_table(5.0)
@@ -112,7 +110,44 @@ def warm_up() -> list[str]:
     s = planner.state(EXAMPLE_START)
     corner = next(t for t in lazy.successors(s, table)[0].tolist() if planner.state_of(t)[0] != planner.state_of(s)[0])
     lazy.edge(s, corner)  # a corner's edge and turn codes
-    return _jit.kernel_names(_KERNELS)
+
+
+def _build_ahead() -> str:
+    """The ahead-of-time build, in a process of its own (:func:`warm_up`): its kernels loaded from
+    numba's cache by the same work, so that numba knows only the argument types Python calls them with
+    (a fresh compile also lists the calls between kernels, which ``pycc`` cannot export)."""
+    from .. import _jit
+
+    _jit.load(_KERNELS, ahead=False)
+    _warm_up_work()
+    return str(_jit.build_ahead(_KERNELS))
+
+
+def warm_up(ahead: bool = True) -> dict:
+    """Compile every kernel of the planner, as ``rdkbook warmup`` does: with numba's JIT into its
+    cache (or load them from there), by :func:`_warm_up_work`; then, with ``ahead``, the
+    ahead-of-time build of the same kernels for the same argument types (:func:`rdkbook._jit.build_ahead`,
+    in a fresh process), which later processes load without importing numba.
+
+    Returns ``{"kernels": names, "ahead": path or None, "ahead_error": why not or None}``.
+    """
+    import subprocess
+    import sys
+
+    from .. import _jit
+
+    _jit.load(_KERNELS, ahead=False)
+    _warm_up_work()
+    out = {"kernels": _jit.kernel_names(_KERNELS), "ahead": None, "ahead_error": None}
+    if ahead:
+        proc = subprocess.run([sys.executable, "-c", "from rdkbook.planning.planner import _build_ahead\n"
+                               "print(_build_ahead())"], capture_output=True, text=True, check=False)
+        if proc.returncode == 0:
+            out["ahead"] = proc.stdout.strip().splitlines()[-1]
+        else:
+            lines = proc.stderr.strip().splitlines()
+            out["ahead_error"] = lines[-1] if lines else f"the build exited with status {proc.returncode}"
+    return out
 
 
 # ---------------------------------------------------------------------- success models

@@ -20,7 +20,7 @@ KERNELS = "rdkbook.planning._kernels"
 
 
 def compiled(name: str):
-    """numba's dispatcher of a kernel (loading the kernels for this test process)."""
+    """A kernel bound to compiled code (numba's JIT or the ahead-of-time build, whichever this process has)."""
     _jit.load(KERNELS)
     return getattr(_kernels, name)
 
@@ -87,7 +87,7 @@ twin = configuration_space(m, RDK_FOOTPRINT)
 plan = Planner(m, model=synthetic_model(), engine="eager").plan(EXAMPLE_START, EXAMPLE_GOAL, 5.0)
 out["after_eager_plan"] = "numba" in sys.modules
 out["kernel_type"] = type(_kernels.squared_edt).__name__
-_jit.load("rdkbook.planning._kernels")
+_jit.load("rdkbook.planning._kernels", ahead=False)
 out["after_load"] = "numba" in sys.modules
 out["loaded_type"] = type(_kernels.squared_edt).__name__
 numba = configuration_space(m, RDK_FOOTPRINT)
@@ -108,19 +108,14 @@ def test_a_small_map_is_planned_without_numba_and_the_same_with_it():
     assert out["same_plan"] == out["plan"] and out["plan"]["found"]
 
 
-def test_a_kernel_held_from_before_the_load_still_runs_numbas_code():
+def test_a_kernel_held_from_before_the_load_runs_the_compiled_code():
     code = ("import sys\nfrom rdkbook.planning._kernels import squared_edt\nimport numpy as np\n"
             "f = np.pad(np.zeros((300, 300), dtype=bool), 1, constant_values=True)\n"  # too wide for the twin
             "d = squared_edt(f)\n"
-            "from rdkbook.planning import _kernels\n"
-            "print('numba' in sys.modules, type(_kernels.squared_edt).__name__, squared_edt.dispatcher is "
-            "_kernels.squared_edt, int(d.max()))")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
-    assert out == ["True", "CPUDispatcher", "True", str(150 * 150)]  # the centre, 150 cells from the ring
-
-
-@pytest.mark.parametrize("name", ["expand", "improve_path", "grid_dijkstra"])
-def test_kernels_without_a_twin_always_run_compiled(name):
-    kernel = _jit._KERNELS[(KERNELS, name)]
-    assert kernel.twin is None
-    assert getattr(compiled(name), "py_func", None) is kernel.py_func
+            "from rdkbook import _jit\nfrom rdkbook.planning import _kernels\n"
+            "print(_jit.loaded('rdkbook.planning._kernels'), 'numba' in sys.modules, type(_kernels.squared_edt).__name__, "
+            "int(d.max()))")
+    mode, numba, kind, top = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                                            check=True).stdout.split()
+    assert top == str(150 * 150)  # the centre, 150 cells from the ring
+    assert (mode, numba, kind) in (("jit", "True", "CPUDispatcher"), ("ahead", "False", "Kernel"))
