@@ -30,7 +30,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-import pymunk
 
 from .gait import LEFT_LEGS, GaitCommand, half_cycle_schedule
 from .terrain import CARPET, Terrain, TerrainMap
@@ -129,6 +128,8 @@ class VehicleParams:
     @property
     def moment(self) -> float:
         """Yaw moment of inertia [kg m²]: the body box plus the legs (a box over the footprint)."""
+        import pymunk  # here, not at the top: the planner reads the RDK's sizes without the simulator
+
         body = pymunk.moment_for_box(0.8 * self.mass, (self.body_length, self.body_width))
         legs = pymunk.moment_for_box(0.2 * self.mass, (self.footprint_length, self.footprint_width))
         return body + legs
@@ -241,6 +242,8 @@ class Hexapod:
         self.params = params
         self.terrain = terrain if isinstance(terrain, TerrainMap) else TerrainMap.uniform(terrain)
         self.noise = bool(noise)
+        import pymunk
+
         self.space = pymunk.Space()
         self.space.gravity = (0.0, 0.0)
         self.body = pymunk.Body(params.mass, params.moment)
