@@ -36,7 +36,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 __all__ = ["njit", "numpy_twin", "cache_dir", "Kernel", "kernel_names", "loaded", "load", "cold", "build_ahead",
-           "ahead_path"]
+           "ahead_path", "ahead_built"]
 
 
 def _writable(path: Path) -> bool:
@@ -212,6 +212,15 @@ def ahead_path(module: str) -> Path:
     digest.update(f"{sys.version}|{platform.machine()}|{platform.system()}".encode())
     folder = Path(cache_dir()) if cache_dir() else source.parent / "__pycache__"
     return folder / f"{source.stem}.ahead-{digest.hexdigest()[:16]}{EXTENSION_SUFFIXES[0]}"
+
+
+def ahead_built(module: str) -> bool:
+    """Whether an ahead-of-time build of ``module``'s kernels exists for its current source (the
+    module is imported; numba is not)."""
+    if module not in sys.modules:
+        __import__(module)
+    path = ahead_path(module)
+    return path.exists() and path.with_suffix(".json").exists()
 
 
 def _extension_name(module: str) -> str:

@@ -36,10 +36,22 @@ def _modules_after_plan(*argv: str, env: dict | None = None, jit: bool = False) 
     return set(out["modules"]) | {f"bound:{out['bound']}"}, out["plan"]
 
 
-def test_a_small_map_s_plan_imports_neither_numba_nor_scipy_nor_pandas():
-    modules, _ = _modules_after_plan("plan", *EXAMPLE, "--json")
-    assert not ({"numba", "scipy", *NEVER} & modules), sorted({"numba", "scipy", *NEVER} & modules)
+@pytest.mark.parametrize("built", [False, True], ids=["numba only", "ahead-of-time build"])
+def test_a_small_map_s_plan_imports_neither_numba_nor_scipy_nor_pandas(built, tmp_path):
+    env = None
+    if not built:  # a cache without a build: the eager engine
+        env = {"NUMBA_CACHE_DIR": str(tmp_path)}
+    elif not _default_build_exists():
+        pytest.skip("no ahead-of-time build in the default cache (run `rdkbook warmup`)")
+    modules, _ = _modules_after_plan("plan", *EXAMPLE, "--json", env=env)
+    assert not ({"numba", "scipy", "pymunk", *NEVER} & modules), sorted({"numba", "scipy", "pymunk", *NEVER} & modules)
     assert {"numpy", "rdkbook.planning.lattice", "rdkbook.planning.search"} <= modules
+    assert ("bound:ahead" if built else "bound:None") in modules  # the fast engine on its build, or the eager one
+
+
+def _default_build_exists() -> bool:
+    code = "from rdkbook import _jit; print(_jit.ahead_built('rdkbook.planning._kernels'))"
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip() == "True"
 
 
 def test_the_fast_engine_s_plan_imports_neither_pandas_nor_matplotlib_nor_dask():
@@ -50,14 +62,29 @@ def test_the_fast_engine_s_plan_imports_neither_pandas_nor_matplotlib_nor_dask()
     assert ("numba" in modules) == ("bound:jit" in modules) and ({"bound:jit", "bound:ahead"} & modules)
 
 
-def test_auto_picks_the_eager_engine_on_small_maps_only():
-    assert engine_for(example_map()) == "eager" and engine_for(example_map(), "fast") == "fast"
+@pytest.mark.parametrize("built", [False, True], ids=["numba only", "ahead-of-time build"])
+def test_auto_picks_the_eager_engine_on_small_maps_without_a_build(built, monkeypatch, tmp_path):
+    from rdkbook import _jit
+
+    build = tmp_path / "kernels.ahead.so"
+    if built:
+        build.write_bytes(b"")
+        build.with_suffix(".json").write_text("{}")
+    monkeypatch.setattr(_jit, "ahead_path", lambda module: build)
+    small = "fast" if built else "eager"
+    assert engine_for(example_map()) == small and engine_for(example_map(), "fast") == "fast"
+    assert engine_for(example_map(), "eager") == "eager"
     side = int(np.ceil(np.sqrt(AUTO_EAGER_CELLS))) + 1
     big = Map(np.zeros((side, side), dtype=bool), np.zeros((side, side), dtype=np.int8), ("carpet",), 0.05)
     assert engine_for(big) == "fast"
-    assert Planner(example_map(), model=synthetic_model(), engine="auto").engine == "eager"
+    assert Planner(example_map(), model=synthetic_model(), engine="auto").engine == small
     with pytest.raises(ValueError, match="engine='slow' must be one of 'fast', 'eager', 'auto'"):
         engine_for(example_map(), "slow")
+
+
+def test_the_readme_states_the_auto_engine_s_threshold():
+    readme = (ROOT / "README.md").read_text()
+    assert f"maps of up to {AUTO_EAGER_CELLS:,} cells with the eager engine".replace(",", " ") in readme
 
 
 def test_every_engine_gives_the_command_line_the_same_plan():

@@ -68,10 +68,11 @@ __all__ = [
 
 #: The planner's engines: the lazy compiled path (default) and the eager reference.
 ENGINES = ("fast", "eager")
-#: ``engine="auto"`` plans a map of at most this many cells with the eager engine, which needs no
-#: numba (its numpy twins stand in, :mod:`rdkbook.planning._twins`), and a larger one with the fast
-#: engine: loading numba's compiled kernels takes longer than the eager engine's whole plan on a map
-#: that small (``benchmarks/bench_planner_scale.py`` measures both).
+#: Without an ahead-of-time build of the kernels (``rdkbook warmup``), ``engine="auto"`` plans a map of
+#: at most this many cells with the eager engine, which needs no numba (its numpy twins stand in,
+#: :mod:`rdkbook.planning._twins`): loading numba and its compiled kernels takes longer than the eager
+#: engine's whole plan on a map that small.  With the build, loading takes milliseconds and the fast
+#: engine plans every map (``benchmarks/bench_planner_scale.py`` measures both).
 AUTO_EAGER_CELLS = 15_000
 #: The compiled kernels every plan of the fast engine calls first (numba compiles them on a cold cache).
 PLAN_KERNELS = ("grid_dijkstra", "start_search", "improve_path")
@@ -79,10 +80,13 @@ _KERNELS = "rdkbook.planning._kernels"
 
 
 def engine_for(m: Map, engine: str = "auto") -> str:
-    """The engine :class:`Planner` uses for ``engine`` on map ``m``: ``"auto"`` is ``"eager"`` on a
-    map of at most :data:`AUTO_EAGER_CELLS` cells and ``"fast"`` on a larger one."""
+    """The engine :class:`Planner` uses for ``engine`` on map ``m``: ``"auto"`` is ``"fast"`` when the
+    kernels have an ahead-of-time build or the map has more than :data:`AUTO_EAGER_CELLS` cells, and
+    ``"eager"`` otherwise."""
     if engine == "auto":
-        return "eager" if m.obstacle.size <= AUTO_EAGER_CELLS else "fast"
+        from .._jit import ahead_built
+
+        return "fast" if m.obstacle.size > AUTO_EAGER_CELLS or ahead_built(_KERNELS) else "eager"
     if engine not in ENGINES:
         raise ValueError(f"engine={engine!r} must be one of {', '.join(map(repr, ENGINES + ('auto',)))}")
     return engine
@@ -390,10 +394,10 @@ class Planner:
         (:func:`rdkbook.planning.fastsearch.arastar_lazy`) — successors generated when a state is expanded.
         ``"eager"``: every edge built beforehand (:func:`rdkbook.planning.lattice.build_lattice`) and
         :func:`rdkbook.planning.search.arastar_ids`, the readable reference.  Both give the same plans (the
-        tests check the same expansions in the same order).  ``"auto"``: ``"eager"`` on a map of at
-        most :data:`AUTO_EAGER_CELLS` cells, ``"fast"`` on a larger one (``rdkbook plan`` uses it: a
-        process planning once on a small map is done before numba would be loaded).  :attr:`engine`
-        is the engine chosen.
+        tests check the same expansions in the same order).  ``"auto"`` (:func:`engine_for`):
+        ``"eager"`` on a map of at most :data:`AUTO_EAGER_CELLS` cells unless the kernels have an
+        ahead-of-time build, ``"fast"`` otherwise (``rdkbook plan`` uses it: a process planning once
+        on a small map is done before numba would be loaded).  :attr:`engine` is the engine chosen.
     progress : callable, optional
         ``progress(stage, done, total)`` (fast engine): ``("build", headings done, headings in
         all)`` while the lazy lattice is built, ``("search", expansions, None)`` every few thousand
