@@ -27,10 +27,7 @@ once per machine, not once per process.  The ahead-of-time builds live in the sa
 from __future__ import annotations
 
 import functools
-import hashlib
-import json
 import os
-import platform
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -199,7 +196,9 @@ def ahead_path(module: str) -> Path:
     """Where the ahead-of-time build of ``module``'s kernels for its current source lives: in the
     cache folder, named by a hash of the module's source, numba's and numpy's versions, Python's and
     the machine's."""
+    import hashlib
     import importlib.util
+    import platform
     from importlib.machinery import EXTENSION_SUFFIXES
 
     source = Path(sys.modules[module].__file__)
@@ -229,6 +228,8 @@ def _extension_name(module: str) -> str:
 
 def _load_ahead(module: str) -> dict[str, list[tuple[Callable, list]]] | None:
     """The functions of the module's ahead-of-time build by kernel, each with its argument types, or ``None``."""
+    import json
+
     try:
         path = ahead_path(module)
         specs = json.loads(path.with_suffix(".json").read_text())
@@ -290,6 +291,7 @@ def build_ahead(module: str) -> Path:
     first: every kernel called from Python must have been called).  Older builds of the module are
     removed.  Raises ``RuntimeError`` when no build can be made (no C compiler, ``pycc`` gone from
     numba)."""
+    import json
     import shutil
     import tempfile
     import warnings

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import tempfile
 from pathlib import Path
 
 __all__ = ["write_atomic", "write_csv_atomic", "as_written", "read_text_file", "check_csv_delimiter", "data_line_numbers", "plain"]
@@ -15,6 +14,8 @@ def write_atomic(path: str | Path, write) -> Path:
     ``path``.  A reader never sees a half-written file; an interrupted or failed write leaves the old
     one and no temporary file.
     """
+    import tempfile  # here: reading a user's file (the planner's path) needs none of it
+
     path = Path(path)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
     os.close(fd)

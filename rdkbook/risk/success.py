@@ -772,20 +772,22 @@ def load_success_model(path: str | Path = DEFAULT_SUCCESS_PATH) -> SuccessModel:
     text = _success_text(path)
     rows = [row for row in csv.reader(io.StringIO(text)) if row and not (len(row) == 1 and not row[0].strip())]
     header, rows = rows[0], rows[1:]
-    line_of = [i for i, line in enumerate(text.splitlines(), start=1) if line.strip()][1:]
-    for row, line in zip(rows, line_of):
-        if len(row) > len(header):
-            raise ValueError(f"{path}: not a well-formed CSV table (Error tokenizing data. C error: Expected "
-                             f"{len(header)} fields in line {line}, saw {len(row)})")
+    if rows and max(map(len, rows)) > len(header):
+        line_of = [i for i, line in enumerate(text.splitlines(), start=1) if line.strip()][1:]
+        line, row = next((line, row) for row, line in zip(rows, line_of) if len(row) > len(header))
+        raise ValueError(f"{path}: not a well-formed CSV table (Error tokenizing data. C error: Expected "
+                         f"{len(header)} fields in line {line}, saw {len(row)})")
     _check_success_columns(path, header, len(rows))
-    wanted = ["length_m", "delta_m", "controller", "terrain", "p_model", "speed_m_s", "start"]
+    if min(map(len, rows)) < len(header):  # a short row: its missing fields are missing values
+        rows = [row + [""] * (len(header) - len(row)) for row in rows]
+    fields = dict(zip(header, zip(*rows)))
     columns = {}
-    for name in wanted:
-        if name not in header:
-            continue
-        j = header.index(name)
-        values = [row[j] if j < len(row) else "" for row in rows]
-        columns[name] = np.array([math.nan if v in _MISSING_TEXT else v for v in values], dtype=object)
+    for name in ("length_m", "delta_m", "controller", "terrain", "p_model", "speed_m_s", "start"):
+        if name in fields:
+            values = fields[name]
+            if not _MISSING_TEXT.isdisjoint(values):
+                values = [math.nan if v in _MISSING_TEXT else v for v in values]
+            columns[name] = np.array(values, dtype=object)
     try:
         return _model_from_columns(columns)
     except (TypeError, ValueError) as exc:
