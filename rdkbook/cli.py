@@ -603,8 +603,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="seconds for the whole query, building the lattice included (ARA* stops with its best plan)")
     p.add_argument("--engine", choices=("auto", "fast", "eager"), default="auto",
                    help="the planner's engine: the compiled lazy lattice (fast), the eager reference (eager), or "
-                        "by the map's size (auto, the default: eager on small maps, which then need no numba); "
-                        "the plans are the same")
+                        "auto (the default): fast, but eager on small maps until `rdkbook warmup` has built the "
+                        "kernels ahead of time (eager needs no numba); the plans are the same")
     p.add_argument("--plot", default=None, help="draw the plan on its map into FILE.png (or .pdf, .svg)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_cmd_plan)
