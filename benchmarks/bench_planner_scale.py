@@ -449,7 +449,7 @@ def measure(args, work: Path) -> dict:
         keys = [k for k, v in runs[0][0].items() if isinstance(v, float)]
         r = {k: median([run[k] for run, _ in runs]) for k in keys}
         r.update(expansions=runs[0][0]["expansions"], cells=runs[0][0]["cells"],
-                 cold_x=median([run["cold_s"] / y for run, y in runs]),
+                 cold_x=median([run["cold_s"] / y for run, y in runs]), build_x=median([run["build_s"] / y for run, y in runs]),
                  cold_load_x=median([(run["cold_s"] + run["kernel_load_s"]) / y for run, y in runs]))
         report["cold"][f"{case}_{kind}"] = r
     if exe is not None and not args.skip_40:
@@ -583,7 +583,7 @@ def targets(r: dict) -> None:
     rows.append(("  … with loading the kernels", f"{c['cold_load_x']:.1f}×", c["cold_load_x"] / sb_cold_x, "", "", tag))
     if "field_40_carpet" in r["cold"]:
         c40 = r["cold"]["field_40_carpet"]
-        b40 = c40["build_s"] / c["build_s"]  # the same process kinds, minutes apart: a ratio of seconds
+        b40 = c40["build_x"] / c["build_x"]  # each in the yardstick measured around its own process
         rows.append(("40 × 40 m build / 20 × 20 m build (item 2)", f"{c40['build_s']:.2f} s", b40, "≤ 4.5×", "—", ""))
         rows.append(("  … 40 × 40 m cold query", f"{c40['cold_s']:.2f} s", None, "", "", ""))
         if measured and "SBPL, 40 × 40 m, carpet" in r["sbpl"]:
