@@ -65,22 +65,40 @@ def test_random_tables_give_the_same_model(tmp_path_factory, seed, n_delta, star
     same_model(load_success_model(path), read_success(path).model())
 
 
-def _bad(text: str) -> dict[str, str]:
+def _bad(case: str) -> str:
+    """The shipped table with one defect (the fields of its third data row changed by column)."""
     good = shipped("success.csv").read_text().splitlines()
-    return {
-        "extra-field": "\n".join(good[:5] + [good[5] + ",1"] + good[6:]) + "\n",
-        "text-in-p": "\n".join(good[:3] + [good[3].replace("0.0810811", "soon")] + good[4:]) + "\n",
-        "missing-p": "\n".join(good[:3] + [good[3].replace("0.0810811", "")] + good[4:]) + "\n",
-        "p-above-one": "\n".join(good[:3] + [good[3].replace("0.0810811", "1.5")] + good[4:]) + "\n",
-        "bad-start": "\n".join(good[:3] + [good[3].replace(",steady,", ",middle,")] + good[4:]) + "\n",
-        "missing-start": "\n".join(good[:3] + [good[3].replace(",steady,", ",,")] + good[4:]) + "\n",
-        "two-lengths": "\n".join(good[:3] + [good[3].replace("slow,carpet,1,", "slow,carpet,2,")] + good[4:]) + "\n",
-        "short-grid": "\n".join(good[:3] + good[4:]) + "\n",
-        "no-rows": good[0] + "\n",
-        "no-column": "\n".join(",".join(line.split(",")[:-5]) for line in good) + "\n",
-        "blank-lines": "\n\n" + "\n\n".join(good) + "\n\n",
-        "empty": "  \n",
-    }[text]
+    header = good[0].split(",")
+
+    def with_field(column: str, value: str) -> str:
+        fields = good[3].split(",")
+        fields[header.index(column)] = value
+        return "\n".join(good[:3] + [",".join(fields)] + good[4:]) + "\n"
+
+    if case == "extra-field":
+        return "\n".join(good[:5] + [good[5] + ",1"] + good[6:]) + "\n"
+    if case == "text-in-p":
+        return with_field("p_model", "soon")
+    if case == "missing-p":
+        return with_field("p_model", "")
+    if case == "p-above-one":
+        return with_field("p_model", "1.5")
+    if case == "bad-start":
+        return with_field("start", "middle")
+    if case == "missing-start":
+        return with_field("start", "")
+    if case == "two-lengths":
+        return with_field("length_m", "2")
+    if case == "short-grid":
+        return "\n".join(good[:3] + good[4:]) + "\n"
+    if case == "no-rows":
+        return good[0] + "\n"
+    if case == "no-column":
+        return "\n".join(",".join(line.split(",")[:-5]) for line in good) + "\n"
+    if case == "blank-lines":
+        return "\n\n" + "\n\n".join(good) + "\n\n"
+    assert case == "empty"
+    return "  \n"
 
 
 BAD = [  # (case, what the one error says; None: a good table)
