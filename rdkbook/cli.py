@@ -642,9 +642,14 @@ def _silence_stdout() -> None:
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit status (see the module docstring)."""
     command = "rdkbook"
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv[:1] == ["plan"] and "numpy" not in sys.modules:
+        # planning calls no BLAS, and OpenBLAS's start of a thread per core is a good part of a small
+        # map's whole process on a busy machine (bench_planner_scale measures it); a user's setting wins
+        os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     try:
         parser = build_parser()
-        args, extra = parser.parse_known_args(_join_negative_values(list(sys.argv[1:] if argv is None else argv)))
+        args, extra = parser.parse_known_args(_join_negative_values(argv))
         command = f"rdkbook {args.command}"
         if extra:  # named by the subcommand's parser, so the one line says which command refused them
             parser.commands[args.command].error(f"unrecognized arguments: {' '.join(extra)}")

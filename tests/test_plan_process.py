@@ -97,6 +97,19 @@ def test_every_engine_gives_the_command_line_the_same_plan():
     assert len(plans["auto"]["segments"]) > 3
 
 
+@pytest.mark.parametrize("before, numpy_first, after", [(None, False, "1"), ("4", False, "4"), (None, True, "None")])
+def test_plan_starts_numpy_without_blas_threads_unless_told(before, numpy_first, after):
+    code = ("import contextlib, io, os, sys\n" + ("import numpy\n" if numpy_first else "")
+            + "from rdkbook.cli import main\nwith contextlib.redirect_stdout(io.StringIO()):\n"
+            f"    assert main({['plan', *EXAMPLE, '--json']!r}) == 0\n"
+            "print(os.environ.get('OPENBLAS_NUM_THREADS'))")
+    env = {k: v for k, v in os.environ.items() if k != "OPENBLAS_NUM_THREADS"}
+    if before is not None:
+        env["OPENBLAS_NUM_THREADS"] = before
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env, cwd=ROOT)
+    assert out.stdout.strip() == after
+
+
 def test_a_progress_bar_appears_only_after_its_delay():
     slow = _plan_progress(delay=60.0)
     update = slow.__enter__()
