@@ -64,10 +64,14 @@ SBPL_OLD = {"field_whole_s": 1.4, "field_cold_s": 1.46, "field_cold_x": 49.0, "f
 
 
 # ---------------------------------------------------------------------- maps and problems
+#: The 20 × 20 m field's map file (``--field``; default the shipped one).
+FIELD_MAP = os.environ.get("RDKBOOK_BENCH_FIELD")
+
+
 def field_20():
     from rdkbook.planning import FIELD_GOAL, FIELD_START, MAP_DIR, load_map
 
-    return load_map(MAP_DIR / "field_20x20.map"), FIELD_START, FIELD_GOAL
+    return load_map(FIELD_MAP or MAP_DIR / "field_20x20.map"), FIELD_START, FIELD_GOAL
 
 
 def field_40():
@@ -330,8 +334,13 @@ def main() -> None:
     parser.add_argument("--skip-crossover", action="store_true", help="skip the eager/fast crossover")
     parser.add_argument("--yardstick", type=Path, default=YARDSTICK, help="path of yardstick.py")
     parser.add_argument("--json", type=Path, default=None, help="also write every figure to this JSON file")
+    parser.add_argument("--field", type=Path, default=None,
+                        help="the 20 × 20 m field's map file (default: the shipped data/maps/field_20x20.map)")
     parser.add_argument("--child", nargs="+", default=None, help=argparse.SUPPRESS)
     args = parser.parse_args()
+    if args.field is not None:  # for this process and the children it starts
+        global FIELD_MAP
+        FIELD_MAP = os.environ["RDKBOOK_BENCH_FIELD"] = str(args.field.resolve())
     if args.child:
         kind = args.child[0]
         result = (child_imports() if kind == "imports" else child_warm_example_1(int(args.child[1]))
