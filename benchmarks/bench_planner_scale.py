@@ -437,6 +437,8 @@ def measure(args, work: Path) -> dict:
         report["sbpl"] = {name: {k: median([r[k] for r in v]) for k in ("cost", "expansions", "build_s", "search_s",
                                                                           "cold_s", "first_s", "first_expansions")}
                           for name, v in sbpl_out.items()}
+        for name, v in sbpl_out.items():  # its cold query in the yardstick measured around its own process
+            report["sbpl"][name]["cold_x"] = median([run["cold_s"] / y for run, (_, y) in zip(v, whole[name])])
 
     # ---------------------------------------------------------- imports, cold queries, warm re-plan
     imports = [ys.around(lambda: run_child(["imports"])) for _ in range(args.repeat)]
@@ -560,23 +562,24 @@ def targets(r: dict) -> None:
     w, measured = r["whole"], r["sbpl_measured"]
     rows = []
 
-    def sbpl(key_measured: str, old: str) -> tuple[float, str]:
+    def against(ours: dict, key_measured: str, old: str) -> tuple[float, str]:
+        """ours / SBPL's whole process: in yardsticks when SBPL ran in this run, else against its old seconds."""
         if measured:
-            return w[key_measured]["s"], "measured"
-        return SBPL_OLD[old], "OLD"
+            return ours["x"] / w[key_measured]["x"], "measured"
+        return ours["s"] / SBPL_OLD[old], "OLD"
 
-    ours_f = w["rdkbook plan, field, carpet, μ = 0"]
-    ours_ft = w["rdkbook plan, field, terrain, μ = 10"]
-    sb_f, tag = sbpl("SBPL, field, carpet", "field_whole_s")
-    rows.append(("whole `rdkbook plan`, field (carpet, μ=0)", f"{ours_f['s']:.2f} s", ours_f["s"] / sb_f, "≤ 0.75×", "≤ 0.5×", tag))
-    rows.append(("  … field with its terrain, μ = 10", f"{ours_ft['s']:.2f} s", ours_ft["s"] / sb_f, "", "", tag))
-    jit = w["rdkbook plan, field, terrain, μ = 10, JIT"]
-    rows.append(("  … the same with numba's JIT (no warmup build)", f"{jit['s']:.2f} s", jit["s"] / sb_f, "", "", tag))
-    ours_e = w["rdkbook plan, Example 1, carpet, μ = 0"]
-    ours_et = w["rdkbook plan, Example 1, μ = 10"]
-    sb_e, tag = sbpl("SBPL, Example 1, carpet", "example_1_whole_s")
-    rows.append(("whole `rdkbook plan`, Example 1 (carpet, μ=0)", f"{ours_e['s']:.3f} s", ours_e["s"] / sb_e, "≤ 3×", "≤ 1.5×", tag))
-    rows.append(("  … Example 1 with its terrain, μ = 10", f"{ours_et['s']:.3f} s", ours_et["s"] / sb_e, "", "", tag))
+    field = ("SBPL, field, carpet", "field_whole_s")
+    example = ("SBPL, Example 1, carpet", "example_1_whole_s")
+    for label, name, against_, floor, goal in (
+            ("whole `rdkbook plan`, field (carpet, μ=0)", "rdkbook plan, field, carpet, μ = 0", field, "≤ 0.75×", "≤ 0.5×"),
+            ("  … field with its terrain, μ = 10", "rdkbook plan, field, terrain, μ = 10", field, "", ""),
+            ("  … the same with numba's JIT (no warmup build)", "rdkbook plan, field, terrain, μ = 10, JIT", field, "", ""),
+            ("whole `rdkbook plan`, Example 1 (carpet, μ=0)", "rdkbook plan, Example 1, carpet, μ = 0", example, "≤ 3×",
+             "≤ 1.5×"),
+            ("  … Example 1 with its terrain, μ = 10", "rdkbook plan, Example 1, μ = 10", example, "", "")):
+        ratio, tag = against(w[name], *against_)
+        rows.append((label, f"{w[name]['s']:.3f} s", ratio, floor, goal, tag))
+    ours_ft, jit = w["rdkbook plan, field, terrain, μ = 10"], w["rdkbook plan, field, terrain, μ = 10, JIT"]
     im = r["imports"]
     rows.append(("imports on the plan path", f"{im['s']:.3f} s", None, "≤ 0.3 s", "—", ""))
     rows.append(("  … their memory (VmHWM)", f"{im['mb']:.0f} MB", None, "≤ 80 MB", "—", ""))
@@ -584,7 +587,8 @@ def targets(r: dict) -> None:
     rows.append(("  … with numba's JIT (no warmup build)", f"{jit['vm_hwm_mb']:.0f} MB", None, "", "", ""))
     c = r["cold"]["field_20_carpet"]
     if measured:
-        sb_cold_x = median([r["sbpl"]["SBPL, field, carpet"]["cold_s"]]) / r["yardstick_s"]
+        sbpl_field = r["sbpl"]["SBPL, field, carpet"]
+        sb_cold_x = sbpl_field.get("cold_x", sbpl_field["cold_s"] / r["yardstick_s"])
         tag = "measured"
     else:
         sb_cold_x, tag = SBPL_OLD["field_cold_x"], "OLD"
