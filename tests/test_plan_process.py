@@ -43,7 +43,7 @@ def test_a_small_map_s_plan_imports_neither_numba_nor_scipy_nor_pandas(built, tm
         env = {"NUMBA_CACHE_DIR": str(tmp_path)}
     elif not _default_build_exists():
         pytest.skip("no ahead-of-time build in the default cache (run `rdkbook warmup`)")
-    modules, _ = _modules_after_plan("plan", *EXAMPLE, "--json", env=env)
+    modules, _ = _modules_after_plan("plan", *EXAMPLE, *_without_turn_paths(tmp_path), "--json", env=env)
     assert not ({"numba", "scipy", "pymunk", *NEVER} & modules), sorted({"numba", "scipy", "pymunk", *NEVER} & modules)
     assert {"numpy", "rdkbook.planning.lattice", "rdkbook.planning.search"} <= modules
     assert ("bound:ahead" if built else "bound:None") in modules  # the fast engine on its build, or the eager one
@@ -54,8 +54,24 @@ def _default_build_exists() -> bool:
     return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip() == "True"
 
 
-def test_the_fast_engine_s_plan_imports_neither_pandas_nor_matplotlib_nor_dask():
-    modules, _ = _modules_after_plan("plan", *EXAMPLE, "--engine", "fast", "--json")
+def _without_turn_paths(tmp_path) -> list[str]:
+    """``--success`` with the shipped table alone, without the turn paths beside it."""
+    table = tmp_path / "success.csv"
+    table.write_bytes((ROOT / "data" / "success.csv").read_bytes())
+    return ["--success", str(table)]
+
+
+def test_the_turn_paths_and_pandas_are_loaded_only_for_the_promise(tmp_path):
+    """The shipped table's turn paths (8.8 MB) are read with pandas when the plan's promise replays
+    the trials' runs (rdkbook.risk.success.TurnPathsOnDemand), and only then."""
+    with_paths, plan = _modules_after_plan("plan", *EXAMPLE, "--json")
+    without, plan_without = _modules_after_plan("plan", *EXAMPLE, *_without_turn_paths(tmp_path), "--json")
+    assert "pandas" in with_paths and "pandas" not in without
+    assert plan["p_success"] != plan_without["p_success"]  # the runs replayed change the promise
+
+
+def test_the_fast_engine_s_plan_imports_neither_pandas_nor_matplotlib_nor_dask(tmp_path):
+    modules, _ = _modules_after_plan("plan", *EXAMPLE, *_without_turn_paths(tmp_path), "--engine", "fast", "--json")
     assert {"rdkbook.planning._kernels", "rdkbook.planning.fastsearch"} <= modules
     assert not (NEVER & modules), sorted(NEVER & modules)
     # numba's JIT, or the ahead-of-time build of `rdkbook warmup` without numba
@@ -82,9 +98,9 @@ def test_auto_picks_the_eager_engine_on_small_maps_without_a_build(built, monkey
         engine_for(example_map(), "slow")
 
 
-def test_the_readme_states_the_auto_engine_s_threshold():
-    readme = (ROOT / "README.md").read_text()
-    assert f"maps of up to {AUTO_EAGER_CELLS:,} cells with the eager engine".replace(",", " ") in readme
+def test_the_command_line_page_states_the_auto_engine_s_threshold():
+    page = (ROOT / "docs" / "cli.md").read_text()
+    assert f"maps of up to {AUTO_EAGER_CELLS:,} cells with the eager engine".replace(",", " ") in page
 
 
 def test_every_engine_gives_the_command_line_the_same_plan():

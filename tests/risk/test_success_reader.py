@@ -20,11 +20,20 @@ SHIPPED = [shipped(name) for name in ("success.csv", "success_laser.csv", "succe
 def same_model(a, b) -> None:
     assert a.length == b.length and a.delta.tobytes() == b.delta.tobytes()
     assert a.controllers == b.controllers and a.terrains == b.terrains
-    for name in ("p", "speeds", "corner_p", "corner_speeds", "turn_p"):
-        x, y = getattr(a, name), getattr(b, name)
+    for name in ("p", "speeds", "corner_p", "corner_speeds", "turn_p", "switch_p", "sided", "sided_entry"):
+        x, y = getattr(a, name) or {}, getattr(b, name) or {}
         assert list(x) == list(y), name
         for key in x:
             assert np.asarray(x[key]).tobytes() == np.asarray(y[key]).tobytes(), (name, key)
+    assert (a.sided_delta is None) == (b.sided_delta is None)
+    if a.sided_delta is not None:
+        assert a.sided_delta.tobytes() == b.sided_delta.tobytes()
+    x, y = a.turn_paths or {}, b.turn_paths or {}
+    assert list(x) == list(y), "turn_paths"
+    for key in x:
+        for name in ("angle", "run", "x", "y", "theta"):
+            u, v = getattr(x[key], name), getattr(y[key], name)
+            assert u.dtype == v.dtype and u.tobytes() == v.tobytes(), ("turn_paths", key, name)
 
 
 @pytest.mark.parametrize("path", SHIPPED, ids=[p.name for p in SHIPPED])
@@ -95,6 +104,11 @@ def _bad(case: str) -> str:
         return good[0] + "\n"
     if case == "no-column":
         return "\n".join(",".join(line.split(",")[:-5]) for line in good) + "\n"
+    if case == "sided-hole":  # one two-sided row missing from its square
+        first = next(i for i, line in enumerate(good) if "-sided," in line)
+        return "\n".join(good[:first + 3] + good[first + 4:]) + "\n"
+    if case == "sided-no-outside":
+        return "\n".join(",".join(line.split(",")[:-1]) for line in good) + "\n"
     if case == "blank-lines":
         return "\n\n" + "\n\n".join(good) + "\n\n"
     assert case == "empty"
@@ -102,7 +116,7 @@ def _bad(case: str) -> str:
 
 
 BAD = [  # (case, what the one error says; None: a good table)
-    ("extra-field", "not a well-formed CSV table (Error tokenizing data. C error: Expected 14 fields in line 6, saw 15)"),
+    ("extra-field", "not a well-formed CSV table (Error tokenizing data. C error: Expected 15 fields in line 6, saw 16)"),
     ("text-in-p", "could not convert string to float: 'soon'"),
     ("missing-p", "P for (slow, carpet) must lie in [0, 1]"),
     ("p-above-one", "P for (slow, carpet) must lie in [0, 1]"),
@@ -112,6 +126,8 @@ BAD = [  # (case, what the one error says; None: a good table)
     ("short-grid", "the δ grid of"),
     ("no-rows", "the success table has no rows"),
     ("no-column", "missing column(s)"),
+    ("sided-hole", "the two-sided rows of (steady-sided, slow, carpet) must fill one square grid"),
+    ("sided-no-outside", "two-sided rows need the column delta_outside_m"),
     ("empty", "the file is empty"),
     ("blank-lines", None),
 ]
@@ -130,3 +146,16 @@ def test_a_bad_table_gives_the_same_error_as_the_pandas_reader(tmp_path, case, s
         load_success_model(path)
     assert str(our_error.value) == str(pandas_error.value)
     assert str(our_error.value).startswith(f"{path}: ") and says in str(our_error.value)
+
+
+def test_the_turn_paths_are_read_when_first_used_and_checked_at_once(tmp_path):
+    model = load_success_model()
+    assert not model.turn_paths.loaded
+    runs = model.turn_runs("carpet", 1.5707963)
+    assert model.turn_paths.loaded and runs is not None and runs.runs > 0
+    table = tmp_path / "s.csv"
+    table.write_text(shipped("success.csv").read_text())
+    (tmp_path / "s_turns.csv").write_text("start,terrain,controller,run,x_m\ncorner,carpet,slow,0,0.1\n")
+    for read in (read_success, load_success_model):
+        with pytest.raises(ValueError, match=r"s_turns.csv: missing column\(s\) turn_rad, y_m, theta_rad$"):
+            read(table)
