@@ -113,7 +113,13 @@ def execute_plan(plan, world: Map, **kwargs) -> Execution:
     return execute_segments(plan_segments(plan), world, plan.start, **kwargs)
 
 
-def _batch(segments, world, start, stream, seed, runs, localisation_sigma, keep, controllers=None) -> list[Execution]:
+def _batch(segments, world, start, stream, seed, runs, localisation_sigma, keep, controllers=None,
+           engine: str = "robot") -> list[Execution]:
+    if engine == "batched":
+        from .batched import execute_batch
+
+        return execute_batch(segments, world, start, runs, seed=seed, stream=stream,
+                             localisation_sigma=localisation_sigma, keep_trajectory=keep, controllers=controllers)
     return [execute_segments(segments, world, start, seed=seed, run=r, stream=stream,
                              localisation_sigma=localisation_sigma, keep_trajectory=keep, controllers=controllers)
             for r in runs]
@@ -132,6 +138,7 @@ def monte_carlo(
     keep_trajectories: bool = False,
     batch: int = 10,
     controllers=None,
+    engine: str = "robot",
 ) -> list[Execution]:
     """Execute a plan ``runs`` times with independent noise (paper §V-D; Fig. 9 panel 4).
 
@@ -153,9 +160,14 @@ def monte_carlo(
     keep_trajectories : bool
         Keep every run's logged poses.
     batch : int
-        Runs per submitted task.
+        Runs per submitted task; with ``engine="batched"``, the robots that share one ``Space``.
     controllers : dict, optional
         Controllers by name (default :data:`rdkbook.robot.controller.CONTROLLERS`).
+    engine : {"robot", "batched"}
+        ``"robot"`` (the default, the reference): each run its own robot in its own ``Space``
+        (:func:`execute_segments`); ``"batched"``: the ``batch`` runs of a task together in one
+        ``Space``, their legs' forces computed at once (:mod:`rdkbook.execution.batched`), the same
+        executions run for run.
 
     Returns
     -------
@@ -164,16 +176,21 @@ def monte_carlo(
     """
     if runs < 1:
         raise ValueError(f"runs={runs} must be at least 1")
+    if batch < 1:
+        raise ValueError(f"batch={batch} must be at least 1")
+    if engine not in ("robot", "batched"):
+        raise ValueError(f"engine={engine!r} must be 'robot' or 'batched'")
     segments = plan_segments(plan)
     groups = [list(range(i, min(i + batch, runs))) for i in range(0, runs, batch)]
     args = (segments, world, tuple(plan.start), stream, seed)
     if executor is None and jobs == 1:
-        out = [e for g in groups for e in _batch(*args, g, localisation_sigma, keep_trajectories, controllers)]
+        out = [e for g in groups for e in _batch(*args, g, localisation_sigma, keep_trajectories, controllers, engine)]
     else:
         own = executor is None
         pool = ProcessPoolExecutor(max_workers=jobs or os.cpu_count() or 1) if own else executor
         try:
-            futures = [pool.submit(_batch, *args, g, localisation_sigma, keep_trajectories, controllers) for g in groups]
+            futures = [pool.submit(_batch, *args, g, localisation_sigma, keep_trajectories, controllers, engine)
+                       for g in groups]
             out = [e for f in futures for e in f.result()]
         finally:
             if own:

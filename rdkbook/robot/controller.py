@@ -21,6 +21,7 @@ The slow controller (κ = 1) uses the slow gait and the turn-in-place gait, the 
 from __future__ import annotations
 
 import math
+from collections.abc import Generator
 from dataclasses import dataclass
 
 import numpy as np
@@ -40,10 +41,12 @@ __all__ = [
     "line_errors",
     "SegmentRun",
     "follow_line",
+    "follow_line_decisions",
     "landing_step",
     "LANDING_HORIZON",
     "PlanRun",
     "follow_segments",
+    "follow_segments_decisions",
 ]
 
 
@@ -313,6 +316,40 @@ def follow_line(
         no step brings it closer.  Empty (default): walk with ``controller`` and end within
         ``end_tolerance``.
     """
+    return _walk(robot, follow_line_decisions(
+        robot, segment, controller, max_time=max_time, localisation_sigma=localisation_sigma, pose_rng=pose_rng,
+        localisation=localisation, stop_on_contact=stop_on_contact, end_tolerance=end_tolerance, landing=landing))
+
+
+def _walk(robot: Hexapod, decisions):
+    """Walk every half cycle ``decisions`` yields on ``robot``; what the generator returns."""
+    try:
+        command = next(decisions)
+        while True:
+            robot.half_cycle(command)
+            command = decisions.send(None)
+    except StopIteration as stop:
+        return stop.value
+
+
+def follow_line_decisions(
+    robot: Hexapod,
+    segment: Segment,
+    controller: LineController | None = None,
+    *,
+    max_time: float | None = None,
+    localisation_sigma: float = 0.0,
+    pose_rng: np.random.Generator | None = None,
+    localisation: Localisation | None = None,
+    stop_on_contact: bool = False,
+    end_tolerance: float = 0.0,
+    landing: tuple[LineController, ...] = (),
+) -> Generator[GaitCommand, None, SegmentRun]:
+    """:func:`follow_line` as a generator of its decisions: it yields each half cycle's command, for
+    the caller to walk (``robot.half_cycle(command)``) before asking for the next, and returns the
+    :class:`SegmentRun`.  One robot walks it with :func:`follow_line`; a batch of robots in one
+    space (:mod:`rdkbook.execution.batched`) walks many at once, each robot its own decisions.
+    """
     ctrl = controller if controller is not None else controller_by_name(segment.controller)
     if localisation is None:
         if localisation_sigma > 0 and not isinstance(pose_rng, np.random.Generator):
@@ -346,7 +383,7 @@ def follow_line(
             break
         command = step_ctrl.command(float(e), float(theta_error))
         before = robot.time
-        robot.half_cycle(command)
+        yield command  # the caller walks the half cycle: robot.half_cycle(command)
         if command.mode is GaitMode.TURN:
             turn_time += robot.time - before
         elif landing:
@@ -459,6 +496,22 @@ def follow_segments(
         period one half step), which no success table indexed by clearance can price
         (``rdkbook.course.analysis.corner_overshoot``).  ``False`` is the ablation.
     """
+    return _walk(robot, follow_segments_decisions(
+        robot, segments, controllers=controllers, localisation_sigma=localisation_sigma, pose_rng=pose_rng,
+        stop_on_contact=stop_on_contact, land_on_corners=land_on_corners))
+
+
+def follow_segments_decisions(
+    robot: Hexapod,
+    segments,
+    *,
+    controllers: dict[str, LineController] | None = None,
+    localisation_sigma: float = 0.0,
+    pose_rng: np.random.Generator | None = None,
+    stop_on_contact: bool = True,
+    land_on_corners: bool = True,
+) -> Generator[GaitCommand, None, PlanRun]:
+    """:func:`follow_segments` as a generator of its decisions (see :func:`follow_line_decisions`)."""
     table = CONTROLLERS if controllers is None else controllers
     for segment in segments:
         if segment.controller not in table:
@@ -473,8 +526,9 @@ def follow_segments(
         half_step = 0.5 * ctrl.speed * ctrl.walk_gait.period / 2
         corner = i + 1 < len(segments) and abs(wrap_angle(segments[i + 1].heading - segment.heading)) > 1e-6
         landing = tuple(c for c in walking if c.name != ctrl.name) if corner and land_on_corners else ()
-        run = follow_line(robot, segment, ctrl, localisation=estimator, stop_on_contact=stop_on_contact,
-                          end_tolerance=half_step, landing=landing)
+        run = yield from follow_line_decisions(robot, segment, ctrl, localisation=estimator,
+                                               stop_on_contact=stop_on_contact, end_tolerance=half_step,
+                                               landing=landing)
         runs.append(run)
         if not run.completed:
             break

@@ -1,0 +1,357 @@
+"""Many executions of a plan at once: a batch of simulated RDKs in one pymunk ``Space`` (§V-D, Fig. 9).
+
+The one-robot rollout (:func:`rdkbook.execution.execute.execute_segments`) builds a fresh
+:class:`rdkbook.robot.vehicle.Hexapod` and its own ``Space`` for every run, and computes the six legs'
+contact forces one robot at a time in Python.  Here ``B`` robots share one ``Space`` with the map's
+obstacles: every robot's shape is in one collision group, so that robots hit the obstacles and pass
+through each other, and the legs' forces of every robot are computed together in numpy, step by
+step.  Each robot keeps everything that is its own in the one-robot rollout:
+
+- its random generators, the ``execution`` stream of ``(stream, seed, run)`` (:mod:`rdkbook.seeding`),
+  drawn in the same order (footfall noise from the dynamics generator, the laser localisation's
+  error from the pose generator);
+- its decisions: the same controller code (:func:`rdkbook.robot.controller.follow_segments_decisions`),
+  each robot taking its next half cycle when its last one ends (robots walk different gaits, so
+  their half cycles end at different steps);
+- its clock, phase, leg terrains, foot slips and ground drift.
+
+Every force is the one-robot formula with the same floating-point operations in the same order
+(the sums over the legs one leg at a time, a saturated leg's ``hypot`` from :func:`math.hypot`), and
+pymunk integrates each body on its own, so a run's poses equal the one-robot rollout's
+(``tests/execution/test_batched.py`` checks them run for run).  A robot leaves the space when its
+run ends.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..planning.maps import Map
+from ..robot.controller import LOCALISATION_SIGMA, follow_segments_decisions
+from ..robot.gait import LEFT_LEGS, TRIPOD_A, TWO_PI, GaitCommand, HalfCycleSchedule
+from ..robot.vehicle import (
+    DRIFT_CORRELATION,
+    GRAVITY,
+    LONGITUDINAL_SLIP_FRACTION,
+    OBSTACLE_COLLISION_TYPE,
+    RDK,
+    ROBOT_COLLISION_TYPE,
+    Contact,
+    Trajectory,
+    VehicleParams,
+)
+
+__all__ = ["BatchRobot", "execute_batch", "half_cycle_rows"]
+
+#: The collision group of every robot of a batch: pymunk never collides shapes of one group.
+ROBOT_GROUP = 1
+
+
+class BatchRobot:
+    """One robot of a batch, as its controller sees it: pose, clock, contacts and logged poses (the
+    :class:`rdkbook.robot.vehicle.Hexapod` attributes :func:`follow_segments_decisions` reads)."""
+
+    def __init__(self, body, rng: np.random.Generator, start, clock: np.ndarray, index: int, log: bool) -> None:
+        self.body = body
+        self.rng = rng
+        self.phase = 0.0
+        self.contacts: list[Contact] = []
+        self.drift = 0.0
+        self._clock = clock
+        self._index = index
+        self._log = [(0.0, *start)] if log else None
+        self.start = tuple(start)
+
+    @property
+    def time(self) -> float:
+        """Simulation time [s]."""
+        return float(self._clock[self._index])
+
+    @property
+    def pose(self) -> tuple[float, float, float]:
+        p = self.body.position
+        return (p.x, p.y, self.body.angle)
+
+    @property
+    def collided(self) -> bool:
+        return bool(self.contacts)
+
+    def trajectory(self) -> Trajectory:
+        arr = np.asarray(self._log if self._log is not None else [(0.0, *self.start)], dtype=float)
+        return Trajectory(arr[:, 0].copy(), arr[:, 1].copy(), arr[:, 2].copy(), arr[:, 3].copy())
+
+
+def execute_batch(
+    segments,
+    world: Map,
+    start,
+    runs,
+    *,
+    seed: int = 0,
+    stream: str = "",
+    localisation_sigma: float = LOCALISATION_SIGMA,
+    keep_trajectory: bool = False,
+    controllers=None,
+    params: VehicleParams = RDK,
+) -> list:
+    """Execute ``segments`` once for each run number in ``runs``, all robots in one ``Space``.
+
+    The same :class:`rdkbook.execution.execute.Execution` s as
+    ``[execute_segments(segments, world, start, seed=seed, run=r, stream=stream, …) for r in runs]``.
+    """
+    import pymunk
+    from pymunk._chipmunk import lib  # pymunk's own C calls, without its Python accessors
+
+    from .execute import Execution, _run_rngs
+
+    if not segments:
+        raise ValueError("no segments to execute")
+    if not (math.isfinite(localisation_sigma) and localisation_sigma >= 0):
+        raise ValueError(f"localisation_sigma={localisation_sigma!r} m must be ≥ 0")
+    runs = [int(r) for r in runs]
+    start = tuple(float(v) for v in start)
+    if len(start) != 3 or not all(math.isfinite(v) for v in start):
+        raise ValueError(f"start={start!r} must be a finite pose (x, y, θ)")
+    terrain = world.terrain_map()
+    p = params
+    dt = p.dt
+    space = pymunk.Space()
+    space.gravity = (0.0, 0.0)
+    for obstacle in world.obstacles():
+        poly = pymunk.Poly(space.static_body, list(obstacle.vertices))
+        poly.collision_type = OBSTACLE_COLLISION_TYPE
+        poly.friction = 0.5
+        space.add(poly)
+    hl, hw = p.footprint_length / 2, p.footprint_width / 2
+    moment = p.moment
+    hips = p.hips()
+    hx = np.array([h[0] for h in hips])
+    hy = np.array([h[1] for h in hips])
+    n = len(runs)
+    robots: list[BatchRobot] = []
+    clock = np.zeros(n)
+    step_count = np.zeros(n, dtype=np.int64)
+    shapes = []
+    decisions = []
+    robot_of_shape: dict = {}
+    pointers = []  # each body's chipmunk pointer
+    traction = np.empty((n, 6))
+    resistance = np.empty((n, 6))
+    slip_long = np.zeros((n, 6))
+    slip_lat = np.zeros((n, 6))
+    for i, run in enumerate(runs):
+        dynamics, pose = _run_rngs(stream, seed, run)
+        body = pymunk.Body(p.mass, moment)
+        body.position = (start[0], start[1])
+        body.angle = start[2]
+        shape = pymunk.Poly(body, [(-hl, -hw), (hl, -hw), (hl, hw), (-hl, hw)])
+        shape.collision_type = ROBOT_COLLISION_TYPE
+        shape.friction = 0.5
+        shape.filter = pymunk.ShapeFilter(group=ROBOT_GROUP)
+        space.add(body, shape)
+        robot = BatchRobot(body, dynamics, start, clock, i, keep_trajectory)
+        robots.append(robot)
+        shapes.append(shape)
+        robot_of_shape[shape] = robot
+        pointers.append(body._body)
+        c, s = math.cos(start[2]), math.sin(start[2])
+        for leg, (x, y) in enumerate(hips):
+            ground = terrain.at(start[0] + c * x - s * y, start[1] + s * x + c * y)
+            traction[i, leg], resistance[i, leg] = ground.traction, ground.resistance
+        decisions.append(follow_segments_decisions(robot, segments, controllers=controllers,
+                                                   localisation_sigma=localisation_sigma, pose_rng=pose,
+                                                   stop_on_contact=True))
+
+    def on_contact(arbiter, space, data) -> None:
+        robot = robot_of_shape.get(arbiter.shapes[0]) or robot_of_shape.get(arbiter.shapes[1])
+        x, y, th = robot.pose
+        robot.contacts.append(Contact(robot.time, x, y, th))
+
+    space.on_collision(ROBOT_COLLISION_TYPE, OBSTACLE_COLLISION_TYPE, begin=on_contact)
+
+    # each robot's current half cycle: its schedule's rows (padded to the longest half cycle so
+    # far), and how far it has got
+    buffers: dict[str, np.ndarray] = {}
+    end_phase = [0.0] * n
+    step = np.zeros(n, dtype=np.int64)
+    length = np.zeros(n, dtype=np.int64)
+    results: list = [None] * n
+    r = p.leg_length
+    weight = p.mass * GRAVITY
+    log_every = int(round(p.log_interval / dt))
+
+    schedules: dict = {}  # (command, phase) → its rows: a half cycle is a pure function of them
+
+    def begin(i: int, command) -> None:
+        key = (command, robots[i].phase)
+        rows = schedules.get(key)
+        if rows is None:
+            schedule = half_cycle_rows(command, robots[i].phase, dt)
+            cos_angle = np.cos(schedule.angle)  # as Hexapod.half_cycle computes them, whole rows at once
+            sin_angle = np.sin(schedule.angle)
+            rows = {"foot_speed": r * schedule.rate * cos_angle, "grip": cos_angle**p.lean_exponent,
+                    "reach": r * sin_angle, "stance": schedule.stance, "touchdown": schedule.touchdown,
+                    "end_phase": schedule.end_phase}
+            schedules[key] = rows
+        k = len(rows["stance"])
+        for name, value in rows.items():
+            if name == "end_phase":
+                continue
+            buffer = buffers.get(name)
+            if buffer is None or buffer.shape[1] < k:
+                grown = np.zeros((n, k, 6), dtype=value.dtype)
+                if buffer is not None:
+                    grown[:, :buffer.shape[1]] = buffer
+                buffers[name] = buffer = grown
+            buffer[i, :k] = value
+        end_phase[i] = rows["end_phase"]
+        step[i] = 0
+        length[i] = k
+
+    def advance(i: int) -> bool:
+        """The next decision of robot ``i``; False when its run has ended."""
+        try:
+            begin(i, next(decisions[i]))
+            return True
+        except StopIteration as stop:
+            results[i] = stop.value
+            space.remove(robots[i].body, shapes[i])
+            return False
+
+    active = [i for i in range(n) if advance(i)]
+    while active:
+        idx = np.asarray(active)
+        m = len(active)
+        theta = np.empty(m)
+        vx = np.empty(m)
+        vy = np.empty(m)
+        omega = np.empty(m)
+        for j, i in enumerate(active):
+            b = pointers[i]
+            theta[j] = lib.cpBodyGetAngle(b)
+            v = lib.cpBodyGetVelocity(b)
+            vx[j] = v.x
+            vy[j] = v.y
+            omega[j] = lib.cpBodyGetAngularVelocity(b)
+        c = np.cos(theta)
+        s = np.sin(theta)
+        rows = step[idx]
+        landing = buffers["touchdown"][idx, rows]
+        for j in np.flatnonzero(landing.any(axis=1)).tolist():  # footfalls: terrain look-ups, noise draws
+            i, k = active[j], rows[j]
+            _touchdown(robots[i], np.flatnonzero(landing[j]), buffers["foot_speed"][i, k], buffers["reach"][i, k],
+                       float(c[j]), float(s[j]), hx, hy, terrain, traction[i], resistance[i], slip_long[i],
+                       slip_lat[i])
+        rows = step[idx]
+        speeds = buffers["foot_speed"][idx, rows]
+        lateral = buffers["grip"][idx, rows]
+        on = buffers["stance"][idx, rows]
+        u = c * vx + s * vy
+        w = -s * vx + c * vy
+        n_stance = on.sum(axis=1)
+        some = n_stance > 0
+        count = np.where(some, n_stance, 1).astype(float)
+        load = (3.0 / count)[:, None]
+        cap0 = (p.friction * weight / count)[:, None]
+        t = traction[idx]
+        # every leg of every robot at once, with Hexapod.half_cycle's operations in its order
+        f_long = -t * (load * p.stiffness_long) * (u[:, None] - omega[:, None] * hy - speeds - slip_long[idx])
+        f_lat = -t * (load * p.stiffness_lateral) * lateral * (w[:, None] + omega[:, None] * hx - slip_lat[idx])
+        cap = t * cap0
+        near = on & (np.hypot(f_long, f_lat) > cap * (1.0 - 1e-12))
+        for j, leg in zip(*np.nonzero(near)):  # saturated: the one-robot rollout's math.hypot, to the bit
+            exact = math.hypot(f_long[j, leg], f_lat[j, leg])
+            if exact > cap[j, leg]:
+                f_long[j, leg] *= cap[j, leg] / exact
+                f_lat[j, leg] *= cap[j, leg] / exact
+        # the sums over the stance legs one leg at a time from 0.0 (cumsum accumulates in order; a
+        # leg in flight adds +0.0, which changes no sum)
+        fx = np.cumsum(0.0 + np.where(on, f_long, 0.0), axis=1)[:, -1]
+        fy = np.cumsum(0.0 + np.where(on, f_lat, 0.0), axis=1)[:, -1]
+        torque = np.cumsum(0.0 + np.where(on, hx * f_lat - hy * f_long, 0.0), axis=1)[:, -1]
+        res = resistance[idx]
+        total_resistance = np.cumsum(np.where(on, res, 0.0), axis=1)[:, -1]
+        ground_resistance = np.where(some, total_resistance / count, res[:, 0])
+        fx = fx - ground_resistance * p.rolling_resistance * u
+        fy = fy - ground_resistance * p.rolling_resistance * w
+        torque = torque - ground_resistance * p.yaw_resistance * omega
+        force_x = c * fx - s * fy
+        force_y = s * fx + c * fy
+        for j, i in enumerate(active):
+            b = pointers[i]
+            lib.cpBodySetForce(b, (float(force_x[j]), float(force_y[j])))
+            lib.cpBodySetTorque(b, float(torque[j]))
+        space.step(dt)
+        clock[idx] += dt
+        step_count[idx] += 1
+        if keep_trajectory:
+            for i in idx[step_count[idx] % log_every == 0].tolist():
+                pos = robots[i].body.position
+                robots[i]._log.append((float(clock[i]), pos.x, pos.y, robots[i].body.angle))
+        step[idx] += 1
+        ended = idx[step[idx] == length[idx]].tolist()
+        if ended:  # those half cycles end: their next decisions
+            for i in ended:
+                robots[i].phase = end_phase[i]
+                clock[i] = round(float(clock[i]) / dt) * dt
+            over = {i for i in ended if not advance(i)}
+            if over:
+                active = [i for i in active if i not in over]
+    out = []
+    for i, run in enumerate(runs):
+        robot, result = robots[i], results[i]
+        x, y, theta = robot.pose
+        out.append(Execution(run, result.success, result.collided, result.completed, robot.time,
+                             sum(seg.completed for seg in result.segments), (float(x), float(y), float(theta)),
+                             result.trajectory if keep_trajectory else None))
+    return out
+
+
+def half_cycle_rows(command: GaitCommand, start_phase: float, dt: float) -> HalfCycleSchedule:
+    """:func:`rdkbook.robot.gait.half_cycle_schedule` with the six legs at once: the same arrays to
+    the bit (every operation of :func:`~rdkbook.robot.gait.leg_angle`, :func:`~rdkbook.robot.gait.leg_rate`
+    and :func:`~rdkbook.robot.gait.in_stance` is elementwise, here on a column per leg; checked in
+    ``tests/execution/test_batched.py``), five times fewer numpy calls.  The gait is assumed valid
+    (``half_cycle_schedule`` checks it)."""
+    gait = command.gait
+    n_steps = int(round(gait.period / 2.0 / dt))
+    ts_left, ts_right = command.side_stance_times
+    ts = np.array([ts_left if left else ts_right for left in LEFT_LEGS])
+    d = np.array(command.leg_directions(), dtype=float)
+    offset = np.array([0.0 if a else 0.5 for a in TRIPOD_A])
+    middle = start_phase + 0.5 * (np.arange(-1, n_steps) + 0.5) / n_steps
+    phase = middle[:, None] + offset  # (n_steps + 1, 6)
+    centred = (phase + 0.5) % 1.0 - 0.5
+    st = np.abs(centred * gait.period) <= ts / 2.0 + 1e-12
+    sigma = centred[1:] * gait.period * d
+    half_ts = ts / 2.0
+    flight_rate = (TWO_PI - gait.stance_angle) / (gait.period - ts)
+    stance_rate = gait.stance_angle / ts
+    half_phi = gait.stance_angle / 2.0
+    sigma = np.where(sigma >= gait.period / 2.0, sigma - gait.period, sigma)
+    angle = gait.leg_offset + np.where(np.abs(sigma) <= half_ts, stance_rate * sigma,
+                                       np.sign(sigma) * (half_phi + flight_rate * (np.abs(sigma) - half_ts)))
+    rate = d * np.where(st[1:], gait.stance_angle / ts, (TWO_PI - gait.stance_angle) / (gait.period - ts))
+    return HalfCycleSchedule(angle, rate, st[1:], st[1:] & ~st[:-1], float((start_phase + 0.5) % 1.0))
+
+
+def _touchdown(robot: BatchRobot, legs, speed, reach, c, s, hx, hy, terrain, traction, resistance,
+               slip_long, slip_lat) -> None:
+    """Feet land: :meth:`rdkbook.robot.vehicle.Hexapod._touchdown` for each leg of ``legs``, in order."""
+    pos = robot.body.position
+    for leg in legs.tolist():
+        x, y, d = float(hx[leg]), float(hy[leg]), float(reach[leg])
+        ground = terrain.at(pos.x + c * (x + d) - s * y, pos.y + s * (x + d) + c * y)
+        traction[leg], resistance[leg] = ground.traction, ground.resistance
+        v = float(speed[leg])
+        scale = v * v
+        if scale == 0.0 or (ground.noise == 0.0 and ground.drift == 0.0):
+            slip_long[leg] = slip_lat[leg] = 0.0
+            continue
+        z_long, z_lat, z_drift = robot.rng.standard_normal(3)
+        a = DRIFT_CORRELATION
+        robot.drift = a * robot.drift + math.sqrt(1.0 - a * a) * z_drift
+        slip_long[leg] = float(LONGITUDINAL_SLIP_FRACTION * ground.noise * scale * z_long)
+        slip_lat[leg] = float(ground.noise * scale * z_lat + ground.drift * scale * robot.drift)
