@@ -47,6 +47,10 @@ __all__ = ["BatchRobot", "execute_batch", "half_cycle_rows"]
 
 #: The collision group of every robot of a batch: pymunk never collides shapes of one group.
 ROBOT_GROUP = 1
+#: The rows of a half cycle's schedule a batch keeps per step and leg: foot speed ``ℓ φ̇ cos φ``, lateral
+#: grip ``cos φ ** lean_exponent``, reach ``ℓ sin φ``, stance and touchdown (as 0/1).
+ROWS = ("foot_speed", "grip", "reach", "stance", "touchdown")
+FOOT_SPEED, GRIP, REACH, STANCE, TOUCHDOWN = range(len(ROWS))
 
 
 class BatchRobot:
@@ -137,10 +141,9 @@ def execute_batch(
     decisions = []
     robot_of_shape: dict = {}
     pointers = []  # each body's chipmunk pointer
-    traction = np.empty((n, 6))
-    resistance = np.empty((n, 6))
-    slip_long = np.zeros((n, 6))
-    slip_lat = np.zeros((n, 6))
+    # every leg's ground and slip, by robot: traction, resistance, fore-aft and sideways slip
+    legs = np.zeros((n, 4, 6))
+    traction, resistance, slip_long, slip_lat = (legs[:, q] for q in range(4))
     for i, run in enumerate(runs):
         dynamics, pose = _run_rngs(stream, seed, run)
         body = pymunk.Body(p.mass, moment)
@@ -173,7 +176,7 @@ def execute_batch(
 
     # each robot's current half cycle: its schedule's rows (padded to the longest half cycle so
     # far), and how far it has got
-    buffers: dict[str, np.ndarray] = {}
+    rows_of = np.zeros((n, 0, len(ROWS), 6))  # each robot's half cycle, padded to the longest so far
     end_phase = [0.0] * n
     step = np.zeros(n, dtype=np.int64)
     length = np.zeros(n, dtype=np.int64)
@@ -181,32 +184,26 @@ def execute_batch(
     r = p.leg_length
     weight = p.mass * GRAVITY
     log_every = int(round(p.log_interval / dt))
-
     schedules: dict = {}  # (command, phase) → its rows: a half cycle is a pure function of them
 
     def begin(i: int, command) -> None:
+        nonlocal rows_of
         key = (command, robots[i].phase)
-        rows = schedules.get(key)
-        if rows is None:
+        found = schedules.get(key)
+        if found is None:
             schedule = half_cycle_rows(command, robots[i].phase, dt)
             cos_angle = np.cos(schedule.angle)  # as Hexapod.half_cycle computes them, whole rows at once
             sin_angle = np.sin(schedule.angle)
-            rows = {"foot_speed": r * schedule.rate * cos_angle, "grip": cos_angle**p.lean_exponent,
-                    "reach": r * sin_angle, "stance": schedule.stance, "touchdown": schedule.touchdown,
-                    "end_phase": schedule.end_phase}
-            schedules[key] = rows
-        k = len(rows["stance"])
-        for name, value in rows.items():
-            if name == "end_phase":
-                continue
-            buffer = buffers.get(name)
-            if buffer is None or buffer.shape[1] < k:
-                grown = np.zeros((n, k, 6), dtype=value.dtype)
-                if buffer is not None:
-                    grown[:, :buffer.shape[1]] = buffer
-                buffers[name] = buffer = grown
-            buffer[i, :k] = value
-        end_phase[i] = rows["end_phase"]
+            rows = np.stack([r * schedule.rate * cos_angle, cos_angle**p.lean_exponent, r * sin_angle,
+                             schedule.stance, schedule.touchdown], axis=1)  # in ROWS order
+            found = schedules[key] = (rows, schedule.end_phase)
+        rows, end_phase[i] = found
+        k = len(rows)
+        if rows_of.shape[1] < k:
+            grown = np.zeros((n, k, len(ROWS), 6))
+            grown[:, :rows_of.shape[1]] = rows_of
+            rows_of = grown
+        rows_of[i, :k] = rows
         step[i] = 0
         length[i] = k
 
@@ -220,34 +217,26 @@ def execute_batch(
             space.remove(robots[i].body, shapes[i])
             return False
 
+    get_angle, get_velocity, get_spin = lib.cpBodyGetAngle, lib.cpBodyGetVelocity, lib.cpBodyGetAngularVelocity
+    set_force, set_torque = lib.cpBodySetForce, lib.cpBodySetTorque
     active = [i for i in range(n) if advance(i)]
     while active:
         idx = np.asarray(active)
-        m = len(active)
-        theta = np.empty(m)
-        vx = np.empty(m)
-        vy = np.empty(m)
-        omega = np.empty(m)
-        for j, i in enumerate(active):
-            b = pointers[i]
-            theta[j] = lib.cpBodyGetAngle(b)
-            v = lib.cpBodyGetVelocity(b)
-            vx[j] = v.x
-            vy[j] = v.y
-            omega[j] = lib.cpBodyGetAngularVelocity(b)
+        bodies = [pointers[i] for i in active]
+        theta = np.array([get_angle(b) for b in bodies])
+        velocity = [get_velocity(b) for b in bodies]
+        vx = np.array([v.x for v in velocity])
+        vy = np.array([v.y for v in velocity])
+        omega = np.array([get_spin(b) for b in bodies])
         c = np.cos(theta)
         s = np.sin(theta)
-        rows = step[idx]
-        landing = buffers["touchdown"][idx, rows]
+        now = rows_of[idx, step[idx]]  # (m, ROWS, 6)
+        landing = now[:, TOUCHDOWN] > 0.5
         for j in np.flatnonzero(landing.any(axis=1)).tolist():  # footfalls: terrain look-ups, noise draws
-            i, k = active[j], rows[j]
-            _touchdown(robots[i], np.flatnonzero(landing[j]), buffers["foot_speed"][i, k], buffers["reach"][i, k],
-                       float(c[j]), float(s[j]), hx, hy, terrain, traction[i], resistance[i], slip_long[i],
-                       slip_lat[i])
-        rows = step[idx]
-        speeds = buffers["foot_speed"][idx, rows]
-        lateral = buffers["grip"][idx, rows]
-        on = buffers["stance"][idx, rows]
+            i = active[j]
+            _touchdown(robots[i], np.flatnonzero(landing[j]), now[j, FOOT_SPEED], now[j, REACH], float(c[j]),
+                       float(s[j]), hx, hy, terrain, traction[i], resistance[i], slip_long[i], slip_lat[i])
+        speeds, lateral, on = now[:, FOOT_SPEED], now[:, GRIP], now[:, STANCE] > 0.5
         u = c * vx + s * vy
         w = -s * vx + c * vy
         n_stance = on.sum(axis=1)
@@ -255,34 +244,31 @@ def execute_batch(
         count = np.where(some, n_stance, 1).astype(float)
         load = (3.0 / count)[:, None]
         cap0 = (p.friction * weight / count)[:, None]
-        t = traction[idx]
+        t, res, sl_long, sl_lat = legs[idx].transpose(1, 0, 2)
         # every leg of every robot at once, with Hexapod.half_cycle's operations in its order
-        f_long = -t * (load * p.stiffness_long) * (u[:, None] - omega[:, None] * hy - speeds - slip_long[idx])
-        f_lat = -t * (load * p.stiffness_lateral) * lateral * (w[:, None] + omega[:, None] * hx - slip_lat[idx])
+        f_long = -t * (load * p.stiffness_long) * (u[:, None] - omega[:, None] * hy - speeds - sl_long)
+        f_lat = -t * (load * p.stiffness_lateral) * lateral * (w[:, None] + omega[:, None] * hx - sl_lat)
         cap = t * cap0
-        near = on & (np.hypot(f_long, f_lat) > cap * (1.0 - 1e-12))
-        for j, leg in zip(*np.nonzero(near)):  # saturated: the one-robot rollout's math.hypot, to the bit
-            exact = math.hypot(f_long[j, leg], f_lat[j, leg])
-            if exact > cap[j, leg]:
-                f_long[j, leg] *= cap[j, leg] / exact
-                f_lat[j, leg] *= cap[j, leg] / exact
-        # the sums over the stance legs one leg at a time from 0.0 (cumsum accumulates in order; a
+        # a saturated leg: capped with the one-robot rollout's math.hypot (numpy's differs in the last
+        # bit now and then), on the legs numpy's puts within a hair of the cap
+        near = np.nonzero(on & (np.hypot(f_long, f_lat) > cap * (1.0 - 1e-12)))
+        if near[0].size:
+            a, b, limit = f_long[near], f_lat[near], cap[near]
+            exact = np.array(list(map(math.hypot, a.tolist(), b.tolist())))
+            over = exact > limit
+            f_long[near] = np.where(over, a * (limit / exact), a)
+            f_lat[near] = np.where(over, b * (limit / exact), b)
+        # the sums over the stance legs one leg at a time from +0.0 (cumsum accumulates in order; a
         # leg in flight adds +0.0, which changes no sum)
-        fx = np.cumsum(0.0 + np.where(on, f_long, 0.0), axis=1)[:, -1]
-        fy = np.cumsum(0.0 + np.where(on, f_lat, 0.0), axis=1)[:, -1]
-        torque = np.cumsum(0.0 + np.where(on, hx * f_lat - hy * f_long, 0.0), axis=1)[:, -1]
-        res = resistance[idx]
-        total_resistance = np.cumsum(np.where(on, res, 0.0), axis=1)[:, -1]
+        terms = np.stack([f_long, f_lat, hx * f_lat - hy * f_long, res])
+        fx, fy, torque, total_resistance = np.cumsum(0.0 + np.where(on, terms, 0.0), axis=2)[:, :, -1]
         ground_resistance = np.where(some, total_resistance / count, res[:, 0])
         fx = fx - ground_resistance * p.rolling_resistance * u
         fy = fy - ground_resistance * p.rolling_resistance * w
         torque = torque - ground_resistance * p.yaw_resistance * omega
-        force_x = c * fx - s * fy
-        force_y = s * fx + c * fy
-        for j, i in enumerate(active):
-            b = pointers[i]
-            lib.cpBodySetForce(b, (float(force_x[j]), float(force_y[j])))
-            lib.cpBodySetTorque(b, float(torque[j]))
+        for b, x, y, z in zip(bodies, (c * fx - s * fy).tolist(), (s * fx + c * fy).tolist(), torque.tolist()):
+            set_force(b, (x, y))
+            set_torque(b, z)
         space.step(dt)
         clock[idx] += dt
         step_count[idx] += 1
