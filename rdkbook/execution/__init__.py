@@ -3,6 +3,7 @@
 Read in this order:
 
 - :mod:`~rdkbook.execution.execute` — one execution of a plan, and Monte Carlo over many;
+- :mod:`~rdkbook.execution.batched` — many executions at once, the robots in one pymunk Space (the same runs);
 - :mod:`~rdkbook.execution.results` — the examples' distinct plans and their cached execution studies;
 - :mod:`~rdkbook.execution.validation` — every promise held to its executions, plan by plan and piece by piece;
 - :mod:`~rdkbook.execution.sensitivity` — how the plans and their calibration depend on the turn rate;
@@ -16,7 +17,8 @@ module when first used.
 from .._face import public_face
 
 _PUBLIC = {
-    "execute": ("Execution", "execute_segments", "execute_plan", "monte_carlo"),
+    "execute": ("Execution", "execute_segments", "execute_plan", "execute_batch", "monte_carlo"),
+    "batched": ("BatchRobot", "rollouts", "half_cycle_rows"),
     "results": (
         "ExamplePlans", "example_plans", "risk_levels", "execution_study", "study_summary",
         "DATA_DIR", "EXECUTION_COLUMNS", "study_key", "simulator_fingerprint", "study_stream",

@@ -31,6 +31,7 @@ import numpy as np
 from ..planning.maps import Map
 from ..robot.controller import LOCALISATION_SIGMA, follow_segments_decisions
 from ..robot.gait import LEFT_LEGS, TRIPOD_A, TWO_PI, GaitCommand, HalfCycleSchedule
+from ..seeding import spawn
 from ..robot.vehicle import (
     DRIFT_CORRELATION,
     GRAVITY,
@@ -43,7 +44,7 @@ from ..robot.vehicle import (
     VehicleParams,
 )
 
-__all__ = ["BatchRobot", "execute_batch", "half_cycle_rows"]
+__all__ = ["BatchRobot", "rollouts", "half_cycle_rows"]
 
 #: The collision group of every robot of a batch: pymunk never collides shapes of one group.
 ROBOT_GROUP = 1
@@ -87,7 +88,7 @@ class BatchRobot:
         return Trajectory(arr[:, 0].copy(), arr[:, 1].copy(), arr[:, 2].copy(), arr[:, 3].copy())
 
 
-def execute_batch(
+def rollouts(
     segments,
     world: Map,
     start,
@@ -99,16 +100,16 @@ def execute_batch(
     keep_trajectory: bool = False,
     controllers=None,
     params: VehicleParams = RDK,
-) -> list:
+) -> list[tuple]:
     """Execute ``segments`` once for each run number in ``runs``, all robots in one ``Space``.
 
-    The same :class:`rdkbook.execution.execute.Execution` s as
+    Returns, for each run in order, the fields of :class:`rdkbook.execution.execute.Execution`
+    (``run, success, collided, completed, time, lines_completed, end_pose, trajectory``):
+    :func:`rdkbook.execution.execute.execute_batch` makes them Executions, the same as
     ``[execute_segments(segments, world, start, seed=seed, run=r, stream=stream, …) for r in runs]``.
     """
     import pymunk
     from pymunk._chipmunk import lib  # pymunk's own C calls, without its Python accessors
-
-    from .execute import Execution, _run_rngs
 
     if not segments:
         raise ValueError("no segments to execute")
@@ -145,7 +146,7 @@ def execute_batch(
     legs = np.zeros((n, 4, 6))
     traction, resistance, slip_long, slip_lat = (legs[:, q] for q in range(4))
     for i, run in enumerate(runs):
-        dynamics, pose = _run_rngs(stream, seed, run)
+        dynamics, pose = spawn("execution", stream, seed, run, n=2)  # execute_segments' two streams
         body = pymunk.Body(p.mass, moment)
         body.position = (start[0], start[1])
         body.angle = start[2]
@@ -289,9 +290,9 @@ def execute_batch(
     for i, run in enumerate(runs):
         robot, result = robots[i], results[i]
         x, y, theta = robot.pose
-        out.append(Execution(run, result.success, result.collided, result.completed, robot.time,
-                             sum(seg.completed for seg in result.segments), (float(x), float(y), float(theta)),
-                             result.trajectory if keep_trajectory else None))
+        out.append((run, result.success, result.collided, result.completed, robot.time,
+                    sum(seg.completed for seg in result.segments), (float(x), float(y), float(theta)),
+                    result.trajectory if keep_trajectory else None))
     return out
 
 

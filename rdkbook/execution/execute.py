@@ -33,6 +33,7 @@ __all__ = [
     "Execution",
     "execute_segments",
     "execute_plan",
+    "execute_batch",
     "monte_carlo",
 ]
 
@@ -113,11 +114,20 @@ def execute_plan(plan, world: Map, **kwargs) -> Execution:
     return execute_segments(plan_segments(plan), world, plan.start, **kwargs)
 
 
+def execute_batch(segments, world: Map, start, runs, **kwargs) -> list[Execution]:
+    """Follow ``segments`` once for each run number in ``runs``, every robot in one pymunk ``Space``
+    (:func:`rdkbook.execution.batched.rollouts`; ``kwargs`` those of :func:`execute_segments` but
+    ``run``): the same :class:`Execution` s as ``[execute_segments(segments, world, start, run=r, …)
+    for r in runs]``, to the bit."""
+    from .batched import rollouts
+
+    kwargs.setdefault("keep_trajectory", False)
+    return [Execution(*fields) for fields in rollouts(segments, world, start, runs, **kwargs)]
+
+
 def _batch(segments, world, start, stream, seed, runs, localisation_sigma, keep, controllers=None,
            engine: str = "robot") -> list[Execution]:
     if engine == "batched":
-        from .batched import execute_batch
-
         return execute_batch(segments, world, start, runs, seed=seed, stream=stream,
                              localisation_sigma=localisation_sigma, keep_trajectory=keep, controllers=controllers)
     return [execute_segments(segments, world, start, seed=seed, run=r, stream=stream,

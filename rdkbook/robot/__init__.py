@@ -29,7 +29,8 @@ _PUBLIC = {
     "controller": (
         "LineController", "Localisation", "LOCALISATION_SIGMA", "SLOW_CONTROLLER",
         "FAST_CONTROLLER", "CONTROLLERS", "controller_by_name", "Segment", "line_errors",
-        "SegmentRun", "follow_line", "landing_step", "LANDING_HORIZON", "PlanRun", "follow_segments"
+        "SegmentRun", "follow_line", "follow_line_decisions", "landing_step", "LANDING_HORIZON", "PlanRun",
+        "follow_segments", "follow_segments_decisions"
     ),
     "calibration": (
         "GaitMeasurement", "TurnInPlaceMeasurement", "measure_gait", "measure_eta",

@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from rdkbook.execution.batched import execute_batch, half_cycle_rows
-from rdkbook.execution.execute import execute_segments, monte_carlo
+from rdkbook.execution.batched import half_cycle_rows
+from rdkbook.execution.execute import execute_batch, execute_segments, monte_carlo
 from rdkbook.execution.sensitivity import TURN_GAITS
 from rdkbook.planning.maps import map_from_boxes
 from rdkbook.planning.planner import Plan
@@ -77,6 +77,14 @@ def test_monte_carlo_batched_is_the_default_engine_s_study(batch):
     batched = monte_carlo(plan, WORLD, 10, seed=3, stream="mc", jobs=1, keep_trajectories=True,
                           engine="batched", batch=batch)
     for a, b in zip(reference, batched, strict=True):
+        same(a, b)
+
+
+def test_batches_in_worker_processes_give_the_same_study():
+    plan = plan_of(((0.5, 0.8, 0.0), (2.0, 0.8, 0.0), "fast"))
+    serial = monte_carlo(plan, WORLD, 6, seed=1, jobs=1)
+    pooled = monte_carlo(plan, WORLD, 6, seed=1, jobs=2, engine="batched", batch=4)
+    for a, b in zip(serial, pooled, strict=True):
         same(a, b)
 
 
