@@ -1039,6 +1039,27 @@ def _turn_paths_of(turns) -> dict:
     return strays
 
 
+def _turn_paths_by_columns(turns) -> dict:
+    """:func:`_turn_paths_of` with :meth:`TurnPaths.from_columns`: the same mapping, the 8.8 MB shipped
+    table's in tens of milliseconds instead of seconds."""
+    import pandas as pd
+
+    codes = pd.factorize(turns["controller"])[0]
+    columns = [turns[c].to_numpy() for c in ("run", "turn_rad", "x_m", "y_m", "theta_rad")]
+    strays = {}
+    groups = sorted(turns.groupby(["start", "terrain"], sort=False).indices.items(), key=lambda kv: kv[1][0])
+    for (start, terrain), g in groups:  # in the order they first appear, as groupby(sort=False)
+        if start in TURN_STARTS:  # a turn does not depend on the line after it: pooled
+            strays[(str(start), str(terrain))] = TurnPaths.from_columns(codes[g], *(c[g] for c in columns))
+        else:
+            controllers = turns["controller"].to_numpy()[g]
+            for controller in dict.fromkeys(controllers.tolist()):
+                h = g[controllers == controller]
+                strays[(str(start), str(controller), str(terrain))] = TurnPaths.from_columns(
+                    codes[h], *(c[h] for c in columns))
+    return strays
+
+
 def _model_from_columns(columns: dict, turn_paths=None) -> SuccessModel:
     """:func:`_model_from_table` without pandas: the same :class:`SuccessModel` from a success table
     given as columns of text, one value per row (``math.nan`` where a field is missing; every column
@@ -1138,6 +1159,23 @@ class TurnPaths:
                    rows["x_m"].to_numpy(dtype=float), rows["y_m"].to_numpy(dtype=float),
                    rows["theta_rad"].to_numpy(dtype=float))
 
+    @classmethod
+    def from_columns(cls, controller, run, turn, x, y, theta) -> "TurnPaths":
+        """:meth:`from_table` with numpy: the same arrays from one group's columns (``controller``
+        as integer codes), without a Python loop over the samples."""
+        key = np.asarray(controller, dtype=np.int64) * (int(np.max(run, initial=0)) + 1) + np.asarray(run)
+        _, first, inverse = np.unique(key, return_index=True, return_inverse=True)
+        order = np.argsort(first, kind="stable")  # the runs in the order they first appear
+        rank = np.empty_like(order)
+        rank[order] = np.arange(len(order))
+        turn = np.asarray(turn, dtype=float)
+        angle = np.full(len(order), np.nan)
+        known = ~np.isnan(turn)  # pandas' first(): each run's first turn that is not missing
+        _, first_known = np.unique(inverse[known], return_index=True)
+        angle[rank[np.unique(inverse[known])]] = turn[np.flatnonzero(known)[first_known]]
+        return cls(angle, rank[inverse].astype(np.int64), np.asarray(x, dtype=float), np.asarray(y, dtype=float),
+                   np.asarray(theta, dtype=float))
+
     @property
     def runs(self) -> int:
         return len(self.angle)
@@ -1230,7 +1268,8 @@ class TurnPathsOnDemand(Mapping):
 
     The file is 8.8 MB for the shipped table: pandas reads it in about 0.25 s, the standard library's
     ``csv`` in 1.3–2.7 s, so :func:`load_success_model` checks only its header and leaves the rest
-    (and importing pandas) to the first look.
+    (and importing pandas) to the first look.  The runs are grouped with numpy
+    (:meth:`TurnPaths.from_columns`; :meth:`TurnPaths.from_table`'s loop over the samples took 1.7 s).
     """
 
     def __init__(self, path: Path) -> None:
@@ -1242,7 +1281,7 @@ class TurnPathsOnDemand(Mapping):
             import pandas as pd
 
             turns = pd.read_csv(self.path)
-            self._paths = _turn_paths_of(turns) if len(turns) else {}
+            self._paths = _turn_paths_by_columns(turns) if len(turns) else {}
         return self._paths
 
     @property
