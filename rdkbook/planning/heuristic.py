@@ -111,6 +111,9 @@ def heuristic_grid(cspace: ConfigurationSpace, model: SuccessModel, goal_cell: t
                    mu: float = 0.0, neighbours=NEIGHBOURS_16) -> np.ndarray:
     """Cost to go from every cell to ``goal_cell`` on the 2-D graph (``inf`` where it cannot be reached).
 
+    scipy's Dijkstra over :func:`grid_graph`, or on a small grid while scipy's graph module is not
+    loaded :func:`relaxed_distances`, which gives the same numbers without importing scipy.
+
     Parameters
     ----------
     cspace : ConfigurationSpace
@@ -123,9 +126,6 @@ def heuristic_grid(cspace: ConfigurationSpace, model: SuccessModel, goal_cell: t
         for the same μ of eq. 9.
     neighbours : sequence of (drow, dcol)
         The connectivity; keep the default :data:`NEIGHBOURS_16` (see the module docstring).
-
-    scipy's Dijkstra over :func:`grid_graph`, or on a small grid while scipy's graph module is not
-    loaded :func:`relaxed_distances`, which gives the same numbers without importing scipy.
     """
     m = cspace.map
     row, col = goal_cell
