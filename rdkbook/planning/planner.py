@@ -23,6 +23,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ..risk.success import SuccessModel, check_mu
+from . import _twins  # noqa: F401  (a small map's configuration space without numba)
 from .heuristic import heuristic_grid, lattice_heuristic
 from .lattice import (
     CORNER,
@@ -59,10 +60,99 @@ __all__ = [
     "synthetic_model",
     "default_model",
     "ENGINES",
+    "AUTO_EAGER_CELLS",
+    "engine_for",
+    "PLAN_KERNELS",
+    "kernels_cold",
+    "warm_up",
 ]
 
 #: The planner's engines: the lazy compiled path (default) and the eager reference.
 ENGINES = ("fast", "eager")
+#: Without an ahead-of-time build of the kernels (``rdkbook warmup``), ``engine="auto"`` plans a map of
+#: at most this many cells with the eager engine, which needs no numba (its numpy twins stand in,
+#: :mod:`rdkbook.planning._twins`): loading numba and its compiled kernels takes longer than the eager
+#: engine's whole plan on a map that small.  With the build, loading takes milliseconds and the fast
+#: engine plans every map (``benchmarks/bench_planner_scale.py`` measures both).
+AUTO_EAGER_CELLS = 15_000
+#: The compiled kernels every plan of the fast engine calls first (numba compiles them on a cold cache).
+PLAN_KERNELS = ("grid_dijkstra", "start_search", "improve_path")
+_KERNELS = "rdkbook.planning._kernels"
+
+
+def engine_for(m: Map, engine: str = "auto") -> str:
+    """The engine :class:`Planner` uses for ``engine`` on map ``m``: ``"auto"`` is ``"fast"`` when the
+    kernels have an ahead-of-time build or the map has more than :data:`AUTO_EAGER_CELLS` cells, and
+    ``"eager"`` otherwise."""
+    if engine == "auto":
+        from .._jit import ahead_built
+
+        return "fast" if m.obstacle.size > AUTO_EAGER_CELLS or ahead_built(_KERNELS) else "eager"
+    if engine not in ENGINES:
+        raise ValueError(f"engine={engine!r} must be one of {', '.join(map(repr, ENGINES + ('auto',)))}")
+    return engine
+
+
+def kernels_cold() -> bool | None:
+    """Whether the fast engine's first plan in this process will compile its kernels (numba's cache
+    lacks them for the current source: seconds, once per machine); ``None`` if that cannot be told.
+    Imports numba (:func:`rdkbook._jit.cold`)."""
+    from .._jit import cold
+
+    return cold(_KERNELS, PLAN_KERNELS)
+
+
+def _warm_up_work() -> None:
+    """Call every kernel of the planner with the argument types planning gives them: plan Example 1's
+    map once with the fast engine (its configuration space too: the module must be bound, so that the
+    numpy twins stand aside), list every edge, and a corner's."""
+    from .maps import EXAMPLE_GOAL, EXAMPLE_START, example_map
+
+    planner = Planner(example_map(), RDK_FOOTPRINT, synthetic_model(), engine="fast")
+    planner.plan(EXAMPLE_START, EXAMPLE_GOAL, 5.0)
+    lazy, table = planner.lazy_lattice, planner.cost_table(5.0)
+    lazy.all_edges(table)
+    s = planner.state(EXAMPLE_START)
+    corner = next(t for t in lazy.successors(s, table)[0].tolist() if planner.state_of(t)[0] != planner.state_of(s)[0])
+    lazy.edge(s, corner)  # a corner's edge and turn codes
+
+
+def _build_ahead() -> str:
+    """The ahead-of-time build, in a process of its own (:func:`warm_up`): its kernels loaded from
+    numba's cache by the same work, so that numba knows only the argument types Python calls them with
+    (a fresh compile also lists the calls between kernels, which ``pycc`` cannot export)."""
+    from .. import _jit
+
+    _jit.load(_KERNELS, ahead=False)
+    _warm_up_work()
+    return str(_jit.build_ahead(_KERNELS))
+
+
+def warm_up(ahead: bool = True) -> dict:
+    """Compile every kernel of the planner, as ``rdkbook warmup`` does: with numba's JIT into its
+    cache (or load them from there), by :func:`_warm_up_work`; then, with ``ahead``, the
+    ahead-of-time build of the same kernels for the same argument types (:func:`rdkbook._jit.build_ahead`,
+    in a fresh process), which later processes load without importing numba.
+
+    Returns ``{"kernels": names, "ahead": path or None, "ahead_error": why not or None}``.
+    """
+    import subprocess
+    import sys
+
+    from .. import _jit
+
+    _jit.load(_KERNELS, ahead=False)
+    _warm_up_work()
+    out = {"kernels": _jit.kernel_names(_KERNELS), "ahead": None, "ahead_error": None}
+    if ahead:
+        proc = subprocess.run([sys.executable, "-c", "from rdkbook.planning.planner import _build_ahead\n"
+                               "print(_build_ahead())"], capture_output=True, text=True, check=False)
+        if proc.returncode == 0:
+            out["ahead"] = proc.stdout.strip().splitlines()[-1]
+        else:
+            lines = proc.stderr.strip().splitlines()
+            out["ahead_error"] = lines[-1] if lines else f"the build exited with status {proc.returncode}"
+    return out
 
 
 # ---------------------------------------------------------------------- success models
@@ -316,12 +406,15 @@ class Planner:
         True (default): the 2-D Dijkstra heuristic also charges the least risk term a segment can
         have (:func:`rdkbook.planning.heuristic.cell_rates`), a tighter lower bound.  False: the paper's,
         time at the fastest controller's speed.  Both are admissible; the plans are the same.
-    engine : {"fast", "eager"}
+    engine : {"fast", "eager", "auto"}
         ``"fast"`` (default): the lazy lattice (:mod:`rdkbook.planning.lazy`) and the compiled ARA*
         (:func:`rdkbook.planning.fastsearch.arastar_lazy`) — successors generated when a state is expanded.
         ``"eager"``: every edge built beforehand (:func:`rdkbook.planning.lattice.build_lattice`) and
         :func:`rdkbook.planning.search.arastar_ids`, the readable reference.  Both give the same plans (the
-        tests check the same expansions in the same order).
+        tests check the same expansions in the same order).  ``"auto"`` (:func:`engine_for`):
+        ``"eager"`` on a map of at most :data:`AUTO_EAGER_CELLS` cells unless the kernels have an
+        ahead-of-time build, ``"fast"`` otherwise (``rdkbook plan`` uses it: a process planning once
+        on a small map is done before numba would be loaded).  :attr:`engine` is the engine chosen.
     progress : callable, optional
         ``progress(stage, done, total)`` (fast engine): ``("build", headings done, headings in
         all)`` while the lazy lattice is built, ``("search", expansions, None)`` every few thousand
@@ -334,8 +427,7 @@ class Planner:
     def __init__(self, m: Map, footprint: Footprint = RDK_FOOTPRINT, model: SuccessModel | None = None,
                  params: LatticeParams = LatticeParams(), margin: float = 0.0, risk_heuristic: bool = True,
                  engine: str = "fast", progress=None, *, terrain_order: Sequence[str] | None = None) -> None:
-        if engine not in ENGINES:
-            raise ValueError(f"engine={engine!r} must be one of {', '.join(map(repr, ENGINES))}")
+        engine = engine_for(m, engine)
         self.engine = engine
         self.risk_heuristic = bool(risk_heuristic)
         self.progress = progress

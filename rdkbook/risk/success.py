@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -983,7 +984,7 @@ def _sided_rows(sections, controller, terrain, start, length, speed, confidence,
 def _model_from_table(table, turns=None) -> SuccessModel:
     lengths = table["length_m"].unique()
     if len(lengths) != 1:
-        raise ValueError(f"a success table must have one characteristic length, found {sorted(lengths)}")
+        raise ValueError(f"a success table must have one characteristic length, found {sorted(map(float, lengths))}")
     starts = table["start"].astype(str) if "start" in table.columns else None
     allowed = SECTION_STARTS + tuple(s + SIDED_SUFFIX for s in SIDED_STARTS)
     if starts is not None and not starts.isin(allowed).all():
@@ -1021,18 +1022,105 @@ def _model_from_table(table, turns=None) -> SuccessModel:
         sided[(start.removesuffix(SIDED_SUFFIX), c, t)] = p2
         entry[(start.removesuffix(SIDED_SUFFIX), c, t)] = n2 / max(n2[-1, -1], 1.0)
     (p, speeds), (corner_p, corner_speeds), (turn_p, _) = tables["steady"], tables["corner"], tables["turn"]
-    strays = None
-    if turns is not None and len(turns):
-        strays = {}
-        for (start, terrain), g in turns.groupby(["start", "terrain"], sort=False):
-            if start in TURN_STARTS:  # a turn does not depend on the line after it: pooled
-                strays[(str(start), str(terrain))] = TurnPaths.from_table(g)
-            else:
-                for controller, h in g.groupby("controller", sort=False):
-                    strays[(str(start), str(controller), str(terrain))] = TurnPaths.from_table(h)
+    strays = _turn_paths_of(turns) if turns is not None and len(turns) else None
     return SuccessModel(float(lengths[0]), grid, p, speeds, corner_p or None, corner_speeds or None, turn_p or None,
                         tables["switch"][0] or None, sided or None, sided_grid, strays, entry or None)
 
+
+
+def _turn_paths_of(turns) -> dict:
+    """:attr:`SuccessModel.turn_paths` from a turn-path table (a DataFrame in :data:`TURN_PATH_COLUMNS`)."""
+    strays = {}
+    for (start, terrain), g in turns.groupby(["start", "terrain"], sort=False):
+        if start in TURN_STARTS:  # a turn does not depend on the line after it: pooled
+            strays[(str(start), str(terrain))] = TurnPaths.from_table(g)
+        else:
+            for controller, h in g.groupby("controller", sort=False):
+                strays[(str(start), str(controller), str(terrain))] = TurnPaths.from_table(h)
+    return strays
+
+
+def _turn_paths_by_columns(turns) -> dict:
+    """:func:`_turn_paths_of` with :meth:`TurnPaths.from_columns`: the same mapping, the 8.8 MB shipped
+    table's in tens of milliseconds instead of seconds."""
+    import pandas as pd
+
+    codes = pd.factorize(turns["controller"])[0]
+    columns = [turns[c].to_numpy() for c in ("run", "turn_rad", "x_m", "y_m", "theta_rad")]
+    strays = {}
+    groups = sorted(turns.groupby(["start", "terrain"], sort=False).indices.items(), key=lambda kv: kv[1][0])
+    for (start, terrain), g in groups:  # in the order they first appear, as groupby(sort=False)
+        if start in TURN_STARTS:  # a turn does not depend on the line after it: pooled
+            strays[(str(start), str(terrain))] = TurnPaths.from_columns(codes[g], *(c[g] for c in columns))
+        else:
+            controllers = turns["controller"].to_numpy()[g]
+            for controller in dict.fromkeys(controllers.tolist()):
+                h = g[controllers == controller]
+                strays[(str(start), str(controller), str(terrain))] = TurnPaths.from_columns(
+                    codes[h], *(c[h] for c in columns))
+    return strays
+
+
+def _model_from_columns(columns: dict, turn_paths=None) -> SuccessModel:
+    """:func:`_model_from_table` without pandas: the same :class:`SuccessModel` from a success table
+    given as columns of text, one value per row (``math.nan`` where a field is missing; every column
+    of the table, ``start`` and ``delta_outside_m`` optional), and the turn paths as they are.
+
+    The one-sided rows of each (section kind, controller, terrain), in the order they first appear,
+    sorted by ``δ``, every group on the same ``δ`` grid; the two-sided rows of each (kind, controller,
+    terrain) filling one square grid (:data:`SIDED_SUFFIX`).  Rows whose controller or terrain is
+    missing belong to no group, as in pandas' ``groupby``.
+    """
+    lengths = list(dict.fromkeys(np.asarray(columns["length_m"], dtype=float).tolist()))
+    if len(lengths) != 1:
+        raise ValueError(f"a success table must have one characteristic length, found {sorted(lengths)}")
+    n = len(columns["length_m"])
+    starts = list(columns["start"]) if "start" in columns else ["steady"] * n
+    allowed = SECTION_STARTS + tuple(s + SIDED_SUFFIX for s in SIDED_STARTS)
+    bad = [s for s in starts if s not in allowed]
+    if "start" in columns and bad:
+        raise ValueError(f"column 'start' has {bad[0]!r}; expected one of {', '.join(allowed)}")
+    is_sided = [s.endswith(SIDED_SUFFIX) for s in starts]
+    if any(is_sided) and "delta_outside_m" not in columns:
+        raise ValueError("two-sided rows need the column delta_outside_m")
+    one_groups: dict[tuple, list[int]] = {}
+    sided_groups: dict[tuple, list[int]] = {}
+    for i, key in enumerate(zip(starts, columns["controller"], columns["terrain"])):
+        if isinstance(key[1], float) or isinstance(key[2], float):  # missing: no group
+            continue
+        (sided_groups if is_sided[i] else one_groups).setdefault(key, []).append(i)
+    one = [i for i in range(n) if not is_sided[i]]
+    delta_all = np.full(n, np.nan)
+    delta_all[one] = np.asarray([columns["delta_m"][i] for i in one], dtype=float)
+    tables = {k: ({}, {}) for k in SECTION_STARTS}
+    grid = None
+    for (start, c, t), rows in one_groups.items():
+        rows = np.asarray(rows)[np.argsort(delta_all[rows], kind="stable")]
+        d = delta_all[rows]
+        if grid is None:
+            grid = d
+        elif not np.array_equal(grid, d):
+            raise ValueError(f"the δ grid of ({c}, {t}) differs from the others")
+        tables[start][0][(c, t)] = np.asarray([columns["p_model"][i] for i in rows], dtype=float)
+        tables[start][1][(c, t)] = float(columns["speed_m_s"][rows[0]])
+    sided, sided_grid, entry = {}, None, {}
+    for (start, c, t), rows in sided_groups.items():
+        inside = np.asarray([columns["delta_m"][i] for i in rows], dtype=float)
+        outside = np.asarray([columns["delta_outside_m"][i] for i in rows], dtype=float)
+        g = np.unique(inside)
+        if sided_grid is None:
+            sided_grid = g
+        if not (np.array_equal(g, sided_grid) and np.array_equal(np.unique(outside), g) and len(rows) == g.size ** 2):
+            raise ValueError(f"the two-sided rows of ({start}, {c}, {t}) must fill one square grid")
+        at = (np.searchsorted(g, inside), np.searchsorted(g, outside))
+        p2, n2 = np.empty((g.size, g.size)), np.empty((g.size, g.size))
+        p2[at] = np.asarray([columns["p_model"][i] for i in rows], dtype=float)
+        n2[at] = np.asarray([columns["n_start"][i] for i in rows], dtype=float)
+        sided[(start.removesuffix(SIDED_SUFFIX), c, t)] = p2
+        entry[(start.removesuffix(SIDED_SUFFIX), c, t)] = n2 / max(n2[-1, -1], 1.0)
+    (p, speeds), (corner_p, corner_speeds), (turn_p, _) = tables["steady"], tables["corner"], tables["turn"]
+    return SuccessModel(float(lengths[0]), grid, p, speeds, corner_p or None, corner_speeds or None, turn_p or None,
+                        tables["switch"][0] or None, sided or None, sided_grid, turn_paths, entry or None)
 
 #: The columns of a turn-stray table (:attr:`SuccessEstimate.turns`).
 TURN_PATH_COLUMNS = ("start", "terrain", "controller", "run", "turn_rad", "x_m", "y_m", "theta_rad")
@@ -1072,6 +1160,23 @@ class TurnPaths:
                    rows["x_m"].to_numpy(dtype=float), rows["y_m"].to_numpy(dtype=float),
                    rows["theta_rad"].to_numpy(dtype=float))
 
+    @classmethod
+    def from_columns(cls, controller, run, turn, x, y, theta) -> "TurnPaths":
+        """:meth:`from_table` with numpy: the same arrays from one group's columns (``controller``
+        as integer codes), without a Python loop over the samples."""
+        key = np.asarray(controller, dtype=np.int64) * (int(np.max(run, initial=0)) + 1) + np.asarray(run)
+        _, first, inverse = np.unique(key, return_index=True, return_inverse=True)
+        order = np.argsort(first, kind="stable")  # the runs in the order they first appear
+        rank = np.empty_like(order)
+        rank[order] = np.arange(len(order))
+        turn = np.asarray(turn, dtype=float)
+        angle = np.full(len(order), np.nan)
+        known = ~np.isnan(turn)  # pandas' first(): each run's first turn that is not missing
+        _, first_known = np.unique(inverse[known], return_index=True)
+        angle[rank[np.unique(inverse[known])]] = turn[np.flatnonzero(known)[first_known]]
+        return cls(angle, rank[inverse].astype(np.int64), np.asarray(x, dtype=float), np.asarray(y, dtype=float),
+                   np.asarray(theta, dtype=float))
+
     @property
     def runs(self) -> int:
         return len(self.angle)
@@ -1104,37 +1209,52 @@ def write_success(estimate: SuccessEstimate, path: str | Path = DEFAULT_SUCCESS_
     return write_csv_atomic(estimate.table, path, "%.6g")
 
 
-def read_success(path: str | Path = DEFAULT_SUCCESS_PATH) -> SuccessEstimate:
-    """Load a success table saved by :func:`write_success` (or written by hand in its schema)."""
-    import io
-
-    import pandas as pd
-
+def _success_text(path: Path) -> str:
+    """The text of a success table file, after the checks both readers share: it exists, is text,
+    is not empty and is comma-separated."""
     from ..io import check_csv_delimiter, read_text_file
 
-    path = Path(path)
     if not path.exists() and not path.is_dir():
         raise FileNotFoundError(f"no success table at {path}; run `rdkbook success` to make one")
     text = read_text_file(path, "success table (CSV)")
     if not text.strip():
         raise ValueError(f"{path}: the file is empty; expected a success table (see data/SUCCESS.md)")
     check_csv_delimiter(text.lstrip().splitlines()[0], str(path), SUCCESS_COLUMNS)
+    return text
+
+
+def _check_success_columns(path: Path, columns, n_rows: int) -> None:
+    missing = [c for c in SUCCESS_COLUMNS if c not in columns]
+    if missing:
+        raise ValueError(f"{path}: missing column(s) {', '.join(missing)}; expected {', '.join(SUCCESS_COLUMNS)}")
+    if n_rows == 0:
+        raise ValueError(f"{path}: the success table has no rows")
+
+
+def _check_turn_columns(path: Path, columns) -> None:
+    missing = [c for c in TURN_PATH_COLUMNS if c not in columns]
+    if missing:
+        raise ValueError(f"{path}: missing column(s) {', '.join(missing)}")
+
+
+def read_success(path: str | Path = DEFAULT_SUCCESS_PATH) -> SuccessEstimate:
+    """Load a success table saved by :func:`write_success` (or written by hand in its schema)."""
+    import io
+
+    import pandas as pd
+
+    path = Path(path)
+    text = _success_text(path)
     try:
         table = pd.read_csv(io.StringIO(text))
     except pd.errors.ParserError as exc:
         detail = str(exc).strip().splitlines()[-1]
         raise ValueError(f"{path}: not a well-formed CSV table ({detail})") from None
-    missing = [c for c in SUCCESS_COLUMNS if c not in table.columns]
-    if missing:
-        raise ValueError(f"{path}: missing column(s) {', '.join(missing)}; expected {', '.join(SUCCESS_COLUMNS)}")
-    if table.empty:
-        raise ValueError(f"{path}: the success table has no rows")
+    _check_success_columns(path, table.columns, len(table))
     turns = None
     if turns_path(path).is_file():
         turns = pd.read_csv(turns_path(path))
-        missing = [c for c in TURN_PATH_COLUMNS if c not in turns.columns]
-        if missing:
-            raise ValueError(f"{turns_path(path)}: missing column(s) {', '.join(missing)}")
+        _check_turn_columns(turns_path(path), turns.columns)
     try:
         model = _model_from_table(table, turns)  # validates probabilities, monotonicity and speeds
     except (TypeError, ValueError) as exc:
@@ -1142,8 +1262,56 @@ def read_success(path: str | Path = DEFAULT_SUCCESS_PATH) -> SuccessEstimate:
     return SuccessEstimate(model.length, model.delta, table, turns)
 
 
+class TurnPathsOnDemand(Mapping):
+    """:attr:`SuccessModel.turn_paths` read from a turn-path file (:func:`turns_path`) the first time
+    anyone looks at them (:meth:`SuccessModel.turn_runs`, :meth:`SuccessModel.transient_runs`, a
+    plan's promise of its turns and transients): the same mapping as :func:`read_success` builds.
+
+    The file is 8.8 MB for the shipped table: pandas reads it in about 0.25 s, the standard library's
+    ``csv`` in 1.3–2.7 s, so :func:`load_success_model` checks only its header and leaves the rest
+    (and importing pandas) to the first look.  The runs are grouped with numpy
+    (:meth:`TurnPaths.from_columns`; :meth:`TurnPaths.from_table`'s loop over the samples took 1.7 s).
+    """
+
+    def __init__(self, path: Path) -> None:
+        self.path = Path(path)
+        self._paths: dict | None = None
+
+    def _load(self) -> dict:
+        if self._paths is None:
+            import pandas as pd
+
+            turns = pd.read_csv(self.path)
+            self._paths = _turn_paths_by_columns(turns) if len(turns) else {}
+        return self._paths
+
+    @property
+    def loaded(self) -> bool:
+        """Whether the file has been read."""
+        return self._paths is not None
+
+    def __getitem__(self, key):
+        return self._load()[key]
+
+    def __iter__(self):
+        return iter(self._load())
+
+    def __len__(self) -> int:
+        return len(self._load())
+
+
+#: The texts ``pandas.read_csv`` reads as a missing value by default (:func:`load_success_model` too).
+_MISSING_TEXT = frozenset({"", "#N/A", "#N/A N/A", "#NA", "-1.#IND", "-1.#QNAN", "-NaN", "-nan", "1.#IND",
+                           "1.#QNAN", "<NA>", "N/A", "NA", "NULL", "NaN", "None", "n/a", "nan", "null"})
+
+
 def load_success_model(path: str | Path = DEFAULT_SUCCESS_PATH) -> SuccessModel:
     """The planner's :class:`SuccessModel` from a saved success table (no simulation needed).
+
+    The same model as ``read_success(path).model()`` and the same errors, read with the standard
+    library's ``csv`` instead of pandas: ``rdkbook plan`` needs the model, not the table, and
+    pandas takes longer to import than the planner takes to plan a small map.  The turn paths beside
+    the table are read when first used (:class:`TurnPathsOnDemand`).
 
     A process reads each table once: the model is kept by the files' identity (the table's and its
     turn paths' resolved path, size and modification time), so planning many maps with one table
@@ -1163,7 +1331,41 @@ def _file_identity(path: Path) -> tuple:
 
 @functools.lru_cache(maxsize=8)
 def _load_success_model(table: tuple, turns: tuple, path: Path) -> SuccessModel:
-    return read_success(path).model()
+    """The model of the table at ``path`` (the files' identities ``table`` and ``turns`` key the
+    cache): :func:`load_success_model`'s reading, with ``csv``."""
+    import csv
+    import io
+
+    path = Path(path)
+    text = _success_text(path)
+    rows = [row for row in csv.reader(io.StringIO(text)) if row and not (len(row) == 1 and not row[0].strip())]
+    header, rows = rows[0], rows[1:]
+    if rows and max(map(len, rows)) > len(header):
+        line_of = [i for i, line in enumerate(text.splitlines(), start=1) if line.strip()][1:]
+        line, row = next((line, row) for row, line in zip(rows, line_of) if len(row) > len(header))
+        raise ValueError(f"{path}: not a well-formed CSV table (Error tokenizing data. C error: Expected "
+                         f"{len(header)} fields in line {line}, saw {len(row)})")
+    _check_success_columns(path, header, len(rows))
+    turn_paths = None
+    if turns_path(path).is_file():
+        with open(turns_path(path), newline="") as f:
+            _check_turn_columns(turns_path(path), next(csv.reader(f), []))
+        turn_paths = TurnPathsOnDemand(turns_path(path))
+    if min(map(len, rows)) < len(header):  # a short row: its missing fields are missing values
+        rows = [row + [""] * (len(header) - len(row)) for row in rows]
+    fields = dict(zip(header, zip(*rows)))
+    columns = {}
+    for name in ("length_m", "delta_m", "controller", "terrain", "p_model", "speed_m_s", "start", "n_start",
+                 "delta_outside_m"):
+        if name in fields:
+            values = fields[name]
+            if not _MISSING_TEXT.isdisjoint(values):
+                values = [math.nan if v in _MISSING_TEXT else v for v in values]
+            columns[name] = list(values)
+    try:
+        return _model_from_columns(columns, turn_paths)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{path}: {exc}") from None
 
 
 def trajectory_success(log_p) -> tuple[float, float]:
