@@ -300,7 +300,7 @@ def _plot_output(value: str | None) -> Path | None:
 def _cmd_plan(args: argparse.Namespace) -> int:
     from .planning.lattice import POINT, RDK_FOOTPRINT, LatticeParams
     from .planning.maps import load_map, resolve_map
-    from .planning.planner import Planner
+    from .planning.planner import Planner, engine_for, kernels_cold
     from .risk.success import load_success_model
 
     plot = _plot_output(args.plot)
@@ -315,9 +315,12 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     params = LatticeParams(charge_turns=not args.free_turns, turn_margin=args.turn_margin,
                            **({"turn_rate": args.turn_rate} if args.turn_rate is not None else {}))
     budget = _time_budget(args.time_budget)
+    if engine_for(m, args.engine) == "fast" and kernels_cold():
+        print("rdkbook plan: compiling the planner once, about 10 s (numba keeps it for the next runs; "
+              "`rdkbook warmup` compiles it ahead)", file=sys.stderr)
     t0 = time.perf_counter()
     with _plan_progress(enabled=not args.json) as progress:
-        planner = Planner(m, footprint, model, params, args.margin, progress=progress,
+        planner = Planner(m, footprint, model, params, args.margin, engine=args.engine, progress=progress,
                           terrain_order=args.terrain_order)
         if budget is not None:  # the budget covers building the lattice too
             budget = max(0.0, budget - (time.perf_counter() - t0))
@@ -501,6 +504,29 @@ def _print_pieces(v) -> None:
               f"{w.predicted_p:.3f} planned, {w.success_rate:.3f} executed")
 
 
+def _cmd_warmup(args: argparse.Namespace) -> int:
+    from ._jit import cache_dir
+    from .planning.planner import warm_up
+
+    if not args.json:
+        print("compiling the planner's kernels: numba's JIT (about 10 s unless cached), then "
+              + ("nothing more (--jit-only)" if args.jit_only else "the ahead-of-time build (about 30 s)") + " …",
+              file=sys.stderr)
+    t0 = time.perf_counter()
+    result = warm_up(ahead=not args.jit_only)
+    elapsed = time.perf_counter() - t0
+    where = cache_dir() or "numba's cache next to the installed code (__pycache__)"
+    if args.json:
+        print(json.dumps({**result, "seconds": round(elapsed, 3), "cache": where}, indent=2))
+        return 0
+    print(f"{len(result['kernels'])} kernels compiled in {elapsed:.1f} s (cache: {where})")
+    if result["ahead"]:
+        print(f"ahead-of-time build: {result['ahead']}; `rdkbook plan` now loads it without numba")
+    elif result["ahead_error"]:
+        print(f"no ahead-of-time build ({result['ahead_error']}); `rdkbook plan` loads the kernels from numba's cache")
+    return 0
+
+
 def _cmd_course(args: argparse.Namespace) -> int:
     from .course.student_copy import copy_course
 
@@ -524,10 +550,11 @@ def _time_budget(value: float | None) -> float | None:
 
 class _plan_progress:
     """A context giving ``progress(stage, done, total)`` for :func:`rdkbook.planning.planner.plan`: a tqdm bar
-    on stderr for the build and one for the search, each shown only once it has run about 2 s."""
+    on stderr for the build and one for the search, each shown only once it has run about 2 s (tqdm is
+    imported then: a quick plan never loads it)."""
 
     def __init__(self, enabled: bool = True, delay: float = 2.0) -> None:
-        self.enabled, self.delay, self.bars = enabled, delay, {}
+        self.enabled, self.delay, self.bars, self.started = enabled, delay, {}, {}
 
     def __enter__(self):
         if not self.enabled:
@@ -535,13 +562,16 @@ class _plan_progress:
         return self.update
 
     def update(self, stage: str, done: int, total: int | None) -> None:
-        from tqdm import tqdm
-
         bar = self.bars.get(stage)
         if bar is None:
+            started = self.started.setdefault(stage, time.perf_counter())
+            if time.perf_counter() - started < self.delay:
+                return
+            from tqdm import tqdm
+
             desc = {"build": "building the lattice", "search": "ARA* expansions"}.get(stage, stage)
-            bar = self.bars[stage] = tqdm(total=total, desc=desc, file=sys.stderr, delay=self.delay,
-                                          unit="" if total else " exp", leave=False)
+            bar = self.bars[stage] = tqdm(total=total, desc=desc, file=sys.stderr, unit="" if total else " exp",
+                                          leave=False)
         bar.update(done - bar.n)
 
     def __exit__(self, *exc) -> None:
@@ -692,9 +722,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--eps-step", type=_positive, default=0.5, help="how much each ARA* iteration lowers ε")
     p.add_argument("--time-budget", type=_positive, default=None,
                    help="seconds for the whole query, building the lattice included (ARA* stops with its best plan)")
+    p.add_argument("--engine", choices=("auto", "fast", "eager"), default="auto",
+                   help="the planner's engine: the compiled lazy lattice (fast), the eager reference (eager), or "
+                        "auto (the default): fast, but eager on small maps until `rdkbook warmup` has built the "
+                        "kernels ahead of time (eager needs no numba); the plans are the same")
     p.add_argument("--plot", default=None, help="draw the plan on its map into FILE.png (or .pdf, .svg)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_cmd_plan)
+
+    p = sub.add_parser("warmup", help="compile the planner's kernels now, once per install: into numba's cache and "
+                                      "ahead of time, so that `rdkbook plan` neither compiles nor imports numba")
+    p.add_argument("--jit-only", action="store_true",
+                   help="only fill numba's cache: no ahead-of-time build (which needs a C compiler)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=_cmd_warmup)
 
     p = sub.add_parser("course", help="copy the notebooks and the maps they read into DIR, a student's own copy")
     p.add_argument("dir", metavar="DIR", help="folder for the copy (new or empty)")
@@ -722,9 +763,14 @@ def _silence_stdout() -> None:
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit status (see the module docstring)."""
     command = "rdkbook"
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv[:1] == ["plan"] and "numpy" not in sys.modules:
+        # planning calls no BLAS, and OpenBLAS's start of a thread per core is a good part of a small
+        # map's whole process on a busy machine (bench_planner_scale measures it); a user's setting wins
+        os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     try:
         parser = build_parser()
-        args, extra = parser.parse_known_args(_join_negative_values(list(sys.argv[1:] if argv is None else argv)))
+        args, extra = parser.parse_known_args(_join_negative_values(argv))
         command = f"rdkbook {args.command}"
         if extra:  # named by the subcommand's parser, so the one line says which command refused them
             parser.commands[args.command].error(f"unrecognized arguments: {' '.join(extra)}")

@@ -161,7 +161,7 @@ MUTATIONS: tuple[Mutation, ...] = (
              "turning in place turns towards the line's heading",
              (CONTROLLER + "test_turns_in_place_above_theta_max_towards_the_line_heading",)),
     Mutation("controller-segment-ends-at-corner", "rdkbook/robot/controller.py",
-             "end_tolerance=half_step, landing=landing)", "end_tolerance=0.0, landing=landing)",
+             "end_tolerance=half_step,", "end_tolerance=0.0,",
              "the follower ends a segment half a step before its corner",
              (CONTROLLER + "test_follower_ends_a_segment_half_a_step_before_its_corner",)),
     Mutation("controller-plan-without-localisation", "rdkbook/robot/controller.py",

@@ -42,6 +42,7 @@ __all__ = [
     "LOCALISATIONS",
     "execute_segments",
     "execute_plan",
+    "execute_batch",
     "monte_carlo",
 ]
 
@@ -166,8 +167,40 @@ def execute_plan(plan, world: Map, **kwargs) -> Execution:
     return execute_segments(plan_segments(plan), world, plan.start, **kwargs)
 
 
+def execute_batch(segments, world: Map, start, runs, *, localisation: str = "gaussian",
+                  localiser: LocaliserParams | None = None, **kwargs) -> list[Execution]:
+    """Follow ``segments`` once for each run number in ``runs``, every robot in one pymunk ``Space``
+    (:func:`rdkbook.execution.batched.rollouts`; ``kwargs`` those of :func:`execute_segments` but
+    ``run``): the same :class:`Execution` s as ``[execute_segments(segments, world, start, run=r, …)
+    for r in runs]``, to the bit.
+
+    ``localisation`` is ``"gaussian"`` or ``"none"``: the batch has no laser localiser, so
+    ``"laser"`` raises ``ValueError`` (execute those runs one robot at a time); ``localiser``, the
+    laser's settings, is unused, as in :func:`execute_segments` without the laser."""
+    _check_batched_localisation(localisation)
+    from .batched import rollouts
+
+    kwargs.setdefault("keep_trajectory", False)
+    if localisation == "none":
+        kwargs["localisation_sigma"] = 0.0
+    return [Execution(*fields) for fields in rollouts(segments, world, start, runs, **kwargs)]
+
+
+def _check_batched_localisation(localisation: str) -> None:
+    """The batched engine's localisations: every one of :data:`LOCALISATIONS` but the laser's."""
+    if localisation not in LOCALISATIONS:
+        raise ValueError(f"localisation={localisation!r}; expected one of {', '.join(LOCALISATIONS)}")
+    if localisation == "laser":
+        raise ValueError("engine='batched' cannot execute localisation='laser' (the laser localiser runs one "
+                         "robot at a time): use engine='robot', or localisation='gaussian' or 'none'")
+
+
 def _batch(segments, world, start, stream, seed, runs, localisation_sigma, keep, controllers=None,
-           localisation="gaussian", localiser=None) -> list[Execution]:
+           localisation="gaussian", localiser=None, engine: str = "robot") -> list[Execution]:
+    if engine == "batched":
+        return execute_batch(segments, world, start, runs, seed=seed, stream=stream,
+                             localisation_sigma=localisation_sigma, keep_trajectory=keep, controllers=controllers,
+                             localisation=localisation, localiser=localiser)
     return [execute_segments(segments, world, start, seed=seed, run=r, stream=stream,
                              localisation_sigma=localisation_sigma, keep_trajectory=keep, controllers=controllers,
                              localisation=localisation, localiser=localiser)
@@ -189,6 +222,7 @@ def monte_carlo(
     controllers=None,
     localisation: str = "gaussian",
     localiser: LocaliserParams | None = None,
+    engine: str = "robot",
 ) -> list[Execution]:
     """Execute a plan ``runs`` times with independent noise (paper §V-D; Fig. 9 panel 4).
 
@@ -210,13 +244,19 @@ def monte_carlo(
     keep_trajectories : bool
         Keep every run's logged poses.
     batch : int
-        Runs per submitted task.
+        Runs per submitted task; with ``engine="batched"``, the robots that share one ``Space``.
     controllers : dict, optional
         Controllers by name (default :data:`rdkbook.robot.controller.CONTROLLERS`).
     localisation : str
         One of :data:`LOCALISATIONS` (default ``"gaussian"``, the paper's assumption).
     localiser : LocaliserParams, optional
         The laser localiser's settings.
+    engine : {"robot", "batched"}
+        ``"robot"`` (the default, the reference): each run its own robot in its own ``Space``
+        (:func:`execute_segments`); ``"batched"``: the ``batch`` runs of a task together in one
+        ``Space``, their legs' forces computed at once (:mod:`rdkbook.execution.batched`), the same
+        executions run for run.  The batch has no laser localiser: ``engine="batched"`` with
+        ``localisation="laser"`` raises ``ValueError``.
 
     Returns
     -------
@@ -227,18 +267,24 @@ def monte_carlo(
         raise ValueError(f"runs={runs} must be at least 1")
     if localisation not in LOCALISATIONS:
         raise ValueError(f"localisation={localisation!r}; expected one of {', '.join(LOCALISATIONS)}")
+    if batch < 1:
+        raise ValueError(f"batch={batch} must be at least 1")
+    if engine not in ("robot", "batched"):
+        raise ValueError(f"engine={engine!r} must be 'robot' or 'batched'")
+    if engine == "batched":
+        _check_batched_localisation(localisation)
     segments = plan_segments(plan)
     groups = [list(range(i, min(i + batch, runs))) for i in range(0, runs, batch)]
     args = (segments, world, tuple(plan.start), stream, seed)
     if executor is None and jobs == 1:
         out = [e for g in groups for e in _batch(*args, g, localisation_sigma, keep_trajectories, controllers,
-                                                      localisation, localiser)]
+                                                      localisation, localiser, engine)]
     else:
         own = executor is None
         pool = ProcessPoolExecutor(max_workers=jobs or os.cpu_count() or 1) if own else executor
         try:
             futures = [pool.submit(_batch, *args, g, localisation_sigma, keep_trajectories, controllers,
-                                   localisation, localiser) for g in groups]
+                                   localisation, localiser, engine) for g in groups]
             out = [e for f in futures for e in f.result()]
         finally:
             if own:

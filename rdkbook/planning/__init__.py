@@ -40,12 +40,13 @@ _PUBLIC = {
         "write_example_maps"
     ),
     "heuristic": (
-        "NEIGHBOURS_16", "NEIGHBOURS_8", "cell_rates", "grid_graph", "heuristic_grid", "turn_bound",
-        "lattice_heuristic"
+        "NEIGHBOURS_16", "NEIGHBOURS_8", "cell_rates", "grid_graph", "heuristic_grid", "RELAX_CELLS",
+        "relaxed_distances", "turn_bound", "lattice_heuristic"
     ),
     "planner": (
         "Segment", "Plan", "Planner", "plan", "parse_pose", "terrain_roughness", "order_terrains",
-        "ROUGHNESS_DELTAS", "synthetic_model", "default_model", "ENGINES"
+        "ROUGHNESS_DELTAS", "synthetic_model", "default_model", "ENGINES", "AUTO_EAGER_CELLS",
+        "engine_for", "PLAN_KERNELS", "kernels_cold", "warm_up"
     ),
     "lines": ("plan_lines", "plan_segments"),
     "localisation_error": (
