@@ -8,6 +8,7 @@ from matplotlib.collections import LineCollection
 from ..planning.localisation_error import LocalisationErrorMap
 from ..planning.maps import Map
 from ..robot.laser import URG_04LX, RangeFinder
+from .planning import plot_field
 
 __all__ = ["plot_localisation_error", "plot_scan", "plot_particles"]
 
@@ -17,17 +18,8 @@ def plot_localisation_error(ax, error_map: LocalisationErrorMap, m: Map, *, vmax
     """σ_loc(x, y) in centimetres over the map, obstacles grey: the open middle of a room glows, the
     corridors stay dark.  Returns the artists (the colourbar last, when drawn)."""
     shown = error_map.sigma * 100.0
-    artists = [ax.imshow(np.where(m.obstacle[..., None], 0.6, np.nan).repeat(3, axis=2), origin="lower",
-                         extent=(0, m.width, 0, m.height), interpolation="nearest")]
-    image = ax.imshow(shown, origin="lower", extent=(0, m.width, 0, m.height), cmap=cmap, vmin=0,
-                      vmax=vmax if vmax is not None else float(np.nanmax(shown)), interpolation="nearest")
-    artists.append(image)
-    if colorbar:
-        artists.append(ax.figure.colorbar(image, ax=ax, label=label, shrink=0.8))
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    ax.set_aspect("equal")
-    return artists
+    return plot_field(ax, shown, m, cmap=cmap, colorbar=colorbar, label=label, contours=0, vmin=0,
+                      vmax=vmax if vmax is not None else float(np.nanmax(shown)), obstacle_shade=0.6)
 
 
 def plot_scan(ax, pose, readings, finder: RangeFinder = URG_04LX, *, every: int = 4, colour: str = "tab:red") -> list:

@@ -185,13 +185,16 @@ def plot_footprint_kernel(ax, footprint: Footprint, angle: float, resolution: fl
 
 
 def plot_field(ax, grid: np.ndarray, m: Map, *, cmap: str = "viridis", colorbar: bool = True,
-               label: str = "h [s]", contours: int = 12) -> list:
-    """A per-cell field — the 2-D heuristic, a clearance — as an image with contours; infinite
-    cells blank, obstacles black."""
+               label: str = "h [s]", contours: int = 12, vmin: float | None = None, vmax: float | None = None,
+               obstacle_shade: float = 0.0) -> list:
+    """A per-cell field — the 2-D heuristic, a clearance, σ_loc — as an image with ``contours``
+    contours (0: none) between ``vmin`` and ``vmax``; infinite cells blank, obstacles in the grey
+    ``obstacle_shade`` (0 black)."""
     shown = np.where(np.isfinite(grid), grid, np.nan)
-    artists = [ax.imshow(np.where(m.obstacle[..., None], 0.0, np.nan).repeat(3, axis=2), origin="lower",
+    artists = [ax.imshow(np.where(m.obstacle[..., None], obstacle_shade, np.nan).repeat(3, axis=2), origin="lower",
                          extent=(0, m.width, 0, m.height), interpolation="nearest")]
-    image = ax.imshow(shown, origin="lower", extent=(0, m.width, 0, m.height), cmap=cmap, interpolation="nearest")
+    image = ax.imshow(shown, origin="lower", extent=(0, m.width, 0, m.height), cmap=cmap, vmin=vmin, vmax=vmax,
+                      interpolation="nearest")
     artists.append(image)
     if contours:
         centres_x = (np.arange(grid.shape[1]) + 0.5) * m.resolution
