@@ -981,6 +981,26 @@ def _sided_rows(sections, controller, terrain, start, length, speed, confidence,
     })
 
 
+def _sided_square(sided: dict, entry: dict, grid, key: tuple, inside, outside, p, n_start):
+    """One ``(start, controller, terrain)`` group of two-sided rows (either reader's columns, as
+    sequences) into ``sided[key]`` (P on the square grid) and ``entry[key]`` (the share of sections
+    starting in each corridor); returns the grid, which every group must share."""
+    start, c, t = key
+    inside, outside = np.asarray(inside, dtype=float), np.asarray(outside, dtype=float)
+    g = np.unique(inside)
+    if grid is None:
+        grid = g
+    if not (np.array_equal(g, grid) and np.array_equal(np.unique(outside), g) and len(inside) == g.size ** 2):
+        raise ValueError(f"the two-sided rows of ({start}, {c}, {t}) must fill one square grid")
+    at = (np.searchsorted(g, inside), np.searchsorted(g, outside))
+    p2, n2 = np.empty((g.size, g.size)), np.empty((g.size, g.size))
+    p2[at] = np.asarray(p, dtype=float)
+    n2[at] = np.asarray(n_start, dtype=float)
+    sided[(start.removesuffix(SIDED_SUFFIX), c, t)] = p2
+    entry[(start.removesuffix(SIDED_SUFFIX), c, t)] = n2 / max(n2[-1, -1], 1.0)
+    return grid
+
+
 def _model_from_table(table, turns=None) -> SuccessModel:
     lengths = table["length_m"].unique()
     if len(lengths) != 1:
@@ -1009,18 +1029,8 @@ def _model_from_table(table, turns=None) -> SuccessModel:
         tables[start][1][(c, t)] = float(rows["speed_m_s"].iloc[0])
     sided, sided_grid, entry = {}, None, {}
     for (start, c, t), rows in table[np.asarray(is_sided)].groupby(["start", "controller", "terrain"], sort=False):
-        inside, outside = rows["delta_m"].to_numpy(dtype=float), rows["delta_outside_m"].to_numpy(dtype=float)
-        g = np.unique(inside)
-        if sided_grid is None:
-            sided_grid = g
-        if not (np.array_equal(g, sided_grid) and np.array_equal(np.unique(outside), g) and len(rows) == g.size ** 2):
-            raise ValueError(f"the two-sided rows of ({start}, {c}, {t}) must fill one square grid")
-        at = (np.searchsorted(g, inside), np.searchsorted(g, outside))
-        p2, n2 = np.empty((g.size, g.size)), np.empty((g.size, g.size))
-        p2[at] = rows["p_model"].to_numpy(dtype=float)
-        n2[at] = rows["n_start"].to_numpy(dtype=float)
-        sided[(start.removesuffix(SIDED_SUFFIX), c, t)] = p2
-        entry[(start.removesuffix(SIDED_SUFFIX), c, t)] = n2 / max(n2[-1, -1], 1.0)
+        sided_grid = _sided_square(sided, entry, sided_grid, (start, c, t), rows["delta_m"], rows["delta_outside_m"],
+                                   rows["p_model"], rows["n_start"])
     (p, speeds), (corner_p, corner_speeds), (turn_p, _) = tables["steady"], tables["corner"], tables["turn"]
     strays = _turn_paths_of(turns) if turns is not None and len(turns) else None
     return SuccessModel(float(lengths[0]), grid, p, speeds, corner_p or None, corner_speeds or None, turn_p or None,
@@ -1104,20 +1114,9 @@ def _model_from_columns(columns: dict, turn_paths=None) -> SuccessModel:
         tables[start][0][(c, t)] = np.asarray([columns["p_model"][i] for i in rows], dtype=float)
         tables[start][1][(c, t)] = float(columns["speed_m_s"][rows[0]])
     sided, sided_grid, entry = {}, None, {}
-    for (start, c, t), rows in sided_groups.items():
-        inside = np.asarray([columns["delta_m"][i] for i in rows], dtype=float)
-        outside = np.asarray([columns["delta_outside_m"][i] for i in rows], dtype=float)
-        g = np.unique(inside)
-        if sided_grid is None:
-            sided_grid = g
-        if not (np.array_equal(g, sided_grid) and np.array_equal(np.unique(outside), g) and len(rows) == g.size ** 2):
-            raise ValueError(f"the two-sided rows of ({start}, {c}, {t}) must fill one square grid")
-        at = (np.searchsorted(g, inside), np.searchsorted(g, outside))
-        p2, n2 = np.empty((g.size, g.size)), np.empty((g.size, g.size))
-        p2[at] = np.asarray([columns["p_model"][i] for i in rows], dtype=float)
-        n2[at] = np.asarray([columns["n_start"][i] for i in rows], dtype=float)
-        sided[(start.removesuffix(SIDED_SUFFIX), c, t)] = p2
-        entry[(start.removesuffix(SIDED_SUFFIX), c, t)] = n2 / max(n2[-1, -1], 1.0)
+    for key, rows in sided_groups.items():
+        sided_grid = _sided_square(sided, entry, sided_grid, key, *([columns[name][i] for i in rows] for name in
+                                                                     ("delta_m", "delta_outside_m", "p_model", "n_start")))
     (p, speeds), (corner_p, corner_speeds), (turn_p, _) = tables["steady"], tables["corner"], tables["turn"]
     return SuccessModel(float(lengths[0]), grid, p, speeds, corner_p or None, corner_speeds or None, turn_p or None,
                         tables["switch"][0] or None, sided or None, sided_grid, turn_paths, entry or None)
