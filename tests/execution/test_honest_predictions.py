@@ -255,9 +255,9 @@ def test_footfall_noise_grows_with_speed_and_roughness():
 
 
 # ---------------------------------------------------------------------- the promises, checked
-@pytest.fixture(scope="module")
-def validation_json():
-    """``rdkbook validate --json`` on the shipped studies, which must all match their keys."""
+def _validate_shipped(*options: str) -> dict:
+    """``rdkbook validate --json *options`` on the shipped studies, which must all match their keys
+    (nothing is executed)."""
     import contextlib
     import io
     import json
@@ -268,16 +268,22 @@ def validation_json():
     real = results.monte_carlo
 
     def refuse(*args, **kwargs):
-        raise AssertionError("a shipped execution study is stale: run `rdkbook reproduce --fresh`")
+        raise AssertionError("a shipped execution study is stale: run `rdkbook regenerate`")
 
     results.monte_carlo = refuse
     try:
         out = io.StringIO()
         with contextlib.redirect_stdout(out):
-            assert main(["validate", "--json"]) == 0
+            assert main(["validate", "--json", *options]) == 0
     finally:
         results.monte_carlo = real
     return json.loads(out.getvalue())
+
+
+@pytest.fixture(scope="module")
+def validation_json():
+    """``rdkbook validate --json`` on the shipped studies."""
+    return _validate_shipped()
 
 
 def test_validate_json_contract(validation_json):
@@ -425,26 +431,7 @@ def test_a_failure_is_charged_to_the_piece_where_the_run_ended(example_1_plans):
 @pytest.fixture(scope="module")
 def paper_validation_json():
     """``rdkbook validate --json --model paper`` on the shipped studies (which hold both models' plans)."""
-    import contextlib
-    import io
-    import json
-
-    from rdkbook.execution import results
-    from rdkbook.cli import main
-
-    real = results.monte_carlo
-
-    def refuse(*args, **kwargs):
-        raise AssertionError("a shipped execution study is stale: run `rdkbook regenerate`")
-
-    results.monte_carlo = refuse
-    try:
-        out = io.StringIO()
-        with contextlib.redirect_stdout(out):
-            assert main(["validate", "--json", "--model", "paper"]) == 0
-    finally:
-        results.monte_carlo = real
-    return json.loads(out.getvalue())
+    return _validate_shipped("--model", "paper")
 
 
 def test_the_paper_model_s_pieces_are_priced_from_the_steady_table(paper_validation_json):
