@@ -29,7 +29,7 @@ import numpy as np
 
 from ..risk.success import MAX_HEADING_ERROR
 
-__all__ = ["PlanCheck", "PieceCheck", "Piece", "PIECE_KINDS", "AT_RISK_P", "plan_pieces", "failed_piece", "piece_checks",
+__all__ = ["PlanCheck", "PieceCheck", "Piece", "PIECE_KINDS", "AT_RISK_P", "plan_pieces", "failed_piece", "TURN_REACH", "piece_checks",
            "sideways_clearance", "clearance_along", "plan_checks", "summarise_checks", "Validation", "validate",
            "turn_rate_verdicts", "validation_json", "rough_length", "TARGETS"]
 
@@ -235,16 +235,24 @@ class PieceCheck:
                 "entered": self.entered, "passed": self.passed, "p_executed": self.p_executed, "p_executed_ci": list(self.p_executed_ci), "verdict": self.verdict}
 
 
-def failed_piece(pieces, lines, row, max_heading_error: float = MAX_HEADING_ERROR) -> int | None:
+#: How far [m] along its new line the centre of a robot turning in place gets: 99 % of the corner
+#: runs' turns end within it (0.15 m in the ground-truth trials, 0.18 m in the laser-localised ones;
+#: pinned by a test on the shipped turn paths).  A run that touched farther along had walked off.
+TURN_REACH = 0.2
+
+
+def failed_piece(pieces, lines, row, max_heading_error: float = MAX_HEADING_ERROR,
+                 turn_reach: float = TURN_REACH) -> int | None:
     """Index into ``pieces`` where an execution (a row of an execution table) failed; None if it
     succeeded.
 
     The line is the row's ``lines_completed``, the piece where on that line the run ended: a run
-    that ended before the start of a line that starts at a corner, or still heading more than
-    ``θ_max`` away from it, failed in the **turn** (arriving at the corner or turning in place; a
-    touch on the last half cycle of the line before counts that line as passed, and the robot is
-    then at the corner too); otherwise the exit or straight piece whose stretch holds the
-    position along the line.
+    that ended before the start of a line that starts at a corner, or within ``turn_reach`` of it
+    still heading more than ``θ_max`` away from it, failed in the **turn** (arriving at the corner
+    or turning in place; a touch on the last half cycle of the line before counts that line as
+    passed, and the robot is then at the corner too); otherwise the exit or straight piece whose
+    stretch holds the position along the line (a robot that walked off swings by more than
+    ``θ_max`` in its exit, as the promise's replayed transients do).
     """
     if bool(row["success"]):
         return None
@@ -255,7 +263,7 @@ def failed_piece(pieces, lines, row, max_heading_error: float = MAX_HEADING_ERRO
     a = _along(lines[j], row["end_x_m"], row["end_y_m"])
     if pieces[on_line[0]].kind == "turn":
         off = abs(math.remainder(row["end_theta_rad"] - lines[j].heading, 2 * math.pi))
-        if a <= 0 or off > max_heading_error:
+        if a <= 0 or (off > max_heading_error and a <= turn_reach):
             return on_line[0]
     for q in on_line:
         if pieces[q].kind != "turn" and a <= pieces[q].along[1]:

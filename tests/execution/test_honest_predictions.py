@@ -390,7 +390,7 @@ def test_the_pieces_of_a_plan_are_its_segments_once_each_and_multiply_to_its_p(e
 
 def test_a_failure_is_charged_to_the_piece_where_the_run_ended(example_1_plans):
     from rdkbook.planning.lines import plan_segments
-    from rdkbook.execution.validation import piece_checks, plan_pieces
+    from rdkbook.execution.validation import TURN_REACH, piece_checks, plan_pieces
 
     plan = next(p for p in example_1_plans.plans
                 if any(q.kind == "turn" and q.line == 1 for q in plan_pieces(p))
@@ -414,18 +414,34 @@ def test_a_failure_is_charged_to_the_piece_where_the_run_ended(example_1_plans):
     rows += [ended(-0.05)] * 2  # arriving at the corner
     rows += [ended(0.05, off=math.radians(40))]  # past the corner point, still turning in place
     rows += [ended(0.05, off=math.radians(5)), ended(exit_end / 2)]  # walking the exit
+    rows += [ended(TURN_REACH + 0.05, off=math.radians(25))]  # walked off, swinging wide in its exit
     rows += [ended(exit_end + 0.1)] * 3
     rows += [ended(0.0, lines_completed=0) | dict(end_x_m=plan.start[0], end_y_m=plan.start[1])]
     checks = piece_checks(plan, pd.DataFrame(rows))
-    assert (checks[0].entered, checks[0].passed) == (14, 13)
-    assert (checks[turn].entered, checks[turn].passed) == (13, 10)
-    assert (checks[exit_].entered, checks[exit_].passed) == (10, 8)
+    assert exit_end > TURN_REACH + 0.05
+    assert (checks[0].entered, checks[0].passed) == (15, 14)
+    assert (checks[turn].entered, checks[turn].passed) == (14, 11)
+    assert (checks[exit_].entered, checks[exit_].passed) == (11, 8)
     assert (checks[straight].entered, checks[straight].passed) == (8, 5)
-    assert checks[-1].passed == 5 and checks[turn].p_executed == pytest.approx(10 / 13)
+    assert checks[-1].passed == 5 and checks[turn].p_executed == pytest.approx(11 / 14)
     lo, hi = checks[exit_].p_executed_ci
-    assert lo < 8 / 10 < hi
+    assert lo < 8 / 11 < hi
     with pytest.raises(ValueError, match="lines_completed"):
         piece_checks(plan, pd.DataFrame(rows).drop(columns="lines_completed"))
+
+
+@pytest.mark.parametrize("table", ["success.csv", "success_laser.csv"])
+def test_turn_reach_holds_99_percent_of_the_shipped_turns(table):
+    """A failure past TURN_REACH is charged to the exit: true of the trials' own turns in place."""
+    from rdkbook.execution.validation import TURN_REACH
+    from rdkbook.paths import data_dir
+    from rdkbook.risk.success import TURN_STARTS, turns_path
+
+    turns = pd.read_csv(turns_path(data_dir() / table))
+    turns = turns[turns["start"].isin(TURN_STARTS)]
+    reach = turns.groupby(["start", "terrain", "controller", "run"])["x_m"].max()
+    assert len(reach) > 500 and (reach <= TURN_REACH).mean() >= 0.99
+    assert (reach <= TURN_REACH / 2).mean() < 0.99  # the reach is the turns', not a loose bound
 
 
 @pytest.fixture(scope="module")
