@@ -13,7 +13,9 @@ plan, as the robot will execute it (:func:`rdkbook.planning.lines.plan_lines`, :
   (:func:`replay_turn`, :func:`window_survival`).  The runs are those of the same situation: a lone
   corner, a corner in an **arc** or a **zig-zag** of corners less than ``L`` apart (the robot arrives
   still in the last one's transient, and along an arc of short lines it cuts wide, outwards), a turn
-  from rest at the plan's start, a switch from the other controller;
+  from rest at the plan's start, a switch from the other controller.  The first corner after a turn
+  from rest is replayed from where the ``start`` runs were that far along (:func:`arrival_offsets`):
+  walking off ``θ_max`` short of its line, the robot reaches it off the line;
 - **the rest of a line** is priced with the two-sided steady table
   ``P(S̃(L); δ_left, δ_right)`` (:meth:`rdkbook.risk.success.SuccessModel.sided_p`) :data:`HAZARD_STEP`
   at a time, each step at its own least room on either side (:func:`sideways_room`), and wherever the
@@ -35,7 +37,8 @@ from ..risk.success import CORNER_KINDS
 from .lattice import HEADING_ANGLES, TURN_CONTROLLER, nearest_heading
 from .lines import plan_lines
 
-__all__ = ["SIDE_REACH", "SIDE_STEP", "HAZARD_STEP", "TURNED", "sideways_room", "replay_turn", "window_survival",
+__all__ = ["SIDE_REACH", "SIDE_STEP", "HAZARD_STEP", "TURNED", "sideways_room", "replay_turn", "arrival_offsets",
+           "window_survival",
            "Piece", "LineStart",
            "line_starts",
            "promise_pieces", "promised_turns", "promised_segments"]
@@ -94,43 +97,119 @@ def _poses_collide(m, footprint, x, y, theta) -> np.ndarray:
     return hit.any(axis=1)
 
 
-def replay_turn(cspace, corner, heading_in: float, heading_out: float, paths) -> float:
+def replay_turn(cspace, corner, heading_in: float, heading_out: float, paths, arrival=None) -> float:
     """The fraction of the corner runs ``paths`` (:class:`rdkbook.risk.success.TurnPaths`) whose turn,
     replayed at ``corner`` — each logged centre and heading of the run, from arriving to the end of
     its turn, placed in the corner's frame (the new line along ``heading_out``, the outside of the
     turn to its side) — never makes the robot's outline, at the run's own heading, overlap an
-    obstacle or leave the map."""
+    obstacle or leave the map.
+
+    ``arrival`` (optional, ``(k,)`` [m]): where the robot arrives, off the line it came along (to its
+    left, positive), when it is still in an earlier transient there (:func:`arrival_offsets`): the
+    runs are replayed in ``max(runs, k)`` pairs, run ``i mod runs`` shifted by offset ``i mod k``."""
     turn = math.remainder(heading_out - heading_in, 2 * math.pi)
     mirror = 1.0 if turn < 0 else -1.0  # a right turn's outside is the new line's left
     theta = float(HEADING_ANGLES[nearest_heading(heading_out)])
     c, s = math.cos(theta), math.sin(theta)
-    x = corner[0] + paths.x * c - mirror * paths.y * s
-    y = corner[1] + paths.x * s + mirror * paths.y * c
-    hit = _poses_collide(cspace.map, cspace.footprint, x, y, theta + mirror * paths.theta)
-    collided = np.zeros(paths.runs, dtype=bool)
-    np.logical_or.at(collided, paths.run, hit)
-    return float(1.0 - collided.mean()) if paths.runs else 1.0
+    x0 = corner[0] + paths.x * c - mirror * paths.y * s
+    y0 = corner[1] + paths.x * s + mirror * paths.y * c
+    if arrival is None or len(arrival) == 0 or not paths.runs:
+        hit = _poses_collide(cspace.map, cspace.footprint, x0, y0, theta + mirror * paths.theta)
+        collided = np.zeros(paths.runs, dtype=bool)
+        np.logical_or.at(collided, paths.run, hit)
+        return float(1.0 - collided.mean()) if paths.runs else 1.0
+    pairs, shift, of_run = _arrival_shifts(paths.run, paths.runs, x0 - corner[0], y0 - corner[1], arrival, heading_in)
+    collided = np.zeros(pairs, dtype=bool)
+    for i in range(pairs):
+        sel = paths.run == of_run[i]
+        collided[i] = _poses_collide(cspace.map, cspace.footprint, x0[sel] + shift[i, 0], y0[sel] + shift[i, 1],
+                                     theta + mirror * paths.theta[sel]).any()
+    return float(1.0 - collided.mean())
 
 
-def window_survival(cspace, origin, heading: float, length: float, paths, mirrors=(1.0,)) -> tuple[np.ndarray, np.ndarray]:
+def _arrival_shifts(run, runs: int, dx, dy, offsets, heading_in: float):
+    """The pairs of a replay from other arrivals (:func:`replay_turn`, :func:`window_survival`):
+    their count, each pair's shift ``(pairs, 2)`` [m] and its run.  ``run``: each sample's run (of
+    ``runs``).  Pair ``i`` is run ``i mod runs``
+    moved across the line it came along (heading ``heading_in``) so that its first sample (``dx``,
+    ``dy``: every sample relative to the corner, as replayed) lies ``offsets[i mod k]`` off that line:
+    its own arrival replaced by another, not added to it (the runs' own arrivals carry the same
+    localisation error)."""
+    offsets = np.asarray(offsets, dtype=float)
+    pairs = max(runs, len(offsets))
+    i = np.arange(pairs)
+    of_run = i % runs
+    normal = np.array([-math.sin(heading_in), math.cos(heading_in)])  # the incoming line's left
+    first = np.full(runs, -1, dtype=np.int64)
+    order = np.arange(len(run))[::-1]
+    first[run[order]] = order  # each run's first sample (the last write wins)
+    own = np.where(first >= 0, dx[first] * normal[0] + dy[first] * normal[1], 0.0)
+    shift = (offsets[i % len(offsets)] - own[of_run])[:, None] * normal
+    return pairs, shift, of_run
+
+
+def arrival_offsets(paths, distance: float, turn: float) -> np.ndarray:
+    """Where the trials' runs ``paths`` of a transient (the first ``L`` after a turn ``turn`` [rad],
+    :class:`rdkbook.risk.success.TurnPaths`, their +y the outside of that turn) were ``distance``
+    [m] along their line: each run's offset [m] to the line's left (empty beyond the runs' reach).
+    A corner that comes so soon after a turn from rest is reached that far off the line."""
+    mirror = 1.0 if turn < 0 else -1.0  # a right turn's outside is its line's left
+    out = []
+    for r in range(paths.runs):
+        sel = paths.run == r
+        x = paths.x[sel]
+        if x.size == 0 or x.max() < distance:
+            continue
+        out.append(mirror * float(np.interp(distance, *_increasing(x, paths.y[sel]))))
+    return np.array(out)
+
+
+def _increasing(x, y):
+    """``x`` and ``y`` kept where ``x`` first exceeds everything before it (for :func:`numpy.interp`)."""
+    keep = x > np.maximum.accumulate(np.concatenate([[-np.inf], x[:-1]]))
+    return x[keep], y[keep]
+
+
+def window_survival(cspace, origin, heading: float, length: float, paths, mirrors=(1.0,),
+                    arrival=None) -> tuple[np.ndarray, np.ndarray]:
     """Where along a transient the trials' runs would have collided here: ``paths`` (the first ``L``
     after a corner or a switch, :class:`rdkbook.risk.success.TurnPaths`) replayed along the line from
     ``origin`` at ``heading`` up to ``length`` along it, once per mirror image (``1``: the paths'
     +y to the line's left).  Returns, per replayed run, the distance along the line of its first
-    collision (∞ if none), and the runs' count."""
+    collision (∞ if none), and the runs' count.
+
+    ``arrival`` (optional): ``(offsets, heading_in)``, where the robot reached the corner, off the
+    line it came along (to its left, positive; :func:`arrival_offsets`), and that line's heading: the
+    runs are replayed in ``max(runs, k)`` pairs, run ``i mod runs`` moved so that it starts offset
+    ``i mod k`` off that line (:func:`_arrival_shifts`), and kept moved over the window: in the
+    corner trials an offset the robot starts its exit with persists (the fast runs' lateral error
+    0.7 m on regresses on their first with a slope of 0.97)."""
     theta = float(HEADING_ANGLES[nearest_heading(heading)])
     c, s = math.cos(theta), math.sin(theta)
     keep = paths.x <= length + 1e-9
     x, y, th, run = paths.x[keep], paths.y[keep], paths.theta[keep], paths.run[keep]
+    shifted = arrival is not None and len(arrival[0]) > 0 and paths.runs > 0
+    by_run = [np.flatnonzero(run == r) for r in range(paths.runs)]
     hits = []
     for mirror in mirrors:
         px = origin[0] + x * c - mirror * y * s
         py = origin[1] + x * s + mirror * y * c
-        hit = _poses_collide(cspace.map, cspace.footprint, px, py, theta + mirror * th)
-        first = np.full(paths.runs, np.inf)
-        np.minimum.at(first, run[hit], x[hit])
+        pairs = paths.runs
+        if shifted:
+            pairs, shift, of_run = _arrival_shifts(run, paths.runs, px - origin[0], py - origin[1], *arrival)
+        first = np.full(pairs, np.inf)
+        if not shifted:
+            hit = _poses_collide(cspace.map, cspace.footprint, px, py, theta + mirror * th)
+            np.minimum.at(first, run[hit], x[hit])
+        else:
+            for k in range(pairs):
+                sel = by_run[of_run[k]]
+                hit = _poses_collide(cspace.map, cspace.footprint, px[sel] + shift[k, 0], py[sel] + shift[k, 1],
+                                     theta + mirror * th[sel])
+                if hit.any():
+                    first[k] = x[sel][hit].min()
         hits.append(first)
-    return np.concatenate(hits), np.array(len(hits) * paths.runs)
+    return np.concatenate(hits), np.array(len(hits) * (pairs if hits else paths.runs))
 
 
 @dataclass(frozen=True)
@@ -206,7 +285,7 @@ def line_starts(plan, length: float) -> tuple[LineStart, ...]:
                 kind = "corner" if walked >= length - 1e-9 else ("arc" if turn * last_turn > 0 else "zigzag")
             else:
                 kind = "switch" if line.controller != previous.controller else "steady"
-        if kind in TURNED and kind != "start":  # a turn from rest leaves no transient to chain
+        if kind in TURNED and kind != "start":  # a turn from rest leaves no momentum to chain
             walked, last_turn = 0.0, turn
         walked += line.length
         out.append(LineStart(kind, turn if kind in TURNED else 0.0))
@@ -273,7 +352,8 @@ def promise_pieces(plan, cspace, model, *, window: float | None = None) -> tuple
     window = model.length if window is None else float(window)
     out: list[Piece] = []
     previous_rooms = None  # (left, right) where the robot was last priced
-    for (line, members), start in zip(plan_lines(plan), line_starts(plan, model.length)):
+    arrivals = _arrivals(plan, model)
+    for j, ((line, members), start) in enumerate(zip(plan_lines(plan), line_starts(plan, model.length))):
         kind = start.kind
         turned = kind in TURNED
         flip = turned and start.turn < 0  # a right turn's inside is its right
@@ -293,7 +373,8 @@ def promise_pieces(plan, cspace, model, *, window: float | None = None) -> tuple
             runs = model.transient_runs(line.controller, source, kind) if parts else None
             if runs is not None and runs.runs:  # the trials' transients replayed here
                 mirrors = (1.0, -1.0) if kind == "switch" else ((1.0,) if start.turn < 0 else (-1.0,))
-                first, n = window_survival(cspace, line.start, line.heading, parts[-1][2], runs, mirrors)
+                first, n = window_survival(cspace, line.start, line.heading, parts[-1][2], runs, mirrors,
+                                           arrivals.get(j))
                 survive = lambda d: float(np.mean(first > d))  # noqa: E731
                 for k, ((i, a0, a1, _), room) in enumerate(zip(parts, rooms)):
                     before = 1.0 if k == 0 else survive(a0)
@@ -346,7 +427,9 @@ def promised_turns(plan, cspace, model) -> dict[int, float]:
     out: dict[int, float] = {}
     if not model.turn_paths:
         return out
+    arrivals = _arrivals(plan, model)
     for j, ((line, members), start) in enumerate(zip(plan_lines(plan), line_starts(plan, model.length))):
+        arrival = arrivals[j][0] if j in arrivals else None
         for i in members:
             s = plan.segments[i]
             if s.controller != TURN_CONTROLLER:
@@ -354,7 +437,33 @@ def promised_turns(plan, cspace, model) -> dict[int, float]:
             turn = math.remainder(s.end[2] - s.start[2], 2 * math.pi)
             runs = model.turn_runs(s.terrain, turn, CORNER_KINDS[start.kind][1] if start.kind in TURNED else "turn")
             if runs is not None:
-                out[i] = replay_turn(cspace, s.start, s.start[2], s.end[2], runs)
+                out[i] = replay_turn(cspace, s.start, s.start[2], s.end[2], runs, arrival)
+    return out
+
+
+def _arrivals(plan, model) -> dict:
+    """Where each lone corner less than ``L`` after the last turn is reached — the first corner after
+    a turn from rest, which chains nothing (no momentum) but leaves the robot walking off
+    ``θ_max`` short of its line: line index → ``(offsets, heading_in)``, the offsets of that turn's
+    runs (of its kind, controller and terrain) that far along its line (:func:`arrival_offsets`) and
+    that line's heading.  (A corner as soon after a walking corner is an arc or a zig-zag, whose
+    trials arrive in that transient themselves: replaying lone corners from the offsets instead
+    promised 7 of the development maps' 40 plans too much.)"""
+    if not model.turn_paths:
+        return {}
+    lines, starts = plan_lines(plan), line_starts(plan, model.length)
+    out = {}
+    for j in range(1, len(lines)):
+        (line, members), before = lines[j - 1], starts[j - 1]
+        if starts[j].kind != "corner" or before.kind not in TURNED or line.length >= model.length:
+            continue
+        walked = [plan.segments[i] for i in members if plan.segments[i].length > 0]
+        runs = model.transient_runs(line.controller, walked[0].terrain, before.kind) if walked else None
+        if runs is None or not runs.runs:
+            continue
+        offsets = arrival_offsets(runs, line.length, before.turn)
+        if offsets.size:
+            out[j] = (offsets, line.heading)
     return out
 
 

@@ -170,3 +170,73 @@ def test_a_planner_reusing_a_path_s_promise_equals_a_fresh_promise(model):
         fresh = Planner(m, RDK_FOOTPRINT, model).plan(start, goal, mu)
         assert mine.segments == fresh.segments and mine.p_success == fresh.p_success, f"μ={mu}"
     assert len(reused._promises) < 5  # some path met twice
+
+
+def _paths(runs):
+    """TurnPaths from ``[(xs, ys), ...]``, one entry per run, headings 0."""
+    from rdkbook.risk.success import TurnPaths
+
+    run = np.concatenate([np.full(len(xs), r) for r, (xs, _) in enumerate(runs)])
+    x = np.concatenate([np.asarray(xs, dtype=float) for xs, _ in runs])
+    y = np.concatenate([np.asarray(ys, dtype=float) for _, ys in runs])
+    return TurnPaths(np.zeros(len(runs)), run.astype(np.int64), x, y, np.zeros_like(x))
+
+
+def test_arrival_offsets_are_the_start_runs_offsets_that_far_along_on_the_outside():
+    paths = _paths([([0.0, 0.5, 1.0], [0.0, 0.04, 0.10]), ([0.0, 0.4, 0.8], [0.0, -0.02, 0.06]),
+                    ([0.0, 0.3], [0.0, 0.2])])  # the third run never got 0.5 m along
+    right = promise.arrival_offsets(paths, 0.5, math.radians(-20))  # a right turn's outside is the left
+    assert right == pytest.approx([0.04, 0.0], abs=1e-12)
+    assert promise.arrival_offsets(paths, 0.45, math.radians(20)) == pytest.approx([-0.036, 0.01])
+    assert promise.arrival_offsets(paths, 1.2, math.radians(20)).size == 0
+
+
+def test_a_turn_reached_off_the_line_is_replayed_from_there():
+    """The same still robot at a corner 0.30 m below a wall: on the line it has room; reached 0.15 m
+    to the left of its line (towards the wall) it collides, 0.15 m to the right it does not, and
+    half of two offsets collide."""
+    paths = _paths([([0.0, 0.0], [0.0, 0.0])])
+    cs = configuration_space(map_from_boxes(3.0, 2.0, 0.05, ("carpet",), [(0.0, 3.0, 1.5, 2.0)]), RDK_FOOTPRINT)
+    corner, heading_in, heading_out = (1.5, 1.2), math.pi / 4, 0.0  # arriving north-east, 0.15 m left is 0.11 m up
+    assert replay_turn(cs, corner, heading_in, heading_out, paths) == 1.0
+    assert replay_turn(cs, corner, heading_in, heading_out, paths, np.array([0.15])) == 0.0
+    assert replay_turn(cs, corner, heading_in, heading_out, paths, np.array([-0.15])) == 1.0
+    assert replay_turn(cs, corner, heading_in, heading_out, paths, np.array([-0.15, 0.15])) == 0.5
+    first, n = promise.window_survival(cs, corner, heading_out, 0.5, _paths([([0.0, 0.2, 0.4], [0.0, 0.0, 0.0])]),
+                                       arrival=(np.array([0.0, 0.15]), heading_in))
+    assert int(n) == 2 and math.isinf(first[0]) and first[1] == pytest.approx(0.0)
+
+
+def test_a_corner_soon_after_a_turn_from_rest_is_priced_from_where_the_start_runs_were(model, monkeypatch):
+    """A plan turning right on the spot, walking 0.6 m and turning left at a corner 8 cm below a
+    wall's reach: the robot walks off θ_max short of its first line and reaches the corner off it,
+    outside that turn (to its left, towards the wall).  The promise replays the corner and its exit
+    from the start runs' offsets 0.6 m along, so it promises less than replayed from the corner
+    itself; a first line long enough to settle (1.2 m) leaves nothing to carry over."""
+    d = math.radians(22.5)
+
+    def plan(length):
+        b = (2.0, 1.2)
+        a = (b[0] - length * math.cos(d), b[1] + length * math.sin(d))
+        segs = [Segment((*a, 0.0), (*a, -d), TURN_CONTROLLER, "carpet", 0.3, 0.0, 1.0, 1.0, 1.0),
+                Segment((*a, -d), (*b, -d), "fast", "carpet", 0.3, length, 1.0, 1.0, 1.0),
+                Segment((*b, -d), (*b, 0.0), TURN_CONTROLLER, "carpet", 0.3, 0.0, 1.0, 1.0, 1.0),
+                Segment((*b, 0.0), (b[0] + 0.5, b[1], 0.0), "fast", "carpet", 0.3, 0.5, 1.0, 1.0, 1.0)]
+        return _plan(segs, (*a, 0.0))
+
+    wall = map_from_boxes(4.0, 2.2, 0.05, ("carpet",), [(1.9, 4.0, 1.48, 2.2)])
+    cs = configuration_space(wall, RDK_FOOTPRINT)
+    soon = plan(0.6)
+    assert [s.kind for s in line_starts(soon, model.length)] == ["start", "corner"]
+    offsets, heading_in = promise._arrivals(soon, model)[1]
+    assert heading_in == pytest.approx(-d) and len(offsets) >= 30
+    assert offsets.mean() > 0.02  # outside the right turn from rest: to its line's left
+    assert promise._arrivals(plan(1.2), model) == {}
+
+    def promised(p):
+        return math.prod(q.p for q in promise_pieces(p, cs, model)) * math.prod(
+            promise.promised_turns(p, cs, model).values())
+
+    carried = promised(soon)
+    monkeypatch.setattr(promise, "_arrivals", lambda plan, model: {})
+    assert carried < promised(soon) - 0.05
