@@ -333,10 +333,19 @@ def test_example_3_s_plans_keep_their_promises(validation_json):
     assert not [c for c in validation_json["summary"]["optimistic"] if c.startswith("example_3")]
 
 
-@pytest.mark.xfail(strict=True, reason="Example 1's map (redesigned for Fig. 7's five plans) turns at the mouth "
-                   "of 0.6 m openings: the measured model's replayed turns there promise 1.0 while about a "
-                   "quarter of the runs touch, so some of its plans are optimistic (rdkbook validate --pieces); "
-                   "strict, so that the day they hold this marker must go")
+def test_no_example_1_plan_promises_more_than_it_delivers(validation_json):
+    """Its plans turn from rest and reach an opening's mouth still off their first line: replayed from
+    the lone corners' arrivals, plans (2) and (4) promised 0.248 and 0.702 against 0.155 and 0.34."""
+    plans = [c for c in validation_json["plans"] if c["example"] == "example_1"]
+    assert len(plans) >= 5
+    for c in plans:
+        assert c["p_predicted"] <= c["p_executed_ci"][1] + 0.03, c
+
+
+@pytest.mark.xfail(strict=True, reason="Example 1's map (redesigned for Fig. 7's five plans): no plan is "
+                   "optimistic, but the mean and largest |dP| miss 0.08 and 0.20 (plan (5), through the rocky "
+                   "throat of opening 2, promises 0.04 and executes 0.25); strict, so that the day they hold "
+                   "this marker must go")
 def test_example_1_s_plans_keep_their_promises(validation_json):
     _hold_their_promises([c for c in validation_json["plans"] if c["example"] == "example_1"])
 
