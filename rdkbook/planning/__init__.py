@@ -65,7 +65,7 @@ _PUBLIC = {
     "fingerprint": ("planner_fingerprint", "CANONICAL_MUS"),
     "promise": (
         "SIDE_REACH", "SIDE_STEP", "HAZARD_STEP", "TURNED", "sideways_room", "replay_turn",
-        "window_survival", "Piece", "LineStart", "line_starts", "promise_pieces", "promised_turns",
+        "arrival_offsets", "window_survival", "Piece", "LineStart", "line_starts", "promise_pieces", "promised_turns",
         "promised_segments"
     ),
 }
