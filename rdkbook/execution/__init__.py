@@ -27,7 +27,7 @@ _PUBLIC = {
     ),
     "validation": (
         "PlanCheck", "PieceCheck", "Piece", "PIECE_KINDS", "AT_RISK_P", "plan_pieces",
-        "failed_piece", "piece_checks", "sideways_clearance", "clearance_along", "plan_checks",
+        "failed_piece", "TURN_REACH", "piece_checks", "sideways_clearance", "clearance_along", "plan_checks",
         "summarise_checks", "Validation", "validate", "turn_rate_verdicts", "validation_json",
         "rough_length", "TARGETS"
     ),
