@@ -286,11 +286,10 @@ def step_example_2(outdir: Path, seed: int, fresh: bool = False) -> tuple[list[R
     from ..plots import plot_plans_panel, plot_time_probability
 
     plans = example_plans(example_2())
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(13, 5), gridspec_kw={"width_ratios": [1.5, 1]})
-    plot_plans_panel(a1, plans.example.world, list(plans.plans), lw=1.4, legend=True,
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(13, 5.8), gridspec_kw={"width_ratios": [1.5, 1]})
+    plot_plans_panel(a1, plans.example.world, list(plans.plans), lw=1.4, legend="below",
                      title="Example 2: plans (1)–({}) of a μ sweep\n(white easy, yellow tough, green tougher, cyan toughest)"
                      .format(len(plans.plans)))
-    a1.legend(fontsize=9, loc="lower right", framealpha=0.9)
     plot_time_probability(a2, list(plans.plans), time=lambda p: p.time, xlabel="planned time [s] (corners included)")
     a2.set_title("P(success) against time")
     fig.suptitle("Fig. 8  Multiple trajectories for a complex scenario with four terrain types")

@@ -22,14 +22,15 @@ def plan_label(number: int, plan, turning: float | None = None) -> str:
 
 
 def plot_plans_panel(ax, world, plans, *, numbers=None, title: str | None = None, footprint=None, lw: float = 1.8,
-                     legend: bool = False, turning=None, halo: bool = True):
+                     legend: bool | str = False, turning=None, halo: bool = True):
     """One map with one or more plans drawn on it (Fig. 7 / Fig. 8 / Fig. 9 panels).
 
     ``numbers`` labels the plans (default 1, 2, …); with more than one plan each is numbered where
     it is half-way, the numbers placed clear of each other (:func:`place_label`). ``turning``
     optionally gives each plan's turning time for the label. ``halo`` draws each plan over a dark
-    line so that the slow controller's blue stays visible on dark terrain (cyan, green). Returns
-    the artists drawn.
+    line so that the slow controller's blue stays visible on dark terrain (cyan, green). ``legend``
+    True puts the legend in the map's upper right corner, ``"below"`` under the axes, outside the
+    map, where it hides nothing (for maps whose plans fill the map). Returns the artists drawn.
     """
     artists = plot_map(ax, world)
     numbers = numbers or list(range(1, len(plans) + 1))
@@ -55,7 +56,10 @@ def plot_plans_panel(ax, world, plans, *, numbers=None, title: str | None = None
     if legend:
         ax.plot([], [], color="tab:red", label="fast controller")
         ax.plot([], [], color="tab:blue", label="slow controller")
-        ax.legend(fontsize=9, loc="upper right", framealpha=0.9)
+        if legend == "below":  # outside the map, where it can hide no plan and no label
+            ax.legend(fontsize=9, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=4, framealpha=0.9)
+        else:
+            ax.legend(fontsize=9, loc="upper right", framealpha=0.9)
     return artists
 
 

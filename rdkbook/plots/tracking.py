@@ -32,8 +32,12 @@ def plot_line_following_geometry(ax, segment: Segment, pose, params: VehiclePara
     foot = (segment.start[0] + along * hx, segment.start[1] + along * hy)
     (perp,) = ax.plot([foot[0], x], [foot[1], y], color="tab:green", lw=1.5)
     artists.append(perp)
-    artists.append(ax.text((foot[0] + x) / 2 - 0.02, (foot[1] + y) / 2, f"e = {100 * e:.1f} cm ", color="tab:green",
-                           ha="right", va="center"))
+    # the label of e stands left of everything the robot draws (its footprint turned any way reaches at
+    # most half its diagonal from the centre), so no outline or leg crosses it
+    reach = math.hypot(params.footprint_length, params.footprint_width) / 2
+    label_x = min(x - reach, foot[0]) - 0.03
+    artists += [ax.text(label_x, (foot[1] + y) / 2, f"e = {100 * e:.1f} cm ", color="tab:green",
+                        ha="right", va="center", bbox=dict(fc="white", ec="none", pad=1.0))]
     artists += draw_robot(ax, pose, params)
     r = 0.45
     (des,) = ax.plot([x, x + r * hx], [y, y + r * hy], ls="--", color="gray", lw=1)
@@ -42,10 +46,11 @@ def plot_line_following_geometry(ax, segment: Segment, pose, params: VehiclePara
     arc = Arc((x, y), 0.5, 0.5, theta1=lo, theta2=hi, color="tab:purple")
     ax.add_patch(arc)
     artists += [des, act, arc]
-    artists.append(ax.text(x + r + 0.03, y, f"θ_error = {math.degrees(theta_error):.1f}°", color="tab:purple",
-                           va="center"))
+    tip = max(x + r * hx, x + r * math.cos(theta), x + reach)  # right of both rays and of the robot
+    artists.append(ax.text(tip + 0.03, y, f"θ_error = {math.degrees(theta_error):.1f}°", color="tab:purple",
+                           va="center", bbox=dict(fc="white", ec="none", pad=1.0)))
     ax.set_aspect("equal", adjustable="box")
-    ax.set_xlim(x - 0.8, x + 1.2)
+    ax.set_xlim(min(x - 0.8, label_x - 0.45), max(x + 1.2, tip + 0.75))
     ax.set_ylim(min(foot[1], y) - 0.35, max(foot[1], y) + 0.35)
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")

@@ -194,3 +194,40 @@ def test_fig2_labels_stay_inside_their_axes():
         box = t.get_window_extent(renderer)
         assert frame.x0 <= box.x0 and box.x1 <= frame.x1, f"{t.get_text()!r} sticks out of its panel"
     plt.close(fig)
+
+
+def test_fig3_right_labels_clear_the_robot():
+    from rdkbook.plots import plot_line_following_geometry
+    from rdkbook.plots.robot import draw_robot
+    from rdkbook.robot.controller import Segment
+
+    # a pose like the figure's: 23 cm left of the line, turned away from it (rdkbook reproduce)
+    pose = (0.53, 0.23, -0.15)
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    artists = plot_line_following_geometry(ax, Segment((0.0, 0.0), (3.0, 0.0)), pose)
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    labels = [a for a in artists if isinstance(a, Text)]
+    assert {t.get_text().split(" =")[0] for t in labels} == {"e", "θ_error"}
+    robot = draw_robot(ax, pose)  # the same drawing, to measure what the robot covers
+    fig.canvas.draw()
+    covered = [a.get_window_extent(renderer) for a in robot]
+    for label in labels:
+        box = label.get_window_extent(renderer)
+        assert not any(box.overlaps(c) for c in covered), f"{label.get_text()!r} overlaps the robot"
+    plt.close(fig)
+
+
+def test_a_plans_panel_legend_below_leaves_the_map_clear():
+    from rdkbook.planning.examples import example_2
+    from rdkbook.plots import plot_plans_panel
+
+    ex = example_2()
+    planner = ex.planner()
+    plans = [planner.plan(ex.start, ex.goal, mu) for mu in (0.0, 40.0)]
+    fig, ax = plt.subplots(figsize=(8, 5.8))
+    plot_plans_panel(ax, ex.world, plans, legend="below")
+    fig.canvas.draw()
+    legend, frame = ax.get_legend().get_window_extent(), ax.get_window_extent()
+    assert legend.y1 <= frame.y0 + 1e-6  # wholly under the map: it can hide no plan and no number
+    plt.close(fig)
