@@ -3,6 +3,7 @@
 - :mod:`~rdkbook.course.analysis` — analyses the notebooks show (wall gaps, corner strays, calibration tables);
 - :mod:`~rdkbook.course.widgets` — sliders and live views for JupyterLab;
 - :mod:`~rdkbook.course.reproduction` — ``rdkbook reproduce``: every figure and number beside the paper's;
+- :mod:`~rdkbook.course.prose` — the notebooks' longer paragraphs, rendered from computed numbers;
 - :mod:`~rdkbook.course.story` — the paper's story of Figs. 7 and 9: which computed plan is which of the paper's;
 - :mod:`~rdkbook.course.gallery` — the README's animation;
 - :mod:`~rdkbook.course.regeneration` — ``rdkbook regenerate``: every shipped data file rewritten from the code;
@@ -31,6 +32,7 @@ _PUBLIC = {
         "FIG7_WORDS", "FIG9_WORDS", "describe_fig7", "describe_fig9", "PAPER_FIG9_TIMES", "TimeBudget",
         "time_budget", "describe_paper_times"
     ),
+    "prose": ("corners", "describe_map", "describe_plans", "describe_free_turns"),
     "gallery": ("write_example_3_gif",),
     "regeneration": ("regenerate", "LASER_TERRAINS"),
     "student_copy": ("COURSE_DIR", "CourseCopy", "course_files", "copy_course"),

@@ -57,8 +57,8 @@ _PUBLIC = {
     "generated": ("GeneratedMap", "LAYOUTS", "generate"),
     "examples": (
         "Example", "MODELS", "as_model", "example_1", "example_2", "example_3", "EXAMPLES",
-        "MU_SWEEP", "sweep", "distinct_plans", "motion", "walking_time", "turning_time", "crossing",
-        "slow_length"
+        "MU_SWEEP", "sweep", "distinct_plans", "motion", "walking_time", "turning_time", "corner_turning_time",
+        "crossing", "slow_length"
     ),
     "lazy": ("LazyLattice", "CostTable", "build_lazy_lattice"),
     "fastsearch": ("SearchSpace", "arastar_lazy"),

@@ -31,7 +31,7 @@ from .planner import Plan, Planner
 
 __all__ = ["Example", "MODELS", "as_model", "example_1", "example_2", "example_3", "EXAMPLES", "MU_SWEEP", "sweep",
            "distinct_plans",
-           "motion", "walking_time", "turning_time", "crossing", "slow_length"]
+           "motion", "walking_time", "turning_time", "corner_turning_time", "crossing", "slow_length"]
 
 #: The models a planner can promise with: ``"measured"`` prices every section as the trials measured it
 #: (after a corner, the turn in place, after a change of controller); ``"paper"`` is the paper's model
@@ -212,6 +212,31 @@ def walking_time(plan: Plan) -> float:
 def turning_time(plan: Plan) -> float:
     """Time spent turning in place [s]."""
     return float(sum(s.time for s in plan.segments if s.controller == TURN_CONTROLLER))
+
+
+def corner_turning_time(plan: Plan, params: LatticeParams | None = None) -> float:
+    """Time [s] the hybrid controller turns in place when it follows ``plan``'s lines (§III-C).
+
+    The controller turns in place only while its heading error exceeds ``θ_max`` and takes the rest
+    of a turn while walking, so each change of heading ``Δθ`` between consecutive lines (and from the
+    start pose to the first line) costs :meth:`rdkbook.planning.lattice.LatticeParams.corner_time`.
+    For a plan with charged corners this is :func:`turning_time`; for the paper's free turns, which
+    :func:`turning_time` counts through their whole angle at the turn-in-place rate, it is what the
+    corners the robot actually makes cost.
+
+    Parameters
+    ----------
+    plan : Plan
+        A plan that found a path.
+    params : LatticeParams, optional
+        ``θ_max``, turn rate and overhead (default ``LatticeParams()``).
+    """
+    from .lines import plan_segments
+
+    params = params or LatticeParams()
+    headings = [plan.start[2]] + [line.heading for line in plan_segments(plan)]
+    turns = [abs(math.remainder(b - a, 2 * math.pi)) for a, b in zip(headings, headings[1:])]
+    return float(np.sum(params.corner_time(np.array(turns, dtype=float))))
 
 
 def sweep(planner: Planner, start, goal, mus=MU_SWEEP) -> list[tuple[float, Plan]]:

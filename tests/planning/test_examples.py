@@ -153,3 +153,23 @@ def test_exits_a_metre_long_force_example_1_round_about():
     longer = ex.planner(params=dataclasses.replace(ex.params, exit_length=1.0)).plan(ex.start, ex.goal, 1.0)
     assert short.found and longer.found
     assert longer.time > 3 * short.time
+
+
+def test_corner_turning_time_is_what_charged_corners_cost_and_less_than_free_turns_say(ex1):
+    import dataclasses
+
+    from rdkbook.planning.examples import corner_turning_time, turning_time
+
+    # with corners charged, the plan's own turning time is the corners' time beyond θ_max
+    for plan in ex1.plans:
+        assert corner_turning_time(plan, ex1.example.params) == pytest.approx(turning_time(plan), abs=1e-6)
+    # a free-turn plan counts every 22.5°-class turn through its whole angle; the controller turns in
+    # place only beyond θ_max = 15°, so its corners cost less, and a straight plan costs nothing
+    ex = example_3()
+    free = ex.planner(params=dataclasses.replace(ex.params, charge_turns=False)).plan(ex.start, ex.goal, 44.879)
+    assert 0 < corner_turning_time(free, ex.params) < 0.6 * turning_time(free)
+    # θ_max = 0 would turn every heading change in place: then the free turns' full angles, plus overheads
+    in_place = dataclasses.replace(ex.params, max_heading_error=0.0)
+    n_corners = len(plan_segments(free))  # start pose to the first line, then one per change of line
+    assert corner_turning_time(free, in_place) <= turning_time(free) + 0.25 * n_corners + 1e-9
+    assert corner_turning_time(free, in_place) > turning_time(free) - 1e-9
