@@ -4,6 +4,8 @@
 - :mod:`~rdkbook.course.widgets` — sliders and live views for JupyterLab;
 - :mod:`~rdkbook.course.reproduction` — ``rdkbook reproduce``: every figure and number beside the paper's;
 - :mod:`~rdkbook.course.prose` — the notebooks' longer paragraphs, rendered from computed numbers;
+- :mod:`~rdkbook.course.promises` — notebook 08's paragraphs: the plans' promises against their executions;
+- :mod:`~rdkbook.course.fixes` — what each fix of the first, literal model is worth (notebook 08);
 - :mod:`~rdkbook.course.story` — the paper's story of Figs. 7 and 9: which computed plan is which of the paper's;
 - :mod:`~rdkbook.course.gallery` — the README's animation;
 - :mod:`~rdkbook.course.regeneration` — ``rdkbook regenerate``: every shipped data file rewritten from the code;
@@ -32,7 +34,11 @@ _PUBLIC = {
         "FIG7_WORDS", "FIG9_WORDS", "describe_fig7", "describe_fig9", "PAPER_FIG9_TIMES", "TimeBudget",
         "time_budget", "describe_paper_times"
     ),
-    "prose": ("corners", "describe_map", "describe_plans", "describe_free_turns"),
+    "prose": ("corners", "describe_map", "describe_plans", "describe_free_turns", "FIG9_WORDS_SHORT",
+              "describe_risk_levels", "describe_corner_sides", "describe_approximations", "describe_graded_terrains"),
+    "promises": ("describe_fig9_match", "buffer_comparison", "describe_buffer", "describe_validation", "describe_pieces", "describe_fronts",
+                 "describe_turn_rates"),
+    "fixes": ("describe_fixes",),
     "gallery": ("write_example_3_gif",),
     "regeneration": ("regenerate", "LASER_TERRAINS"),
     "student_copy": ("COURSE_DIR", "CourseCopy", "course_files", "copy_course"),

@@ -2,7 +2,8 @@
 only this package imports matplotlib (computation never does)."""
 
 from .animation import animate_runs, leg_pose, run_frames, save_gif
-from .examples import plot_calibration, plot_executions, plot_pareto, plot_plans_panel, plot_time_probability
+from .examples import (plot_calibration, plot_contacts, plot_executions, plot_pareto, plot_plans_panel,
+                       plot_time_probability, plot_validated_front)
 from .gait import plot_leg_angles, plot_leg_trajectory
 from .localisation import plot_localisation_error, plot_particles, plot_scan
 from .motion import plot_achievable_motion, plot_path
@@ -33,6 +34,8 @@ __all__ = [
     "plot_executions",
     "plot_calibration",
     "plot_pareto",
+    "plot_validated_front",
+    "plot_contacts",
     "plot_control_structure",
     "plot_leg_angles",
     "plot_leg_trajectory",

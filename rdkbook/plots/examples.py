@@ -6,9 +6,10 @@ import numpy as np
 from matplotlib.collections import LineCollection
 
 from .planning import plot_map, plot_plan
+from .robot import draw_robot
 
 __all__ = ["plan_label", "plot_plans_panel", "plot_time_probability", "plot_executions", "plot_calibration",
-           "plot_pareto", "place_label"]
+           "plot_pareto", "plot_validated_front", "plot_contacts", "place_label"]
 
 RUN_STYLES = (("tab:red", "-"), ("tab:blue", "--"), ("tab:green", ":"))
 
@@ -210,4 +211,50 @@ def plot_pareto(ax, sweep_results, distinct=None, *, label: str | None = None, c
     ax.set_ylabel("P(success)")
     ax.set_ylim(-0.02, 1.05)
     ax.grid(alpha=0.3)
+    return artists
+
+
+def plot_validated_front(ax, plans, frame, *, color="tab:blue", runs: int | None = None):
+    """The time–safety front of a sweep (:func:`plot_pareto`) with its validated plans as executed.
+
+    ``plans`` is an :class:`rdkbook.execution.results.ExamplePlans`; ``frame`` its validation frame
+    (:meth:`rdkbook.execution.validation.Validation.frame`).  Each validated plan is a square at its
+    executed success rate (with its 95 % interval) against the mean time of its successful runs,
+    joined to its planned point by a dashed line and labelled.  Returns the artists drawn."""
+    artists = plot_pareto(ax, plans.sweep, list(plans.plans), label="planned: distinct plans", color=color)
+    err = np.vstack([frame.success_rate - frame.success_low, frame.success_high - frame.success_rate])
+    label = "executed (95 %)" if runs is None else f"executed ({runs} runs, 95 %)"
+    artists.append(ax.errorbar(frame.executed_time_s, frame.success_rate, yerr=err, fmt="s", mfc="white", color="k",
+                               capsize=3, label=label))
+    for k, (name, row) in enumerate(frame.iterrows()):
+        artists += ax.plot([row.predicted_time_s, row.executed_time_s], [row.predicted_p, row.success_rate],
+                           color="0.5", lw=0.8, ls="--")
+        artists.append(ax.annotate(name, (row.executed_time_s, row.success_rate), textcoords="offset points",
+                                   xytext=(6, 5 if k % 2 == 0 else -13), fontsize=9))
+    ax.set_xlabel("time [s]: planned (dots, line) and executed (squares)")
+    ax.legend(fontsize=9, loc="lower right")
+    return artists
+
+
+def plot_contacts(ax, plans, runs, *, plans_shown: int = 3, per_plan: int = 12):
+    """Where failed runs touched: the ``plans_shown`` plans of a sweep that lost the most runs, each
+    drawn with the robot's centre at contact for its first ``per_plan`` failed runs (and the robot
+    at the first), on the example's world.
+
+    ``plans`` is an :class:`rdkbook.execution.results.ExamplePlans`, ``runs`` its execution study
+    (:func:`rdkbook.execution.results.execution_study`: ``plan``, ``collided``, ``end_x_m``,
+    ``end_y_m``, ``end_theta_rad``).  Returns the artists drawn."""
+    artists = plot_map(ax, plans.example.world)
+    failures = runs.groupby("plan").collided.sum()
+    riskiest = sorted(int(p) for p in failures[failures > 0].sort_values(ascending=False).index[:plans_shown])
+    for plan, colour in zip(riskiest, ("tab:purple", "tab:cyan", "tab:orange")):
+        artists += plot_plan(ax, plans.plans[plan - 1], lw=0.8)
+        failed = runs[(runs.plan == plan) & runs.collided.astype(bool)].head(per_plan)
+        poses = failed[["end_x_m", "end_y_m", "end_theta_rad"]].to_numpy().reshape(-1, 3)
+        artists.append(ax.scatter(poses[:, 0], poses[:, 1], s=14, color=colour, zorder=4,
+                                  label=f"plan ({plan}): robot centre at contact"))
+        if len(poses):
+            artists += draw_robot(ax, tuple(poses[0]), color=colour, alpha=0.7)
+    if riskiest:
+        ax.legend(fontsize=9, loc="upper right", framealpha=0.9)
     return artists

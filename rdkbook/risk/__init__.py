@@ -32,7 +32,7 @@ _PUBLIC = {
         "sided_counts", "fit_sided_surface", "TURN_PATH_COLUMNS", "turns_path", "TURN_STARTS",
         "TurnPaths", "PATH_STARTS", "CORNER_KINDS"
     ),
-    "approximations": ("length_scaling_check", "chain_check", "CHECK_DELTAS"),
+    "approximations": ("length_scaling_check", "chain_check", "approximation_discrepancies", "CHECK_DELTAS"),
     "fingerprint": ("risk_fingerprint", "digest_frame"),
 }
 

@@ -23,7 +23,7 @@ import pandas as pd
 from ..seeding import generator
 from .success import clopper_pearson, cut_sections, raw_success
 
-__all__ = ["length_scaling_check", "chain_check", "CHECK_DELTAS"]
+__all__ = ["length_scaling_check", "chain_check", "approximation_discrepancies", "CHECK_DELTAS"]
 
 #: The clearances [m] the checks are reported on.
 CHECK_DELTAS = np.round(np.arange(0.01, 0.3001, 0.01), 6)
@@ -140,3 +140,20 @@ def chain_check(trials, length: float = 1.0, delta=CHECK_DELTAS, *, seed: int = 
             "p_conditional": chain,
         }))
     return pd.concat(frames, ignore_index=True)
+
+
+def approximation_discrepancies(lengths, chain):
+    """The largest ``|direct − approximation|`` over δ per (controller, terrain), for eq. 8 at 0.5 m
+    and 2 m (:func:`length_scaling_check`) and for eq. 7's per-section and pooled products
+    (:func:`chain_check`): one column each."""
+    import pandas as pd
+
+    def largest(df, a, b):
+        return df.assign(d=(df[a] - df[b]).abs()).groupby(["controller", "terrain"])["d"].max()
+
+    return pd.DataFrame({
+        "eq. 8, l = 0.5 m": largest(lengths[lengths.length_m == 0.5], "p_direct", "p_scaled"),
+        "eq. 8, l = 2 m": largest(lengths[lengths.length_m == 2.0], "p_direct", "p_scaled"),
+        "eq. 7 per-section product": largest(chain, "p_direct", "p_product"),
+        "eq. 7 pooled (planner)": largest(chain, "p_direct", "p_pooled"),
+    })
