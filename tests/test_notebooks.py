@@ -113,3 +113,29 @@ def test_nav_check_fails_on_a_stale_cell(tmp_path):
     assert nav.main(["--check", "--dir", str(tmp_path)]) == 0
     last = nbformat.read(tmp_path / CHAPTERS[2].name, as_version=4).cells[-1].source
     assert CHAPTERS[3].name not in last and CHAPTERS[1].name in last
+
+
+#: The longest code cell a notebook may have (issue 23): a student reads a cell, so a longer computation
+#: or a paragraph rendered from numbers belongs in a helper of the package, called from a short cell.
+MAX_CELL_LINES = 15
+
+
+def long_code_cells(notebook: dict) -> list[tuple[int, int]]:
+    """``(cell index, lines)`` of the code cells of a notebook (as JSON) longer than :data:`MAX_CELL_LINES`."""
+    cells = notebook["cells"]
+    lengths = [(i, len("".join(c["source"]).splitlines())) for i, c in enumerate(cells) if c["cell_type"] == "code"]
+    return [(i, n) for i, n in lengths if n > MAX_CELL_LINES]
+
+
+def test_the_cell_length_check_sees_a_long_cell():
+    notebook = {"cells": [{"cell_type": "code", "source": ["x = 1\n"] * 16},
+                          {"cell_type": "markdown", "source": ["text\n"] * 40},
+                          {"cell_type": "code", "source": "\n".join(["y = 2"] * 15)}]}
+    assert long_code_cells(notebook) == [(0, 16)]
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=_rel)
+def test_no_code_cell_is_longer_than_fifteen_lines(path):
+    long = long_code_cells(json.loads(path.read_text()))
+    assert not long, (f"{_rel(path)}: code cells (index, lines) longer than {MAX_CELL_LINES} lines: {long} — "
+                      "move the computation or the paragraph into an rdkbook helper")
