@@ -455,14 +455,16 @@ _LOCALISATION_WORDS = {"gaussian": "5 cm Gaussian localisation", "laser": "laser
 
 def _print_plans(plans, by_map: bool = False) -> None:
     first = "map" if by_map else "example"
+    laser = any(c.lost_runs is not None for c in plans)   # the laser localiser's: in how many runs it lost the robot
     print(f"{first:<16} {'plan':>6} {'risk':>6} {'μ':>8} {'P planned':>9} {'executed':>8} {'95 % interval':>15} "
-          f"{'t planned':>9} {'executed':>8} {'length':>7} {'rough':>6}")
+          f"{'t planned':>9} {'executed':>8} {'length':>7} {'rough':>6}" + (f" {'lost':>5}" if laser else ""))
     for c in plans:
         lo, hi = c.p_executed_ci
         flag = "  optimistic" if c.optimistic else "  pessimistic" if c.pessimistic else ""
+        lost = f" {c.lost_runs if c.lost_runs is not None else '—':>5}" if laser else ""
         print(f"{c.example:<16} {c.label:>6} {c.risk or '':>6} {c.mu:>8.3g} {c.p_predicted:>9.3f} {c.p_executed:>8.3f} "
               f"{f'[{lo:.3f}, {hi:.3f}]':>15} {c.time_planned_s:>9.2f} {c.time_executed_s:>8.2f} "
-              f"{c.length_m:>7.2f} {c.rough_length_m:>6.2f}{flag}")
+              f"{c.length_m:>7.2f} {c.rough_length_m:>6.2f}{lost}{flag}")
 
 
 def _print_summary(s: dict) -> None:
@@ -472,6 +474,11 @@ def _print_summary(s: dict) -> None:
           f"{s['max_log_error']:.2f}; largest time error {100 * s['max_time_error']:.1f} % "
           f"(≤ {100 * t['time_rel']:.0f} %); optimistic plans: {', '.join(s['optimistic']) or 'none'}; "
           f"pessimistic: {len(s['pessimistic'])}")
+    if s["lost_runs"] is not None:
+        from .robot.localiser import LocaliserParams
+
+        print(f"the laser localiser lost the robot (its estimate more than {100 * LocaliserParams().lost_distance:g} cm "
+              f"from the truth at a scan) in {s['lost_runs']} of {s['localised_runs']} runs")
     q = s["pieces"]
     if q["at_risk"]:
         print(f"pieces at risk: {q['at_risk']}, mean |ΔP| {q['mean_abs_dp']:.3f}, largest {q['max_abs_dp']:.3f}, "

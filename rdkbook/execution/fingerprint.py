@@ -6,7 +6,9 @@ canonical executions through :func:`rdkbook.execution.execute.execute_segments` 
 a change of controller under the laser localisation's error, a drive into the pillar, and a drive
 into each of the world's four edges.  Their outcomes, end poses and logged poses (rounded to 1e-9)
 are hashed, so a change in the executor, the world's edges or the random streams re-keys every
-study, and a cosmetic edit does not.
+study, and a cosmetic edit does not.  :func:`localiser_fingerprint` does the same for the laser
+localiser (a canonical execution of the plan with ``localisation="laser"``: its poses and the
+localiser's estimate at every scan), which keys the studies executed with it.
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ from ..robot.controller import CONTROLLERS, LOCALISATION_SIGMA, Segment
 from ..robot.fingerprint import robot_fingerprint
 from .execute import execute_segments
 
-__all__ = ["executor_fingerprint"]
+__all__ = ["executor_fingerprint", "localiser_fingerprint"]
 
 #: The canonical world: 3 × 2 m at 5 cm, carpet with a rocky strip and a pillar.
 _WORLD = dict(width=3.0, height=2.0, resolution=0.05, terrains=("carpet", "rocky"),
@@ -60,3 +62,25 @@ def executor_fingerprint(controllers=None) -> str:
     table = CONTROLLERS if controllers is None else controllers
     items = tuple(sorted(table.items()))
     return _fingerprint(robot_fingerprint(table), items)
+
+
+@functools.lru_cache(maxsize=16)
+def _localiser_fingerprint(params) -> str:
+    world = map_from_boxes(_WORLD["width"], _WORLD["height"], _WORLD["resolution"], _WORLD["terrains"],
+                           _WORLD["obstacles"], _WORLD["patches"], name="fingerprint")
+    name, start, segments, _ = _CASES[0]
+    e = execute_segments(segments, world, start, seed=0, run=0, stream=f"fingerprint laser {name}",
+                         localisation="laser", localiser=params)
+    h = hashlib.sha256(repr(params).encode())
+    h.update(np.ascontiguousarray(np.round(e.trajectory.as_array(), 9) + 0.0).tobytes())
+    h.update(np.ascontiguousarray(np.round(np.asarray(e.localisation_log.estimate), 9) + 0.0).tobytes())
+    h.update(repr((e.success, e.lines_completed, round(e.localisation_error, 9), e.lost)).encode())
+    return h.hexdigest()
+
+
+def localiser_fingerprint(params=None) -> str:
+    """A SHA-256 (hex) of how the laser localiser behaves with ``params`` (default
+    :class:`rdkbook.robot.localiser.LocaliserParams`), from a canonical execution (module docstring)."""
+    from ..robot.localiser import LocaliserParams
+
+    return _localiser_fingerprint(LocaliserParams() if params is None else params)

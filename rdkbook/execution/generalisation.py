@@ -129,10 +129,16 @@ class MapCheck:
     def safety_violations(self) -> list[tuple[str, str]]:
         return safety_order_violations(self.plans)
 
+    @property
+    def lost_runs(self) -> int | None:
+        """In how many of its plans' runs the laser localiser lost the robot (None without the laser)."""
+        lost = [c.lost_runs for c in self.plans if c.lost_runs is not None]
+        return sum(lost) if lost else None
+
     def to_dict(self) -> dict:
         return {"name": self.name, "seed": self.seed, "plans": len(self.plans), "mean_abs_dp": self.mean_abs_dp,
                 "max_abs_dp": self.max_abs_dp, "spearman": self.spearman,
-                "safety_violations": [list(v) for v in self.safety_violations]}
+                "safety_violations": [list(v) for v in self.safety_violations], "lost_runs": self.lost_runs}
 
 
 @dataclass(frozen=True)
@@ -177,7 +183,7 @@ class MapValidation:
 def validate_maps(examples, *, runs: int = 100, seed: int = 0, mus=GENERATED_MUS, model: str = "measured",
                   jobs: int | None = None, executor=None, cache: bool = True, fresh: bool = False,
                   write: bool = False, path=None, seeds=None, pieces: bool = True,
-                  localisation: str = "gaussian") -> MapValidation:
+                  localisation: str = "gaussian", localiser=None) -> MapValidation:
     """Sweep μ on every map of ``examples``, execute its chosen plans and check every promise.
 
     Parameters
@@ -202,6 +208,8 @@ def validate_maps(examples, *, runs: int = 100, seed: int = 0, mus=GENERATED_MUS
     localisation : str
         What the executed robot follows (:data:`rdkbook.execution.execute.LOCALISATIONS`; default the
         Gaussian error of each example).
+    localiser : rdkbook.robot.localiser.LocaliserParams, optional
+        The laser localiser's settings (default its defaults).
     """
     import pandas as pd
 
@@ -224,7 +232,7 @@ def validate_maps(examples, *, runs: int = 100, seed: int = 0, mus=GENERATED_MUS
             continue
         chosen = chosen_plans(len(plans.plans))
         table = execution_study(plans, chosen, runs=runs, seed=seed, executor=executor, jobs=jobs, cache=cache,
-                                fresh=fresh, path=path, localisation=localisation)
+                                fresh=fresh, path=path, localisation=localisation, localiser=localiser)
         tables.append(table)
         checks = plan_checks(plans, chosen, [f"({i + 1})" for i in chosen], table, pieces=pieces)
         maps.append(MapCheck(ex.name, map_seed, tuple(checks)))

@@ -30,12 +30,16 @@ from ..risk.success import clopper_pearson
 from .execute import monte_carlo
 
 __all__ = ["ExamplePlans", "example_plans", "risk_levels", "execution_study", "study_summary", "DATA_DIR",
-           "EXECUTION_COLUMNS", "study_key", "simulator_fingerprint", "study_stream", "study_run"]
+           "EXECUTION_COLUMNS", "LASER_COLUMNS", "study_key", "simulator_fingerprint", "study_stream", "study_run"]
 
 DATA_DIR = data_dir()
 EXECUTION_COLUMNS = ("example", "plan", "mu", "plan_key", "predicted_p", "predicted_time_s", "seed",
                      "localisation_sigma", "run", "success", "collided", "completed", "time_s", "lines_completed",
                      "end_x_m", "end_y_m", "end_theta_rad", "study_key")
+#: The columns a study executed with the laser localiser has besides :data:`EXECUTION_COLUMNS`: the
+#: largest distance [m] between its estimate and the truth at a scan, and whether that exceeded
+#: :attr:`rdkbook.robot.localiser.LocaliserParams.lost_distance` (the localiser lost the robot).
+LASER_COLUMNS = ("localisation_error_m", "lost")
 
 
 @dataclass(frozen=True)
@@ -122,12 +126,13 @@ def study_stream(example: str, plan: Plan) -> str:
 
 
 def study_key(plan: Plan, world, *, runs: int, seed: int, localisation_sigma: float, controllers=None,
-              stream: str = "", localisation: str = "gaussian") -> str:
+              stream: str = "", localisation: str = "gaussian", localiser=None) -> str:
     """The cache key of one plan's execution study (16 hex digits): :func:`simulator_fingerprint`,
     the world's grids, the plan's execution lines (:func:`rdkbook.planning.lines.plan_segments`) and
     start, ``localisation_sigma``, ``stream``, ``seed`` and ``runs``, and ``localisation`` when it is
     not the Gaussian (:data:`rdkbook.execution.execute.LOCALISATIONS`; the Gaussian studies keep the keys
-    they had before there was a choice)."""
+    they had before there was a choice); with the laser, how the localiser behaves with ``localiser``
+    (:func:`rdkbook.execution.fingerprint.localiser_fingerprint`, default settings when None)."""
     from ..planning.lines import plan_segments
 
     h = hashlib.sha256(simulator_fingerprint(controllers).encode())
@@ -142,6 +147,10 @@ def study_key(plan: Plan, world, *, runs: int, seed: int, localisation_sigma: fl
         if localisation not in LOCALISATIONS:
             raise ValueError(f"localisation={localisation!r}; expected one of {', '.join(LOCALISATIONS)}")
         h.update(f"localisation {localisation}".encode())
+        if localisation == "laser":
+            from .fingerprint import localiser_fingerprint
+
+            h.update(localiser_fingerprint(localiser).encode())
     return h.hexdigest()[:16]
 
 
@@ -170,6 +179,7 @@ def execution_study(
     controllers=None,
     stream_of=None,
     localisation: str = "gaussian",
+    localiser=None,
 ) -> pd.DataFrame:
     """Execute the chosen plans ``runs`` times each on the example's world, with the example's
     localisation error (:attr:`rdkbook.planning.examples.Example.localisation_sigma`), reusing a cached
@@ -203,11 +213,14 @@ def execution_study(
         the example's Gaussian error (default), the laser localiser (its ``localisation_sigma``
         column is NaN) or the ground truth (0).  Only the Gaussian studies are shipped; ``write``
         with another must name its own ``path``.
+    localiser : rdkbook.robot.localiser.LocaliserParams, optional
+        The laser localiser's settings (default its defaults); part of the key.
 
     Returns
     -------
     pandas.DataFrame
-        One row per execution, columns :data:`EXECUTION_COLUMNS`.
+        One row per execution, columns :data:`EXECUTION_COLUMNS`, and with the laser
+        :data:`LASER_COLUMNS` after them (how far the localiser strayed, and whether it lost the robot).
     """
     from .execute import LOCALISATIONS
 
@@ -223,18 +236,20 @@ def execution_study(
     streams = {i: (stream_of(i) if stream_of is not None else study_stream(ex.name, plans.plans[i])) for i in indices}
     keys = {i: study_key(plans.plans[i], ex.world, runs=runs, seed=seed,
                          localisation_sigma=0.0 if localisation == "laser" else sigma,
-                         controllers=controllers, stream=streams[i], localisation=localisation) for i in indices}
+                         controllers=controllers, stream=streams[i], localisation=localisation, localiser=localiser)
+            for i in indices}
+    columns = list(EXECUTION_COLUMNS) + (list(LASER_COLUMNS) if localisation == "laser" else [])
     cached = None
     if cache and not fresh and path.exists():
         cached = pd.read_csv(path, dtype={"study_key": str})
-        if "study_key" not in cached.columns:
+        if not set(columns) <= set(cached.columns):  # a table without a column of this study
             cached = None
     frames = []
     for i in indices:
         if cached is not None:
             # by key alone: the key covers everything the executions depend on, so the same path
             # found by another model or at another place in a sweep reuses them
-            rows = cached[cached["study_key"] == keys[i]].drop_duplicates("run")
+            rows = cached[cached["study_key"] == keys[i]].drop_duplicates("run").loc[:, columns]
             if len(rows) == runs and set(rows["run"]) == set(range(runs)):
                 # the executions are the cache's; the predictions are the live plan's
                 plan = plans.plans[i]
@@ -244,7 +259,9 @@ def execution_study(
         plan = plans.plans[i]
         executions = monte_carlo(plan, ex.world, runs, seed=seed, stream=streams[i], executor=executor, jobs=jobs,
                                  localisation_sigma=0.0 if localisation == "laser" else sigma, controllers=controllers,
-                                 localisation=localisation)
+                                 localisation=localisation, localiser=localiser)
+        laser = ({"localisation_error_m": [e.localisation_error for e in executions],
+                  "lost": [e.lost for e in executions]} if localisation == "laser" else {})
         frames.append(pd.DataFrame({
             "example": ex.name, "plan": i + 1, "mu": plans.mus[i], "plan_key": _plan_key(plans.mus[i], plan),
             "predicted_p": plan.p_success, "predicted_time_s": plan.time, "seed": seed,
@@ -254,9 +271,9 @@ def execution_study(
             "lines_completed": [e.lines_completed for e in executions],
             "end_x_m": [e.end_pose[0] for e in executions], "end_y_m": [e.end_pose[1] for e in executions],
             "end_theta_rad": [e.end_pose[2] for e in executions],
-            "study_key": keys[i],
+            "study_key": keys[i], **laser,
         }))
-    table = pd.concat(frames, ignore_index=True).loc[:, list(EXECUTION_COLUMNS)]
+    table = pd.concat(frames, ignore_index=True).loc[:, columns]
     if write:
         write_csv_atomic(table, path, "%.6g")
         return pd.read_csv(path, dtype={"study_key": str})  # the same types whether computed now or read from the cache
@@ -264,7 +281,9 @@ def execution_study(
 
 
 def study_summary(table: pd.DataFrame, confidence: float = 0.95) -> pd.DataFrame:
-    """Per plan: predicted P and time, executed success rate with its exact interval, times."""
+    """Per plan: predicted P and time, executed success rate with its exact interval, times; with the
+    laser localiser's columns (:data:`LASER_COLUMNS`), how many runs it lost the robot in
+    (``lost_runs``) and the largest error of the estimate (``localisation_error_m``)."""
     rows = []
     for plan, g in table.groupby("plan"):
         k, n = int(g["success"].sum()), len(g)
@@ -274,6 +293,8 @@ def study_summary(table: pd.DataFrame, confidence: float = 0.95) -> pd.DataFrame
                      "success_rate": k / n, "success_low": float(low), "success_high": float(high), "runs": int(n),
                      "predicted_time_s": float(g["predicted_time_s"].iloc[0]),
                      "executed_time_s": float(ok["time_s"].mean()) if len(ok) else float("nan"),
-                     "executed_time_sd": float(ok["time_s"].std()) if len(ok) > 1 else float("nan")})
+                     "executed_time_sd": float(ok["time_s"].std()) if len(ok) > 1 else float("nan"),
+                     **({"lost_runs": int(g["lost"].astype(bool).sum()),
+                         "localisation_error_m": float(g["localisation_error_m"].max())} if "lost" in g else {})})
     return pd.DataFrame(rows).set_index("plan")
 

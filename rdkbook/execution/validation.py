@@ -288,7 +288,9 @@ def piece_checks(plan, executions, terrains=None, confidence: float = 0.95, cspa
 
 @dataclass(frozen=True)
 class PlanCheck:
-    """One plan's promise and what execution gave."""
+    """One plan's promise and what execution gave; ``lost_runs``: in how many of its ``runs`` the
+    laser localiser lost the robot (:attr:`rdkbook.execution.execute.Execution.lost`), None when the
+    executions had no localiser (the Gaussian error, or the truth)."""
 
     example: str
     label: str
@@ -303,6 +305,7 @@ class PlanCheck:
     rough_length_m: float
     pieces: tuple[PieceCheck, ...] = ()
     risk: str = ""
+    lost_runs: int | None = None
 
     @property
     def optimistic(self) -> bool:
@@ -332,14 +335,15 @@ class PlanCheck:
                 "p_executed_ci": list(self.p_executed_ci), "time_planned_s": self.time_planned_s,
                 "time_executed_s": self.time_executed_s, "length_m": self.length_m,
                 "rough_length_m": self.rough_length_m, "optimistic": self.optimistic,
-                "pessimistic": self.pessimistic, "log_error": self.log_error,
+                "pessimistic": self.pessimistic, "log_error": self.log_error, "lost_runs": self.lost_runs,
                 "pieces": [p.to_dict() for p in self.pieces]}
 
 
 def summarise_checks(checks) -> dict:
     """Plans against :data:`TARGETS`: which were optimistic or pessimistic, the mean and largest
-    ``|ΔP|`` and log error, the largest time error; and the at-risk pieces (:data:`AT_RISK_P`) held to
-    the same measures."""
+    ``|ΔP|`` and log error, the largest time error; the at-risk pieces (:data:`AT_RISK_P`) held to
+    the same measures; and, of the plans executed with the laser localiser, in how many runs it lost
+    the robot (``lost_runs`` of ``localised_runs``, ``lost_fraction``; None without the laser)."""
     checks = list(checks)
     dp = [abs(c.p_predicted - c.p_executed) for c in checks]
     pieces = [q for c in checks for q in c.pieces if q.entered
@@ -347,6 +351,9 @@ def summarise_checks(checks) -> dict:
     piece_dp = [abs(q.piece.p_predicted - q.p_executed) for q in pieces]
     times = [abs(c.time_error) for c in checks if math.isfinite(c.time_error)]
     name = lambda c: f"{c.example} {c.label}"  # noqa: E731
+    localised = [c for c in checks if c.lost_runs is not None]
+    lost = sum(c.lost_runs for c in localised) if localised else None
+    localised_runs = sum(c.runs for c in localised) if localised else None
     return {"plans_checked": len(checks),
             "optimistic": [name(c) for c in checks if c.optimistic],
             "pessimistic": [name(c) for c in checks if c.pessimistic],
@@ -360,6 +367,8 @@ def summarise_checks(checks) -> dict:
                        "max_abs_dp": float(np.max(piece_dp)) if piece_dp else math.nan,
                        "optimistic": sum(q.verdict == "optimistic" for q in pieces),
                        "pessimistic": sum(q.verdict == "pessimistic" for q in pieces)},
+            "lost_runs": lost, "localised_runs": localised_runs,
+            "lost_fraction": lost / localised_runs if localised else None,
             "targets": dict(TARGETS)}
 
 
@@ -456,10 +465,11 @@ def plan_checks(plans, indices, labels, table, *, pieces: bool = True) -> list[P
         rough = rough_length(plan, smoothest)
         checked = (piece_checks(plan, table[table["plan"] == i + 1], ex.world.terrains, cspace=cspace)
                    if pieces else ())
+        lost = int(row["lost_runs"]) if "lost_runs" in row.index else None
         out.append(PlanCheck(ex.name, label, float(plans.mus[i]), int(row["runs"]), float(plan.p_success),
                              float(row["success_rate"]), (float(row["success_low"]), float(row["success_high"])),
                              float(plan.time), float(row["executed_time_s"]),
-                             float(sum(s.length for s in plan.segments)), rough, checked))
+                             float(sum(s.length for s in plan.segments)), rough, checked, lost_runs=lost))
     return out
 
 

@@ -79,9 +79,17 @@ def test_validate_localisation_laser_on_a_map(tmp_path, monkeypatch, capsys):
                  "--jobs", "1", "--json"])
     out, err = capsys.readouterr()
     assert code == 0, err
-    plans = json.loads(out)["plans"]
+    report = json.loads(out)
+    plans = report["plans"]
     assert plans and all(p["runs"] == 3 for p in plans)
+    assert all(isinstance(p["lost_runs"], int) and 0 <= p["lost_runs"] <= 3 for p in plans)
+    assert report["summary"]["localised_runs"] == 3 * len(plans)
+    assert report["summary"]["lost_runs"] == sum(p["lost_runs"] for p in plans)
     assert _data_digest() == before
+    assert main(["validate", "--map", "strip.map", *poses, "--mu", "0", "--runs", "2", "--jobs", "1", "--json"]) == 0
+    gaussian = json.loads(capsys.readouterr().out)
+    assert all(p["lost_runs"] is None for p in gaussian["plans"])   # no localiser ran, none lost
+    assert gaussian["summary"]["lost_runs"] is None and gaussian["summary"]["lost_fraction"] is None
     with pytest.raises(SystemExit) as exit_:
         main(["validate", "--map", "strip.map", *poses, "--runs", "3", "--localisation", "lidar"])
     err = capsys.readouterr().err
@@ -102,3 +110,52 @@ def test_compare_buffers_plans_both_and_executes_with_the_laser(tmp_path, monkey
     constant, local = (next(r for r in rows if r["buffer"] == b) for b in ("constant", "local"))
     assert local["p_predicted"] > constant["p_predicted"]     # more room planned where the laser localises well
     assert _data_digest() == before
+
+
+def _strip():
+    from rdkbook.execution.generalisation import map_example
+
+    world = map_from_boxes(3.0, 1.5, 0.05, ("carpet",), [(1.4, 1.6, 0.0, 0.4)], name="strip")
+    return map_example(world, (0.425, 0.775, 0.0), (2.575, 0.775, 0.0))
+
+
+def test_the_runs_the_localiser_lost_are_counted_per_plan_and_in_the_summary(tmp_path):
+    from rdkbook.execution.generalisation import validate_maps
+    from rdkbook.robot.localiser import LocaliserParams
+
+    ex, path = _strip(), tmp_path / "laser.csv"
+    first = validate_maps([ex], runs=6, mus=(0.0,), jobs=1, localisation="laser", path=path, cache=False, pieces=False)
+    assert first.plans[0].lost_runs == 0          # a short walk beside walls: never lost at 25 cm
+    from rdkbook.execution.results import example_plans, execution_study
+
+    plans = example_plans(ex, (0.0,))
+    errors = execution_study(plans, [0], runs=6, jobs=1, cache=False, localisation="laser")["localisation_error_m"]
+    assert errors.gt(0).all() and errors.nunique() == 6
+    threshold = float(errors.median())   # the same runs, judged lost beyond their median error
+    v = validate_maps([ex], runs=6, mus=(0.0,), jobs=1, localisation="laser", cache=False, pieces=False,
+                      localiser=LocaliserParams(lost_distance=threshold))
+    assert v.plans[0].lost_runs == int((errors > threshold).sum()) == 3
+    s = v.summary()
+    assert (s["lost_runs"], s["localised_runs"], s["lost_fraction"]) == (3, 6, 0.5)
+    assert v.maps[0].to_dict()["lost_runs"] == 3
+    assert validate_maps([ex], runs=2, mus=(0.0,), jobs=1, cache=False, pieces=False).plans[0].lost_runs is None
+
+
+def test_a_laser_study_is_keyed_by_the_localisers_behaviour_and_cached_with_its_columns(tmp_path):
+    from rdkbook.execution.results import LASER_COLUMNS, example_plans, execution_study, study_key
+    from rdkbook.robot.localiser import LocaliserParams
+
+    ex = _strip()
+    plans = example_plans(ex, (0.0,))
+    plan = plans.plans[0]
+    key = lambda **kw: study_key(plan, ex.world, runs=2, seed=0, localisation_sigma=0.0, **kw)  # noqa: E731
+    assert key(localisation="laser") == key(localisation="laser", localiser=LocaliserParams())
+    assert key(localisation="laser") != key(localisation="laser", localiser=LocaliserParams(particles=100))
+    assert key() == key(localiser=LocaliserParams(particles=100))   # the Gaussian studies have no localiser
+    path = tmp_path / "laser.csv"
+    table = execution_study(plans, runs=2, jobs=1, localisation="laser", path=path, write=True)
+    assert list(table.columns[-2:]) == list(LASER_COLUMNS) and table["lost"].dtype == bool
+    again = execution_study(plans, runs=2, jobs=1, localisation="laser", path=path)
+    assert again.equals(table)
+    path.write_text(table.drop(columns=["lost"]).to_csv(index=False))    # a cache without the column: executed again
+    assert execution_study(plans, runs=2, jobs=1, localisation="laser", path=path).equals(table)
