@@ -22,18 +22,22 @@ _PUBLIC = {
     "batched": ("BatchRobot", "rollouts", "half_cycle_rows"),
     "results": (
         "ExamplePlans", "example_plans", "risk_levels", "execution_study", "study_summary",
-        "DATA_DIR", "EXECUTION_COLUMNS", "study_key", "simulator_fingerprint", "study_stream",
+        "DATA_DIR", "EXECUTION_COLUMNS", "LASER_COLUMNS", "study_key", "simulator_fingerprint", "study_stream",
         "study_run"
     ),
     "validation": (
         "PlanCheck", "PieceCheck", "Piece", "PIECE_KINDS", "AT_RISK_P", "plan_pieces",
         "failed_piece", "piece_checks", "sideways_clearance", "clearance_along", "plan_checks",
         "summarise_checks", "Validation", "validate", "turn_rate_verdicts", "validation_json",
-        "rough_length", "TARGETS"
+        "json_safe", "rough_length", "TARGETS"
     ),
     "sensitivity": ("TURN_GAITS", "turn_rate_study", "SENSITIVITY_PATH"),
-    "localisation_study": ("room_and_corridor", "ROOM_START", "ROOM_GOAL", "BufferComparison", "compare_buffers"),
-    "fingerprint": ("executor_fingerprint",),
+    "localisation_study": (
+        "room_and_corridor", "ROOM_START", "ROOM_GOAL", "BufferComparison", "compare_buffers", "room_beside",
+        "ROOM_SIZE", "TUNING_MAPS", "HELD_OUT_SEEDS", "STUDY_RUNS", "study_worlds", "study_cache_path",
+        "BufferStudy", "buffer_study"
+    ),
+    "fingerprint": ("executor_fingerprint", "localiser_fingerprint"),
     "generalisation": (
         "DEVELOPMENT_SEEDS", "TEST_SEEDS", "GENERATED_MUS", "MAX_PLANS", "GENERATED_STUDY_PATH",
         "generated_example", "map_example", "chosen_plans", "MapCheck", "MapValidation",

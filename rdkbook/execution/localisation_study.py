@@ -6,39 +6,127 @@ The paper buffers every obstacle by the localiser's 5 cm (§V-D).  With the lase
 of a room.  :func:`compare_buffers` plans the same problems twice — obstacles buffered by the
 constant 5 cm, and by ``k·σ_loc`` where the robot would be — with the laser success table, executes
 every chosen plan with the laser localiser (``localisation="laser"``), and checks every promise as
-:func:`rdkbook.execution.generalisation.validate_maps` does.  Nothing is written into ``data/``.
+:func:`rdkbook.execution.generalisation.validate_maps` does, counting the runs in which the localiser
+lost the robot.  Nothing is written into ``data/``: the executions are cached by behaviour
+(:func:`rdkbook.execution.results.study_key`, the localiser's included) in
+:func:`study_cache_path`, and :func:`buffer_study` writes elsewhere only when told.
 
 :func:`room_and_corridor` is a map with both kinds of place: an open room, a feature-rich corridor
-leaving it.
+leaving it.  :func:`room_beside` puts the same open room in front of a generated paper-style map
+(:func:`rdkbook.planning.generated.generate`): walls with gaps, baffles, obstacles to skim.
+
+:func:`buffer_study` is the comparison with hold-out discipline.  ``k`` (:data:`BUFFER_K` = 2) was
+chosen while the local buffer was built, looking at :data:`TUNING_MAPS` (room_and_corridor and
+generated map 2000); :data:`HELD_OUT_SEEDS` are development seeds of generated maps
+(:data:`rdkbook.execution.generalisation.DEVELOPMENT_SEEDS`) nobody looked at with the laser, each
+behind the open room: measured with that ``k``, never tuned on.  Every executed plan is reported.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
+from pathlib import Path
+
+import numpy as np
 
 from ..planning.localisation_error import BUFFER_K, buffered_map, localisation_error_map
 from ..planning.maps import Map, map_from_boxes
 from .generalisation import GENERATED_MUS, MapValidation, map_example, validate_maps
 
-__all__ = ["room_and_corridor", "ROOM_START", "ROOM_GOAL", "BufferComparison", "compare_buffers"]
+__all__ = ["room_and_corridor", "ROOM_START", "ROOM_GOAL", "BufferComparison", "compare_buffers", "room_beside",
+           "ROOM_SIZE", "TUNING_MAPS", "HELD_OUT_SEEDS", "STUDY_RUNS", "study_worlds", "study_cache_path",
+           "BufferStudy", "buffer_study"]
 
 #: Start and goal of :func:`room_and_corridor`: across the open room, then down the corridor.
 ROOM_START = (0.6, 5.025, 0.0)
 ROOM_GOAL = (15.4, 5.025, 0.0)
 
 
-def room_and_corridor() -> Map:
+def room_and_corridor(*, upper_wall: float = 5.35, pillars=()) -> Map:
     """A 16 × 10 m map with both kinds of place: an open 10 × 10 m room (nothing within the laser's
     4 m of its middle), and a 0.7 m corridor with niches every metre leaving it to the right
-    (x = 10–16 m, y = 4.65–5.35 m); rocky terrain in the room's lower right."""
-    obstacles = [(10.0, 16.0, 0.0, 4.65), (10.0, 16.0, 5.35, 10.0)]
+    (x = 10–16 m, y = 4.65–5.35 m); rocky terrain in the room's lower right.
+
+    For the chapter's exercises: ``upper_wall`` [m] moves the corridor's upper wall (its face, with its
+    niches), ``pillars`` adds boxes ``(x0, x1, y0, y1)`` [m] (in the room, say)."""
+    if not (math.isfinite(upper_wall) and 4.65 < upper_wall < 9.85):
+        raise ValueError(f"upper_wall={upper_wall!r} m must lie between the lower wall (4.65 m) and 9.85 m")
+    obstacles = [(10.0, 16.0, 0.0, 4.65), (10.0, 16.0, upper_wall, 10.0), *(tuple(p) for p in pillars)]
     niches = [(x, x + 0.2, 4.5, 4.65) for x in (11.0, 12.0, 13.0, 14.0)] + \
-             [(x, x + 0.2, 5.35, 5.5) for x in (11.5, 12.5, 13.5, 14.5)]
+             [(x, x + 0.2, upper_wall, upper_wall + 0.15) for x in (11.5, 12.5, 13.5, 14.5)]
     patches = [("rocky", (6.0, 10.0, 0.0, 3.5))]
     m = map_from_boxes(16.0, 10.0, 0.05, ("carpet", "rocky"), obstacles, patches, name="room_and_corridor")
     cut = map_from_boxes(16.0, 10.0, 0.05, ("carpet",), niches).obstacle
     return Map(m.obstacle & ~cut, m.terrain, m.terrains, m.resolution, m.name)
+
+
+#: The open room of :func:`room_beside` [m]: nothing within the laser's 4 m of its middle.
+ROOM_SIZE = 10.0
+
+
+def room_beside(seed: int):
+    """The open ``ROOM_SIZE``-metre room of :func:`room_and_corridor` with generated map ``seed``
+    (:func:`rdkbook.planning.generated.generate`) beyond its right wall, centred on it and open to
+    the room along its whole height (solid above and below); ``(map, start, goal)`` with the start
+    in the room at :data:`ROOM_START` and the generated map's goal.  The robot crosses the open room,
+    where the laser sees little, then threads the generated map's gaps, where it sees walls."""
+    from ..planning.generated import generate
+    from ..planning.maps import Map
+
+    g = generate(seed)
+    res = g.map.resolution
+    room = int(round(ROOM_SIZE / res))
+    ny, nx = g.map.shape
+    if ny > room:
+        raise ValueError(f"generated map {seed} is {ny * res:g} m high; the room is {ROOM_SIZE:g} m")
+    row0 = (room - ny) // 2
+    obstacle = np.zeros((room, room + nx), dtype=bool)
+    terrain = np.zeros((room, room + nx), dtype=np.int64)
+    obstacle[:, room:] = True                       # solid beside the generated map …
+    obstacle[row0:row0 + ny, room:] = g.map.obstacle   # … which opens onto the room
+    terrain[row0:row0 + ny, room:] = g.map.terrain
+    world = Map(obstacle, terrain, g.map.terrains, res, f"room + generated {seed}")
+    y0 = row0 * res
+    goal = (ROOM_SIZE + g.goal[0], y0 + g.goal[1], g.goal[2])
+    return world, ROOM_START, goal
+
+
+#: The maps ``k`` was chosen on (what was looked at while the local buffer was built).
+TUNING_MAPS: tuple[str, ...] = ("room_and_corridor", "generated 2000")
+#: Development seeds of the generated maps behind the open room (:func:`room_beside`): held out, only measured.
+HELD_OUT_SEEDS: tuple[int, ...] = (1005, 1003)
+#: Executions per plan in :func:`buffer_study`.
+STUDY_RUNS = 50
+
+
+def study_worlds(names=None) -> dict[str, tuple]:
+    """The study's problems ``{name: (world, start, goal)}``: :data:`TUNING_MAPS`, then one
+    :func:`room_beside` per :data:`HELD_OUT_SEEDS` (``names``: only these)."""
+    from ..planning.generated import generate
+
+    out = {"room_and_corridor": (room_and_corridor(), ROOM_START, ROOM_GOAL)}
+    g = generate(2000)
+    out["generated 2000"] = (g.map, g.start, g.goal)
+    for seed in HELD_OUT_SEEDS:
+        out[f"room + generated {seed}"] = room_beside(seed)
+    if names is not None:
+        unknown = set(names) - set(out)
+        if unknown:
+            raise ValueError(f"no study map {sorted(unknown)}; expected some of {', '.join(out)}")
+        out = {n: out[n] for n in names}
+    return out
+
+
+def study_cache_path() -> Path | None:
+    """Where the laser executions of the buffer studies are remembered (keyed by behaviour):
+    ``localisation-study/executions_laser.csv`` beside the σ_loc maps'
+    (:func:`rdkbook.planning.localisation_error.localisation_cache_dir`), never ``data/``; None
+    when the cache is off (``RDKBOOK_CACHE_DIR`` empty)."""
+    from ..planning.localisation_error import localisation_cache_dir
+
+    folder = localisation_cache_dir()
+    return None if folder is None else folder.parent / "localisation-study" / "executions_laser.csv"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -60,9 +148,12 @@ class BufferComparison:
 
 
 def compare_buffers(worlds, *, runs: int = 40, mus=GENERATED_MUS, k: float = BUFFER_K, seed: int = 0,
-                    jobs: int | None = None, executor=None) -> BufferComparison:
+                    jobs: int | None = None, executor=None, path: str | Path | None = None) -> BufferComparison:
     """Plan every ``(world, start, goal)`` of ``worlds`` with the constant and the local buffer and
-    execute the chosen plans ``runs`` times with the laser localiser (see the module docstring)."""
+    execute the chosen plans ``runs`` times with the laser localiser (see the module docstring).
+
+    ``path``: a table of laser executions to read where the keys match and to write back with these
+    (the same plan chosen with both buffers is executed once); None: nothing cached."""
     found = {}
     for buffer in ("constant", "local"):
         examples = []
@@ -72,5 +163,98 @@ def compare_buffers(worlds, *, runs: int = 40, mus=GENERATED_MUS, k: float = BUF
             ex = map_example(world, start, goal, name=world.name)   # the same plan draws the same noise
             examples.append(dataclasses.replace(ex, map=planning_map))
         found[buffer] = validate_maps(examples, runs=runs, seed=seed, mus=mus, jobs=jobs, executor=executor,
-                                      cache=False, localisation="laser")
+                                      cache=path is not None, write=path is not None, path=path,
+                                      localisation="laser")
     return BufferComparison(found["constant"], found["local"], k)
+
+
+@dataclasses.dataclass(frozen=True)
+class BufferStudy:
+    """:func:`buffer_study`'s result: the comparison on the tuning maps and on the held-out maps."""
+
+    tuning: BufferComparison
+    held_out: BufferComparison
+    runs: int
+    seed: int
+
+    def rows(self) -> list[dict]:
+        """Every executed plan: ``set`` (tuning / held out) and :meth:`BufferComparison.rows`."""
+        return [{"set": name, **r} for name, c in (("tuning", self.tuning), ("held out", self.held_out))
+                for r in c.rows()]
+
+    def summary(self) -> dict:
+        """Per set and buffer: :meth:`rdkbook.execution.generalisation.MapValidation.summary`'s
+        mean and largest ``|ΔP|``, optimistic plans, and the runs in which the localiser lost the robot."""
+        keys = ("plans_checked", "mean_abs_dp", "max_abs_dp", "optimistic", "pessimistic", "lost_runs",
+                "localised_runs", "lost_fraction")
+        out = {"k": self.tuning.k, "runs": self.runs, "seed": self.seed, "tuning_maps": list(TUNING_MAPS),
+               "held_out_seeds": list(HELD_OUT_SEEDS)}
+        for name, c in (("tuning", self.tuning), ("held_out", self.held_out)):
+            out[name] = {b: {key: v.summary()[key] for key in keys}
+                         for b, v in (("constant", c.constant), ("local", c.local))}
+        return out
+
+
+def buffer_study(*, runs: int = STUDY_RUNS, k: float = BUFFER_K, seed: int = 0, jobs: int | None = None,
+                 executor=None, path: str | Path | None = "cache") -> BufferStudy:
+    """The constant against the local buffer on :data:`TUNING_MAPS` and on the held-out maps
+    (:data:`HELD_OUT_SEEDS`), ``runs`` laser executions per chosen plan (module docstring).
+
+    ``path``: the executions' table, read where the keys match and written back — ``"cache"``
+    (default) :func:`study_cache_path`, a path of the caller's (the study as a file to keep), or
+    None (nothing remembered).  About 20 min of one core at 50 runs when nothing is cached."""
+    if path == "cache":
+        path = study_cache_path()
+    if path is not None:
+        Path(path).parent.mkdir(parents=True, exist_ok=True)
+    worlds = study_worlds()
+    tuning = [worlds[n] for n in TUNING_MAPS]
+    held = [w for n, w in worlds.items() if n not in TUNING_MAPS]
+    common = dict(runs=runs, k=k, seed=seed, jobs=jobs, executor=executor, path=path)
+    return BufferStudy(compare_buffers(tuning, **common), compare_buffers(held, **common), runs, seed)
+
+
+def main(argv=None) -> int:
+    """``python -m rdkbook.execution.localisation_study [--runs N] [--jobs J] [--out FILE] [--json]``:
+    run :func:`buffer_study` and print every executed plan and the summary."""
+    import argparse
+    import json
+    import sys
+
+    prog = "python -m rdkbook.execution.localisation_study"
+    parser = argparse.ArgumentParser(prog=prog, exit_on_error=False,
+                                     description="constant against local buffers, executed with the laser localiser")
+    parser.add_argument("--runs", type=int, default=STUDY_RUNS, help=f"executions per plan (default {STUDY_RUNS})")
+    parser.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
+    parser.add_argument("--out", default=None, help="the executions' table (default: the cache, never data/)")
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    try:
+        args, unknown = parser.parse_known_args(argv)
+        if unknown:
+            raise argparse.ArgumentError(None, f"unrecognised arguments: {' '.join(unknown)}")
+        for name in ("runs", "jobs"):
+            value = getattr(args, name)
+            if value is not None and value < 1:
+                raise argparse.ArgumentError(None, f"--{name} {value}: expected a positive integer")
+    except argparse.ArgumentError as error:
+        print(f"{prog}: error: {error}", file=sys.stderr)
+        return 2
+    study = buffer_study(runs=args.runs, jobs=args.jobs, path=args.out if args.out else "cache")
+    if args.json:
+        from .validation import json_safe
+
+        print(json.dumps(json_safe({"plans": study.rows(), "summary": study.summary()}), indent=2))
+        return 0
+    print(f"{'set':<9} {'buffer':<9} {'map':<22} {'plan':>5} {'μ':>6} {'P planned':>9} {'executed':>8} "
+          f"{'95 % interval':>15} {'lost':>5}")
+    for r in study.rows():
+        lo, hi = r["p_executed_ci"]
+        flag = "  optimistic" if r["optimistic"] else "  pessimistic" if r["pessimistic"] else ""
+        print(f"{r['set']:<9} {r['buffer']:<9} {r['map']:<22} {r['label']:>5} {r['mu']:>6.3g} {r['p_predicted']:>9.3f} "
+              f"{r['p_executed']:>8.3f} {f'[{lo:.3f}, {hi:.3f}]':>15} {r['lost_runs']:>5}{flag}")
+    print(json.dumps(study.summary(), indent=2))
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())

@@ -31,7 +31,7 @@ from ..risk.success import MAX_HEADING_ERROR
 
 __all__ = ["PlanCheck", "PieceCheck", "Piece", "PIECE_KINDS", "AT_RISK_P", "plan_pieces", "failed_piece", "piece_checks",
            "sideways_clearance", "clearance_along", "plan_checks", "summarise_checks", "Validation", "validate",
-           "turn_rate_verdicts", "validation_json", "rough_length", "TARGETS"]
+           "turn_rate_verdicts", "validation_json", "json_safe", "rough_length", "TARGETS"]
 
 #: What a model's promises are held to: the allowance over the executed interval's top before a
 #: promise counts as optimistic, the mean and the largest ``|ΔP|``, the largest relative time error and
@@ -537,15 +537,17 @@ def turn_rate_verdicts(table) -> tuple[dict, ...]:
     return tuple(out)
 
 
+def json_safe(x):
+    """``x`` (dicts, lists, numbers) with every NaN or infinite float as None, as JSON has them."""
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    if isinstance(x, dict):
+        return {k: json_safe(val) for k, val in x.items()}
+    if isinstance(x, list):
+        return [json_safe(val) for val in x]
+    return x
+
+
 def validation_json(v: Validation) -> dict:
     """The ``rdkbook validate --json`` object."""
-    def finite(x):
-        if isinstance(x, float) and not math.isfinite(x):
-            return None
-        if isinstance(x, dict):
-            return {k: finite(val) for k, val in x.items()}
-        if isinstance(x, list):
-            return [finite(val) for val in x]
-        return x
-
-    return finite(v.to_dict())
+    return json_safe(v.to_dict())
