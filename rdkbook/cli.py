@@ -474,7 +474,7 @@ def _print_summary(s: dict) -> None:
           f"{s['max_log_error']:.2f}; largest time error {100 * s['max_time_error']:.1f} % "
           f"(≤ {100 * t['time_rel']:.0f} %); optimistic plans: {', '.join(s['optimistic']) or 'none'}; "
           f"pessimistic: {len(s['pessimistic'])}")
-    if s["lost_runs"] is not None:
+    if "lost_runs" in s:
         from .robot.localiser import LocaliserParams
 
         print(f"the laser localiser lost the robot (its estimate more than {100 * LocaliserParams().lost_distance:g} cm "

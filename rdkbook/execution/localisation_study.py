@@ -190,7 +190,7 @@ class BufferStudy:
         out = {"k": self.tuning.k, "runs": self.runs, "seed": self.seed, "tuning_maps": list(TUNING_MAPS),
                "held_out_seeds": list(HELD_OUT_SEEDS)}
         for name, c in (("tuning", self.tuning), ("held_out", self.held_out)):
-            out[name] = {b: {key: v.summary()[key] for key in keys}
+            out[name] = {b: {key: v.summary().get(key) for key in keys}
                          for b, v in (("constant", c.constant), ("local", c.local))}
         return out
 

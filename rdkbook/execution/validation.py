@@ -342,8 +342,9 @@ class PlanCheck:
 def summarise_checks(checks) -> dict:
     """Plans against :data:`TARGETS`: which were optimistic or pessimistic, the mean and largest
     ``|ΔP|`` and log error, the largest time error; the at-risk pieces (:data:`AT_RISK_P`) held to
-    the same measures; and, of the plans executed with the laser localiser, in how many runs it lost
-    the robot (``lost_runs`` of ``localised_runs``, ``lost_fraction``; None without the laser)."""
+    the same measures; and when plans were executed with the laser localiser, in how many of their
+    runs it lost the robot (``lost_runs`` of ``localised_runs``, ``lost_fraction``; keys absent
+    without the laser)."""
     checks = list(checks)
     dp = [abs(c.p_predicted - c.p_executed) for c in checks]
     pieces = [q for c in checks for q in c.pieces if q.entered
@@ -352,8 +353,10 @@ def summarise_checks(checks) -> dict:
     times = [abs(c.time_error) for c in checks if math.isfinite(c.time_error)]
     name = lambda c: f"{c.example} {c.label}"  # noqa: E731
     localised = [c for c in checks if c.lost_runs is not None]
-    lost = sum(c.lost_runs for c in localised) if localised else None
-    localised_runs = sum(c.runs for c in localised) if localised else None
+    lost = sum(c.lost_runs for c in localised)
+    localised_runs = sum(c.runs for c in localised)
+    laser = {"lost_runs": lost, "localised_runs": localised_runs,
+             "lost_fraction": lost / localised_runs} if localised else {}
     return {"plans_checked": len(checks),
             "optimistic": [name(c) for c in checks if c.optimistic],
             "pessimistic": [name(c) for c in checks if c.pessimistic],
@@ -367,9 +370,7 @@ def summarise_checks(checks) -> dict:
                        "max_abs_dp": float(np.max(piece_dp)) if piece_dp else math.nan,
                        "optimistic": sum(q.verdict == "optimistic" for q in pieces),
                        "pessimistic": sum(q.verdict == "pessimistic" for q in pieces)},
-            "lost_runs": lost, "localised_runs": localised_runs,
-            "lost_fraction": lost / localised_runs if localised else None,
-            "targets": dict(TARGETS)}
+            **laser, "targets": dict(TARGETS)}
 
 
 @dataclass(frozen=True)

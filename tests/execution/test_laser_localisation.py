@@ -89,7 +89,7 @@ def test_validate_localisation_laser_on_a_map(tmp_path, monkeypatch, capsys):
     assert main(["validate", "--map", "strip.map", *poses, "--mu", "0", "--runs", "2", "--jobs", "1", "--json"]) == 0
     gaussian = json.loads(capsys.readouterr().out)
     assert all(p["lost_runs"] is None for p in gaussian["plans"])   # no localiser ran, none lost
-    assert gaussian["summary"]["lost_runs"] is None and gaussian["summary"]["lost_fraction"] is None
+    assert not {"lost_runs", "localised_runs", "lost_fraction"} & set(gaussian["summary"])
     with pytest.raises(SystemExit) as exit_:
         main(["validate", "--map", "strip.map", *poses, "--runs", "3", "--localisation", "lidar"])
     err = capsys.readouterr().err
