@@ -31,7 +31,7 @@ from ..risk.success import MAX_HEADING_ERROR
 
 __all__ = ["PlanCheck", "PieceCheck", "Piece", "PIECE_KINDS", "AT_RISK_P", "plan_pieces", "failed_piece", "TURN_REACH", "piece_checks",
            "sideways_clearance", "clearance_along", "plan_checks", "summarise_checks", "Validation", "validate",
-           "turn_rate_verdicts", "validation_json", "rough_length", "TARGETS"]
+           "turn_rate_verdicts", "validation_json", "json_safe", "rough_length", "TARGETS"]
 
 #: What a model's promises are held to: the allowance over the executed interval's top before a
 #: promise counts as optimistic, the mean and the largest ``|ΔP|``, the largest relative time error and
@@ -296,7 +296,9 @@ def piece_checks(plan, executions, terrains=None, confidence: float = 0.95, cspa
 
 @dataclass(frozen=True)
 class PlanCheck:
-    """One plan's promise and what execution gave."""
+    """One plan's promise and what execution gave; ``lost_runs``: in how many of its ``runs`` the
+    laser localiser lost the robot (:attr:`rdkbook.execution.execute.Execution.lost`), None when the
+    executions had no localiser (the Gaussian error, or the truth)."""
 
     example: str
     label: str
@@ -311,6 +313,7 @@ class PlanCheck:
     rough_length_m: float
     pieces: tuple[PieceCheck, ...] = ()
     risk: str = ""
+    lost_runs: int | None = None
 
     @property
     def optimistic(self) -> bool:
@@ -340,14 +343,16 @@ class PlanCheck:
                 "p_executed_ci": list(self.p_executed_ci), "time_planned_s": self.time_planned_s,
                 "time_executed_s": self.time_executed_s, "length_m": self.length_m,
                 "rough_length_m": self.rough_length_m, "optimistic": self.optimistic,
-                "pessimistic": self.pessimistic, "log_error": self.log_error,
+                "pessimistic": self.pessimistic, "log_error": self.log_error, "lost_runs": self.lost_runs,
                 "pieces": [p.to_dict() for p in self.pieces]}
 
 
 def summarise_checks(checks) -> dict:
     """Plans against :data:`TARGETS`: which were optimistic or pessimistic, the mean and largest
-    ``|ΔP|`` and log error, the largest time error; and the at-risk pieces (:data:`AT_RISK_P`) held to
-    the same measures."""
+    ``|ΔP|`` and log error, the largest time error; the at-risk pieces (:data:`AT_RISK_P`) held to
+    the same measures; and when plans were executed with the laser localiser, in how many of their
+    runs it lost the robot (``lost_runs`` of ``localised_runs``, ``lost_fraction``; keys absent
+    without the laser)."""
     checks = list(checks)
     dp = [abs(c.p_predicted - c.p_executed) for c in checks]
     pieces = [q for c in checks for q in c.pieces if q.entered
@@ -355,6 +360,11 @@ def summarise_checks(checks) -> dict:
     piece_dp = [abs(q.piece.p_predicted - q.p_executed) for q in pieces]
     times = [abs(c.time_error) for c in checks if math.isfinite(c.time_error)]
     name = lambda c: f"{c.example} {c.label}"  # noqa: E731
+    localised = [c for c in checks if c.lost_runs is not None]
+    lost = sum(c.lost_runs for c in localised)
+    localised_runs = sum(c.runs for c in localised)
+    laser = {"lost_runs": lost, "localised_runs": localised_runs,
+             "lost_fraction": lost / localised_runs} if localised else {}
     return {"plans_checked": len(checks),
             "optimistic": [name(c) for c in checks if c.optimistic],
             "pessimistic": [name(c) for c in checks if c.pessimistic],
@@ -368,7 +378,7 @@ def summarise_checks(checks) -> dict:
                        "max_abs_dp": float(np.max(piece_dp)) if piece_dp else math.nan,
                        "optimistic": sum(q.verdict == "optimistic" for q in pieces),
                        "pessimistic": sum(q.verdict == "pessimistic" for q in pieces)},
-            "targets": dict(TARGETS)}
+            **laser, "targets": dict(TARGETS)}
 
 
 @dataclass(frozen=True)
@@ -464,10 +474,11 @@ def plan_checks(plans, indices, labels, table, *, pieces: bool = True) -> list[P
         rough = rough_length(plan, smoothest)
         checked = (piece_checks(plan, table[table["plan"] == i + 1], ex.world.terrains, cspace=cspace)
                    if pieces else ())
+        lost = int(row["lost_runs"]) if "lost_runs" in row.index else None
         out.append(PlanCheck(ex.name, label, float(plans.mus[i]), int(row["runs"]), float(plan.p_success),
                              float(row["success_rate"]), (float(row["success_low"]), float(row["success_high"])),
                              float(plan.time), float(row["executed_time_s"]),
-                             float(sum(s.length for s in plan.segments)), rough, checked))
+                             float(sum(s.length for s in plan.segments)), rough, checked, lost_runs=lost))
     return out
 
 
@@ -535,15 +546,17 @@ def turn_rate_verdicts(table) -> tuple[dict, ...]:
     return tuple(out)
 
 
+def json_safe(x):
+    """``x`` (dicts, lists, numbers) with every NaN or infinite float as None, as JSON has them."""
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    if isinstance(x, dict):
+        return {k: json_safe(val) for k, val in x.items()}
+    if isinstance(x, list):
+        return [json_safe(val) for val in x]
+    return x
+
+
 def validation_json(v: Validation) -> dict:
     """The ``rdkbook validate --json`` object."""
-    def finite(x):
-        if isinstance(x, float) and not math.isfinite(x):
-            return None
-        if isinstance(x, dict):
-            return {k: finite(val) for k, val in x.items()}
-        if isinstance(x, list):
-            return [finite(val) for val in x]
-        return x
-
-    return finite(v.to_dict())
+    return json_safe(v.to_dict())
