@@ -43,11 +43,12 @@ def plot_plans_panel(ax, world, plans, *, numbers=None, title: str | None = None
         artists += plot_plan(ax, plan, lw=lw, footprint=footprint, footprints=0)
         labels.append(plan_label(n, plan, None if turning is None else turning[k]))
     if len(plans) > 1:
+        placer = _LabelPlacer(ax)
         for n, plan in zip(numbers, plans):
             if plan.segments:
                 mid = plan.segments[len(plan.segments) // 2].end
-                artists.append(place_label(ax, f"({n})", (mid[0], mid[1]), weight="bold",
-                                           bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.8)))
+                artists.append(placer.place(f"({n})", (mid[0], mid[1]), weight="bold",
+                                            bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.8)))
     if title:
         ax.set_title(title, fontsize=9)
     elif len(plans) == 1:
@@ -123,9 +124,10 @@ def plot_calibration(ax, summary, *, label: str | None = None, color="tab:blue",
     ax.set_ylabel("executed success rate")
     ax.grid(alpha=0.3)
     which = np.broadcast_to(np.asarray(annotate, dtype=bool), x.shape)
+    placer = _LabelPlacer(ax) if which.any() else None
     for plan, xi, yi, on in zip(summary.index, x, y, which):
         if on:
-            artists.append(place_label(ax, label_format.format(plan), (xi, yi), color=color))
+            artists.append(placer.place(label_format.format(plan), (xi, yi), color=color))
     return artists
 
 
@@ -134,8 +136,75 @@ LABEL_OFFSETS = ((6, 4), (6, -14), (-26, 4), (-26, -14), (8, -5), (-30, -5), (-1
 """Where :func:`place_label` tries a label, in points from its anchor, nearest first."""
 
 
-def _boxes_overlap(a, b, pad: float = 1.0) -> bool:
-    return a.x0 < b.x1 + pad and b.x0 < a.x1 + pad and a.y0 < b.y1 + pad and b.y0 < a.y1 + pad
+class _LabelPlacer:
+    """Places labels on ``ax`` one after another, each clear of the others (:func:`place_label`).
+
+    What a label must avoid -- every text of the axes, the data points' markers, the error bars, in
+    display coordinates -- is measured once, when the placer is made, as an ``(n, 4)`` array of
+    boxes ``(x0, y0, x1, y1)``; each label placed is added to it.  Placing several labels with one
+    placer is the same as calling :func:`place_label` for each in turn (nothing but the labels is
+    drawn in between; ``tests/plots/test_plots.py`` compares the two), without re-measuring every
+    text of the axes for every label.
+    """
+
+    def __init__(self, ax):
+        from matplotlib.text import Text
+
+        self.ax, fig = ax, ax.figure
+        self.renderer = renderer = fig.canvas.get_renderer()
+        ax.apply_aspect()
+        self._text_extent = Text.get_window_extent
+        boxes = [self._box(t) for t in ax.texts if t.get_visible() and t.get_text()]
+        for line in ax.lines:  # the markers of the data points (the errorbars' dots)
+            if line.get_marker() in (None, "None", "", " "):
+                continue
+            r = line.get_markersize() * fig.dpi / 72 / 2 + 1
+            points = line.get_transform().transform(line.get_xydata())
+            boxes += list(np.column_stack([points - r, points + r]))
+        for collection in ax.collections:  # the error bars
+            if isinstance(collection, LineCollection):
+                for segment in collection.get_segments():
+                    if len(segment):
+                        points = collection.get_transform().transform(segment)
+                        boxes.append(np.concatenate([points.min(axis=0) - 1, points.max(axis=0) + 1]))
+        self.boxes = np.array(boxes, dtype=float).reshape(-1, 4)
+        self.frame = ax.get_window_extent(renderer)
+
+    def _box(self, t) -> np.ndarray:
+        """A text's box ``(x0, y0, x1, y1)``: the text alone (an annotation's own extent includes its
+        leader line)."""
+        if hasattr(t, "update_positions"):
+            t.update_positions(self.renderer)
+        return self._text_extent(t, self.renderer).extents
+
+    def _score(self, box: np.ndarray, pad: float = 1.0) -> int:
+        """How many boxes ``box`` overlaps (closer than ``pad`` pixels), plus one if it leaves the axes."""
+        o, (x0, y0, x1, y1), f = self.boxes, box, self.frame
+        overlaps = (x0 < o[:, 2] + pad) & (o[:, 0] < x1 + pad) & (y0 < o[:, 3] + pad) & (o[:, 1] < y1 + pad)
+        inside = f.x0 <= x0 and x1 <= f.x1 and f.y0 <= y0 and y1 <= f.y1
+        return int(np.count_nonzero(overlaps)) + (0 if inside else 1)
+
+    def place(self, text: str, xy, *, fontsize: float = 9, **style):
+        best, best_score, best_box = None, None, None
+        for offset in LABEL_OFFSETS:
+            leader = dict(arrowstyle="-", lw=0.6, color=style.get("color", "black"), shrinkA=0, shrinkB=4)
+            label = self.ax.annotate(text, xy, textcoords="offset points", xytext=offset, fontsize=fontsize,
+                                     arrowprops=leader if abs(offset[0]) + abs(offset[1]) > 24 else None, **style)
+            box = self._box(label)
+            score = self._score(box)
+            if score == 0:
+                if best is not None:
+                    best.remove()
+                best, best_box = label, box
+                break
+            if best_score is None or score < best_score:
+                if best is not None:
+                    best.remove()
+                best, best_score, best_box = label, score, box
+            else:
+                label.remove()
+        self.boxes = np.vstack([self.boxes, best_box])
+        return best
 
 
 def place_label(ax, text: str, xy, *, fontsize: float = 9, **style):
@@ -146,53 +215,7 @@ def place_label(ax, text: str, xy, *, fontsize: float = 9, **style):
     data points' markers and of the error bars, and inside the axes; if none is, the one that overlaps
     least. Labels placed far from their point get a thin leader line. Returns the annotation.
     """
-    from matplotlib.text import Text
-    from matplotlib.transforms import Bbox
-
-    fig = ax.figure
-    renderer = fig.canvas.get_renderer()
-    ax.apply_aspect()
-
-    # text boxes only: an annotation's own extent includes its leader line
-    def text_box(t):
-        if hasattr(t, "update_positions"):
-            t.update_positions(renderer)
-        return Text.get_window_extent(t, renderer)
-
-    others = [text_box(t) for t in ax.texts if t.get_visible() and t.get_text()]
-
-    for line in ax.lines:  # the markers of the data points (the errorbars' dots)
-        if line.get_marker() in (None, "None", "", " "):
-            continue
-        r = line.get_markersize() * fig.dpi / 72 / 2 + 1
-        for px, py in line.get_transform().transform(line.get_xydata()):
-            others.append(Bbox([[px - r, py - r], [px + r, py + r]]))
-    for collection in ax.collections:  # the error bars
-        if isinstance(collection, LineCollection):
-            for segment in collection.get_segments():
-                if len(segment):
-                    pts = collection.get_transform().transform(segment)
-                    others.append(Bbox([pts.min(axis=0) - 1, pts.max(axis=0) + 1]))
-    frame = ax.get_window_extent(renderer)
-    best, best_score = None, None
-    for offset in LABEL_OFFSETS:
-        leader = dict(arrowstyle="-", lw=0.6, color=style.get("color", "black"), shrinkA=0, shrinkB=4)
-        label = ax.annotate(text, xy, textcoords="offset points", xytext=offset, fontsize=fontsize,
-                            arrowprops=leader if abs(offset[0]) + abs(offset[1]) > 24 else None, **style)
-        box = text_box(label)
-        score = sum(_boxes_overlap(box, o) for o in others)
-        score += 0 if (frame.x0 <= box.x0 and box.x1 <= frame.x1 and frame.y0 <= box.y0 and box.y1 <= frame.y1) else 1
-        if score == 0:
-            if best is not None:
-                best.remove()
-            return label
-        if best_score is None or score < best_score:
-            if best is not None:
-                best.remove()
-            best, best_score = label, score
-        else:
-            label.remove()
-    return best
+    return _LabelPlacer(ax).place(text, xy, fontsize=fontsize, **style)
 
 
 def plot_pareto(ax, sweep_results, distinct=None, *, label: str | None = None, color="tab:orange"):

@@ -126,6 +126,29 @@ def test_calibration_labels_stay_near_their_points():
     plt.close(fig)
 
 
+def test_plot_calibration_places_its_labels_as_place_label_does_one_by_one():
+    """plot_calibration measures what its labels must avoid once and adds each label it places
+    (rdkbook.plots.examples._LabelPlacer): the labels land where place_label, measuring the axes
+    afresh for every label, puts them -- two studies on one axes, one of them crowded."""
+    from rdkbook.plots.examples import place_label
+
+    rng = np.random.default_rng(7)
+    crowded = list(zip(np.clip(rng.normal(0.75, 0.08, 30), 0, 1), np.clip(rng.normal(0.7, 0.1, 30), 0, 1)))
+    summaries = [_summary(CLUSTERED[0]), _summary(crowded)]
+    placed = []
+    for one_by_one in (False, True):
+        fig, ax = plt.subplots(figsize=(6.8, 6.8))
+        for summary, colour in zip(summaries, ("tab:blue", "tab:red")):
+            plot_calibration(ax, summary, color=colour, annotate=not one_by_one)
+            if one_by_one:
+                for plan, row in summary.iterrows():
+                    place_label(ax, f"({plan})", (row.predicted_p, row.success_rate), color=colour)
+        placed.append([(t.get_text(), tuple(t.xyann), t.arrowprops is not None) for t in ax.texts])
+        plt.close(fig)
+    assert len(placed[0]) == 36 and len({xy for _, xy, _ in placed[0]}) > 4
+    assert placed[0] == placed[1]
+
+
 def test_corridor_outline_does_not_cross_itself_at_a_corner():
     # an L-shaped path with a 0.3 m corridor: the inner offset curve γ − δn would cross itself
     s = np.linspace(0, 1, 200)
