@@ -84,3 +84,14 @@ def example_3_plans():
     from rdkbook.planning.examples import example_3
 
     return example_plans(example_3())
+
+
+# The success tables estimated from the shipped trials (estimate_success(read_trials()), about 5 s):
+# several tests of one module, and modules that share a worker, read it; none changes it (they filter
+# its tables into new frames and build models from it).
+@pytest.fixture(scope="session")
+def shipped_estimate():
+    from rdkbook.risk.success import estimate_success
+    from rdkbook.risk.trials import read_trials
+
+    return estimate_success(read_trials())

@@ -15,7 +15,7 @@ from rdkbook.robot.gait import FAST, SLOW, TURN_IN_PLACE, GaitCommand, GaitMode
 from rdkbook.planning.lattice import RDK_FOOTPRINT, LatticeParams
 from rdkbook.planning.maps import map_from_boxes
 from rdkbook.planning.planner import Planner, synthetic_model
-from rdkbook.risk.success import cut_sections, estimate_success, lateral_deviation, raw_success
+from rdkbook.risk.success import cut_sections, lateral_deviation, raw_success
 from rdkbook.robot.terrain import CARPET, ROCKY
 from rdkbook.risk.trials import COLUMNS, TrialSpec, run_trial
 from rdkbook.robot.vehicle import Hexapod
@@ -120,10 +120,8 @@ def test_steady_trials_enter_the_line_walking_and_corner_trials_turn_first():
     assert abs(corner["heading_error_rad"].iloc[-1]) < math.radians(15)
 
 
-def test_first_sections_after_a_corner_are_scored_apart_and_are_harder():
-    from rdkbook.risk.trials import read_trials
-
-    est = estimate_success(read_trials())
+def test_first_sections_after_a_corner_are_scored_apart_and_are_harder(shipped_estimate):
+    est = shipped_estimate
     t = est.table
     for c, terrain in (("fast", "carpet"), ("slow", "rocky")):
         steady = t[(t.start == "steady") & (t.controller == c) & (t.terrain == terrain)].set_index("delta_m")

@@ -13,13 +13,11 @@ from rdkbook.planning.maps import map_from_boxes
 from rdkbook.planning.planner import Plan, Planner, Segment
 from rdkbook.planning import promise
 from rdkbook.planning.promise import line_starts, promise_pieces, replay_turn, sideways_room
-from rdkbook.risk.success import estimate_success
-from rdkbook.risk.trials import read_trials
 
 
 @pytest.fixture(scope="module")
-def model():
-    return estimate_success(read_trials()).model()
+def model(shipped_estimate):
+    return shipped_estimate.model()
 
 
 def wall_map():

@@ -12,7 +12,7 @@ import pytest
 from rdkbook.planning.lattice import (CORNER, TURN_CLEARANCE_REACH, build_lattice, clearance_of, configuration_space,
                              corner_turn_log_p, turn_d2_cap)
 from rdkbook.planning.maps import Map
-from rdkbook.risk.success import (SuccessModel, cut_sections, estimate_success, load_success_model, turn_direction)
+from rdkbook.risk.success import (SuccessModel, cut_sections, load_success_model, turn_direction)
 
 
 def _corner_run(points, heading_errors, run, controller="slow", terrain="carpet"):
@@ -53,10 +53,8 @@ def test_turn_directions_are_equidistributed_and_not_tied_to_the_corner_angle():
         assert counts.min() >= 0.6 * counts.mean()
 
 
-def test_the_shipped_turn_rows_pool_every_corner_run_on_a_terrain():
-    from rdkbook.risk.trials import read_trials
-
-    table = estimate_success(read_trials()).table
+def test_the_shipped_turn_rows_pool_every_corner_run_on_a_terrain(shipped_estimate):
+    table = shipped_estimate.table
     turn = table[table["start"] == "turn"]
     assert set(turn["terrain"]) == set(table["terrain"])
     for terrain, rows in turn.groupby("terrain"):

@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from rdkbook.risk.success import (SIDED_GRID, cut_sections, estimate_success, fit_sided_surface,
+from rdkbook.risk.success import (SIDED_GRID, cut_sections, fit_sided_surface,
                                   lateral_deviation, lateral_reach, raw_success, read_success, sided_counts,
                                   turns_path, write_success)
 from rdkbook.risk.trials import read_trials
@@ -58,8 +58,8 @@ def test_a_corner_pushes_outwards(sections):
     assert p[i, -1] > p[-1, i] + 0.3  # 5 cm inside is fine, 5 cm outside is not
 
 
-def test_the_sided_tables_and_turn_paths_round_trip(tmp_path):
-    est = estimate_success(read_trials())
+def test_the_sided_tables_and_turn_paths_round_trip(tmp_path, shipped_estimate):
+    est = shipped_estimate
     path = write_success(est, tmp_path / "s.csv")
     assert turns_path(path).name == "s_turns.csv" and turns_path(path).is_file()
     model = read_success(path).model()
@@ -77,11 +77,11 @@ def test_the_sided_tables_and_turn_paths_round_trip(tmp_path):
     assert model.sided_p("fast", "rocky", 0.0, 0.3) == 0.0 and model.sided_p("fast", "rocky", 0.3, -0.01) == 0.0
 
 
-def test_turn_paths_are_the_corner_runs_in_the_corners_frame(sections):
+def test_turn_paths_are_the_corner_runs_in_the_corners_frame(sections, shipped_estimate):
     """Each corner run's turn, from arriving to the end of the turn, kept sample by sample: the
     centre as far along and across the new line as the trial logged it, mirrored so that the
     outside of the turn is +y; the runs grouped by the angle the trials turned."""
-    model = estimate_success(read_trials()).model()
+    model = shipped_estimate.model()
     paths = model.turn_paths[("turn", "carpet")]
     turns = (sections.start == "turn") & (sections.terrain == "carpet")
     assert paths.runs == turns.sum() and len(paths.x) == sum(len(p) for p in np.asarray(sections.turn_path, dtype=object)[turns])
@@ -96,11 +96,11 @@ def test_turn_paths_are_the_corner_runs_in_the_corners_frame(sections):
         assert (kind, "carpet") in model.turn_paths
 
 
-def test_the_transients_are_the_runs_after_their_turn(sections):
+def test_the_transients_are_the_runs_after_their_turn(sections, shipped_estimate):
     """The first L after a corner, as the trials walked it, in the line's frame with the outside of
     the turn to +y: along an arc of corners the robot cuts wide, outwards, more than after a lone
     corner; from rest it hardly strays."""
-    model = estimate_success(read_trials()).model()
+    model = shipped_estimate.model()
     wide = {}
     for kind in ("corner", "arc", "zigzag", "start"):
         runs = model.transient_runs("fast", "carpet", kind)
@@ -110,8 +110,8 @@ def test_the_transients_are_the_runs_after_their_turn(sections):
     assert model.transient_runs("slow", "rocky", "switch").runs == 38
 
 
-def test_the_paper_model_has_none_of_it():
-    model = estimate_success(read_trials()).model()
+def test_the_paper_model_has_none_of_it(shipped_estimate):
+    model = shipped_estimate.model()
     paper = model.paper()
     assert model.has_sided and not paper.has_sided and not paper.turn_paths and not paper.switch_p
     assert paper.p_length("fast", "rocky", 0.1) == model.p_length("fast", "rocky", 0.1)

@@ -200,9 +200,9 @@ def test_bad_inputs_name_the_problem(call, message):
         call(synthetic_trials(PROFILES, step=0.5))
 
 
-def test_shipped_success_table_is_the_one_the_trials_give(tmp_path):
+def test_shipped_success_table_is_the_one_the_trials_give(tmp_path, shipped_estimate):
     shipped = read_success(DEFAULT_SUCCESS_PATH)
-    fresh = estimate_success(read_trials())
+    fresh = shipped_estimate
     path = write_success(fresh, tmp_path / "s.csv")
     fresh_digest = hashlib.sha256(path.read_bytes()).hexdigest()
     shipped_digest = hashlib.sha256(DEFAULT_SUCCESS_PATH.read_bytes()).hexdigest()
