@@ -7,13 +7,15 @@ own, more informative deadlines for every stage (``tests/test_browser.py``: serv
 stage that stalls fails with its own message rather than with a bare timeout.
 
 ``docs_site`` builds ``docs/`` the way CI does (``sphinx-build -W --keep-going -b html``) into a
-temporary folder, once for ``tests/test_docs.py`` and the browser test that opens its pages.
+temporary folder, once per run (shared by the xdist workers) for ``tests/test_docs.py`` and the
+browser test that opens its pages.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import hashlib
+import json
 import subprocess
 import sys
 import time
@@ -52,11 +54,7 @@ class DocsBuild:
     sources_after: dict   # ... and after it
 
 
-@pytest.fixture(scope="session")
-def docs_site(tmp_path_factory) -> DocsBuild:
-    """The site of ``docs/``, built with warnings as errors into a temporary folder (nothing is
-    written into the checkout; the notebooks are rendered as committed, never executed)."""
-    html = tmp_path_factory.mktemp("docs") / "html"
+def _build_docs(html: Path) -> DocsBuild:
     sources = {name: _fingerprint(ROOT / name) for name in ("docs", "notebooks")}
     start = time.perf_counter()
     proc = subprocess.run([sys.executable, "-m", "sphinx", "-q", "-W", "--keep-going", "-b", "html",
@@ -64,6 +62,33 @@ def docs_site(tmp_path_factory) -> DocsBuild:
     seconds = time.perf_counter() - start
     after = {name: _fingerprint(ROOT / name) for name in ("docs", "notebooks")}
     return DocsBuild(html, proc.returncode, proc.stdout + proc.stderr, seconds, sources, after)
+
+
+@pytest.fixture(scope="session")
+def docs_site(tmp_path_factory, request) -> DocsBuild:
+    """The site of ``docs/``, built with warnings as errors into a temporary folder (nothing is
+    written into the checkout; the notebooks are rendered as committed, never executed).
+
+    Under pytest-xdist the site is built once for the whole run, not once per worker: ``--dist
+    loadfile`` may send ``test_docs.py`` and ``test_browser.py`` to different workers, and the first
+    to ask builds it into the run's shared temporary folder (under a lock) while the other waits
+    and reads the record of that build."""
+    worker = getattr(request.config, "workerinput", {}).get("workerid")
+    try:
+        import fcntl
+    except ImportError:  # no advisory locks (Windows): each worker builds its own
+        fcntl = None
+    if worker is None or fcntl is None:
+        return _build_docs(tmp_path_factory.mktemp("docs") / "html")
+    shared = tmp_path_factory.getbasetemp().parent  # this run's folder, above every worker's own
+    record = shared / "docs-build.json"
+    with open(shared / "docs-build.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not record.is_file():
+            build = _build_docs(shared / "docs" / "html")
+            record.write_text(json.dumps({**dataclasses.asdict(build), "html": str(build.html)}))
+        fields = json.loads(record.read_text())
+    return DocsBuild(**{**fields, "html": Path(fields["html"])})
 
 
 # ---------------------------------------------------------------------- shared, expensive, immutable
