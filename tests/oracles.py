@@ -118,3 +118,25 @@ class MeasuredTable:
     def p_turn(self, terrain: str, delta: float) -> float:
         controllers = self.table["controller"].unique()
         return min(self._p("turn", c, terrain, delta) for c in controllers)
+
+
+def sideways_clearance_scan(cspace, x: float, y: float, heading: float, side: int, reach: float = 0.6,
+                            step: float = 0.005) -> float:
+    """:func:`rdkbook.execution.validation.sideways_clearance` one push after the other: push the robot
+    at ``(x, y)`` (the lattice heading nearest ``heading``) sideways by ``0, step, 2 step, …`` and
+    return the first push that leaves the map or lands in a colliding cell (``Map.cell``), else
+    ``reach``."""
+    from rdkbook.planning.lattice import HEADING_ANGLES, nearest_heading
+
+    k = nearest_heading(heading)
+    theta = float(HEADING_ANGLES[k])
+    nx, ny = -math.sin(theta) * side, math.cos(theta) * side
+    m = cspace.map
+    for t in np.arange(0.0, reach, step):
+        px, py = x + t * nx, y + t * ny
+        if not (0 <= px < m.width and 0 <= py < m.height):
+            return float(t)
+        row, col = m.cell(px, py)
+        if cspace.collision[k, row, col]:
+            return float(t)
+    return float(reach)

@@ -157,7 +157,10 @@ def sideways_clearance(cspace, x: float, y: float, heading: float, side: int, re
     """How far [m] the robot at ``(x, y)`` and the lattice heading nearest ``heading`` can be pushed
     sideways — to its left (``side = 1``) or right (``side = −1``), perpendicular to the heading —
     before it collides (or leaves the map): the corridor's half-width on that side, the quantity
-    ``e′`` is compared with (§IV-B).  Scanned in ``step`` increments up to ``reach``.
+    ``e′`` is compared with (§IV-B).  Scanned in ``step`` increments up to ``reach``:
+    the first push ``t`` (of ``0, step, 2 step, …``) that leaves the map or collides, every push at once
+    with numpy, the cells as :meth:`rdkbook.planning.maps.Map.cell` finds them (``tests/oracles.py``
+    scans one push after the other; a test compares the two).
     """
     from ..planning.lattice import HEADING_ANGLES, nearest_heading
 
@@ -167,14 +170,15 @@ def sideways_clearance(cspace, x: float, y: float, heading: float, side: int, re
     theta = float(HEADING_ANGLES[k])
     nx, ny = -math.sin(theta) * side, math.cos(theta) * side
     m = cspace.map
-    for t in np.arange(0.0, reach, step):
-        px, py = x + t * nx, y + t * ny
-        if not (0 <= px < m.width and 0 <= py < m.height):
-            return float(t)
-        row, col = m.cell(px, py)
-        if cspace.collision[k, row, col]:
-            return float(t)
-    return float(reach)
+    t = np.arange(0.0, reach, step)
+    px, py = x + t * nx, y + t * ny
+    blocked = ~((0 <= px) & (px < m.width) & (0 <= py) & (py < m.height))
+    on = ~blocked
+    rows = np.minimum(np.floor(py[on] / m.resolution + 1e-9).astype(np.intp), m.shape[0] - 1)
+    cols = np.minimum(np.floor(px[on] / m.resolution + 1e-9).astype(np.intp), m.shape[1] - 1)
+    blocked[on] = cspace.collision[k, rows, cols]
+    first = int(np.argmax(blocked)) if blocked.size else 0
+    return float(t[first]) if blocked.size and blocked[first] else float(reach)
 
 
 def _points_along(segment, samples: int) -> list[tuple[float, float]]:

@@ -529,3 +529,38 @@ def test_sideways_clearance_is_the_corridor_half_width_on_each_side():
     inside, outside = _exit_sides(cs, exit_segment, math.radians(45.0), 0.0)
     assert (inside, outside) == (pytest.approx(0.325, abs=0.0051), pytest.approx(0.275, abs=0.0051))
     assert _exit_sides(cs, exit_segment, math.radians(-45.0), 0.0) == (outside, inside)
+
+
+def test_sideways_clearance_is_the_scan_one_push_after_the_other():
+    """The pushes scanned all at once (numpy) stop where a scan of one push after the other stops
+    (tests/oracles.py), to the bit: on Example 3's map with the RDK's footprint and on a point
+    robot's map of random walls, at random poses (some on an obstacle, some off the map), headings,
+    sides and reaches (one not a whole number of steps, one of no step at all), and at poses on the
+    cells' edges pushed along the grid, where a push lands on a cell's edge or the map's."""
+    from oracles import sideways_clearance_scan
+
+    from rdkbook.execution.validation import sideways_clearance
+    from rdkbook.planning.examples import example_3
+    from rdkbook.planning.lattice import HEADING_ANGLES, POINT, configuration_space
+
+    rng = np.random.default_rng(26)
+    walls = [(float(x), float(x + w), float(y), float(y + h)) for x, y, w, h in
+             zip(rng.uniform(0, 2.8, 8), rng.uniform(0, 1.8, 8), rng.uniform(0.05, 0.6, 8), rng.uniform(0.05, 0.6, 8))]
+    spaces = [configuration_space(example_3().world, RDK_FOOTPRINT),
+              configuration_space(map_from_boxes(3.0, 2.0, 0.05, ("carpet",), walls, []), POINT)]
+    stops = set()
+    for cs in spaces:
+        m = cs.map
+        for i in range(800):
+            if i % 2:  # anywhere, any heading
+                x, y = rng.uniform(-0.1, m.width + 0.1), rng.uniform(-0.1, m.height + 0.1)
+                heading = rng.uniform(-math.pi, math.pi)
+            else:  # on the cells' edges, pushed along the grid: pushes land on cell edges and the map's
+                x, y = 0.025 * rng.integers(0, round(m.width / 0.025) + 1), 0.025 * rng.integers(0, round(m.height / 0.025) + 1)
+                heading = float(rng.choice(HEADING_ANGLES[::len(HEADING_ANGLES) // 4]))  # 0, π/2, π, 3π/2
+            side = int(rng.choice([-1, 1]))
+            reach = float(rng.choice([0.6, 0.3, 0.2037, 0.0]))
+            got = sideways_clearance(cs, x, y, heading, side, reach=reach)
+            assert got == sideways_clearance_scan(cs, x, y, heading, side, reach=reach), (x, y, heading, side, reach)
+            stops.add("reach" if got == reach else "zero" if got == 0.0 else "between")
+    assert stops == {"reach", "zero", "between"}
