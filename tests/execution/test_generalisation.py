@@ -81,7 +81,15 @@ def test_validate_generated_json_contract(tmp_path):
     (["--generated", "0"], "must be an integer ≥ 1"),
     (["--generated", "1", "--mu", "1,-2"], "≥ 0"),
 ])
-def test_bad_validate_options_are_one_line(args, message):
-    out = subprocess.run([sys.executable, "-m", "rdkbook", "validate", *args], capture_output=True, text=True,
-                         timeout=120)
-    assert out.returncode == 2 and message in out.stderr and len(out.stderr.strip().splitlines()) == 1, out.stderr
+def test_bad_validate_options_are_one_line(args, message, capsys):
+    """Through ``rdkbook.cli.main`` in this process, as tests/test_bad_input.py runs its table (a
+    traceback would escape as an exception and fail the test); tests/test_bad_input.py also runs a
+    few bad inputs end to end as real processes."""
+    from rdkbook.cli import main
+
+    try:
+        code = main(["validate", *args])
+    except SystemExit as exc:
+        code = exc.code
+    out, err = capsys.readouterr()
+    assert code == 2 and message in err and len(err.strip().splitlines()) == 1 and out == "", err
