@@ -1,5 +1,5 @@
-"""Wall time of the default characterisation (38 runs × 2 controllers × 6 terrains × 2 protocols, steady
-and corner = 912 runs).
+"""Wall time of the default characterisation (38 runs × 2 controllers × 6 terrains for every protocol
+of :func:`rdkbook.risk.characterize`; the run count is printed).
 
 Run: ``python benchmarks/bench_characterize.py``.  Target (issue 3): ≤ 60 s on a 2-core machine.
 Prints the median of 3 repetitions for 1 and 2 worker processes.
