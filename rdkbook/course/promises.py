@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 
-from ..execution.validation import TARGETS, clearance_along
+from ..execution.validation import TARGETS, TURN_REACH, clearance_along
 from ..planning.examples import motion
 
 __all__ = ["describe_fig9_match", "buffer_comparison", "describe_buffer", "describe_validation", "describe_pieces", "describe_fronts",
@@ -172,19 +172,19 @@ def describe_pieces(validation, sweeps: dict, levels: dict, *, min_runs: int = 5
     after_exit = sum(previous_kind.get((r.example, r.plan, r.line, r.kind)) == "exit" for r in fast_rocks.itertuples())
     text = (
         f"Of the pieces at least {min_runs} runs reached: **turns** {_verdicts(turns)}; **exits** {_verdicts(exits)}; "
-        f"**straights** {_verdicts(straights)}. The tightest turns are priced from the turn table: at worst, "
+        f"**straights** {_verdicts(straights)}. Each turn is priced by replaying the trials' own turns there: at worst, "
         f"{worst_turn.example.replace('_', ' ')} plan {worst_turn.plan} turns on line {worst_turn.line} where its "
         f"footprint is {worst_turn.clearance_m:.3f} m from collision, and {worst_turn.passed} of the {worst_turn.runs} "
         f"runs that got there passed ($P$ = {worst_turn.predicted_p:.3f} planned). "
     )
     if len(tight_optimistic):
-        text += (f"{len(tight_optimistic)} turns within 0.1 m of collision are optimistic as pieces: the turn table "
-                 "averages over the directions the nearest obstacle may lie in, and at these corners it lies where the "
-                 "robot strays; the exits after them, priced at the same small δ, err the other way. ")
+        text += (f"{len(tight_optimistic)} turns within 0.1 m of collision are optimistic as pieces: the replayed "
+                 "turns are the trials' runs, which turned with nothing near them, and at these corners an obstacle lies "
+                 "where the robot strays; the exits after them, priced at the same small δ, err the other way. ")
     if len(wide_optimistic):
         text += (f"{len(wide_optimistic)} {'more ' if len(tight_optimistic) else ''}optimistic turns, at δ ≥ 0.1 m, "
-                 "lose runs that touch past the corner while still yawed more than θ_max from the new line, which the "
-                 "pieces count against the turn. ")
+                 f"lose runs that touch within {TURN_REACH:.1f} m past the corner while still yawed more than θ_max from "
+                 "the new line, which the pieces count against the turn. ")
     if far:
         text += (
             f"The exits err the safe way: {len(far)} of the {len(narrow)} exits narrower than 0.1 m are narrowest at "
