@@ -61,13 +61,22 @@ def _without_turn_paths(tmp_path) -> list[str]:
     return ["--success", str(table)]
 
 
-def test_the_turn_paths_and_pandas_are_loaded_only_for_the_promise(tmp_path):
-    """The shipped table's turn paths (8.8 MB) are read with pandas when the plan's promise replays
-    the trials' runs (rdkbook.risk.success.TurnPathsOnDemand), and only then."""
+def test_the_turn_paths_are_read_for_the_promise_without_pandas(tmp_path):
+    """The shipped table's turn paths (8.8 MB) are read, without pandas, when the plan's promise
+    replays the trials' runs (rdkbook.risk.turn_file.TurnPathsOnDemand), and only then."""
     with_paths, plan = _modules_after_plan("plan", *EXAMPLE, "--json")
     without, plan_without = _modules_after_plan("plan", *EXAMPLE, *_without_turn_paths(tmp_path), "--json")
-    assert "pandas" in with_paths and "pandas" not in without
+    assert "rdkbook.risk.turn_file" in with_paths and "rdkbook.risk.turn_file" not in without
+    assert not ({"pandas", *NEVER} & with_paths), sorted({"pandas", *NEVER} & with_paths)
     assert plan["p_success"] != plan_without["p_success"]  # the runs replayed change the promise
+
+
+@pytest.mark.parametrize("engine", ["auto", "fast", "eager"])
+def test_the_default_table_s_plan_imports_no_pandas(engine):
+    """``rdkbook plan`` with the shipped success table and its turn paths (the default), any engine."""
+    modules, plan = _modules_after_plan("plan", *EXAMPLE, "--engine", engine, "--json")
+    assert not (NEVER & modules), sorted(NEVER & modules)
+    assert "rdkbook.risk.turn_file" in modules and plan["found"]
 
 
 def test_the_fast_engine_s_plan_imports_neither_pandas_nor_matplotlib_nor_dask(tmp_path):
@@ -180,7 +189,8 @@ def test_warmup_compiles_every_kernel_so_that_plan_neither_compiles_nor_imports_
     ahead = Path(report["ahead"])
     assert ahead.parent == cache and ahead.exists() and ahead.with_suffix(".json").exists()
     from_python = {"expand", "expand_all", "turn_code", "edge_info", "improve_path", "start_search", "reset",
-                   "lower_bound", "back_path", "reopen", "grid_dijkstra", "any_in_runs", "squared_edt"}
+                   "lower_bound", "back_path", "reopen", "grid_dijkstra", "any_in_runs", "squared_edt", "d2_histogram",
+                   "cover_codes", "turn_codes"}
     assert set(json.loads(ahead.with_suffix(".json").read_text())) == from_python  # every kernel Python calls
 
     env = {"NUMBA_CACHE_DIR": str(cache)}

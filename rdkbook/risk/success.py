@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -1050,27 +1049,6 @@ def _turn_paths_of(turns) -> dict:
     return strays
 
 
-def _turn_paths_by_columns(turns) -> dict:
-    """:func:`_turn_paths_of` with :meth:`TurnPaths.from_columns`: the same mapping, the 8.8 MB shipped
-    table's in tens of milliseconds instead of seconds."""
-    import pandas as pd
-
-    codes = pd.factorize(turns["controller"])[0]
-    columns = [turns[c].to_numpy() for c in ("run", "turn_rad", "x_m", "y_m", "theta_rad")]
-    strays = {}
-    groups = sorted(turns.groupby(["start", "terrain"], sort=False).indices.items(), key=lambda kv: kv[1][0])
-    for (start, terrain), g in groups:  # in the order they first appear, as groupby(sort=False)
-        if start in TURN_STARTS:  # a turn does not depend on the line after it: pooled
-            strays[(str(start), str(terrain))] = TurnPaths.from_columns(codes[g], *(c[g] for c in columns))
-        else:
-            controllers = turns["controller"].to_numpy()[g]
-            for controller in dict.fromkeys(controllers.tolist()):
-                h = g[controllers == controller]
-                strays[(str(start), str(controller), str(terrain))] = TurnPaths.from_columns(
-                    codes[h], *(c[h] for c in columns))
-    return strays
-
-
 def _model_from_columns(columns: dict, turn_paths=None) -> SuccessModel:
     """:func:`_model_from_table` without pandas: the same :class:`SuccessModel` from a success table
     given as columns of text, one value per row (``math.nan`` where a field is missing; every column
@@ -1261,44 +1239,6 @@ def read_success(path: str | Path = DEFAULT_SUCCESS_PATH) -> SuccessEstimate:
     return SuccessEstimate(model.length, model.delta, table, turns)
 
 
-class TurnPathsOnDemand(Mapping):
-    """:attr:`SuccessModel.turn_paths` read from a turn-path file (:func:`turns_path`) the first time
-    anyone looks at them (:meth:`SuccessModel.turn_runs`, :meth:`SuccessModel.transient_runs`, a
-    plan's promise of its turns and transients): the same mapping as :func:`read_success` builds.
-
-    The file is 8.8 MB for the shipped table: pandas reads it in about 0.25 s, the standard library's
-    ``csv`` in 1.3–2.7 s, so :func:`load_success_model` checks only its header and leaves the rest
-    (and importing pandas) to the first look.  The runs are grouped with numpy
-    (:meth:`TurnPaths.from_columns`; :meth:`TurnPaths.from_table`'s loop over the samples took 1.7 s).
-    """
-
-    def __init__(self, path: Path) -> None:
-        self.path = Path(path)
-        self._paths: dict | None = None
-
-    def _load(self) -> dict:
-        if self._paths is None:
-            import pandas as pd
-
-            turns = pd.read_csv(self.path)
-            self._paths = _turn_paths_by_columns(turns) if len(turns) else {}
-        return self._paths
-
-    @property
-    def loaded(self) -> bool:
-        """Whether the file has been read."""
-        return self._paths is not None
-
-    def __getitem__(self, key):
-        return self._load()[key]
-
-    def __iter__(self):
-        return iter(self._load())
-
-    def __len__(self) -> int:
-        return len(self._load())
-
-
 #: The texts ``pandas.read_csv`` reads as a missing value by default (:func:`load_success_model` too).
 _MISSING_TEXT = frozenset({"", "#N/A", "#N/A N/A", "#NA", "-1.#IND", "-1.#QNAN", "-NaN", "-nan", "1.#IND",
                            "1.#QNAN", "<NA>", "N/A", "NA", "NULL", "NaN", "None", "n/a", "nan", "null"})
@@ -1310,7 +1250,7 @@ def load_success_model(path: str | Path = DEFAULT_SUCCESS_PATH) -> SuccessModel:
     The same model as ``read_success(path).model()`` and the same errors, read with the standard
     library's ``csv`` instead of pandas: ``rdkbook plan`` needs the model, not the table, and
     pandas takes longer to import than the planner takes to plan a small map.  The turn paths beside
-    the table are read when first used (:class:`TurnPathsOnDemand`).
+    the table are read when first used (:class:`rdkbook.risk.turn_file.TurnPathsOnDemand`), without pandas.
 
     A process reads each table once: the model is kept by the files' identity (the table's and its
     turn paths' resolved path, size and modification time), so planning many maps with one table
@@ -1347,6 +1287,8 @@ def _load_success_model(table: tuple, turns: tuple, path: Path) -> SuccessModel:
     _check_success_columns(path, header, len(rows))
     turn_paths = None
     if turns_path(path).is_file():
+        from .turn_file import TurnPathsOnDemand
+
         with open(turns_path(path), newline="") as f:
             _check_turn_columns(turns_path(path), next(csv.reader(f), []))
         turn_paths = TurnPathsOnDemand(turns_path(path))

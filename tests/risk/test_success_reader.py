@@ -159,3 +159,51 @@ def test_the_turn_paths_are_read_when_first_used_and_checked_at_once(tmp_path):
     for read in (read_success, load_success_model):
         with pytest.raises(ValueError, match=r"s_turns.csv: missing column\(s\) turn_rad, y_m, theta_rad$"):
             read(table)
+
+
+# ---------------------------------------------------------------------- the turn paths, without pandas
+def test_reading_the_turn_paths_does_not_import_pandas():
+    code = ("import sys; from rdkbook.risk.success import load_success_model; m = load_success_model(); "
+            "n = sum(len(m.turn_paths[k].x) for k in m.turn_paths); print(n > 100000, 'pandas' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.split() == ["True", "False"]
+
+
+def _turn_file(rng, fmt: str, shuffle: bool, header_order: tuple[int, ...], holes: str) -> str:
+    """A turn-path file: lone-corner turns (pooled over controllers), arcs' and switches' transients;
+    ``holes``: none, empty turn fields (the shipped files' switches), or other missing-value texts."""
+    from rdkbook.risk.success import TURN_PATH_COLUMNS
+
+    rows = []
+    for start in ("turn", "arc-turn", "corner", "switch"):
+        for terrain in ("carpet", "rocky"):
+            for controller in ("slow", "fast"):
+                for run in rng.choice(60, rng.integers(1, 5), replace=False).tolist():
+                    turn = fmt % float(rng.uniform(-1.6, 1.6))
+                    for _ in range(rng.integers(1, 6)):
+                        rows.append([start, terrain, controller, str(run),
+                                     "" if holes != "none" and start == "switch" else turn,
+                                     *(fmt % float(v) for v in rng.normal(0, 0.05, 3))])
+    if holes == "texts":  # what pandas also reads as missing, the fast reading does not
+        rows[len(rows) // 2][5] = "NA"
+        rows[-1][7] = "null"
+    order = rng.permutation(len(rows)) if shuffle else np.arange(len(rows))
+    names = [TURN_PATH_COLUMNS[i] for i in header_order]
+    lines = [",".join(names)] + [",".join(rows[i][j] for j in header_order) for i in order]
+    return "\n".join(lines) + "\n"
+
+
+@settings(max_examples=20, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), fmt=st.sampled_from(["%.4f", "%r", "%.17g", "%.3e"]), shuffle=st.booleans(),
+       header_order=st.sampled_from([(0, 1, 2, 3, 4, 5, 6, 7), (2, 0, 1, 7, 3, 6, 5, 4), (3, 0, 1, 2, 4, 5, 6, 7)]),
+       holes=st.sampled_from(["none", "empty", "texts"]))
+def test_random_turn_files_give_the_pandas_reader_s_turn_paths(tmp_path_factory, seed, fmt, shuffle, header_order, holes):
+    """The groups (their order too) and every array, to the bit: sorted or shuffled lines, any column
+    order, empty fields and other missing-value texts (those read whole with csv)."""
+    folder = tmp_path_factory.mktemp("turns")
+    (folder / "s.csv").write_text(_table(np.random.default_rng(seed), 3, ("steady",), "%r"))
+    (folder / "s_turns.csv").write_text(_turn_file(np.random.default_rng(seed), fmt, shuffle, header_order, holes))
+    ours = load_success_model(folder / "s.csv")
+    assert not ours.turn_paths.loaded
+    same_model(ours, read_success(folder / "s.csv").model())
+    assert ours.turn_paths._file.fast == (holes != "texts" and 3 not in header_order[:3])  # names first: fast

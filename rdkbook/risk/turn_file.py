@@ -1,0 +1,206 @@
+"""A success table's turn paths read without pandas, one group at a time (§IV-C, issue 24).
+
+A plan's promise replays the corner trials' runs of the plan's corners and transients
+(:meth:`rdkbook.risk.success.SuccessModel.turn_runs`, :meth:`~rdkbook.risk.success.SuccessModel.transient_runs`):
+a few of the turn-path file's groups (kind, terrain and, for the transients, controller).  The shipped
+file is 8.8 MB: importing pandas and reading it took longer than planning the 20 × 20 m field, and
+the standard library's ``csv`` is slower still.  :class:`TurnPathsOnDemand` therefore
+
+- **indexes** the file the first time anyone looks at the paths: where its lines and fields are
+  (numpy over the file's bytes) and which group each line belongs to (the three names of a line,
+  compared with the line before it: a Python step per run of lines of one group, not per line);
+- **parses** a group's numbers when the group is first asked for: its lines' numeric fields joined
+  into one text that ``numpy.fromstring`` reads (an empty field is a missing value, as pandas reads it).
+
+The groups and their arrays are those :func:`rdkbook.risk.success.read_success` builds with pandas
+(``tests/risk/test_success_reader.py`` compares them to the bit).  A file the fast reading does not
+take — quoted fields, a line with more or fewer fields, a missing-value text other than an empty
+field — is read whole with ``csv`` instead, the same groups.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from collections.abc import Mapping
+from pathlib import Path
+
+import numpy as np
+
+from .success import _MISSING_TEXT, TURN_PATH_COLUMNS, TURN_STARTS, TurnPaths
+
+__all__ = ["TurnPathsOnDemand"]
+
+#: The columns that name a line's group; the others are numbers.
+NAME_COLUMNS = ("start", "terrain", "controller")
+NUMBER_COLUMNS = tuple(c for c in TURN_PATH_COLUMNS if c not in NAME_COLUMNS)
+
+
+class TurnPathsOnDemand(Mapping):
+    """:attr:`rdkbook.risk.success.SuccessModel.turn_paths` read from a turn-path file
+    (:func:`rdkbook.risk.success.turns_path`): the same mapping as
+    :func:`rdkbook.risk.success.read_success` builds, indexed when first looked at, each group's
+    numbers parsed when it is first asked for (module docstring)."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = Path(path)
+        self._file: _TurnFile | None = None
+        self._paths: dict = {}
+
+    def _index(self) -> "_TurnFile":
+        if self._file is None:
+            self._file = _TurnFile(self.path)
+        return self._file
+
+    @property
+    def loaded(self) -> bool:
+        """Whether the file has been read (indexed)."""
+        return self._file is not None
+
+    def __getitem__(self, key):
+        if key not in self._paths:
+            self._paths[key] = self._index().paths(key)  # KeyError for a group the file lacks
+        return self._paths[key]
+
+    def __contains__(self, key) -> bool:
+        return key in self._index().groups
+
+    def __iter__(self):
+        return iter(self._index().groups)
+
+    def __len__(self) -> int:
+        return len(self._index().groups)
+
+
+class _TurnFile:
+    """A turn-path file's groups: ``groups[key] = (lines, controller codes)`` in the order
+    :func:`rdkbook.risk.success._turn_paths_of` makes them (by first line; a pooled turn group's
+    controllers, a transient group's one), and the numbers of any set of lines (:meth:`numbers`)."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        data = path.read_bytes()
+        if b"\r" in data:
+            data = data.replace(b"\r\n", b"\n")
+        self.fast = b'"' not in data and b"\r" not in data and self._index_bytes(data)
+        if not self.fast:
+            self._index_csv(data.decode())
+        self.groups = self._group()
+
+    # ------------------------------------------------------------------ the index
+    def _index_bytes(self, data: bytes) -> bool:
+        """Lines, fields and each line's names from the bytes (False: not a file for this reading)."""
+        buf = np.frombuffer(data, dtype=np.uint8)
+        newline = np.flatnonzero(buf == ord("\n"))
+        starts = np.concatenate([[0], newline + 1])
+        ends = np.concatenate([newline, [len(buf)]])
+        keep = ends > starts  # pandas skips blank lines
+        starts, ends = starts[keep], ends[keep]
+        if not len(starts):
+            return False
+        header = data[starts[0]:ends[0]].decode().split(",")
+        if (sorted(header[:3]) != sorted(NAME_COLUMNS) or len(set(header)) != len(header)
+                or not set(NUMBER_COLUMNS) <= set(header[3:])):
+            return False
+        starts, ends = starts[1:], ends[1:]
+        comma = np.flatnonzero(buf == ord(","))
+        first = np.searchsorted(comma, starts)
+        if not np.all(np.searchsorted(comma, ends) - first == len(header) - 1):
+            return False  # a line with more or fewer fields than the header
+        bounds = [starts] + [comma[first + i] for i in range(3)]  # the three names: bounds[i] + (i > 0) … bounds[i + 1]
+        self.data, self.numbers_from, self.ends = data, bounds[3] + 1, ends
+        self.number_columns = header[3:]
+        # one Python step per run of lines whose names are the same bytes as the line before's
+        width = int(np.max(bounds[3] - starts, initial=0))
+        names = np.zeros((len(starts), width), dtype=np.uint8)
+        for j in range(width):
+            at = starts + j
+            names[:, j] = np.where(at < bounds[3], buf[np.minimum(at, len(buf) - 1)], 0)
+        run_starts = np.flatnonzero(np.concatenate([[True], np.any(names[1:] != names[:-1], axis=1)]))
+        order = [header.index(c) for c in NAME_COLUMNS]
+        triples: dict[tuple, int] = {}
+        run_ids = []
+        for i in run_starts.tolist():
+            fields = data[starts[i]:bounds[3][i]].decode().split(",")
+            named = tuple(fields[k] if fields[k] not in _MISSING_TEXT else math.nan for k in order)
+            run_ids.append(triples.setdefault(named, len(triples)))
+        self.triples = list(triples)
+        self.line_triple = np.repeat(np.asarray(run_ids, dtype=np.int64),
+                                     np.diff(np.concatenate([run_starts, [len(starts)]])))
+        return True
+
+    def _index_csv(self, text: str) -> None:
+        """The same with the standard library's ``csv``, the numbers parsed at once."""
+        rows = [row for row in csv.reader(text.splitlines()) if row]
+        header, rows = rows[0], rows[1:]
+        missing = [c for c in TURN_PATH_COLUMNS if c not in header]
+        if missing:
+            raise ValueError(f"{self.path}: missing column(s) {', '.join(missing)}")
+        width = len(header)
+        rows = [row + [""] * (width - len(row)) for row in rows]
+        columns = dict(zip(header, zip(*rows))) if rows else {c: () for c in header}
+        names = [tuple(math.nan if v in _MISSING_TEXT else v for v in columns[c]) for c in NAME_COLUMNS]
+        triples: dict[tuple, int] = {}
+        self.line_triple = np.asarray([triples.setdefault(t, len(triples)) for t in zip(*names)], dtype=np.int64)
+        self.triples = list(triples)
+        self.columns = {c: np.asarray([math.nan if v in _MISSING_TEXT else v for v in columns[c]], dtype=float)
+                        for c in NUMBER_COLUMNS}
+
+    def _group(self) -> dict:
+        """``key → (lines, controller codes)``, pandas' groups: rows with a missing start or terrain
+        belong to none; the turn kinds pool their controllers."""
+        by_pair: dict[tuple, list[int]] = {}
+        for t in range(len(self.triples)):  # numbered in the order they first appear
+            start, terrain, controller = self.triples[t]
+            if isinstance(start, float) or isinstance(terrain, float):
+                continue
+            by_pair.setdefault((start, terrain), []).append(t)
+        controller_code = {}
+        codes = np.asarray([controller_code.setdefault(c if isinstance(c, str) else None, len(controller_code))
+                            for _, _, c in self.triples], dtype=np.int64)
+        groups = {}
+        for (start, terrain), members in by_pair.items():
+            if start in TURN_STARTS:  # a turn does not depend on the line after it: pooled
+                lines = np.flatnonzero(np.isin(self.line_triple, members))
+                groups[(start, terrain)] = (lines, codes[self.line_triple[lines]])
+            else:
+                for t in members:
+                    if isinstance(self.triples[t][2], float):
+                        continue
+                    lines = np.flatnonzero(self.line_triple == t)
+                    groups[(start, self.triples[t][2], terrain)] = (lines, codes[self.line_triple[lines]])
+        return groups
+
+    # ------------------------------------------------------------------ the numbers
+    def numbers(self, lines: np.ndarray) -> dict[str, np.ndarray] | None:
+        """The numeric columns of ``lines`` (indices of data lines) as pandas reads them (float), or
+        ``None`` when the fast reading cannot tell (a text other than a number or an empty field)."""
+        if not self.fast:
+            return {c: v[lines] for c, v in self.columns.items()}
+        text = b",".join([self.data[a:b] for a, b in zip(self.numbers_from[lines].tolist(), self.ends[lines].tolist())])
+        while b",," in text:  # an empty field is a missing value
+            text = text.replace(b",,", b",nan,")
+        if text.startswith(b","):
+            text = b"nan" + text
+        if text.endswith(b","):
+            text = text + b"nan"
+        n = len(self.number_columns)
+        try:
+            values = np.fromstring(text, dtype=float, sep=",") if text else np.zeros(0)
+        except ValueError:
+            return None
+        if values.size != n * len(lines):
+            return None
+        values = values.reshape(len(lines), n)
+        return {c: values[:, self.number_columns.index(c)] for c in NUMBER_COLUMNS}
+
+    def paths(self, key) -> TurnPaths:
+        """The :class:`~rdkbook.risk.success.TurnPaths` of group ``key`` (``KeyError`` if none)."""
+        lines, codes = self.groups[key]
+        v = self.numbers(lines)
+        if v is None:  # read the whole file with csv instead
+            self.fast = False
+            self._index_csv(self.data.decode())
+            self.groups = self._group()
+            return self.paths(key)
+        return TurnPaths.from_columns(codes, v["run"], v["turn_rad"], v["x_m"], v["y_m"], v["theta_rad"])
