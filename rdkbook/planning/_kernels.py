@@ -594,3 +594,77 @@ def squared_edt(feature):
                 k += 1
             out[r, p] = (p - v[k]) * (p - v[k]) + f[v[k]]
     return out
+
+
+# ---------------------------------------------------------------------- the lazy lattice's arrays
+# :func:`rdkbook.planning.lazy.build_lazy_lattice` makes its per-cell arrays here, each in one pass
+# over the map, row by row: what a row needs of the configuration space (a few rows of each
+# heading) stays in cache, the cell-major arrays are written as they will be read (into arrays
+# numpy allocates, asking the operating system for large pages), and no array of the whole
+# configuration space is transposed, converted or held twice.
+@njit(cache=True)
+def d2_histogram(distance2):
+    """How many states have each ``d²`` (int64 array ``(max d² + 1,)``; ``np.bincount`` without
+    converting the configuration space to int64 first)."""
+    top = 0
+    flat = distance2.ravel()
+    for i in range(flat.shape[0]):
+        if flat[i] > top:
+            top = flat[i]
+    counts = np.zeros(top + 1, dtype=np.int64)
+    for i in range(flat.shape[0]):
+        counts[flat[i]] += 1
+    return counts
+
+
+@njit(cache=True)
+def cover_codes(distance2, terrain, cover, cover_at, out):
+    """Write to ``out``, int32 ``(ny, nx, 16)``: for each cell and heading ``k``, the least ``d²`` and
+    the roughest terrain of heading ``k`` over the cells ``(r + dr, c + dc)`` of
+    ``cover[cover_at[k]:cover_at[k + 1]]``, packed ``d² << 3 | terrain``; 0 when one of them is off
+    the map or in collision.  Row by row, each heading's rows of the configuration space read in
+    order (the loops over a row vectorise)."""
+    n_k, ny, nx = distance2.shape
+    d = np.empty(nx, dtype=np.int32)
+    t = np.empty(nx, dtype=np.int8)
+    for r in range(ny):
+        for k in range(n_k):
+            d[:] = 2147483647
+            t[:] = 0
+            for q in range(cover_at[k], cover_at[k + 1]):
+                rr = r + cover[q, 0]
+                dc = cover[q, 1]
+                if rr < 0 or rr >= ny:
+                    d[:] = 0
+                    break
+                lo = min(max(0, -dc), nx)  # the columns whose cell c + dc is on the map
+                hi = max(min(nx, nx - dc), lo)
+                d[:lo] = 0
+                d[hi:] = 0
+                # indices from 0 over slices: no wrap-around test, the loops vectorise
+                dd, dt = d[lo:hi], t[lo:hi]
+                rd, rt = distance2[k, rr, lo + dc:hi + dc], terrain[k, rr, lo + dc:hi + dc]
+                for i in range(hi - lo):
+                    if rd[i] < dd[i]:
+                        dd[i] = rd[i]
+                for i in range(hi - lo):
+                    if rt[i] > dt[i]:
+                        dt[i] = rt[i]
+            o = out[r, :, k]
+            for c in range(nx):
+                o[c] = (d[c] << 3) | np.int32(t[c]) if d[c] > 0 else 0
+
+
+@njit(cache=True)
+def turn_codes(distance2, terrain, cap, out):
+    """Write to ``out``, int32 ``(ny, nx, 16)``: turning between headings ``k`` and ``k + 1`` in each
+    cell, packed ``d² << 3 | terrain`` — the smaller ``d²`` of the two headings capped at ``cap``,
+    the terrain of heading ``k``; 0 in collision."""
+    n_k, ny, nx = distance2.shape
+    for r in range(ny):
+        for k in range(n_k):
+            row_a, row_b, row_t = distance2[k, r], distance2[(k + 1) % n_k, r], terrain[k, r]
+            o = out[r, :, k]
+            for c in range(nx):
+                v = min(min(row_a[c], row_b[c]), cap)
+                o[c] = (v << 3) | np.int32(row_t[c]) if v > 0 else 0

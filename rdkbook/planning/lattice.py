@@ -87,6 +87,7 @@ __all__ = [
     "turn_risk",
     "TURN_CLEARANCE_REACH",
     "turn_d2_cap",
+    "turn_d2_cap_of",
     "LatticeParams",
     "Lattice",
     "EdgeCosts",
@@ -655,7 +656,11 @@ TURN_CLEARANCE_REACH = 0.6
 def turn_d2_cap(distance2: np.ndarray, resolution: float) -> int:
     """The ``d²`` a turn's clearance is capped at: the smallest ``d²`` of the configuration space
     whose clearance reaches :data:`TURN_CLEARANCE_REACH` (the largest ``d²`` if none does)."""
-    values = np.flatnonzero(np.bincount(np.asarray(distance2).ravel()))  # linear, unlike np.unique
+    return turn_d2_cap_of(np.flatnonzero(np.bincount(np.asarray(distance2).ravel())), resolution)  # linear, unlike np.unique
+
+
+def turn_d2_cap_of(values: np.ndarray, resolution: float) -> int:
+    """:func:`turn_d2_cap` from the distinct ``d²`` of the configuration space, ascending."""
     wide = values[clearance_of(values, resolution) >= TURN_CLEARANCE_REACH]
     return int(wide[0]) if wide.size else int(values[-1])
 

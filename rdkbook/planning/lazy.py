@@ -3,15 +3,17 @@
 :func:`rdkbook.planning.lattice.build_lattice` stores every edge of every state before the search starts —
 the readable reference, and what the tests compare against.  At scale that is most of the time and
 memory of a query, and most of those edges are never looked at.  :class:`LazyLattice` keeps instead,
-per map and robot, what an edge's validity, clearance and terrain are made of, all computed once with
-numpy (§IV-B):
+per map and robot, what an edge's validity, clearance and terrain are made of, all computed once
+(§IV-B), each array in one compiled pass over the map, row by row, in time linear in its cells
+(:func:`rdkbook.planning._kernels.cover_codes`, :func:`~rdkbook.planning._kernels.turn_codes`):
 
 - per heading ``k``, the minimum ``d²`` and the maximum terrain index over the :func:`supercover`
   of **one step** from every cell (``d² = 0``: that step collides or leaves the map).  An ``m``-step
   segment is valid when its ``m`` steps are, and its clearance and terrain are the minimum and the
   maximum over them — looked up when the state is expanded;
 - per heading, the same over a whole corner **exit** segment (:meth:`LatticeParams.exit_steps`
-  steps, by doubling windows), since exits are long (20 steps at 5 cm, 100 at 1 cm);
+  steps), since exits are long (10 steps along an axis at 5 cm, 50 at 1 cm): over the union of its
+  steps' supercovers, whose minimum and maximum are those over the steps;
 - per cell, 16 bits: turning in place between headings ``k`` and ``k + 1`` sweeps into an obstacle
   (the sweep is the same area both ways, computed once).
 
@@ -46,7 +48,6 @@ from .lattice import (
     LatticeParams,
     _dilate_max,
     _nearest,
-    _shift,
     _turn_angle,
     clearance_of,
     configuration_space,
@@ -57,7 +58,7 @@ from .lattice import (
     state_pose,
     supercover,
     swept_kernel,
-    turn_d2_cap,
+    turn_d2_cap_of,
     turn_risk,
 )
 from .maps import Map
@@ -282,29 +283,15 @@ class LazyLattice:
         return turn_bound(goal_heading, self.params)
 
 
-def _window(d2: np.ndarray, terr: np.ndarray, vx: int, vy: int, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """Min ``d²`` / max terrain over the ``n`` consecutive steps ``0 … n − 1`` along ``(vx, vy)``
-    from every cell (off the grid: 0), by doubling windows (exact: min and max are idempotent)."""
-    win_d2, win_t, size = d2, terr, 1
-    while 2 * size <= n:
-        win_d2 = np.minimum(win_d2, _shift(win_d2, size * vy, size * vx, 0))
-        win_t = np.maximum(win_t, _shift(win_t, size * vy, size * vx, 0))
-        size *= 2
-    if size == n:
-        return win_d2, win_t
-    off = n - size  # two overlapping windows of ``size`` steps cover the n steps
-    return (np.minimum(win_d2, _shift(win_d2, off * vy, off * vx, 0)),
-            np.maximum(win_t, _shift(win_t, off * vy, off * vx, 0)))
-
-
-def _pack(d2: np.ndarray, terr: np.ndarray) -> np.ndarray:
-    """``d² << 3 | terrain``, 0 where ``d² = 0`` (blocked)."""
-    return np.where(d2 > 0, (d2.astype(np.int32) << 3) | terr.astype(np.int32), 0)
+def _cover_table(covers: list[list[tuple[int, int]]]) -> tuple[np.ndarray, np.ndarray]:
+    """The cells ``(dr, dc)`` of each heading's cover, stacked, and where each heading's start."""
+    cells = np.array([rc for cover in covers for rc in cover], dtype=np.int64).reshape(-1, 2)
+    return cells, np.cumsum([0] + [len(cover) for cover in covers]).astype(np.int64)
 
 
 def build_lazy_lattice(m: Map, footprint: Footprint = RDK_FOOTPRINT, params: LatticeParams = LatticeParams(),
                        cspace: ConfigurationSpace | None = None, progress=None) -> LazyLattice:
-    """The per-heading step, exit and sweep arrays of a map and robot (vectorised numpy, once).
+    """The per-cell step, exit, turn and sweep arrays of a map and robot (once, linear in its cells).
 
     The shapes and their lengths and angles are those :func:`rdkbook.planning.lattice.build_lattice` gives
     its cost classes (the same rounding), so the costs come out identical.  ``progress(done,
@@ -328,29 +315,28 @@ def build_lazy_lattice(m: Map, footprint: Footprint = RDK_FOOTPRINT, params: Lat
                      | {round(exit_n[k] * vlen[k], 12) for k in range(N_HEADINGS) if corners})
     turns = sorted({round(abs(_turn_angle(k, (k + d) % N_HEADINGS)), 12) for k in range(N_HEADINGS) for d in turns_dk})
 
-    step_d2 = np.empty((N_HEADINGS, ny, nx), dtype=np.int32)
-    step_terr = np.empty((N_HEADINGS, ny, nx), dtype=np.int8)
-    for k, (vx, vy) in enumerate(HEADING_VECTORS):
-        cover = supercover(vx, vy)
-        step_d2[k] = np.minimum.reduce([_shift(cs.distance2[k], dr, dc, 0) for dr, dc in cover])
-        step_terr[k] = np.maximum.reduce([_shift(cs.terrain[k], dr, dc, 0) for dr, dc in cover])
-    report(2)
-    if int(cs.distance2.max()) >= 1 << 28 or len(m.terrains) > 8:
+    # one pass over the map per array, row by row, writing the cell-major arrays the search reads
+    # (rdkbook.planning._kernels): no array of the whole configuration space transposed or converted
+    counts = _kernels.d2_histogram(cs.distance2)
+    if len(counts) > 1 << 28 or len(m.terrains) > 8:
         raise ValueError("the map is too large (d² ≥ 2²⁸ cells²) or has more than 8 terrains for the lazy lattice")
-    step = np.ascontiguousarray(_pack(step_d2, step_terr).transpose(1, 2, 0))  # cell-major
+    # one step of heading k: the cells of its supercover; a corner's exit segment of n steps: the
+    # cells of its n steps' supercovers (min and max over the union are those over the steps)
+    steps_cover = [supercover(vx, vy) for vx, vy in HEADING_VECTORS]
+    step = np.empty((ny, nx, N_HEADINGS), dtype=np.int32)  # cell-major: the 16 headings of a cell in one line
+    _kernels.cover_codes(cs.distance2, cs.terrain, *_cover_table(steps_cover), step)
+    report(2)
+    d2_values = np.flatnonzero(counts).astype(np.int64)
     if corners:
-        exit = np.empty((N_HEADINGS, ny, nx), dtype=np.int32)
-        for k, (vx, vy) in enumerate(HEADING_VECTORS):
-            exit[k] = _pack(*_window(step_d2[k], step_terr[k], vx, vy, exit_n[k]))
-        exit = np.ascontiguousarray(exit.transpose(1, 2, 0))
+        exit_cover = [sorted({(t * vy + dr, t * vx + dc) for t in range(exit_n[k]) for dr, dc in steps_cover[k]})
+                      for k, (vx, vy) in enumerate(HEADING_VECTORS)]
+        exit, turn = np.empty_like(step), np.empty_like(step)
+        _kernels.cover_codes(cs.distance2, cs.terrain, *_cover_table(exit_cover), exit)
         # turning between k and k + 1: the smaller d² of the two headings, the terrain under the cell
-        turn_d2 = np.minimum(np.minimum(cs.distance2, np.roll(cs.distance2, -1, axis=0)),
-                             turn_d2_cap(cs.distance2, m.resolution))
-        turn = np.ascontiguousarray(_pack(turn_d2, cs.terrain).transpose(1, 2, 0))
+        _kernels.turn_codes(cs.distance2, cs.terrain, turn_d2_cap_of(d2_values, m.resolution), turn)
     else:
         exit = np.zeros((1, 1, N_HEADINGS), dtype=np.int32)
         turn = np.zeros((1, 1, N_HEADINGS), dtype=np.int32)
-    del step_d2, step_terr
     report(3)
     obstacle = m.obstacle.astype(np.uint8)
     sweep = np.zeros((ny, nx), dtype=np.uint16)
@@ -376,10 +362,9 @@ def build_lazy_lattice(m: Map, footprint: Footprint = RDK_FOOTPRINT, params: Lat
     shape_length = np.where(shape_kind != TURN, np.asarray(lengths)[[lc for _, lc, _ in keys]] * m.resolution, 0.0)
     shape_turn = np.where(shape_kind == STRAIGHT, 0.0, np.asarray(turns)[[tc for _, _, tc in keys]])
 
-    present = np.bincount(cs.distance2.ravel()) > 0
-    present[0] = True
-    d2_values = np.flatnonzero(present).astype(np.int64)
-    d2_rank = np.zeros(len(present), dtype=np.int32)
+    if not counts[0]:
+        d2_values = np.concatenate([[0], d2_values])
+    d2_rank = np.zeros(len(counts), dtype=np.int32)
     d2_rank[d2_values] = np.arange(len(d2_values), dtype=np.int32)
     widest_d2 = cs.distance2.max(axis=0)
     smoothest = np.full(m.shape, len(m.terrains), dtype=np.int8)

@@ -125,6 +125,52 @@ def test_lazy_edges_cost_the_eager_edges_on_the_example_map_under_the_measured_m
         assert np.array_equal(edge_costs, eager.edge_costs(eager.costs(model, mu)))
 
 
+@st.composite
+def wide_maps(draw):
+    """Maps of 15 × 15 to 40 × 40 cells at 5, 3 or 2 cm (exits of 10 to 25 steps along an axis, longer than
+    many a map's free stretch), walls and pillars on open floor, three terrains in patches."""
+    ny, nx = draw(st.integers(15, 40)), draw(st.integers(15, 40))
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    obstacle = rng.random((ny, nx)) < draw(st.sampled_from([0.0, 0.01, 0.04]))
+    for _ in range(draw(st.integers(0, 3))):  # walls
+        r, c = int(rng.integers(ny)), int(rng.integers(nx))
+        obstacle[r, c:c + int(rng.integers(2, nx))] = True
+    terrain = np.repeat(np.repeat(rng.integers(0, 3, (ny // 5 + 1, nx // 5 + 1)), 5, axis=0), 5, axis=1)[:ny, :nx]
+    return Map(obstacle, terrain, ("carpet", "rocky", "tough"), draw(st.sampled_from([0.05, 0.03, 0.02])))
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(wide_maps(), st.sampled_from(["point", "small", "rdk"]), st.sampled_from(sorted(PARAMS)),
+       st.sampled_from(["shipped", "laser"]))
+def test_the_lazy_arrays_make_the_eager_edges_on_wide_maps(m, footprint, params, model_name):
+    """The compiled build of the lazy lattice (one step, the corners' exits over the union of their
+    steps' supercovers, the turns) on maps wider than an exit: every state's successors at the eager
+    lattice's costs under the measured tables, and every edge's clearance and terrain (and a corner's
+    turn's) those of its eager class — which equal costs alone would not show."""
+    from rdkbook.planning.lattice import RDK_FOOTPRINT
+
+    m = for_model(m, model_name)
+    fp = {**FOOTPRINTS, "rdk": RDK_FOOTPRINT}[footprint]
+    model, p = MODELS[model_name], PARAMS[params]
+    cs = configuration_space(m, fp)
+    eager = build_lattice(m, fp, p, cspace=cs)
+    lazy = build_lazy_lattice(m, fp, p, cspace=cs)
+    for mu in (0.0, 25.0):
+        indptr, targets, edge_costs = lazy.all_edges(lazy.costs(model, mu))
+        assert np.array_equal(indptr, eager.indptr) and np.array_equal(targets, eager.target)
+        assert np.array_equal(edge_costs, eager.edge_costs(eager.costs(model, mu)))
+    sources = np.repeat(np.arange(eager.n_states), np.diff(eager.indptr))
+    picked = np.random.default_rng(0).choice(eager.n_edges, min(eager.n_edges, 400), replace=False)
+    for j in picked.tolist():
+        e, cls = lazy.edge(int(sources[j]), int(eager.target[j])), eager.edge_class[j]
+        assert (e["kind"], e["clearance"], e["terrain"]) == (eager.class_kind[cls], eager.class_clearance[cls],
+                                                             eager.class_terrain[cls])
+        if e["kind"] == CORNER:
+            assert (e["turn_clearance"], e["turn_terrain"]) == (eager.class_turn_clearance[cls],
+                                                                eager.class_turn_terrain[cls])
+    event(f"{eager.n_edges // 10000 * 10000}+ edges")
+
+
 def _corner_map() -> Map:
     """A 1.5 × 1.5 m room (5 cm cells) with a pillar near its middle: corners at every clearance."""
     obstacle = np.zeros((30, 30), dtype=bool)
