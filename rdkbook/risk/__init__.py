@@ -5,6 +5,7 @@ Read in this order:
 - :mod:`~rdkbook.risk.trials` — the characterisation runs and their table (§III-D, Table II, Fig. 4);
 - :mod:`~rdkbook.risk.corridor` — what the corridor of Fig. 5 means for a rectangle whose heading wobbles;
 - :mod:`~rdkbook.risk.success` — P(S̃(L); δ) with its intervals, eq. 8 and the cost J of eq. 9 (§IV-B/C, Fig. 6);
+- :mod:`~rdkbook.risk.turn_file` — a success table's turn paths read without pandas, a group at a time;
 - :mod:`~rdkbook.risk.approximations` — checks of eqs. 5–8 against direct estimates.
 - :mod:`~rdkbook.risk.fingerprint` — how trials become probabilities, as a hash (a cache key).
 
@@ -32,6 +33,7 @@ _PUBLIC = {
         "sided_counts", "fit_sided_surface", "TURN_PATH_COLUMNS", "turns_path", "TURN_STARTS",
         "TurnPaths", "PATH_STARTS", "CORNER_KINDS"
     ),
+    "turn_file": ("TurnFile", "NAME_COLUMNS", "NUMBER_COLUMNS"),
     "approximations": ("length_scaling_check", "chain_check", "CHECK_DELTAS"),
     "fingerprint": ("risk_fingerprint", "digest_frame"),
 }

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -1239,6 +1240,47 @@ def read_success(path: str | Path = DEFAULT_SUCCESS_PATH) -> SuccessEstimate:
     return SuccessEstimate(model.length, model.delta, table, turns)
 
 
+class TurnPathsOnDemand(Mapping):
+    """:attr:`SuccessModel.turn_paths` read from a turn-path file (:func:`turns_path`) the first time
+    anyone looks at them (:meth:`SuccessModel.turn_runs`, :meth:`SuccessModel.transient_runs`, a
+    plan's promise of its turns and transients): the same mapping as :func:`read_success` builds,
+    without pandas.  The file is indexed when first looked at and each group's numbers parsed when the
+    group is first asked for (:class:`rdkbook.risk.turn_file.TurnFile`): a plan's promise needs a few
+    of the shipped file's 84 groups."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = Path(path)
+        self._file = None
+        self._paths: dict = {}
+
+    def _index(self):
+        if self._file is None:
+            from .turn_file import TurnFile
+
+            self._file = TurnFile(self.path, TURN_STARTS, _MISSING_TEXT)
+        return self._file
+
+    @property
+    def loaded(self) -> bool:
+        """Whether the file has been read (indexed)."""
+        return self._file is not None
+
+    def __getitem__(self, key) -> TurnPaths:
+        if key not in self._paths:
+            codes, v = self._index().columns(key)  # KeyError for a group the file lacks
+            self._paths[key] = TurnPaths.from_columns(codes, v["run"], v["turn_rad"], v["x_m"], v["y_m"], v["theta_rad"])
+        return self._paths[key]
+
+    def __contains__(self, key) -> bool:
+        return key in self._index().groups
+
+    def __iter__(self):
+        return iter(self._index().groups)
+
+    def __len__(self) -> int:
+        return len(self._index().groups)
+
+
 #: The texts ``pandas.read_csv`` reads as a missing value by default (:func:`load_success_model` too).
 _MISSING_TEXT = frozenset({"", "#N/A", "#N/A N/A", "#NA", "-1.#IND", "-1.#QNAN", "-NaN", "-nan", "1.#IND",
                            "1.#QNAN", "<NA>", "N/A", "NA", "NULL", "NaN", "None", "n/a", "nan", "null"})
@@ -1250,7 +1292,7 @@ def load_success_model(path: str | Path = DEFAULT_SUCCESS_PATH) -> SuccessModel:
     The same model as ``read_success(path).model()`` and the same errors, read with the standard
     library's ``csv`` instead of pandas: ``rdkbook plan`` needs the model, not the table, and
     pandas takes longer to import than the planner takes to plan a small map.  The turn paths beside
-    the table are read when first used (:class:`rdkbook.risk.turn_file.TurnPathsOnDemand`), without pandas.
+    the table are read when first used (:class:`TurnPathsOnDemand`), without pandas.
 
     A process reads each table once: the model is kept by the files' identity (the table's and its
     turn paths' resolved path, size and modification time), so planning many maps with one table
@@ -1287,8 +1329,6 @@ def _load_success_model(table: tuple, turns: tuple, path: Path) -> SuccessModel:
     _check_success_columns(path, header, len(rows))
     turn_paths = None
     if turns_path(path).is_file():
-        from .turn_file import TurnPathsOnDemand
-
         with open(turns_path(path), newline="") as f:
             _check_turn_columns(turns_path(path), next(csv.reader(f), []))
         turn_paths = TurnPathsOnDemand(turns_path(path))

@@ -4,7 +4,8 @@ A plan's promise replays the corner trials' runs of the plan's corners and trans
 (:meth:`rdkbook.risk.success.SuccessModel.turn_runs`, :meth:`~rdkbook.risk.success.SuccessModel.transient_runs`):
 a few of the turn-path file's groups (kind, terrain and, for the transients, controller).  The shipped
 file is 8.8 MB: importing pandas and reading it took longer than planning the 20 × 20 m field, and
-the standard library's ``csv`` is slower still.  :class:`TurnPathsOnDemand` therefore
+the standard library's ``csv`` is slower still.  :class:`TurnFile`, which
+:class:`rdkbook.risk.success.TurnPathsOnDemand` reads them with, therefore
 
 - **indexes** the file the first time anyone looks at the paths: where its lines and fields are
   (numpy over the file's bytes) and which group each line belongs to (the three names of a line,
@@ -22,63 +23,27 @@ from __future__ import annotations
 
 import csv
 import math
-from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
 
-from .success import _MISSING_TEXT, TURN_PATH_COLUMNS, TURN_STARTS, TurnPaths
+__all__ = ["TurnFile", "NAME_COLUMNS", "NUMBER_COLUMNS"]
 
-__all__ = ["TurnPathsOnDemand"]
-
-#: The columns that name a line's group; the others are numbers.
+#: The columns that name a line's group, and the numbers of a line
+#: (:data:`rdkbook.risk.success.TURN_PATH_COLUMNS` are these).
 NAME_COLUMNS = ("start", "terrain", "controller")
-NUMBER_COLUMNS = tuple(c for c in TURN_PATH_COLUMNS if c not in NAME_COLUMNS)
+NUMBER_COLUMNS = ("run", "turn_rad", "x_m", "y_m", "theta_rad")
 
 
-class TurnPathsOnDemand(Mapping):
-    """:attr:`rdkbook.risk.success.SuccessModel.turn_paths` read from a turn-path file
-    (:func:`rdkbook.risk.success.turns_path`): the same mapping as
-    :func:`rdkbook.risk.success.read_success` builds, indexed when first looked at, each group's
-    numbers parsed when it is first asked for (module docstring)."""
-
-    def __init__(self, path: Path) -> None:
-        self.path = Path(path)
-        self._file: _TurnFile | None = None
-        self._paths: dict = {}
-
-    def _index(self) -> "_TurnFile":
-        if self._file is None:
-            self._file = _TurnFile(self.path)
-        return self._file
-
-    @property
-    def loaded(self) -> bool:
-        """Whether the file has been read (indexed)."""
-        return self._file is not None
-
-    def __getitem__(self, key):
-        if key not in self._paths:
-            self._paths[key] = self._index().paths(key)  # KeyError for a group the file lacks
-        return self._paths[key]
-
-    def __contains__(self, key) -> bool:
-        return key in self._index().groups
-
-    def __iter__(self):
-        return iter(self._index().groups)
-
-    def __len__(self) -> int:
-        return len(self._index().groups)
-
-
-class _TurnFile:
+class TurnFile:
     """A turn-path file's groups: ``groups[key] = (lines, controller codes)`` in the order
-    :func:`rdkbook.risk.success._turn_paths_of` makes them (by first line; a pooled turn group's
-    controllers, a transient group's one), and the numbers of any set of lines (:meth:`numbers`)."""
+    :func:`rdkbook.risk.success._turn_paths_of` makes them (by first line; the kinds in ``pooled``
+    keyed ``(start, terrain)`` over their controllers, the others ``(start, controller, terrain)``),
+    and each group's numbers (:meth:`columns`).  ``missing``: the texts that are a missing value."""
 
-    def __init__(self, path: Path) -> None:
-        self.path = path
+    def __init__(self, path: Path, pooled: tuple[str, ...], missing: frozenset[str]) -> None:
+        self.path, self.pooled, self.missing = Path(path), tuple(pooled), frozenset(missing)
+        path = self.path
         data = path.read_bytes()
         if b"\r" in data:
             data = data.replace(b"\r\n", b"\n")
@@ -122,7 +87,7 @@ class _TurnFile:
         run_ids = []
         for i in run_starts.tolist():
             fields = data[starts[i]:bounds[3][i]].decode().split(",")
-            named = tuple(fields[k] if fields[k] not in _MISSING_TEXT else math.nan for k in order)
+            named = tuple(fields[k] if fields[k] not in self.missing else math.nan for k in order)
             run_ids.append(triples.setdefault(named, len(triples)))
         self.triples = list(triples)
         self.line_triple = np.repeat(np.asarray(run_ids, dtype=np.int64),
@@ -133,17 +98,17 @@ class _TurnFile:
         """The same with the standard library's ``csv``, the numbers parsed at once."""
         rows = [row for row in csv.reader(text.splitlines()) if row]
         header, rows = rows[0], rows[1:]
-        missing = [c for c in TURN_PATH_COLUMNS if c not in header]
+        missing = [c for c in NAME_COLUMNS + NUMBER_COLUMNS if c not in header]
         if missing:
             raise ValueError(f"{self.path}: missing column(s) {', '.join(missing)}")
         width = len(header)
         rows = [row + [""] * (width - len(row)) for row in rows]
         columns = dict(zip(header, zip(*rows))) if rows else {c: () for c in header}
-        names = [tuple(math.nan if v in _MISSING_TEXT else v for v in columns[c]) for c in NAME_COLUMNS]
+        names = [tuple(math.nan if v in self.missing else v for v in columns[c]) for c in NAME_COLUMNS]
         triples: dict[tuple, int] = {}
         self.line_triple = np.asarray([triples.setdefault(t, len(triples)) for t in zip(*names)], dtype=np.int64)
         self.triples = list(triples)
-        self.columns = {c: np.asarray([math.nan if v in _MISSING_TEXT else v for v in columns[c]], dtype=float)
+        self.values = {c: np.asarray([math.nan if v in self.missing else v for v in columns[c]], dtype=float)
                         for c in NUMBER_COLUMNS}
 
     def _group(self) -> dict:
@@ -160,7 +125,7 @@ class _TurnFile:
                             for _, _, c in self.triples], dtype=np.int64)
         groups = {}
         for (start, terrain), members in by_pair.items():
-            if start in TURN_STARTS:  # a turn does not depend on the line after it: pooled
+            if start in self.pooled:  # a turn does not depend on the line after it: pooled
                 lines = np.flatnonzero(np.isin(self.line_triple, members))
                 groups[(start, terrain)] = (lines, codes[self.line_triple[lines]])
             else:
@@ -176,7 +141,7 @@ class _TurnFile:
         """The numeric columns of ``lines`` (indices of data lines) as pandas reads them (float), or
         ``None`` when the fast reading cannot tell (a text other than a number or an empty field)."""
         if not self.fast:
-            return {c: v[lines] for c, v in self.columns.items()}
+            return {c: v[lines] for c, v in self.values.items()}
         text = b",".join([self.data[a:b] for a, b in zip(self.numbers_from[lines].tolist(), self.ends[lines].tolist())])
         while b",," in text:  # an empty field is a missing value
             text = text.replace(b",,", b",nan,")
@@ -194,13 +159,13 @@ class _TurnFile:
         values = values.reshape(len(lines), n)
         return {c: values[:, self.number_columns.index(c)] for c in NUMBER_COLUMNS}
 
-    def paths(self, key) -> TurnPaths:
-        """The :class:`~rdkbook.risk.success.TurnPaths` of group ``key`` (``KeyError`` if none)."""
+    def columns(self, key) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+        """Group ``key``'s controller codes and numbers by column (``KeyError`` if no such group)."""
         lines, codes = self.groups[key]
         v = self.numbers(lines)
         if v is None:  # read the whole file with csv instead
             self.fast = False
             self._index_csv(self.data.decode())
             self.groups = self._group()
-            return self.paths(key)
-        return TurnPaths.from_columns(codes, v["run"], v["turn_rad"], v["x_m"], v["y_m"], v["theta_rad"])
+            return self.columns(key)
+        return codes, v

@@ -207,3 +207,10 @@ def test_random_turn_files_give_the_pandas_reader_s_turn_paths(tmp_path_factory,
     assert not ours.turn_paths.loaded
     same_model(ours, read_success(folder / "s.csv").model())
     assert ours.turn_paths._file.fast == (holes != "texts" and 3 not in header_order[:3])  # names first: fast
+
+
+def test_the_turn_file_reader_knows_the_turn_path_columns():
+    from rdkbook.risk.success import TURN_PATH_COLUMNS
+    from rdkbook.risk.turn_file import NAME_COLUMNS, NUMBER_COLUMNS
+
+    assert sorted(NAME_COLUMNS + NUMBER_COLUMNS) == sorted(TURN_PATH_COLUMNS)
