@@ -1050,27 +1050,6 @@ def _turn_paths_of(turns) -> dict:
     return strays
 
 
-def _turn_paths_by_columns(turns) -> dict:
-    """:func:`_turn_paths_of` with :meth:`TurnPaths.from_columns`: the same mapping, the 8.8 MB shipped
-    table's in tens of milliseconds instead of seconds."""
-    import pandas as pd
-
-    codes = pd.factorize(turns["controller"])[0]
-    columns = [turns[c].to_numpy() for c in ("run", "turn_rad", "x_m", "y_m", "theta_rad")]
-    strays = {}
-    groups = sorted(turns.groupby(["start", "terrain"], sort=False).indices.items(), key=lambda kv: kv[1][0])
-    for (start, terrain), g in groups:  # in the order they first appear, as groupby(sort=False)
-        if start in TURN_STARTS:  # a turn does not depend on the line after it: pooled
-            strays[(str(start), str(terrain))] = TurnPaths.from_columns(codes[g], *(c[g] for c in columns))
-        else:
-            controllers = turns["controller"].to_numpy()[g]
-            for controller in dict.fromkeys(controllers.tolist()):
-                h = g[controllers == controller]
-                strays[(str(start), str(controller), str(terrain))] = TurnPaths.from_columns(
-                    codes[h], *(c[h] for c in columns))
-    return strays
-
-
 def _model_from_columns(columns: dict, turn_paths=None) -> SuccessModel:
     """:func:`_model_from_table` without pandas: the same :class:`SuccessModel` from a success table
     given as columns of text, one value per row (``math.nan`` where a field is missing; every column
@@ -1264,39 +1243,42 @@ def read_success(path: str | Path = DEFAULT_SUCCESS_PATH) -> SuccessEstimate:
 class TurnPathsOnDemand(Mapping):
     """:attr:`SuccessModel.turn_paths` read from a turn-path file (:func:`turns_path`) the first time
     anyone looks at them (:meth:`SuccessModel.turn_runs`, :meth:`SuccessModel.transient_runs`, a
-    plan's promise of its turns and transients): the same mapping as :func:`read_success` builds.
-
-    The file is 8.8 MB for the shipped table: pandas reads it in about 0.25 s, the standard library's
-    ``csv`` in 1.3–2.7 s, so :func:`load_success_model` checks only its header and leaves the rest
-    (and importing pandas) to the first look.  The runs are grouped with numpy
-    (:meth:`TurnPaths.from_columns`; :meth:`TurnPaths.from_table`'s loop over the samples took 1.7 s).
-    """
+    plan's promise of its turns and transients): the same mapping as :func:`read_success` builds,
+    without pandas.  The file is indexed when first looked at and each group's numbers parsed when the
+    group is first asked for (:class:`rdkbook.risk.turn_file.TurnFile`): a plan's promise needs a few
+    of the shipped file's 84 groups."""
 
     def __init__(self, path: Path) -> None:
         self.path = Path(path)
-        self._paths: dict | None = None
+        self._file = None
+        self._paths: dict = {}
 
-    def _load(self) -> dict:
-        if self._paths is None:
-            import pandas as pd
+    def _index(self):
+        if self._file is None:
+            from .turn_file import TurnFile
 
-            turns = pd.read_csv(self.path)
-            self._paths = _turn_paths_by_columns(turns) if len(turns) else {}
-        return self._paths
+            self._file = TurnFile(self.path, TURN_STARTS, _MISSING_TEXT)
+        return self._file
 
     @property
     def loaded(self) -> bool:
-        """Whether the file has been read."""
-        return self._paths is not None
+        """Whether the file has been read (indexed)."""
+        return self._file is not None
 
-    def __getitem__(self, key):
-        return self._load()[key]
+    def __getitem__(self, key) -> TurnPaths:
+        if key not in self._paths:
+            codes, v = self._index().columns(key)  # KeyError for a group the file lacks
+            self._paths[key] = TurnPaths.from_columns(codes, v["run"], v["turn_rad"], v["x_m"], v["y_m"], v["theta_rad"])
+        return self._paths[key]
+
+    def __contains__(self, key) -> bool:
+        return key in self._index().groups
 
     def __iter__(self):
-        return iter(self._load())
+        return iter(self._index().groups)
 
     def __len__(self) -> int:
-        return len(self._load())
+        return len(self._index().groups)
 
 
 #: The texts ``pandas.read_csv`` reads as a missing value by default (:func:`load_success_model` too).
@@ -1310,7 +1292,7 @@ def load_success_model(path: str | Path = DEFAULT_SUCCESS_PATH) -> SuccessModel:
     The same model as ``read_success(path).model()`` and the same errors, read with the standard
     library's ``csv`` instead of pandas: ``rdkbook plan`` needs the model, not the table, and
     pandas takes longer to import than the planner takes to plan a small map.  The turn paths beside
-    the table are read when first used (:class:`TurnPathsOnDemand`).
+    the table are read when first used (:class:`TurnPathsOnDemand`), without pandas.
 
     A process reads each table once: the model is kept by the files' identity (the table's and its
     turn paths' resolved path, size and modification time), so planning many maps with one table
