@@ -68,6 +68,15 @@ def test_notebook_kernelspec_is_stable(path):
     assert json.loads(path.read_text())["metadata"]["kernelspec"] == KERNELSPEC
 
 
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=_rel)
+def test_every_cell_has_a_unique_id(path):
+    """nbformat 4.5 cells carry ids (a missing one is a warning today and an error in later nbformat)."""
+    nb = json.loads(path.read_text())
+    ids = [c.get("id") for c in nb["cells"]]
+    assert (nb["nbformat"], nb["nbformat_minor"]) >= (4, 5)
+    assert all(ids) and len(set(ids)) == len(ids), [i for i, c in enumerate(nb["cells"]) if not c.get("id")]
+
+
 def _text(output) -> str:
     text = output.get("data", {}).get("text/plain", output.get("text", ""))
     return "".join(text) if isinstance(text, list) else text
