@@ -189,19 +189,18 @@ def window_survival(cspace, origin, heading: float, length: float, paths, mirror
     keep = paths.x <= length + 1e-9
     x, y, th, run = paths.x[keep], paths.y[keep], paths.theta[keep], paths.run[keep]
     shifted = arrival is not None and len(arrival[0]) > 0 and paths.runs > 0
-    by_run = [np.flatnonzero(run == r) for r in range(paths.runs)]
-    hits = []
+    by_run = [np.flatnonzero(run == r) for r in range(paths.runs)] if shifted else None
+    pairs, hits = paths.runs, []
     for mirror in mirrors:
         px = origin[0] + x * c - mirror * y * s
         py = origin[1] + x * s + mirror * y * c
-        pairs = paths.runs
-        if shifted:
-            pairs, shift, of_run = _arrival_shifts(run, paths.runs, px - origin[0], py - origin[1], *arrival)
-        first = np.full(pairs, np.inf)
         if not shifted:
+            first = np.full(pairs, np.inf)
             hit = _poses_collide(cspace.map, cspace.footprint, px, py, theta + mirror * th)
             np.minimum.at(first, run[hit], x[hit])
         else:
+            pairs, shift, of_run = _arrival_shifts(run, paths.runs, px - origin[0], py - origin[1], *arrival)
+            first = np.full(pairs, np.inf)
             for k in range(pairs):
                 sel = by_run[of_run[k]]
                 hit = _poses_collide(cspace.map, cspace.footprint, px[sel] + shift[k, 0], py[sel] + shift[k, 1],
@@ -209,7 +208,7 @@ def window_survival(cspace, origin, heading: float, length: float, paths, mirror
                 if hit.any():
                     first[k] = x[sel][hit].min()
         hits.append(first)
-    return np.concatenate(hits), np.array(len(hits) * (pairs if hits else paths.runs))
+    return np.concatenate(hits), np.array(len(mirrors) * pairs)
 
 
 @dataclass(frozen=True)
