@@ -1177,9 +1177,11 @@ def turns_path(path: str | Path) -> Path:
     return path.with_name(f"{path.stem}_turns{path.suffix}")
 
 
-def write_success(estimate: SuccessEstimate, path: str | Path = DEFAULT_SUCCESS_PATH) -> Path:
+def write_success(estimate: SuccessEstimate, path: str | Path) -> Path:
     """Save a success table as CSV (atomically; the schema is documented in ``data/SUCCESS.md``), and
-    its turn paths beside it (:func:`turns_path`) when it has any."""
+    its turn paths beside it (:func:`turns_path`) when it has any.  ``path`` has no default, as
+    :func:`rdkbook.risk.trials.write_trials`'s has none: the shipped tables are rewritten only by a
+    regeneration that names them."""
     from ..io import write_csv_atomic
 
     if estimate.turns is not None:

@@ -302,3 +302,10 @@ def test_a_process_reads_a_table_once_and_an_edited_table_again(tmp_path):
     assert halved is not first
     assert halved.p_length("fast", "rocky", 0.1) == pytest.approx(0.5 * first.p_length("fast", "rocky", 0.1))
     assert not turns_path(path).exists() and halved.turn_paths is None and first.turn_paths is None
+
+
+def test_writing_a_success_table_needs_a_path_so_the_shipped_one_is_never_a_default(shipped_estimate):
+    from rdkbook.risk.success import write_success
+
+    with pytest.raises(TypeError):
+        write_success(shipped_estimate)
