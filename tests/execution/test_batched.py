@@ -10,10 +10,9 @@ from rdkbook.execution.batched import half_cycle_rows
 from rdkbook.execution.execute import execute_batch, execute_segments, monte_carlo
 from rdkbook.execution.sensitivity import TURN_GAITS
 from rdkbook.planning.maps import map_from_boxes
-from rdkbook.planning.planner import Plan
-from rdkbook.planning.planner import Segment as PlanSegment
 from rdkbook.robot.controller import Segment
 from rdkbook.robot.gait import FAST, SLOW, GaitCommand, GaitMode, half_cycle_schedule
+from plans import plan_of
 
 #: A room with a post beside a zig-zag, rocky (noise and drift) on the way: some runs touch the post.
 WORLD = map_from_boxes(4.0, 2.5, 0.05, ("carpet", "rocky"), obstacles=[(1.75, 2.05, 1.42, 1.9)],
@@ -58,15 +57,6 @@ def test_robots_of_a_batch_pass_through_each_other_and_not_through_obstacles():
     hit = execute_batch(line, wall, (0.5, 0.5, 0.0), (0, 1), localisation_sigma=0.0)
     assert all(e.collided and not e.success for e in hit)
     assert all(abs(e.end_pose[0] + 0.25 - 2.0) < 0.05 for e in hit)  # stopped at the wall (front 0.25 m ahead)
-
-
-def plan_of(*pieces) -> Plan:
-    segs = []
-    for a, b, ctrl in pieces:
-        length = math.hypot(b[0] - a[0], b[1] - a[1])
-        segs.append(PlanSegment(a, b, ctrl, "carpet", 0.5, length, 1.0, 1.0, 1.0))
-    return Plan(True, tuple(segs), float(len(segs)), 1.0, float(len(segs)), 1.0, 1.0, 0, 0.0, 1.0,
-                segs[0].start, segs[-1].end)
 
 
 @pytest.mark.parametrize("batch", [1, 4, 32])

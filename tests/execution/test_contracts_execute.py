@@ -17,21 +17,11 @@ from rdkbook.planning.lines import plan_segments
 from rdkbook.planning.lattice import TURN_CONTROLLER
 from rdkbook.planning.maps import map_from_boxes
 from rdkbook.planning.planner import Plan
-from rdkbook.planning.planner import Segment as PlanSegment
+from plans import plan_of
 
 WORLD = map_from_boxes(3.0, 2.0, 0.05, ("carpet",), name="open")
 START = (0.5, 1.0, 0.0)
 LINES = (Segment((0.5, 1.0), (1.5, 1.0), "slow"), Segment((1.5, 1.0), (2.2, 1.2), "fast"))
-
-
-def plan_of(*pieces) -> Plan:
-    """A hand-made found plan of (start pose, end pose, controller) pieces."""
-    segs = []
-    for a, b, ctrl in pieces:
-        length = math.hypot(b[0] - a[0], b[1] - a[1])
-        segs.append(PlanSegment(a, b, ctrl, "carpet", 0.5, length, 1.0, 1.0, 1.0))
-    return Plan(True, tuple(segs), float(len(segs)), 1.0, float(len(segs)), 1.0, 1.0, 0, 0.0, 1.0,
-                segs[0].start, segs[-1].end)
 
 
 def trajectory(execution) -> np.ndarray:
