@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -222,7 +223,7 @@ def validate_maps(examples, *, runs: int = 100, seed: int = 0, mus=GENERATED_MUS
     if write and path is None and localisation != "gaussian":
         raise ValueError(f"the shipped execution studies are the Gaussian localisation's; write the "
                          f"{localisation!r} study to a path of its own")
-    path = GENERATED_STUDY_PATH if path is None else path
+    path = GENERATED_STUDY_PATH if path is None else Path(path)
     seeds = list(seeds) if seeds is not None else [None] * len(examples)
     maps, tables = [], []
     for ex, map_seed in zip(examples, seeds):

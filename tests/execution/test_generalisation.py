@@ -93,3 +93,18 @@ def test_bad_validate_options_are_one_line(args, message, capsys):
         code = exc.code
     out, err = capsys.readouterr()
     assert code == 2 and message in err and len(err.strip().splitlines()) == 1 and out == "", err
+
+
+def test_validate_maps_writes_its_executions_to_a_path_given_as_text(tmp_path):
+    """``path`` as the CLI passes it (a string), not only a Path: the table is written there."""
+    from rdkbook.execution.generalisation import map_example, validate_maps
+    from rdkbook.planning.maps import map_from_boxes
+
+    world = map_from_boxes(3.0, 1.5, 0.05, ("carpet",), [(1.4, 1.6, 0.0, 0.4)], name="strip")
+    ex = map_example(world, (0.425, 0.775, 0.0), (2.575, 0.775, 0.0))
+    out = tmp_path / "sub" / "executions.csv"
+    v = validate_maps([ex], runs=2, mus=(0.0,), jobs=1, cache=False, pieces=False, write=True, path=str(out))
+    import pandas as pd
+
+    table = pd.read_csv(out)
+    assert len(table) == 2 and set(table["example"]) == {"strip"} and v.plans[0].runs == 2
