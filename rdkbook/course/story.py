@@ -165,15 +165,16 @@ def _executed(plans: ExamplePlans, indices, seed: int) -> dict:
     return {i: summary.loc[i + 1] for i in indices}
 
 
-def _planned(example: Example | None, default) -> ExamplePlans:
-    ex = default() if example is None else example
+def _planned(make) -> ExamplePlans:
+    """The μ sweep of the example ``make()`` builds, planned with :data:`STORY_MODEL`."""
+    ex = make()
     return example_plans(ex, planner=ex.planner(model=STORY_MODEL))
 
 
 def fig7_story(plans: ExamplePlans | None = None, seed: int = 0) -> list[dict]:
     """Fig. 7's entries of :func:`paper_story` for the sweep ``plans`` (default: Example 1 planned with
     :data:`STORY_MODEL`)."""
-    plans = _planned(None, example_1) if plans is None else plans
+    plans = _planned(example_1) if plans is None else plans
     chosen = fig7_indices(plans)
     executed = _executed(plans, chosen.values(), seed)
     out = []
@@ -189,7 +190,7 @@ def fig7_story(plans: ExamplePlans | None = None, seed: int = 0) -> list[dict]:
 def fig9_story(plans: ExamplePlans | None = None, seed: int = 0) -> list[dict]:
     """Fig. 9's entries of :func:`paper_story` for the sweep ``plans`` (default: Example 3 planned with
     :data:`STORY_MODEL`)."""
-    plans = _planned(None, example_3) if plans is None else plans
+    plans = _planned(example_3) if plans is None else plans
     chosen = fig9_indices(plans)
     executed = _executed(plans, chosen.values(), seed)
     out = []
