@@ -4,8 +4,8 @@ Shipped data are read-only to every other command.  This is the one explicit reg
 the experiments of the paper again with the shipped seeds and rewrites ``data/``:
 
 1. the maps (``data/maps/*.map``, :func:`rdkbook.planning.maps.write_example_maps`);
-2. the characterisation trials (§III-D): ``trials.csv`` (every controller and terrain, the
-   ``steady``, ``corner`` and ``switch`` protocols) and ``trials_laser.csv`` (carpet and rocky, the
+2. the characterisation trials (§III-D): ``trials.csv`` (every controller and terrain, every
+   protocol of :data:`rdkbook.risk.trials.PROTOCOLS` but ``rest``) and ``trials_laser.csv`` (carpet and rocky, the
    controllers steering by the 5 cm laser localisation of §V-D);
 3. the success tables (§IV-B): ``success.csv`` (the RDK's outline), ``success_point.csv`` (a point
    robot, Example 2) and ``success_laser.csv`` (from the laser trials, Example 3);

@@ -20,7 +20,8 @@ _PUBLIC = {
         "COLUMNS", "TrialSpec", "run_trial", "characterize", "validate_trials", "read_trials",
         "write_trials", "summarize_trials", "PAPER_TABLE_II", "DEFAULT_TRIALS_PATH",
         "MAX_PLAUSIBLE_SPEED", "representative_runs", "offset_trial", "PROTOCOLS", "RUN_UP",
-        "CORNER_OFFSETS", "steady_runs", "switched_from", "CHAIN_GAP", "CORNER_PROTOCOLS"
+        "CORNER_OFFSETS", "steady_runs", "switched_from", "CHAIN_GAP", "CORNER_PROTOCOLS",
+        "entered_from", "ENTER_CELL"
     ),
     "corridor": ("point_polygon_distance", "CorridorRun", "corridor_example"),
     "success": (
@@ -31,7 +32,7 @@ _PUBLIC = {
         "trajectory_success", "controller_crossover", "corner_transient", "turn_end",
         "SECTION_STARTS", "SIDED_STARTS", "SIDED_GRID", "SIDED_SUFFIX", "lateral_reach",
         "sided_counts", "fit_sided_surface", "TURN_PATH_COLUMNS", "turns_path", "TURN_STARTS",
-        "TurnPaths", "PATH_STARTS", "CORNER_KINDS"
+        "TurnPaths", "PATH_STARTS", "CORNER_KINDS", "LINE_TRANSIENTS"
     ),
     "turn_file": ("TurnFile", "NAME_COLUMNS", "NUMBER_COLUMNS"),
     "approximations": ("length_scaling_check", "chain_check", "approximation_discrepancies", "CHECK_DELTAS"),

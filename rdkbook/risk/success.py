@@ -31,6 +31,7 @@ __all__ = [
     "read_success", "load_success_model", "trajectory_success", "controller_crossover", "corner_transient",
     "turn_end", "SECTION_STARTS", "SIDED_STARTS", "SIDED_GRID", "SIDED_SUFFIX", "lateral_reach", "sided_counts",
     "fit_sided_surface", "TURN_PATH_COLUMNS", "turns_path", "TURN_STARTS", "TurnPaths", "PATH_STARTS", "CORNER_KINDS",
+    "LINE_TRANSIENTS",
 ]
 
 
@@ -243,13 +244,13 @@ class SuccessModel:
         return SuccessModel(self.length, self.delta, self.p, self.speeds)
 
     def transient_runs(self, controller: str, terrain: str, start: str) -> "TurnPaths | None":
-        """The paths of the trials' first ``L`` after a corner of kind ``start`` (or after a switch:
-        ``"switch"``) walked by ``controller`` on ``terrain`` (the lone corners' for a kind the table
-        lacks; ``None`` without paths)."""
+        """The paths of the trials' first ``L`` after a corner of kind ``start`` (or after a switch,
+        ``"switch"``, or onto new ground, ``"enter"``) walked by ``controller`` on ``terrain`` (the lone
+        corners' for a corner kind the table lacks; ``None`` without paths)."""
         if not self.turn_paths:
             return None
         key = (start, controller, terrain)
-        if key not in self.turn_paths and start != "switch":
+        if key not in self.turn_paths and start not in LINE_TRANSIENTS:
             key = ("corner", controller, terrain)
         return self.turn_paths.get(key)
 
@@ -414,12 +415,15 @@ def segment_costs(model: SuccessModel, mu: float, length, terrain, clearance, co
 #: turn itself (:data:`rdkbook.risk.trials.CORNER_PROTOCOLS`).
 CORNER_KINDS: dict[str, tuple[str, str]] = {"corner": ("corner", "turn"), "arc": ("arc", "arc-turn"),
                                             "zigzag": ("zigzag", "zigzag-turn"), "start": ("start", "start-turn")}
-SECTION_STARTS: tuple[str, ...] = ("steady", "switch") + tuple(k for pair in CORNER_KINDS.values() for k in pair)
+SECTION_STARTS: tuple[str, ...] = ("steady", "switch", "enter") + tuple(k for pair in CORNER_KINDS.values() for k in pair)
 #: The turns in place among them (one per corner run, pooled over the controllers).
 TURN_STARTS: tuple[str, ...] = tuple(turn for _, turn in CORNER_KINDS.values())
 #: Where the sections of a run cut along its line start, by the run's protocol: a ``rest`` run's are
-#: kept apart for comparison, a ``switch`` run's follow a change of controller.
-SECTION_OF_PROTOCOL: dict[str, str] = {"steady": "steady", "rest": "rest", "switch": "switch"}
+#: kept apart for comparison, a ``switch`` run's follow a change of controller, an ``enter`` run's come
+#: onto the line's terrain from other ground.
+SECTION_OF_PROTOCOL: dict[str, str] = {"steady": "steady", "rest": "rest", "switch": "switch", "enter": "enter"}
+#: The section kinds of runs whose first ``L`` is a transient along the line itself (not after a corner).
+LINE_TRANSIENTS: tuple[str, ...] = ("switch", "enter")
 #: θ_max [rad] of the controllers (§III-C): a corner run's section starts when the turn in place ends.
 MAX_HEADING_ERROR = math.radians(15.0)
 
@@ -642,7 +646,7 @@ def cut_sections(df, length: float = 1.0, footprint=None, max_heading_error: flo
         progress = np.maximum.accumulate(along)
         n = int(np.floor((progress[-1] + 1e-9) / length))
         kind = SECTION_OF_PROTOCOL.get(str(g["protocol"].iloc[0]), "steady")
-        if kind == "switch":  # the first section after the change of controller: its transient
+        if kind in LINE_TRANSIENTS:  # the first section after the change of controller or ground
             n = min(n, 1)
         for k in range(n):
             a0, a1 = k * length, (k + 1) * length
@@ -657,7 +661,7 @@ def cut_sections(df, length: float = 1.0, footprint=None, max_heading_error: flo
             side_max = tuple(max(s0, float(np.interp(a1, progress, s)), float(s[inside].max()) if inside.any() else s0)
                              for s0, s in zip(side0, (left, right)))
             path = None
-            if kind == "switch":  # its path over the section, in the line's frame
+            if kind in LINE_TRANSIENTS:  # its path over the section, in the line's frame
                 upto = int(np.searchsorted(progress, a1, side="right")) + 1
                 path = np.column_stack([along[:upto], signed[:upto], heading[:upto]])
             add(c, t, r, k, e0, emax, kind, duration, side0, side_max, path, math.nan)
@@ -701,7 +705,7 @@ def raw_success(sections: Sections, controller: str | None, terrain: str, delta,
 
 
 #: Section kinds with a two-sided table: the middle of a line, after a corner, after a switch.
-SIDED_STARTS: tuple[str, ...] = ("steady", "switch")
+SIDED_STARTS: tuple[str, ...] = ("steady", "switch", "enter")
 #: The grid [m] of each side of a two-sided table (coarser than :data:`DELTA_GRID`: it is squared).
 SIDED_GRID = np.round(np.concatenate([np.arange(0.005, 0.0501, 0.005), np.arange(0.06, 0.1001, 0.01),
                                       np.arange(0.12, 0.3001, 0.03), [0.4, 0.5, 0.6]]), 6)
@@ -1104,7 +1108,7 @@ def _model_from_columns(columns: dict, turn_paths=None) -> SuccessModel:
 TURN_PATH_COLUMNS = ("start", "terrain", "controller", "run", "turn_rad", "x_m", "y_m", "theta_rad")
 #: The section kinds whose paths a success table keeps: the turns, the first ``L`` after a corner of
 #: every kind, and after a switch (:meth:`SuccessModel.transient_runs`).
-PATH_STARTS: tuple[str, ...] = TURN_STARTS + tuple(exit for exit, _ in CORNER_KINDS.values()) + ("switch",)
+PATH_STARTS: tuple[str, ...] = TURN_STARTS + tuple(exit for exit, _ in CORNER_KINDS.values()) + LINE_TRANSIENTS
 
 
 @dataclass(frozen=True, eq=False)

@@ -28,6 +28,11 @@ ground-truth pose is logged at a fixed rate (the paper's Vicon motion capture). 
   outwards.  These runs measure the turn and the section after a corner in a chain.
 - ``start`` — 38 more runs that start from rest on the corner, facing 22.5° or 45° off the line, as a
   plan that starts by turning on the spot: the turn carries no momentum.
+- ``enter`` — 38 more runs whose 1 m run-up is walked on *other ground* (:func:`entered_from`: carpet,
+  or rocks for the carpet runs), the line's terrain starting at the line's start, as a plan's line
+  runs onto a rocky patch or off it.  The robot brings the other ground's cross-track error with it
+  (entering rocks from carpet it is better centred than in the middle of the rocks, leaving them
+  worse than in the middle of the carpet): these runs measure the first ``L`` on new ground.
 
 The result is a *tidy* table, one row per logged sample, whose schema is written
 down in ``data/TRIALS.md`` so that a researcher can bring their own robot's logs instead.
@@ -45,7 +50,7 @@ Columns (units are part of the names):
 ``cross_track_m``      signed distance from the line [m], positive to the left (``e``, Fig. 3)
 ``heading_error_rad``  ``θ − θ_des`` wrapped to [−π, π) [rad]
 ``protocol``           optional: ``steady`` (default when absent), ``corner``, ``switch``, ``arc``,
-                       ``zigzag`` or ``start``
+                       ``zigzag``, ``start`` or ``enter``
 =====================  =====================================================================
 """
 
@@ -70,7 +75,7 @@ from ..robot.controller import (
     follow_segments,
     line_errors,
 )
-from ..robot.terrain import TERRAIN_ORDER, terrain_by_name
+from ..robot.terrain import TERRAIN_ORDER, TerrainMap, terrain_by_name
 from ..robot.vehicle import RDK, Hexapod, VehicleParams
 from ..seeding import generator, spawn
 
@@ -95,6 +100,8 @@ __all__ = [
     "switched_from",
     "CHAIN_GAP",
     "CORNER_PROTOCOLS",
+    "entered_from",
+    "ENTER_CELL",
 ]
 
 COLUMNS: tuple[str, ...] = (
@@ -116,8 +123,8 @@ LOG_INTERVAL = 0.05
 SPEED_SETTLE_TIME = 1.0
 #: The trial protocols: runs entering the line walking, runs starting after a corner, runs starting
 #: where the other controller hands over, and (for comparison only, not run by default) the paper's
-#: runs from rest on the line.
-PROTOCOLS: tuple[str, ...] = ("steady", "corner", "rest", "switch", "arc", "zigzag", "start")
+#: runs from rest on the line; runs that come onto the line's terrain from other ground.
+PROTOCOLS: tuple[str, ...] = ("steady", "corner", "rest", "switch", "arc", "zigzag", "start", "enter")
 #: The protocols whose line starts with a corner (the robot turns in place at the line's start).
 CORNER_PROTOCOLS: tuple[str, ...] = ("corner", "arc", "zigzag", "start")
 #: The distance [m] between the corners of an ``arc`` or ``zigzag`` run: the shortest the lattice
@@ -214,6 +221,17 @@ def run_trial(spec: TrialSpec, params: VehicleParams = RDK) -> pd.DataFrame:
         along, e, heading_error = line_errors(segment, traj.x, traj.y, traj.theta)
         entered = np.flatnonzero(along >= 0)
         first = max(0, int(entered[0]) - 1) if entered.size else len(along)
+    elif spec.protocol == "enter":
+        # the run-up along the same line on other ground: the line's terrain starts at its start
+        before = terrain_by_name(entered_from(spec.terrain))
+        ground = TerrainMap(np.array([[0, 1]]), ENTER_CELL, (before, terrain), origin=(-ENTER_CELL, -ENTER_CELL / 2))
+        robot = Hexapod(rng, logged, ground, start=(-RUN_UP, 0.0, 0.0))
+        follow_line(robot, Segment((-RUN_UP, 0.0), (spec.length, 0.0), spec.controller), controller,
+                    localisation=estimate)
+        traj = robot.trajectory()
+        along, e, heading_error = line_errors(segment, traj.x, traj.y, traj.theta)
+        entered = np.flatnonzero(along >= 0)
+        first = max(0, int(entered[0]) - 1) if entered.size else len(along)
     else:
         # walk RUN_UP metres towards the corner at the line's start, arriving at heading
         # ``heading_offset``, then the corner and the line, exactly as a plan is followed
@@ -275,6 +293,18 @@ def _earlier_turn(r: int) -> float:
     return math.radians(22.5) if (r // len(CORNER_OFFSETS)) % 2 == 0 else math.radians(45.0)
 
 
+#: The side [m] of the two cells of an ``enter`` run's ground: the other ground for ``x < 0``, the
+#: line's terrain for ``x ≥ 0`` (far larger than any run strays).
+ENTER_CELL = 100.0
+
+
+def entered_from(terrain: str) -> str:
+    """The ground an ``enter`` run's run-up is walked on: carpet (the smoothest of
+    :data:`rdkbook.robot.terrain.TERRAIN_ORDER`), or for the carpet runs the rocks (the next)."""
+    terrain_by_name(terrain)
+    return TERRAIN_ORDER[1] if terrain == TERRAIN_ORDER[0] else TERRAIN_ORDER[0]
+
+
 def switched_from(controller: str) -> str:
     """The controller a ``switch`` run's run-up is walked with: the other of :data:`CONTROLLERS`."""
     others = [name for name in CONTROLLERS if name != controller]
@@ -306,7 +336,7 @@ def characterize(
     progress: bool = False,
     localisation_sigma: float = 0.0,
     turn_gait=None,
-    protocols=("steady", "corner", "switch", "arc", "zigzag", "start"),
+    protocols=("steady", "corner", "switch", "arc", "zigzag", "start", "enter"),
 ) -> pd.DataFrame:
     """The §III-D experiment: ``runs`` trials per (controller, terrain) and protocol, as one trial table.
 
@@ -315,7 +345,8 @@ def characterize(
     runs : int
         Runs per combination and protocol (the paper: 38): ids ``0 … runs − 1`` are ``steady``
         runs (with a run-up), ``runs … 2 runs − 1`` ``corner`` runs, ``2 runs … 3 runs − 1`` ``rest``
-        runs, ``3 runs … 4 runs − 1`` ``switch`` runs, then ``arc``, ``zigzag`` and ``start`` runs.
+        runs, ``3 runs … 4 runs − 1`` ``switch`` runs, then ``arc``, ``zigzag``, ``start`` and ``enter``
+        runs.
     controllers, terrains : sequence of str
         Which combinations.
     seed : int
@@ -373,6 +404,9 @@ def characterize(
             specs += [TrialSpec(c, t, n * runs + r, seed, length, protocol, CORNER_OFFSETS[r % len(CORNER_OFFSETS)],
                                 localisation_sigma, turn_gait, earlier_turn=_earlier_turn(r))
                       for t in terrains for c in controllers for r in range(runs)]
+    if "enter" in protocols:
+        specs += [TrialSpec(c, t, 7 * runs + r, seed, length, "enter", localisation_sigma=localisation_sigma,
+                            turn_gait=turn_gait) for t in terrains for c in controllers for r in range(runs)]
     specs.sort(key=lambda s: (terrains.index(s.terrain), controllers.index(s.controller), s.run))
     chunk = max(1, runs // 2)
     batches = [specs[i:i + chunk] for i in range(0, len(specs), chunk)]

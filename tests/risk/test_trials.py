@@ -32,7 +32,7 @@ def summary(shipped):
 
 def test_shipped_data_has_38_runs_of_every_combination(shipped, summary):
     assert summary["runs"] == 38
-    for protocol in ("steady", "corner", "switch"):
+    for protocol in ("steady", "corner", "switch", "enter"):
         runs = shipped[shipped["protocol"] == protocol]
         combos = runs.groupby(["controller", "terrain"])["run"].nunique()
         assert len(combos) == 12 and (combos == 38).all(), protocol
@@ -146,3 +146,38 @@ def test_the_gait_phase_at_a_corner_and_landing_on_it():
     assert landed[1.0] < 0.8 * one_gait[1.0]
     with pytest.raises(ValueError, match="run_up"):
         run_trial(TrialSpec("fast", "carpet", 40, 0, 2.0, "corner", 0.5, run_up=-1.0))
+
+
+def test_an_enter_run_walks_its_run_up_on_the_other_ground():
+    """The same run (its stream is the run's) entering rocks from carpet and walking rocks all along:
+    their run-ups differ (carpet against rocks) and so does where they cross the line's start; the
+    ground each run-up is walked on is carpet, or rocks for a carpet run."""
+    from rdkbook.risk.trials import TrialSpec, entered_from, run_trial
+
+    assert entered_from("rocky") == "carpet" and entered_from("tough") == "carpet"
+    assert entered_from("carpet") == "rocky"
+    with pytest.raises(ValueError, match="unknown terrain"):
+        entered_from("ice")
+    enter = run_trial(TrialSpec("fast", "rocky", 7, 0, 1.0, "enter"))
+    assert enter["protocol"].unique().tolist() == ["enter"]
+    assert enter["along_m"].iloc[0] < 0 <= enter["along_m"].iloc[1]
+    again = run_trial(TrialSpec("fast", "rocky", 7, 0, 1.0, "enter"))
+    pd.testing.assert_frame_equal(enter, again)  # seeded: the same bytes
+    on_rock = run_trial(TrialSpec("fast", "rocky", 7, 0, 1.0, "steady"))
+    assert not np.isclose(enter["cross_track_m"].iloc[1], on_rock["cross_track_m"].iloc[1])
+
+
+def test_coming_onto_rocks_from_carpet_the_robot_is_better_centred_than_in_their_middle(shipped):
+    """What the enter trials measure (the first L on new ground): with the RDK's outline, of the fast
+    sections entering rocks from carpet more start and stay within 8 cm of the line than of the
+    sections in the middle of the rocks, and of those coming onto carpet off the rocks fewer than in
+    the middle of the carpet (the robot brings the other ground's error with it)."""
+    sections = cut_sections(shipped, 1.0)
+
+    def within(terrain, start):
+        n_stay = raw_success(sections, "fast", terrain, 0.08, start)[1]
+        total = np.sum((sections.controller == "fast") & (sections.terrain == terrain) & (sections.start == start))
+        return n_stay / total
+
+    assert within("rocky", "enter") > within("rocky", "steady") + 0.1
+    assert within("carpet", "enter") < within("carpet", "steady") - 0.1
