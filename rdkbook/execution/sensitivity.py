@@ -39,7 +39,7 @@ SENSITIVITY_PATH = data_dir() / "sensitivity_turn_rate.csv"
 
 
 def _model_with_corners(turn_gait: GaitParams, seed: int, runs: int):
-    """The shipped steady and switch sections (carpet and rocky) with every kind of corner run (lone, in an
+    """The shipped steady, switch and enter sections (carpet and rocky) with every kind of corner run (lone, in an
     arc or a zig-zag, from rest) measured with ``turn_gait``."""
     from ..risk.success import estimate_success
     from ..risk.trials import CORNER_PROTOCOLS, characterize, read_trials
@@ -48,7 +48,7 @@ def _model_with_corners(turn_gait: GaitParams, seed: int, runs: int):
                                  protocols=CORNER_PROTOCOLS)
     corner_trials["run"] += 1000  # apart from the shipped runs' ids
     shipped = read_trials()
-    steady = shipped[shipped["terrain"].isin(["carpet", "rocky"]) & shipped["protocol"].isin(["steady", "switch"])]
+    steady = shipped[shipped["terrain"].isin(["carpet", "rocky"]) & shipped["protocol"].isin(["steady", "switch", "enter"])]
     return estimate_success(pd.concat([steady, corner_trials], ignore_index=True)).model()
 
 

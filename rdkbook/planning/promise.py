@@ -16,6 +16,10 @@ plan, as the robot will execute it (:func:`rdkbook.planning.lines.plan_lines`, :
   from rest at the plan's start, a switch from the other controller.  The first corner after a turn
   from rest is replayed from where the ``start`` runs were that far along (:func:`arrival_offsets`):
   walking off ``θ_max`` short of its line, the robot reaches it off the line;
+- **new ground**: where a line runs onto other ground (a rocky patch, or off it) after at least ``L`` of
+  the last, its first ``L`` there replays the ``enter`` runs (:func:`_entry_pieces`), whose run-up
+  walked the other ground: the robot brings that ground's cross-track error with it, onto rocks
+  better centred than in their middle, off them worse than in the middle of the carpet;
 - **the rest of a line** is priced with the two-sided steady table
   ``P(S̃(L); δ_left, δ_right)`` (:meth:`rdkbook.risk.success.SuccessModel.sided_p`) :data:`HAZARD_STEP`
   at a time, each step at its own least room on either side (:func:`sideways_room`), and wherever the
@@ -220,8 +224,9 @@ class Piece:
     segment : int
         Index into ``plan.segments``.
     kind : str
-        ``"steady"``, ``"corner"`` (the first ``L`` after a corner) or ``"switch"`` (the first ``L``
-        after a change of controller).
+        ``"steady"``, ``"corner"`` (the first ``L`` after a corner; ``"arc"``, ``"zigzag"``,
+        ``"start"`` for the other corner kinds), ``"switch"`` (the first ``L`` after a change of
+        controller) or ``"enter"`` (the first ``L`` on new ground, :func:`_entry_pieces`).
     length : float
         [m].
     inside, outside : float
@@ -324,11 +329,18 @@ def _transient_terrain(plan, members, parts, order, kind: str, rule: str | None 
     return turns[-1] if (kind in TURNED and turns) else walked[0]
 
 
+#: The table of the rougher ground a transient crosses (:func:`_ground_factor`): ``"steady"``, its middle,
+#: or ``"enter"``, its first ``L`` walked onto from other ground (the ``enter`` trials).
+GROUND_TABLE = "enter"
+
+
 def _ground_factor(model, controller: str, ground: str, source: str, room, length: float) -> float:
     """What walking ``length`` on rougher ``ground`` adds to a transient replayed from the runs of
-    ``source``: the steady two-sided tables' ratio of the two terrains at that room (eq. 8 for the
-    length), at most 1 (the replayed runs already walked ``source``)."""
-    mine = float(model.sided_log_p(controller, ground, room[0], room[1], length, "steady"))
+    ``source``: the ratio of ``ground``'s two-sided table of :data:`GROUND_TABLE` (walked onto from
+    other ground: the robot brings the smoother ground's error with it) to ``source``'s steady one at
+    that room (eq. 8 for the length), at most 1 (the replayed runs already walked ``source``); the
+    steady table where the model has no ``enter`` table."""
+    mine = float(model.sided_log_p(controller, ground, room[0], room[1], length, GROUND_TABLE))
     theirs = float(model.sided_log_p(controller, source, room[0], room[1], length, "steady"))
     if not math.isfinite(mine):
         return 0.0
@@ -351,6 +363,7 @@ def promise_pieces(plan, cspace, model, *, window: float | None = None) -> tuple
     window = model.length if window is None else float(window)
     out: list[Piece] = []
     previous_rooms = None  # (left, right) where the robot was last priced
+    ground = None  # the terrain the robot last walked, and how far it has walked it [m]
     arrivals = _arrivals(plan, model)
     for j, ((line, members), start) in enumerate(zip(plan_lines(plan), line_starts(plan, model.length))):
         kind = start.kind
@@ -392,9 +405,20 @@ def promise_pieces(plan, cspace, model, *, window: float | None = None) -> tuple
                                      math.exp(log_p) if log_p > -745 else 0.0))
             previous_rooms = least if least is not None else previous_rooms
             along = 0.0
-        for i in walked:  # the rest of the line: the steady table, step by step
+        entered_until = -math.inf  # along the line: how far an entry onto new ground was replayed
+        for n, i in enumerate(walked):  # the rest of the line: the steady table, step by step
             s = plan.segments[i]
             a0 = max(along, window if kind != "steady" else 0.0)
+            onto = ground is not None and s.terrain != ground[0]
+            # the enter runs arrive from at least L of the other ground: they stand for such arrivals
+            if onto and ground[1] >= model.length - 1e-9 and a0 <= along + 1e-9:
+                entry = _entry_pieces(plan, cspace, model, line, walked[n:], along)
+                if entry:
+                    out += entry
+                    entered_until = along + sum(q.length for q in entry)
+                    previous_rooms = (min(q.left for q in entry), min(q.right for q in entry))
+            ground = (s.terrain, s.length) if (ground is None or onto) else (s.terrain, ground[1] + s.length)
+            a0 = max(a0, entered_until)
             if a0 >= along + s.length - 1e-9:
                 along += s.length
                 continue
@@ -416,6 +440,34 @@ def promise_pieces(plan, cspace, model, *, window: float | None = None) -> tuple
                              math.exp(log_p) if log_p > -745 else 0.0))
             along += s.length
     return tuple(out)
+
+
+def _entry_pieces(plan, cspace, model, line, walked, along: float) -> list[Piece]:
+    """The first ``L`` on new ground, from ``along`` on ``line`` where its walked segments ``walked``
+    (the first on the new terrain) begin, as ``"enter"`` pieces: the trials' ``enter`` runs (their
+    run-up on other ground, :func:`rdkbook.risk.trials.entered_from`) replayed from there, both ways
+    round (:func:`window_survival`), as far as the ground and the controller stay the same.  Empty
+    when the model has no such runs (a table without ``enter`` trials: the steady table then)."""
+    first = plan.segments[walked[0]]
+    runs = model.transient_runs(first.controller, first.terrain, "enter")
+    if runs is None or not runs.runs:
+        return []
+    parts, a = [], along
+    for i in walked:
+        s = plan.segments[i]
+        if s.terrain != first.terrain or s.controller != first.controller or a >= along + model.length - 1e-9:
+            break
+        parts.append((i, a, min(a + s.length, along + model.length)))
+        a += s.length
+    hits, _ = window_survival(cspace, first.start[:2], line.heading, parts[-1][2] - along, runs, (1.0, -1.0))
+    survive = lambda d: float(np.mean(hits > d))  # noqa: E731
+    out = []
+    for i, a0, a1 in parts:
+        left, right = _room(cspace, plan.segments[i], line.heading, a0, a1, a0)
+        before = survive(a0 - along) if a0 > along else 1.0
+        factor = survive(a1 - along) / before if before > 0 else 0.0
+        out.append(Piece(i, "enter", a1 - a0, left, right, left, right, factor))
+    return out
 
 
 def promised_turns(plan, cspace, model) -> dict[int, float]:

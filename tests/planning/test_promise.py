@@ -238,3 +238,62 @@ def test_a_corner_soon_after_a_turn_from_rest_is_priced_from_where_the_start_run
     carried = promised(soon)
     monkeypatch.setattr(promise, "_arrivals", lambda plan, model: {})
     assert carried < promised(soon) - 0.05
+
+
+def _rock_corridor_plan(carpet_before: float, rock_from: float = 1.5, rock_to: float = 2.3):
+    """A straight fast line along y = 1 m through a 3.5 × 2 m corridor whose walls leave about 8 cm of
+    room on either side of the RDK from x = 1.2 m on, and its configuration space: rock from
+    ``rock_from`` to ``rock_to``, the line starting ``carpet_before`` metres before the rock."""
+    import dataclasses
+
+    walls = [(1.2, 3.5, 0.0, 0.72), (1.2, 3.5, 1.28, 2.0)]
+    m = map_from_boxes(3.5, 2.0, 0.05, ("carpet", "rocky"), walls, [("rocky", (rock_from, rock_to, 0.0, 2.0))])
+    x0 = rock_from - carpet_before
+    cuts = [x0, rock_from, rock_to, 3.4]
+    terrains = ["carpet", "rocky", "carpet"]
+    segments = [dataclasses.replace(seg((a, 1.0, 0.0), (b, 1.0, 0.0), "fast"), terrain=t)
+                for a, b, t in zip(cuts, cuts[1:], terrains)]
+    return _plan(segments, (x0, 1.0, 0.0)), configuration_space(m, RDK_FOOTPRINT)
+
+
+def test_rock_entered_after_a_metre_of_carpet_is_priced_from_the_enter_runs(model):
+    """Onto rock after at least L of carpet, the first L of rock replays the ``enter`` runs (their run-up
+    on carpet): the robot arrives as centred as on carpet, so it promises more than the steady rocky
+    table, which assumes it has walked rock all along.  Leaving the rock after less than L, the carpet
+    is priced steady (the enter runs onto carpet come off a whole run-up of rock)."""
+    plan, cs = _rock_corridor_plan(carpet_before=1.2)
+    pieces = promise_pieces(plan, cs, model)
+    entered = [q for q in pieces if q.kind == "enter"]
+    assert [q.segment for q in entered] == [1] and entered[0].length == pytest.approx(0.8)
+    assert all(q.kind == "steady" for q in pieces if q.segment == 2)
+    steady = model.sided_log_p("fast", "rocky", entered[0].left, entered[0].right, 0.8, "steady")
+    assert 0.0 < math.exp(float(steady)) < entered[0].p < 1.0
+
+
+def test_rock_entered_soon_after_the_start_is_priced_steady(model):
+    """After less than L of carpet the robot is not in carpet's steady state, for which the enter runs
+    stand: the rock is priced with the steady table, as is every stretch of a model without enter runs."""
+    import dataclasses
+
+    plan, cs = _rock_corridor_plan(carpet_before=0.6)
+    assert not [q for q in promise_pieces(plan, cs, model) if q.kind == "enter"]
+    long_plan, cs = _rock_corridor_plan(carpet_before=1.2)
+    paths = {k: v for k, v in model.turn_paths.items() if k[0] != "enter"}
+    without = dataclasses.replace(model, turn_paths=paths)
+    kinds = {q.kind for q in promise_pieces(long_plan, cs, without)}
+    assert "enter" not in kinds and "steady" in kinds
+
+
+def test_an_enter_replay_counts_the_runs_that_would_have_collided_there(model):
+    """The enter pieces are the enter runs replayed: in the open no run collides (P = 1), and a
+    narrower corridor over the rock loses more of them."""
+    open_map = configuration_space(map_from_boxes(3.5, 2.0, 0.05, ("carpet", "rocky"), [],
+                                                  [("rocky", (1.5, 2.3, 0.0, 2.0))]), RDK_FOOTPRINT)
+    plan, narrow = _rock_corridor_plan(carpet_before=1.2)
+    assert [q.p for q in promise_pieces(plan, open_map, model) if q.kind == "enter"] == [1.0]
+    walls = [(1.2, 3.5, 0.0, 0.74), (1.2, 3.5, 1.26, 2.0)]
+    narrower = configuration_space(map_from_boxes(3.5, 2.0, 0.05, ("carpet", "rocky"), walls,
+                                                  [("rocky", (1.5, 2.3, 0.0, 2.0))]), RDK_FOOTPRINT)
+    p_narrow = [q.p for q in promise_pieces(plan, narrow, model) if q.kind == "enter"][0]
+    p_narrower = [q.p for q in promise_pieces(plan, narrower, model) if q.kind == "enter"][0]
+    assert p_narrower < p_narrow
