@@ -66,7 +66,7 @@ _PUBLIC = {
     "promise": (
         "SIDE_REACH", "SIDE_STEP", "HAZARD_STEP", "TURNED", "sideways_room", "replay_turn",
         "arrival_offsets", "window_survival", "Piece", "LineStart", "line_starts", "promise_pieces", "promised_turns",
-        "promised_segments"
+        "promised_segments", "chain_weight"
     ),
 }
 

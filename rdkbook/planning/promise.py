@@ -12,8 +12,10 @@ plan, as the robot will execute it (:func:`rdkbook.planning.lines.plan_lines`, :
   heading, in the corner's frame — and counting those whose outline never overlaps an obstacle
   (:func:`replay_turn`, :func:`window_survival`).  The runs are those of the same situation: a lone
   corner, a corner in an **arc** or a **zig-zag** of corners less than ``L`` apart (the robot arrives
-  still in the last one's transient, and along an arc of short lines it cuts wide, outwards), a turn
-  from rest at the plan's start, a switch from the other controller.  The first corner after a turn
+  still in the last one's transient, and along an arc of short lines it cuts wide, outwards; a corner
+  between 0.5 m and ``L`` after the last mixes the chain runs with the lone corners' by where between
+  the two measured gaps it lies, :func:`chain_weight`), a turn from rest at the plan's start, a switch
+  from the other controller.  The first corner after a turn
   from rest is replayed from where the ``start`` runs were that far along (:func:`arrival_offsets`):
   walking off ``θ_max`` short of its line, the robot reaches it off the line;
 - **new ground**: where a line runs onto other ground (a rocky patch, or off it) after at least ``L`` of
@@ -42,7 +44,7 @@ from .lattice import HEADING_ANGLES, TURN_CONTROLLER, nearest_heading
 from .lines import plan_lines
 
 __all__ = ["SIDE_REACH", "SIDE_STEP", "HAZARD_STEP", "TURNED", "sideways_room", "replay_turn", "arrival_offsets",
-           "window_survival",
+           "window_survival", "chain_weight",
            "Piece", "LineStart",
            "line_starts",
            "promise_pieces", "promised_turns", "promised_segments"]
@@ -267,10 +269,29 @@ class LineStart:
         robot arrives still in its transient).
     turn : float
         The turn at the line's start [rad], positive to the left (0 for other lines).
+    walked : float
+        For an ``"arc"`` or a ``"zigzag"``: how far [m] the robot walked since the corner before
+        (∞ for other lines).
     """
 
     kind: str
     turn: float
+    walked: float = math.inf
+
+
+def chain_weight(start: LineStart, length: float) -> float:
+    """How much the chain trials' runs count in the transient after a chained corner (an ``arc`` or a
+    ``zigzag``), against the lone corners' runs: 1 when the corner comes
+    :data:`rdkbook.risk.trials.CHAIN_GAP` (0.5 m) or less after the one before (as in the chain
+    trials), 0 at ``length`` (``L``, where a corner is lone: the corner trials' 1 m run-up), linear in
+    between — the transient is the mixture of the two measured situations, weighted by where between
+    them the corner lies; 1 for every other kind of line start.  (Blending the turns in place too
+    promised one more development plan too much; they keep the chain runs.)"""
+    if start.kind not in ("arc", "zigzag"):
+        return 1.0
+    from ..risk.trials import CHAIN_GAP
+
+    return float(np.clip((length - start.walked) / (length - CHAIN_GAP), 0.0, 1.0))
 
 
 def line_starts(plan, length: float) -> tuple[LineStart, ...]:
@@ -289,10 +310,11 @@ def line_starts(plan, length: float) -> tuple[LineStart, ...]:
                 kind = "corner" if walked >= length - 1e-9 else ("arc" if turn * last_turn > 0 else "zigzag")
             else:
                 kind = "switch" if line.controller != previous.controller else "steady"
+        since = walked
         if kind in TURNED and kind != "start":  # a turn from rest leaves no momentum to chain
             walked, last_turn = 0.0, turn
         walked += line.length
-        out.append(LineStart(kind, turn if kind in TURNED else 0.0))
+        out.append(LineStart(kind, turn if kind in TURNED else 0.0, since if kind in ("arc", "zigzag") else math.inf))
         previous = line
     return tuple(out)
 
@@ -387,7 +409,13 @@ def promise_pieces(plan, cspace, model, *, window: float | None = None) -> tuple
                 mirrors = (1.0, -1.0) if kind == "switch" else ((1.0,) if start.turn < 0 else (-1.0,))
                 first, n = window_survival(cspace, line.start, line.heading, parts[-1][2], runs, mirrors,
                                            arrivals.get(j))
-                survive = lambda d: float(np.mean(first > d))  # noqa: E731
+                w = chain_weight(start, model.length)
+                lone = model.transient_runs(line.controller, source, "corner") if w < 1 else None
+                if lone is not None and lone.runs:
+                    first_lone, _ = window_survival(cspace, line.start, line.heading, parts[-1][2], lone, mirrors)
+                    survive = lambda d: float(w * np.mean(first > d) + (1 - w) * np.mean(first_lone > d))  # noqa: E731
+                else:
+                    survive = lambda d: float(np.mean(first > d))  # noqa: E731
                 for k, ((i, a0, a1, _), room) in enumerate(zip(parts, rooms)):
                     before = 1.0 if k == 0 else survive(a0)
                     after = survive(a1)

@@ -340,11 +340,9 @@ def test_no_example_1_plan_promises_more_than_it_delivers(validation_json):
         assert c["p_predicted"] <= c["p_executed_ci"][1] + 0.03, c
 
 
-@pytest.mark.xfail(strict=True, reason="Example 1's map (redesigned for Fig. 7's five plans): no plan is "
-                   "optimistic, but the mean and largest |dP| miss 0.08 and 0.20 (plan (5), through the rocky "
-                   "throat of opening 2, promises 0.04 and executes 0.25); strict, so that the day they hold "
-                   "this marker must go")
 def test_example_1_s_plans_keep_their_promises(validation_json):
+    """Every executed plan of Example 1 (Fig. 7's map) holds the floors.  (Examples 1 and 3 were where
+    the promise was designed: a development set; chapter 09 holds it to maps it never saw.)"""
     _hold_their_promises([c for c in validation_json["plans"] if c["example"] == "example_1"])
 
 

@@ -297,3 +297,27 @@ def test_an_enter_replay_counts_the_runs_that_would_have_collided_there(model):
     p_narrow = [q.p for q in promise_pieces(plan, narrow, model) if q.kind == "enter"][0]
     p_narrower = [q.p for q in promise_pieces(plan, narrower, model) if q.kind == "enter"][0]
     assert p_narrower < p_narrow
+
+
+def test_a_chained_corner_s_transient_moves_from_the_chain_runs_to_the_lone_corners_with_the_gap(model):
+    """The same right turn onto the same exit under a wall, reached along a 22.5° line from an earlier
+    right turn ``gap`` metres back: 0.5 m back (the chain trials' gap) its transient is the arc runs';
+    a metre back (L) it is a lone corner's; in between it lies strictly between the two.  (The arc runs
+    cut wide, outwards, into the wall: they promise less.)"""
+    cs = configuration_space(map_from_boxes(3.5, 2.5, 0.05, ("carpet",), [(1.4, 3.5, 1.35, 2.5)]), RDK_FOOTPRINT)
+    d1, d2 = math.radians(22.5), math.radians(45)
+    corner = (1.5, 1.0)
+
+    def exit_promise(gap):
+        c1 = (corner[0] - gap * math.cos(d1), corner[1] - gap * math.sin(d1))
+        a = (c1[0] - 0.6 * math.cos(d2), c1[1] - 0.6 * math.sin(d2), d2)
+        plan = _plan([seg(a, (*c1, d2), "fast"), seg((*c1, d2), (*c1, d1)), seg((*c1, d1), (*corner, d1), "fast"),
+                      seg((*corner, d1), (*corner, 0.0)), seg((*corner, 0.0), (3.0, corner[1], 0.0), "fast")], a)
+        kinds = [s.kind for s in line_starts(plan, model.length)]
+        return kinds[-1], math.prod(q.p for q in promise_pieces(plan, cs, model) if q.segment == 4 and q.kind != "steady")
+
+    (chain_kind, chain), (lone_kind, lone) = exit_promise(0.5), exit_promise(1.0)
+    assert (chain_kind, lone_kind) == ("arc", "corner") and chain < lone
+    kind, between = exit_promise(0.75)
+    assert kind == "arc" and chain < between < lone
+    assert promise.chain_weight(line_starts(_plan([seg((0, 0, 0), (1, 0, 0))], (0, 0, 0)), 1.0)[0], 1.0) == 1.0
