@@ -42,7 +42,8 @@ _PUBLIC = {
     "gallery": ("write_example_3_gif",),
     "regeneration": ("regenerate", "LASER_TERRAINS"),
     "student_copy": ("COURSE_DIR", "CourseCopy", "course_files", "copy_course"),
-    "report": ("validation_table", "describe_generalisation", "worst_pieces", "misses_by_kind", "map_plans_table"),
+    "report": ("validation_table", "describe_generalisation", "worst_pieces", "misses_by_kind", "map_plans_table",
+               "NEVER_P", "describe_log_error", "Dominated", "dominated_plans", "describe_dominated"),
 }
 
 __all__, __getattr__, __dir__ = public_face(__name__, _PUBLIC)
