@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 from matplotlib import colormaps
@@ -26,6 +26,9 @@ __all__ = [
     "map_image",
     "plot_map",
     "plot_plan",
+    "plot_plans_compared",
+    "CONTROLLER_LINESTYLES",
+    "PLAN_COLOURS",
     "plot_segment_numbers",
     "terrain_colours",
     "plot_primitives",
@@ -77,10 +80,27 @@ def plot_map(ax, m: Map, *, obstacle_colour: str = "black", grid: bool = False) 
     return artists
 
 
+#: How each controller's segments are drawn when a figure gives each plan one colour of its own
+#: (:func:`plot_plan` with ``colour=``, :func:`plot_plans_compared`): the colour tells the plans
+#: apart, the line style the controllers (a controller not named here: dotted).
+CONTROLLER_LINESTYLES: dict[str, str] = {"fast": "-", "slow": "--"}
+#: The plans' colours in :func:`plot_plans_compared`, in turn: none of them the controllers' red and
+#: blue (:data:`rdkbook.plots.tracking.CONTROLLER_COLOURS`), which mean fast and slow elsewhere.
+PLAN_COLOURS: tuple[str, ...] = ("tab:purple", "tab:orange", "tab:green", "tab:brown", "tab:pink")
+
+
 def plot_plan(ax, plan, *, lw: float = 2.0, label: str | None = None, footprints: int = 0,
-              footprint: Footprint | None = None, colours: dict | None = None) -> list:
+              footprint: Footprint | None = None, colours: dict | None = None, colour: str | None = None) -> list:
     """Draw a :class:`rdkbook.planning.planner.Plan`: each segment in its controller's colour (red fast,
-    blue slow, as in Fig. 7), turns in place as dots, optionally some footprints along the way."""
+    blue slow, as in Fig. 7, or ``colours``: ``{controller: colour}``), turns in place as dots,
+    optionally some footprints along the way.
+
+    ``colour``: one colour for the whole plan, to tell plans apart in one figure; its controllers are
+    then told apart by line style (:data:`CONTROLLER_LINESTYLES`).  Not with ``colours``.
+    """
+    if colour is not None and colours is not None:
+        raise ValueError("give plot_plan either colour= (one for the plan, controllers by line style) or "
+                         "colours= (one per controller), not both")
     colours = colours or CONTROLLER_COLOURS
     artists = []
     if not plan.found:
@@ -88,9 +108,10 @@ def plot_plan(ax, plan, *, lw: float = 2.0, label: str | None = None, footprints
     for seg in plan.segments:
         if seg.controller == TURN_CONTROLLER:
             continue
-        (line,) = ax.plot([seg.start[0], seg.end[0]], [seg.start[1], seg.end[1]],
-                          color=colours.get(seg.controller, "k"), lw=lw, solid_capstyle="round",
-                          label=None if artists else label)
+        style = {"color": colour, "ls": CONTROLLER_LINESTYLES.get(seg.controller, ":")} if colour is not None \
+            else {"color": colours.get(seg.controller, "k")}
+        (line,) = ax.plot([seg.start[0], seg.end[0]], [seg.start[1], seg.end[1]], lw=lw, solid_capstyle="round",
+                          label=None if artists else label, **style)
         artists.append(line)
     turns = [seg.start for seg in plan.segments if seg.controller == TURN_CONTROLLER]
     if turns:
@@ -101,6 +122,27 @@ def plot_plan(ax, plan, *, lw: float = 2.0, label: str | None = None, footprints
         for pose in poses[np.linspace(0, len(poses) - 1, footprints).astype(int)]:
             patch = Polygon(footprint.corners(*pose), closed=True, fill=False, edgecolor="0.3", lw=0.6, ls="--")
             artists.append(ax.add_patch(patch))
+    return artists
+
+
+def plot_plans_compared(ax, plans: Mapping[str, object], *, lw: float = 2.0,
+                        colours: Sequence[str] = PLAN_COLOURS) -> list:
+    """Several plans on one map (``{label: Plan}``): each plan in a colour of its own (``colours``, in
+    turn), each controller in its line style (:data:`CONTROLLER_LINESTYLES`), and a legend entry for
+    every plan (its label) and for every controller they use (``"fast controller"``…).
+
+    Plans often share stretches, so each is drawn on top of the one before and narrower (the last at
+    ``lw``, each earlier one 2·lw wider): where two plans run together the earlier one shows on both
+    sides of the later.  The map is not drawn (:func:`plot_map` first)."""
+    artists = []
+    used: dict[str, None] = {}
+    n = len(plans)
+    for k, ((label, plan), colour) in enumerate(zip(plans.items(), list(colours) * (1 + n // max(1, len(colours))))):
+        artists += plot_plan(ax, plan, lw=lw * (1 + 2 * (n - 1 - k)), label=label, colour=colour)
+        used.update(dict.fromkeys(s.controller for s in plan.segments if s.controller != TURN_CONTROLLER))
+    for controller in used:
+        artists += ax.plot([], [], color="0.3", lw=lw, ls=CONTROLLER_LINESTYLES.get(controller, ":"),
+                           label=f"{controller} controller")
     return artists
 
 

@@ -11,7 +11,7 @@ from matplotlib.colors import to_rgb, to_rgba  # noqa: E402
 from rdkbook.planning.heuristic import heuristic_grid  # noqa: E402
 from rdkbook.planning.lattice import HEADING_ANGLES, RDK_FOOTPRINT, TURN_CONTROLLER, footprint_kernel  # noqa: E402
 from rdkbook.planning.maps import EXAMPLE_GOAL, EXAMPLE_START, example_map  # noqa: E402
-from rdkbook.planning.planner import Planner, synthetic_model  # noqa: E402
+from rdkbook.planning.planner import Plan, Planner, Segment, synthetic_model  # noqa: E402
 from rdkbook.plots import (  # noqa: E402
     map_image,
     plot_anytime,
@@ -20,6 +20,7 @@ from rdkbook.plots import (  # noqa: E402
     plot_footprint_kernel,
     plot_map,
     plot_plan,
+    plot_plans_compared,
     plot_primitives,
 )
 from rdkbook.robot.terrain import TERRAINS  # noqa: E402
@@ -97,3 +98,39 @@ def test_plot_anytime(ax, planner):
     cost_line, lower_line = ax.get_lines()[:2]
     assert set(np.round(cost_line.get_ydata(), 9)) == set(np.round([s.cost for s in sols], 9))
     assert set(np.round(lower_line.get_ydata(), 9)) == set(np.round([s.cost / s.bound for s in sols], 9))
+
+
+def _two_controller_plan(y: float) -> Plan:
+    """A plan walking fast, turning in place, then walking slow (notebook 10's plans use both)."""
+    fast = Segment((0.5, y, 0.0), (2.0, y, 0.0), "fast", "carpet", 0.2, 1.5, 2.4, 0.9, 2.5)
+    turn = Segment((2.0, y, 0.0), (2.0, y, 1.0), TURN_CONTROLLER, "carpet", 0.2, 0.0, 1.0, 1.0, 1.0)
+    slow = Segment((2.0, y, 1.0), (2.5, y + 0.8, 1.0), "slow", "carpet", 0.2, 0.9, 2.3, 0.95, 2.4)
+    return Plan(True, (fast, turn, slow), 5.7, 0.85, 5.9, 1.0, 1.0, 0, 0.0, 10.0, fast.start, slow.end)
+
+
+def test_plans_compared_tell_the_plans_apart_by_colour_and_the_controllers_by_line_style(ax):
+    """Notebook 10's figure of the constant- and the local-buffer plan: drawn with one colour per plan
+    (as it was, ``colours={"slow": c, "fast": c}``) a fast and a slow segment looked alike."""
+    plans = {"constant": _two_controller_plan(1.0), "local": _two_controller_plan(2.0)}
+    artists = plot_plans_compared(ax, plans)
+    drawn = [line for line in ax.get_lines() if len(line.get_xdata())]
+    assert len(drawn) == 4 and len(ax.collections) == 2                     # two walked segments and a turn each
+    look = lambda line: (to_rgba(line.get_color()), line.get_linestyle())  # noqa: E731
+    for first in (0, 2):
+        fast, slow = drawn[first], drawn[first + 1]
+        assert look(fast) != look(slow), "a plan's fast and slow segments drawn alike"
+        assert to_rgba(fast.get_color()) == to_rgba(slow.get_color())       # one colour per plan
+    assert to_rgba(drawn[0].get_color()) != to_rgba(drawn[2].get_color())  # the plans differ
+    assert to_rgba(drawn[0].get_color()) not in {to_rgba("tab:red"), to_rgba("tab:blue")}
+    # the two plans may run together: the first is drawn wider, under the second, so both show
+    assert drawn[0].get_linewidth() > drawn[2].get_linewidth() and drawn[0].get_zorder() <= drawn[2].get_zorder()
+    assert ax.get_lines().index(drawn[0]) < ax.get_lines().index(drawn[2])
+    labels = [a.get_label() for a in artists if not a.get_label().startswith("_")]
+    assert labels == ["constant", "local", "fast controller", "slow controller"]
+    keys = {a.get_label(): a.get_linestyle() for a in artists if a.get_label().endswith("controller")}
+    assert keys["fast controller"] == drawn[0].get_linestyle() and keys["slow controller"] == drawn[1].get_linestyle()
+
+
+def test_plot_plan_takes_one_colour_or_colours_per_controller_not_both(ax):
+    with pytest.raises(ValueError, match="not both"):
+        plot_plan(ax, _two_controller_plan(1.0), colour="tab:green", colours={"fast": "tab:green"})
