@@ -96,7 +96,9 @@ def plot_plan(ax, plan, *, lw: float = 2.0, label: str | None = None, footprints
     optionally some footprints along the way.
 
     ``colour``: one colour for the whole plan, to tell plans apart in one figure; its controllers are
-    then told apart by line style (:data:`CONTROLLER_LINESTYLES`).  Not with ``colours``.
+    then told apart by line style (:data:`CONTROLLER_LINESTYLES`), each stretch of one controller drawn
+    as one line (a dash pattern restarts on every line, and a plan's segments are often shorter than a
+    dash).  Not with ``colours``.
     """
     if colour is not None and colours is not None:
         raise ValueError("give plot_plan either colour= (one for the plan, controllers by line style) or "
@@ -105,14 +107,17 @@ def plot_plan(ax, plan, *, lw: float = 2.0, label: str | None = None, footprints
     artists = []
     if not plan.found:
         return artists
-    for seg in plan.segments:
-        if seg.controller == TURN_CONTROLLER:
-            continue
-        style = {"color": colour, "ls": CONTROLLER_LINESTYLES.get(seg.controller, ":")} if colour is not None \
-            else {"color": colours.get(seg.controller, "k")}
-        (line,) = ax.plot([seg.start[0], seg.end[0]], [seg.start[1], seg.end[1]], lw=lw, solid_capstyle="round",
-                          label=None if artists else label, **style)
-        artists.append(line)
+    walked = [seg for seg in plan.segments if seg.controller != TURN_CONTROLLER]
+    if colour is None:  # a line per segment, in its controller's colour
+        for seg in walked:
+            (line,) = ax.plot([seg.start[0], seg.end[0]], [seg.start[1], seg.end[1]], lw=lw, solid_capstyle="round",
+                              color=colours.get(seg.controller, "k"), label=None if artists else label)
+            artists.append(line)
+    else:  # a line per stretch of one controller, so that its dashes run on across the (short) segments
+        for controller, xs, ys in _stretches(walked):
+            (line,) = ax.plot(xs, ys, lw=lw, solid_capstyle="round", color=colour,
+                              ls=CONTROLLER_LINESTYLES.get(controller, ":"), label=None if artists else label)
+            artists.append(line)
     turns = [seg.start for seg in plan.segments if seg.controller == TURN_CONTROLLER]
     if turns:
         xy = np.array(turns)
@@ -123,6 +128,20 @@ def plot_plan(ax, plan, *, lw: float = 2.0, label: str | None = None, footprints
             patch = Polygon(footprint.corners(*pose), closed=True, fill=False, edgecolor="0.3", lw=0.6, ls="--")
             artists.append(ax.add_patch(patch))
     return artists
+
+
+def _stretches(segments) -> list[tuple[str, list[float], list[float]]]:
+    """Consecutive walked segments of one controller that join end to start, as ``(controller, xs, ys)``."""
+    out: list[tuple[str, list[float], list[float]]] = []
+    for seg in segments:
+        last = out[-1] if out else None
+        if last and last[0] == seg.controller and math.isclose(last[1][-1], seg.start[0], abs_tol=1e-9) \
+                and math.isclose(last[2][-1], seg.start[1], abs_tol=1e-9):
+            last[1].append(seg.end[0])
+            last[2].append(seg.end[1])
+        else:
+            out.append((seg.controller, [seg.start[0], seg.end[0]], [seg.start[1], seg.end[1]]))
+    return out
 
 
 def plot_plans_compared(ax, plans: Mapping[str, object], *, lw: float = 2.0,

@@ -134,3 +134,16 @@ def test_plans_compared_tell_the_plans_apart_by_colour_and_the_controllers_by_li
 def test_plot_plan_takes_one_colour_or_colours_per_controller_not_both(ax):
     with pytest.raises(ValueError, match="not both"):
         plot_plan(ax, _two_controller_plan(1.0), colour="tab:green", colours={"fast": "tab:green"})
+
+
+def test_a_stretch_of_short_segments_of_one_controller_is_one_dashed_line(ax):
+    """A plan's segments are often 5–20 cm, shorter than a dash: drawn one line each, a slow stretch
+    looked solid (notebook 10's constant-buffer plan in the corridor)."""
+    short = [Segment((0.5 + 0.1 * i, 1.0, 0.0), (0.6 + 0.1 * i, 1.0, 0.0), "slow", "carpet", 0.2, 0.1, 0.26, 0.99, 0.27)
+             for i in range(10)]
+    fast = Segment((1.5, 1.0, 0.0), (2.5, 1.0, 0.0), "fast", "carpet", 0.2, 1.0, 1.6, 0.9, 1.7)
+    plan = Plan(True, (*short, fast), 4.2, 0.8, 4.4, 1.0, 1.0, 0, 0.0, 10.0, short[0].start, fast.end)
+    lines = plot_plan(ax, plan, colour="tab:green")
+    assert len(lines) == 2
+    assert np.allclose(lines[0].get_xydata(), [(0.5 + 0.1 * i, 1.0) for i in range(11)])
+    assert lines[0].get_linestyle() == "--" and lines[1].get_linestyle() == "-"
