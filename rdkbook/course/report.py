@@ -12,8 +12,9 @@ from dataclasses import dataclass
 __all__ = ["validation_table", "describe_generalisation", "worst_pieces", "misses_by_kind", "map_plans_table",
            "NEVER_P", "describe_log_error", "Dominated", "dominated_plans", "describe_dominated"]
 
-#: A promise below this says "never": its log error measures the floor a promise of 0 is counted at
-#: (``1e-12`` in :attr:`rdkbook.execution.validation.PlanCheck.log_error`) more than the model.
+#: A promise below this says the plan all but never succeeds: its log error measures the floor a
+#: promise of 0 is counted at (``1e-12`` in :attr:`rdkbook.execution.validation.PlanCheck.log_error`)
+#: more than the model.
 NEVER_P = 1e-3
 
 
@@ -115,8 +116,8 @@ def describe_log_error(validations: dict, *, within: float | None = None) -> str
 
     The plan that shows why the column stands beside ``|ΔP|``: of the plans whose ``|ΔP|`` is within
     ``within`` (default the target for the largest ``|ΔP|``, :data:`rdkbook.execution.validation.TARGETS`)
-    and whose promise is not a "never" (:data:`NEVER_P`), the one with the largest log error; then per
-    validation the "never" plans, how many decades they add, and the mean without them.
+    and whose promise is not below :data:`NEVER_P`, the one with the largest log error; then per
+    validation the plans below it, how many decades they add, and the mean without them.
     """
     from ..execution.validation import TARGETS
 
