@@ -57,7 +57,9 @@ def map_example(m, start, goal, *, name: str | None = None, description: str = "
                 localisation_sigma: float | None = None):
     """A planning problem on any map, with Example 3's set-up unless told otherwise: the RDK's
     footprint, the default lattice, the laser localisation's error and its success table
-    (``success_table`` may name another table: a file in ``data/`` or a path)."""
+    (``success_table`` may name another table: a file in ``data/`` or a path).  With another table
+    the robot localises exactly (as the shipped ``success.csv``'s trials were steered) unless
+    ``localisation_sigma`` [m] says otherwise: give the error your table's trials were steered with."""
     from ..planning.examples import Example
     from ..planning.lattice import RDK_FOOTPRINT, LatticeParams
     from ..robot.controller import LOCALISATION_SIGMA
