@@ -32,7 +32,7 @@ _PUBLIC = {
         "STORY_MODEL", "FIG7_PLANS", "FIG9_PLANS", "PlanFeatures", "openings", "opening_of", "slow_in_opening",
         "smallest_clearance", "features", "fig7_indices", "fig9_indices", "fig7_story", "fig9_story", "paper_story",
         "FIG7_WORDS", "FIG9_WORDS", "describe_fig7", "describe_fig9", "PAPER_FIG9_TIMES", "TimeBudget",
-        "time_budget", "describe_paper_times"
+        "time_budget", "describe_paper_times", "rocky_stretch", "describe_fig9_map"
     ),
     "prose": ("corners", "describe_map", "describe_plans", "describe_free_turns", "FIG9_WORDS_SHORT",
               "describe_risk_levels", "describe_corner_sides", "describe_approximations", "describe_graded_terrains"),

@@ -15,7 +15,8 @@ from the plans — never by hand:
   numbered from the bottom of the map;
 - :func:`opening_of`: the opening a plan crosses the wall through;
 - :func:`slow_in_opening`: whether the slow controller drives the whole stretch inside it;
-- :func:`smallest_clearance`: the smallest clearance ``δ`` along the plan (§IV-B).
+- :func:`smallest_clearance`: the smallest clearance ``δ`` along the plan (§IV-B);
+- :func:`rocky_stretch`: where the throat of an opening is rocky.
 
 :func:`paper_story` returns what ``rdkbook reproduce --json`` prints under ``"story"``: one entry per paper
 plan with its features and its predicted and executed success (the cached execution studies,
@@ -36,7 +37,7 @@ from ..planning.planner import Plan
 __all__ = ["STORY_MODEL", "FIG7_PLANS", "FIG9_PLANS", "PlanFeatures", "openings", "opening_of", "slow_in_opening",
            "smallest_clearance", "features", "fig7_indices", "fig9_indices", "fig7_story", "fig9_story", "paper_story",
            "FIG7_WORDS", "FIG9_WORDS", "describe_fig7", "describe_fig9", "PAPER_FIG9_TIMES", "TimeBudget",
-           "time_budget", "describe_paper_times"]
+           "time_budget", "describe_paper_times", "rocky_stretch", "describe_fig9_map"]
 
 #: The model the story's plans are planned with: the paper's (§IV-B).
 STORY_MODEL = "paper"
@@ -329,3 +330,49 @@ def describe_paper_times(plans: ExamplePlans, entries: list[dict]) -> str:
             "the rate measured here, the paper's robot would have spent most of each run neither walking nor turning "
             "as ours does; the paper does not say what it did (a much slower turn in place, or stops for the laser "
             "localisation, would each account for it).")
+
+
+def rocky_stretch(example: Example, opening: tuple[float, float]) -> tuple[float, float] | None:
+    """The ``(y0, y1)`` [m] of ``opening`` (one of :func:`openings`) whose cells in the wall's x-extent
+    are rougher than the map's smoothest terrain, from its lowest such row to its highest; ``None``
+    if the opening's throat is all smooth."""
+    m = example.world
+    r = m.resolution
+    columns = [c for c in range(m.shape[1]) if example.wall[0] <= (c + 0.5) * r <= example.wall[1]]
+    rows = [row for row in range(round(opening[0] / r), round(opening[1] / r))
+            if (np.asarray(m.terrain)[row, columns] != 0).any()]
+    return (rows[0] * r, (rows[-1] + 1) * r) if rows else None
+
+
+def describe_fig9_map(plans: ExamplePlans, entries: list[dict]) -> str:
+    """A Markdown paragraph: how Example 3's map gives Fig. 9's three routes (§V-D) — its openings and
+    their rock, and where each of :func:`fig9_story`'s plans (``entries``, of the sweep ``plans``)
+    crosses the wall, how close to an obstacle and how much longer than the high-risk route."""
+    ex = plans.example
+    by = {e["paper_plan"]: e for e in entries}
+    plan = {k: plans.plans[int(e["label"].strip("()")) - 1] for k, e in by.items()}
+    gaps = openings(ex)
+
+    def gap(k: int) -> str:
+        (y0, y1), rock = gaps[k - 1], rocky_stretch(ex, gaps[k - 1])
+        where = ("all of it rocky" if rock == (y0, y1) else "smooth throughout" if rock is None else
+                 f"rocky only for y = {rock[0]:.2f}–{rock[1]:.2f} m of it")
+        return f"opening {k} (y = {y0:.2f}–{y1:.2f} m) is {y1 - y0:.2f} m wide, {where}"
+
+    def slow_clearance(p: Plan) -> float:
+        return min(s.clearance for s in p.segments if s.controller == "slow" and s.length > 0)
+
+    high, medium, low = by["high"], by["medium"], by["low"]
+    return (f"**The map.** The paper's medium-risk route is \"a slightly longer path\" than the high-risk one, "
+            f"so the wall gives it one: " + "; ".join(gap(k) for k in range(1, len(gaps) + 1)) + ". "
+            f"The high-risk plan {high['label']} takes opening {opening_of(plan['high'], ex)} fast, "
+            f"{100 * smallest_clearance(plan['high']):.1f} cm from its sides at the closest and "
+            f"{high['rough_length_m']:.2f} m on rock (P = {high['p_predicted']:.3f}). The opening is so narrow that "
+            f"the slow controller buys less safety there per second than the detour does: the medium-risk plan "
+            f"{medium['label']} goes through opening {opening_of(plan['medium'], ex)}, "
+            f"{medium['length_m'] - high['length_m']:.2f} m further, along the top of its rock "
+            f"({medium['rough_length_m']:.2f} m) with the slow controller, "
+            f"{100 * slow_clearance(plan['medium']):.1f} cm from the obstacle at its closest; the low-risk plan "
+            f"{low['label']} passes above the rock on carpet, {low['length_m'] - high['length_m']:.2f} m further "
+            f"than the high-risk one. In a wider opening 1 the slow controller would be the cheaper buy, and the "
+            f"medium-risk plan would be the high-risk route driven slowly, no longer.")

@@ -10,8 +10,8 @@ time and safety, from fastest to safest; nothing is chosen by hand but the map.
 - **Example 2** (Fig. 8): 6.5 × 5 m, a point robot, the four graded terrains; a thick wall with
   three gaps whose terrain gets easier to the right (toughest, tougher, tough); the last is also wider.
 - **Example 3** (Fig. 9): 5 × 4 m, the RDK, executed with the 5 cm laser localisation (§V-D); a wall
-  with a rocky opening low down and a carpet one above it; three plans of high, medium and low risk,
-  executed on the simulator.
+  with a narrow rocky opening low down and a wide one above it, rocky only in the lower part of its
+  throat; three plans of high, medium and low risk, executed on the simulator.
 
 Every example charges corners as the controller executes them (:class:`rdkbook.planning.lattice.LatticeParams`).
 """
@@ -172,32 +172,37 @@ def example_2() -> Example:
 def example_3() -> Example:
     """Example 3 (§V-D, Fig. 9): 5 × 4 m, RDK footprint, executed with the 5 cm laser localisation.
 
-    A 0.3 m wall (x = 2.5–2.8 m) with two openings, numbered from the bottom: opening 1 (y = 1.1–1.85 m,
-    0.75 m wide) on the shortest route, rocky for 0.75 m (x = 2.275–3.025 m, the wall and 22.5 cm
-    either side); opening 2 (y = 2.05–3.0 m, 0.95 m wide) a little higher, all carpet.  Start and goal
-    face 45° up and 45° down, so every route climbs, crosses the wall and descends through two corners.
-    Planned on the world itself with the success table of trials steered by the same localisation
+    A 0.3 m wall (x = 2.5–2.8 m) with two openings, numbered from the bottom: opening 1 (y = 1.2–1.8 m,
+    0.6 m wide) on the shortest route, rocky for 0.75 m (x = 2.275–3.025 m, the wall and 22.5 cm
+    either side); opening 2 (y = 2.0–3.2 m, 1.2 m wide) higher up, rocky only in the lower part of its
+    throat (x = 2.5–2.8 m, y = 2.0–2.5 m) and carpet above it.  Start and goal face 45° up and 45°
+    down, so every route climbs, crosses the wall and descends through two corners.  Planned on the
+    world itself with the success table of trials steered by the same localisation
     (``success_laser.csv``) instead of the paper's 5 cm obstacle buffer and ground-truth trials
     (notebook 08 compares the two).
 
     Planned with the paper's model (``model="paper"``), the μ sweep gives the paper's three routes
-    (§V-D): high risk, the fast controller throughout across the rock of opening 1; medium risk, the
-    slow controller through opening 1, near its obstacles and on its rock; low risk, through the
-    carpet of opening 2, the longest route and no rock at all.
+    (§V-D): high risk, the fast controller throughout across the rock of the narrow opening 1;
+    medium risk, a longer route through the rocky lower part of opening 2, the slow controller on its
+    rock beside the obstacle below; low risk, through the carpet above the rock of opening 2, the
+    longest route and no rock at all.  Opening 1 is narrow so that slowing down in it buys less
+    safety per second than the detour does.
     """
     obstacles = [
-        (2.5, 2.8, 0.0, 1.1),     # below opening 1
-        (2.5, 2.8, 1.85, 2.05),   # between openings 1 and 2
-        (2.5, 2.8, 3.0, 4.0),     # above opening 2
+        (2.5, 2.8, 0.0, 1.2),     # below opening 1
+        (2.5, 2.8, 1.8, 2.0),     # between openings 1 and 2
+        (2.5, 2.8, 3.2, 4.0),     # above opening 2
     ]
-    patches = [("rocky", (2.275, 3.025, 1.1, 1.85))]   # opening 1 is rocky for 0.75 m
+    patches = [("rocky", (2.275, 3.025, 1.2, 1.8)),   # opening 1 is rocky for 0.75 m
+               ("rocky", (2.5, 2.8, 2.0, 2.5))]       # the lower part of opening 2's throat is rocky
     world = map_from_boxes(5.0, 4.0, 0.05, ("carpet", "rocky"), obstacles, patches, name="example_3")
     up, down = float(HEADING_ANGLES[2]), float(HEADING_ANGLES[-2])
     return Example("example_3", world, world, (0.525, 0.975, up), (4.475, 0.975, down), RDK_FOOTPRINT,
                    LatticeParams(), 0.0,
-                   "5 × 4 m, 5 cm, RDK footprint; a wall with opening 1 (0.75 m, rocky for 0.75 m) low down and "
-                   "opening 2 (0.95 m, carpet) above it; executed with the 5 cm laser localisation and planned with "
-                   "the success table of trials steered by it; corners cost what the controller does",
+                   "5 × 4 m, 5 cm, RDK footprint; a wall with opening 1 (0.6 m, rocky for 0.75 m) low down and "
+                   "opening 2 (1.2 m, rocky in the lower half of its throat, carpet above) higher up; executed with "
+                   "the 5 cm laser localisation and planned with the success table of trials steered by it; corners "
+                   "cost what the controller does",
                    localisation_sigma=LOCALISATION_SIGMA, success_table="success_laser.csv", wall=(2.5, 2.8))
 
 

@@ -118,12 +118,14 @@ def test_fig7_tells_the_papers_five_plans(story_json):
 
 
 def test_fig9_tells_the_papers_three_routes(story_json):
-    """§V-D: high fast throughout across rock; medium slow near obstacles, still on some rock; low no
-    rock, the longest; executed success high < medium < low, low ≥ 0.97; executed time ratios as the
-    paper's 28, 30.5 and 33 s within 0.05."""
+    """§V-D: high fast throughout across rock; medium a longer route, slow near obstacles, still on
+    some rock; low no rock, the longest; executed success high < medium < low, low ≥ 0.97; executed
+    time ratios as the paper's 28, 30.5 and 33 s within 0.05."""
     high, medium, low = story_json["fig9"]
     assert high["slow_length_m"] == 0.0 and high["rough_length_m"] > 0.0
     assert medium["slow_length_m"] > 0.0 and medium["rough_length_m"] > 0.0
+    # "a slightly longer path": not the high route driven slower (the same 4.27 m before the map's redesign)
+    assert medium["length_m"] > high["length_m"] + 0.1
     assert low["rough_length_m"] == 0.0
     assert low["length_m"] > max(high["length_m"], medium["length_m"])
     assert high["p_executed"] < medium["p_executed"] < low["p_executed"]

@@ -19,7 +19,7 @@ def test_openings_are_numbered_from_the_bottom():
     # the gaps of example_1's docstring: y = 0.85–1.45, 1.6–2.2 and above 2.8 m (a flipped map breaks this)
     flat = lambda gaps: [y for gap in gaps for y in gap]  # noqa: E731
     assert flat(openings(example_1())) == pytest.approx([0.85, 1.45, 1.6, 2.2, 2.8, 4.0])
-    assert flat(openings(example_3())) == pytest.approx([1.1, 1.85, 2.05, 3.0])
+    assert flat(openings(example_3())) == pytest.approx([1.2, 1.8, 2.0, 3.2])
 
 
 def test_an_example_without_a_wall_has_no_openings():
@@ -61,3 +61,35 @@ def test_time_budget_counts_the_turns_a_plan_makes():
         assert b.corners == sum(s.controller == "turn_in_place" for s in plan.segments) >= 2
         assert math.pi / 2 - 1e-9 <= b.turn_rad < 2 * math.pi
         assert b.walking_s > 0 and b.turning_s > 0 and b.length_m > 0
+
+
+def test_fig9_s_medium_route_needs_the_narrow_first_opening():
+    """describe_fig9_map's claim: in a wider opening 1 (0.75 m, as the map had it before) the slow
+    controller is the cheaper buy, and the medium-risk plan is the high-risk route driven slowly."""
+    from rdkbook.course.story import fig9_indices
+    from rdkbook.planning.maps import map_from_boxes
+
+    ex = example_3()
+    narrow = example_plans(ex, planner=ex.planner(model=STORY_MODEL))
+    levels = fig9_indices(narrow)
+    high, medium = (features(narrow.plans[levels[k]], ex) for k in ("high", "medium"))
+    assert (high.opening, medium.opening) == (1, 2) and medium.length_m > high.length_m + 0.5
+    obstacles = [(2.5, 2.8, 0.0, 1.1), (2.5, 2.8, 1.85, 2.0), (2.5, 2.8, 3.2, 4.0)]   # opening 1: y = 1.1–1.85 m
+    patches = [("rocky", (2.275, 3.025, 1.1, 1.85)), ("rocky", (2.5, 2.8, 2.0, 2.5))]
+    world = map_from_boxes(5.0, 4.0, 0.05, ("carpet", "rocky"), obstacles, patches, name="example_3")
+    wide_ex = dataclasses.replace(ex, world=world, map=world)
+    wide = example_plans(wide_ex, planner=wide_ex.planner(model=STORY_MODEL))
+    levels = fig9_indices(wide)
+    high, medium = (features(wide.plans[levels[k]], wide_ex) for k in ("high", "medium"))
+    assert medium.opening == high.opening == 1 and medium.slow_in_opening
+    assert medium.length_m == pytest.approx(high.length_m, abs=0.05)
+
+
+def test_rocky_stretch_reads_the_throat_of_each_opening():
+    from rdkbook.course.story import rocky_stretch
+
+    ex = example_3()
+    one, two = openings(ex)
+    assert rocky_stretch(ex, one) == pytest.approx(one)           # opening 1 rocky across its width
+    assert rocky_stretch(ex, two) == pytest.approx((2.0, 2.5))    # opening 2 only in its lower part
+    assert rocky_stretch(example_1(), openings(example_1())[2]) is None
