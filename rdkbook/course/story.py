@@ -325,7 +325,7 @@ def describe_paper_times(plans: ExamplePlans, entries: list[dict]) -> str:
                      f"fast speed on carpet ({fast:.3f} m/s): at that speed {paper - b.length_m / fast:.1f} s of the "
                      f"run would be spent not walking, {(paper - b.length_m / fast) / max(b.turning_s, 1e-9):.1f} "
                      "times our turning.")
-    return ("\n".join(lines) + f"\n\nThe paper's times are {min(factors):.1f}–{max(factors):.1f} times ours, plan for "
+    return ("\n".join(lines) + f"\n\nThe paper's times are {min(factors):.2f}–{max(factors):.2f} times ours, plan for "
             "plan, so their ratios can be reproduced and the seconds cannot. Walking at Table II's speeds and turning at "
             "the rate measured here, the paper's robot would have spent most of each run neither walking nor turning "
             "as ours does; the paper does not say what it did (a much slower turn in place, or stops for the laser "
