@@ -168,8 +168,12 @@ def test_corner_turning_time_is_what_charged_corners_cost_and_less_than_free_tur
     ex = example_3()
     free = ex.planner(params=dataclasses.replace(ex.params, charge_turns=False)).plan(ex.start, ex.goal, 44.879)
     assert 0 < corner_turning_time(free, ex.params) < 0.6 * turning_time(free)
-    # θ_max = 0 would turn every heading change in place: then the free turns' full angles, plus overheads
+    # θ_max = 0 would turn every heading change in place: then the free turns' full angles, plus overheads,
+    # but for a turn in place at the goal after the last line, which the controller never makes (a run
+    # ends when it passes the end of the last line)
     in_place = dataclasses.replace(ex.params, max_heading_error=0.0)
     n_corners = len(plan_segments(free))  # start pose to the first line, then one per change of line
+    last_move = max(k for k, s in enumerate(free.segments) if s.length > 0)
+    at_goal = sum(s.time for s in free.segments[last_move + 1:])
     assert corner_turning_time(free, in_place) <= turning_time(free) + 0.25 * n_corners + 1e-9
-    assert corner_turning_time(free, in_place) > turning_time(free) - 1e-9
+    assert corner_turning_time(free, in_place) > turning_time(free) - at_goal - 1e-9
