@@ -174,11 +174,27 @@ def test_the_first_compile_is_reported_once(tmp_path):
 
 @pytest.mark.timeout(900)  # numba's JIT of every kernel, then pycc's build: minutes on a busy machine
 def test_warmup_compiles_every_kernel_so_that_plan_neither_compiles_nor_imports_numba(tmp_path):
+    """One ahead-of-time build (pycc, the slow part): made by `warmup` in text mode over an older
+    build of the kernels, which it must remove; then `warmup --jit-only --json`, from numba's cache."""
     cache = tmp_path / "numba-cache"
-    warm = _rdkbook(["warmup", "--json"], cache, tmp_path)
+    cache.mkdir()
+    from importlib.machinery import EXTENSION_SUFFIXES
+
+    stale = cache / f"_kernels.ahead-0123456789abcdef{EXTENSION_SUFFIXES[0]}"
+    for old in (stale, stale.with_suffix(".json")):  # a build for another source of the kernels, as _jit names it
+        old.write_text("an older build")
+    warm = _rdkbook(["warmup"], cache, tmp_path)
     assert warm.returncode == 0, warm.stderr
-    report = json.loads(warm.stdout)
-    assert report["cache"] == str(cache) and report["ahead_error"] is None
+    built = [line for line in warm.stdout.splitlines() if line.startswith("ahead-of-time build: ")]
+    assert len(built) == 1 and f"(cache: {cache})" in warm.stdout, warm.stdout
+    ahead = Path(built[0].removeprefix("ahead-of-time build: ").split(";")[0])
+    assert ahead.parent == cache and ahead.exists() and ahead.with_suffix(".json").exists()
+    assert sorted(p.name for p in cache.glob("*.ahead-*")) == sorted([ahead.name, ahead.with_suffix(".json").name])
+    jit = _rdkbook(["warmup", "--jit-only", "--json"], cache, tmp_path)  # every kernel from numba's cache
+    assert jit.returncode == 0, jit.stderr
+    report = json.loads(jit.stdout)
+    assert report["cache"] == str(cache) and report["ahead"] is None and report["ahead_error"] is None
+    assert set(report) == {"kernels", "ahead", "ahead_error", "seconds", "cache"}
     from rdkbook import _jit
 
     kernels = "rdkbook.planning._kernels"
@@ -186,8 +202,7 @@ def test_warmup_compiles_every_kernel_so_that_plan_neither_compiles_nor_imports_
     assert {"improve_path", "expand", "expand_all", "grid_dijkstra", "any_in_runs", "squared_edt", "turn_code"} <= set(called)
     indexed = {p.name.split(".")[1].rsplit("-", 1)[0] for p in cache.rglob("*.nbi")}
     assert set(called) <= indexed, sorted(set(called) - indexed)  # numba's cache holds every kernel called
-    ahead = Path(report["ahead"])
-    assert ahead.parent == cache and ahead.exists() and ahead.with_suffix(".json").exists()
+    assert sorted(p.name for p in cache.glob("*.ahead-*")) == sorted([ahead.name, ahead.with_suffix(".json").name])
     from_python = {"expand", "expand_all", "turn_code", "edge_info", "improve_path", "start_search", "reset",
                    "lower_bound", "back_path", "reopen", "grid_dijkstra", "any_in_runs", "squared_edt", "d2_histogram",
                    "cover_codes", "turn_codes"}
@@ -214,10 +229,6 @@ def test_warmup_compiles_every_kernel_so_that_plan_neither_compiles_nor_imports_
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
                          env={**os.environ, **env}).stdout.split()
     assert out == ["ahead", "jit", "True", "True", "True"]
-
-    again = _rdkbook(["warmup"], cache, tmp_path)
-    assert again.returncode == 0 and "ahead-of-time build:" in again.stdout
-    assert sorted(p.name for p in cache.glob("*.ahead-*")) == sorted([ahead.name, ahead.with_suffix(".json").name])
 
 
 def test_the_ahead_of_time_build_takes_only_the_types_it_was_made_for():
