@@ -7,6 +7,8 @@ the shipped data and fresh simulations with fixed seeds, so the output is the sa
 
 from __future__ import annotations
 
+import contextvars
+import hashlib
 import json
 from dataclasses import dataclass
 from pathlib import Path
@@ -28,6 +30,43 @@ class Row:
 
     def as_dict(self) -> dict:
         return {"quantity": self.quantity, "reproduced": self.reproduced, "paper": self.paper, "unit": self.unit}
+
+
+#: The μ sweeps one :func:`reproduce` run has planned, by :func:`_sweep_key` (None outside a run).
+_SWEEPS: contextvars.ContextVar[dict | None] = contextvars.ContextVar("rdkbook_reproduce_sweeps", default=None)
+
+
+def _sweep_key(example, model: str) -> str:
+    """The value of everything a μ sweep of ``example`` with ``model`` (a kind of
+    :data:`rdkbook.planning.examples.MODELS`) reads, as a hash: both maps' grids, terrains and
+    resolution, start, goal, footprint, lattice parameters, margin and success table, and the kind."""
+    h = hashlib.sha256()
+    for m in (example.map, example.world):
+        h.update(np.ascontiguousarray(m.obstacle).tobytes())
+        h.update(np.ascontiguousarray(m.terrain).tobytes())
+        h.update(repr((tuple(m.terrains), float(m.resolution), m.shape)).encode())
+    h.update(repr((example.start, example.goal, example.footprint, example.params, example.margin,
+                   example.success_table, model)).encode())
+    return h.hexdigest()
+
+
+def _sweep(example, model: str = "measured"):
+    """:func:`rdkbook.execution.results.example_plans` of ``example`` planned with ``model``.
+
+    Within one :func:`reproduce` run a sweep is planned once and shared by the steps that show it
+    (Fig. 7 and the story plan Example 1 with the paper's model, Fig. 9 and the story Example 3):
+    keyed by the example's value (:func:`_sweep_key`), and the success tables it plans with are
+    shipped data that no step writes.  Outside a run it is planned every time."""
+    from ..execution.results import example_plans
+
+    memo = _SWEEPS.get()
+    key = _sweep_key(example, model) if memo is not None else None
+    if memo is not None and key in memo:
+        return memo[key]
+    plans = example_plans(example, planner=example.planner(model=model))
+    if memo is not None:
+        memo[key] = plans
+    return plans
 
 
 def _figure(fig, outdir: Path, name: str) -> Path:
@@ -235,13 +274,13 @@ def step_example_1(outdir: Path, seed: int, fresh: bool = False) -> tuple[list[R
     and names the others; each paper value is paired with its own plan."""
     import matplotlib.pyplot as plt
 
-    from ..execution.results import example_plans, execution_study, study_summary
+    from ..execution.results import execution_study, study_summary
     from ..planning.examples import example_1, turning_time
     from ..plots import plot_plans_panel
     from .story import STORY_MODEL, fig7_indices
 
     ex = example_1()
-    plans = example_plans(ex, planner=ex.planner(model=STORY_MODEL))
+    plans = _sweep(ex, STORY_MODEL)
     chosen = fig7_indices(plans)
     fig, axes = plt.subplots(2, 3, figsize=(12.6, 9.4))
     for ax, (paper, i) in zip(axes.flat, chosen.items()):
@@ -308,14 +347,14 @@ def step_example_3(outdir: Path, seed: int, fresh: bool = False) -> tuple[list[R
     import matplotlib.pyplot as plt
 
     from ..execution.execute import execute_plan
-    from ..execution.results import example_plans, execution_study, risk_levels, study_summary
+    from ..execution.results import execution_study, risk_levels, study_summary
     from ..planning.examples import example_1, example_3
     from ..plots import plot_calibration, plot_executions, plot_pareto, plot_plans_panel
 
     from .story import STORY_MODEL
 
     ex = example_3()
-    plans = example_plans(ex, planner=ex.planner(model=STORY_MODEL))
+    plans = _sweep(ex, STORY_MODEL)
     levels = risk_levels(plans)
     chosen = [levels["high"], levels["medium"], levels["low"]]
     summary = study_summary(execution_study(plans, runs=200, seed=seed, fresh=fresh, write=fresh))
@@ -338,7 +377,7 @@ def step_example_3(outdir: Path, seed: int, fresh: bool = False) -> tuple[list[R
 
     paths.append(write_example_3_gif(outdir, seed))
 
-    ex1 = example_plans(example_1())
+    ex1 = _sweep(example_1())
     summary1 = study_summary(execution_study(ex1, runs=200, seed=seed))
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 5))
     plot_calibration(a1, summary1, label="Example 1 (ground truth pose)", color="tab:blue")
@@ -459,17 +498,23 @@ def reproduce(outdir: str | Path = "figures", seed: int = 0, progress: bool = Tr
     matplotlib.use("Agg")
     from tqdm.auto import tqdm
 
+    from ..planning.examples import example_1, example_3
+    from .story import STORY_MODEL, paper_story
+
     out = Path(outdir)
     out.mkdir(parents=True, exist_ok=True)
     rows: list[Row] = []
     figures: list[Path] = []
-    for name, step in tqdm(STEPS, desc="reproduce", disable=not progress, unit="step"):
-        r, f = step(out, seed, fresh)
-        rows += r
-        figures += f
-    from .story import paper_story
-
-    return {"rows": [r.as_dict() for r in rows], "figures": [str(p) for p in figures], "story": paper_story(seed)}
+    token = _SWEEPS.set({})  # the steps share the sweeps they plan alike (:func:`_sweep`), in this run only
+    try:
+        for name, step in tqdm(STEPS, desc="reproduce", disable=not progress, unit="step"):
+            r, f = step(out, seed, fresh)
+            rows += r
+            figures += f
+        story = paper_story(seed, fig7=_sweep(example_1(), STORY_MODEL), fig9=_sweep(example_3(), STORY_MODEL))
+    finally:
+        _SWEEPS.reset(token)
+    return {"rows": [r.as_dict() for r in rows], "figures": [str(p) for p in figures], "story": story}
 
 
 def format_rows(rows: list[dict]) -> str:

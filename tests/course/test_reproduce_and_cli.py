@@ -132,3 +132,28 @@ def test_fig9_tells_the_papers_three_routes(story_json):
         e = next(x for x in story_json["fig9"] if x["paper_plan"] == risk)
         ratio = e["time_executed_s"] / high["time_executed_s"]
         assert abs(ratio - PAPER_TIMES[risk] / PAPER_TIMES["high"]) <= 0.05, (risk, ratio)
+
+
+# ---------------------------------------------------------------- the sweeps one run shares
+def test_a_run_shares_a_sweep_only_between_equal_examples_and_models():
+    """`reproduce` plans each sweep once (`_sweep`, used by the `result` fixture's run, whose tables
+    the tests above compare with the README's): the key must tell apart every input that changes the
+    plans — the model, either map, the start, the lattice — and nothing is shared outside a run."""
+    import dataclasses
+
+    from rdkbook.course.reproduction import _SWEEPS, _sweep_key
+    from rdkbook.planning.examples import example_1, example_3
+
+    one = _sweep_key(example_1(), "paper")
+    assert one == _sweep_key(example_1(), "paper")
+    others = [_sweep_key(example_1(), "measured"), _sweep_key(example_3(), "paper"),
+              _sweep_key(dataclasses.replace(example_1(), start=(0.5, 0.5, 0.0)), "paper"),
+              _sweep_key(dataclasses.replace(example_1(), params=dataclasses.replace(example_1().params, turn_rate=0.5)),
+                         "paper")]
+    assert one not in others and len(set(others)) == len(others)
+    ex = example_1()
+    walls = ex.world.obstacle.copy()
+    walls[0, 0] = not walls[0, 0]  # one cell of the world
+    moved = dataclasses.replace(ex, world=dataclasses.replace(ex.world, obstacle=walls))
+    assert _sweep_key(moved, "paper") != one  # the map it executes on too
+    assert _SWEEPS.get() is None  # outside a run: no memo, every call plans (a run's memo dies with it)
