@@ -51,13 +51,20 @@ def test_execution_with_localisation_error_differs_from_execution_without():
 
 
 def test_monte_carlo_executes_with_the_localisation_error_it_is_given():
-    """Run r of a Monte Carlo study is the execution of run r with the study's localisation error."""
+    """Run r of a Monte Carlo study is the execution of run r with the study's localisation error,
+    in this process (``jobs=1``) and on an executor (the tasks it is handed: a thread pool here, the
+    same submitted tasks as a process pool's without starting processes)."""
+    from concurrent.futures import ThreadPoolExecutor
+
     plan = plan_of(((0.5, 1.0, 0.0), (2.5, 1.0, 0.0), "slow"))
-    for sigma in (0.0, 0.1):
-        runs = monte_carlo(plan, WORLD, 3, seed=1, jobs=1, localisation_sigma=sigma, keep_trajectories=True)
-        for r, run in enumerate(runs):
-            alone = execute_segments(plan_segments(plan), WORLD, START, seed=1, run=r, localisation_sigma=sigma)
-            assert run.run == r and np.array_equal(trajectory(run), trajectory(alone))
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        for sigma in (0.0, 0.1):
+            alone = [execute_segments(plan_segments(plan), WORLD, START, seed=1, run=r, localisation_sigma=sigma)
+                     for r in range(3)]
+            for where in ({"jobs": 1}, {"executor": pool, "batch": 2}):
+                runs = monte_carlo(plan, WORLD, 3, seed=1, localisation_sigma=sigma, keep_trajectories=True, **where)
+                for r, (run, one) in enumerate(zip(runs, alone, strict=True)):
+                    assert run.run == r and np.array_equal(trajectory(run), trajectory(one)), (where, sigma, r)
 
 
 def test_example_3_is_executed_with_the_laser_localisation_error():
