@@ -161,23 +161,35 @@ NOTICE = ("rdkbook plan: compiling the planner once, about 10 s (numba keeps it 
           "`rdkbook warmup` compiles it ahead)")
 
 
-def test_the_first_compile_is_reported_once(tmp_path):
-    cache = tmp_path / "numba-cache"
-    first = _rdkbook(["plan", *EXAMPLE, "--engine", "fast", "--json"], cache, tmp_path)
+@pytest.fixture(scope="module")
+def planned_twice(tmp_path_factory):
+    """``rdkbook plan --engine fast`` twice on an empty numba cache (the first compiles the planner's
+    kernels into it, the second loads them), and the cache: the warmup test goes on from there, as a
+    user who planned once and then runs ``rdkbook warmup`` (one cold compile of the plan's kernels
+    for both tests instead of two)."""
+    folder = tmp_path_factory.mktemp("first-compile")
+    cache = folder / "numba-cache"
+    first = _rdkbook(["plan", *EXAMPLE, "--engine", "fast", "--json"], cache, folder)
+    again = _rdkbook(["plan", *EXAMPLE, "--engine", "fast", "--json"], cache, folder)
+    return cache, first, again
+
+
+def test_the_first_compile_is_reported_once(planned_twice, tmp_path):
+    _, first, again = planned_twice
     assert first.returncode == 0 and first.stderr.splitlines() == [NOTICE]
     assert json.loads(first.stdout)["found"]
-    again = _rdkbook(["plan", *EXAMPLE, "--engine", "fast", "--json"], cache, tmp_path)
     assert again.returncode == 0 and again.stderr == ""
     small = _rdkbook(["plan", *EXAMPLE, "--json"], tmp_path / "another-cache", tmp_path)  # eager: no numba
     assert small.returncode == 0 and small.stderr == "" and not (tmp_path / "another-cache").exists()
 
 
 @pytest.mark.timeout(900)  # numba's JIT of every kernel, then pycc's build: minutes on a busy machine
-def test_warmup_compiles_every_kernel_so_that_plan_neither_compiles_nor_imports_numba(tmp_path):
-    """One ahead-of-time build (pycc, the slow part): made by `warmup` in text mode over an older
-    build of the kernels, which it must remove; then `warmup --jit-only --json`, from numba's cache."""
-    cache = tmp_path / "numba-cache"
-    cache.mkdir()
+def test_warmup_compiles_every_kernel_so_that_plan_neither_compiles_nor_imports_numba(planned_twice, tmp_path):
+    """One ahead-of-time build (pycc, the slow part): made by `warmup` in text mode, on the cache
+    `rdkbook plan` compiled its kernels into, over an older build of the kernels, which it must
+    remove; then `warmup --jit-only --json`, every kernel from numba's cache."""
+    cache = planned_twice[0]
+    assert not list(cache.glob("*.ahead-*"))  # plan makes no build
     from importlib.machinery import EXTENSION_SUFFIXES
 
     stale = cache / f"_kernels.ahead-0123456789abcdef{EXTENSION_SUFFIXES[0]}"
