@@ -476,6 +476,14 @@ MUTATIONS: tuple[Mutation, ...] = (
              "tuple(rates), runs, seed, trial_runs)).encode())", "tuple(rates), seed)).encode())",
              "the study's key covers its sizes",
              (SENSITIVITY + "test_a_cache_with_another_key_is_recomputed_not_read",)),
+    Mutation("reproduce-sweep-key-misses-the-model", "rdkbook/course/reproduction.py",
+             "example.success_table, model)).encode())", "example.success_table)).encode())",
+             "a reproduce run shares a sweep only between equal examples and models",
+             ("tests/course/test_reproduce_and_cli.py::test_a_run_shares_a_sweep_only_between_equal_examples_and_models",)),
+    Mutation("jit-older-builds-kept", "rdkbook/_jit.py", "                    old.unlink()",
+             "                    pass",
+             "warmup's ahead-of-time build removes the older builds of the kernels (only the current one is left)",
+             ("tests/test_plan_process.py::test_warmup_compiles_every_kernel_so_that_plan_neither_compiles_nor_imports_numba",)),
 )
 
 #: Tests that compare with shipped files (golden files), and the stale-study tripwires (which fail
