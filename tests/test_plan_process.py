@@ -161,24 +161,52 @@ NOTICE = ("rdkbook plan: compiling the planner once, about 10 s (numba keeps it 
           "`rdkbook warmup` compiles it ahead)")
 
 
-def test_the_first_compile_is_reported_once(tmp_path):
-    cache = tmp_path / "numba-cache"
-    first = _rdkbook(["plan", *EXAMPLE, "--engine", "fast", "--json"], cache, tmp_path)
+@pytest.fixture(scope="module")
+def planned_twice(tmp_path_factory):
+    """``rdkbook plan --engine fast`` twice on an empty numba cache (the first compiles the planner's
+    kernels into it, the second loads them), and the cache: the warmup test goes on from there, as a
+    user who planned once and then runs ``rdkbook warmup`` (one cold compile of the plan's kernels
+    for both tests instead of two)."""
+    folder = tmp_path_factory.mktemp("first-compile")
+    cache = folder / "numba-cache"
+    first = _rdkbook(["plan", *EXAMPLE, "--engine", "fast", "--json"], cache, folder)
+    again = _rdkbook(["plan", *EXAMPLE, "--engine", "fast", "--json"], cache, folder)
+    return cache, first, again
+
+
+def test_the_first_compile_is_reported_once(planned_twice, tmp_path):
+    _, first, again = planned_twice
     assert first.returncode == 0 and first.stderr.splitlines() == [NOTICE]
     assert json.loads(first.stdout)["found"]
-    again = _rdkbook(["plan", *EXAMPLE, "--engine", "fast", "--json"], cache, tmp_path)
     assert again.returncode == 0 and again.stderr == ""
     small = _rdkbook(["plan", *EXAMPLE, "--json"], tmp_path / "another-cache", tmp_path)  # eager: no numba
     assert small.returncode == 0 and small.stderr == "" and not (tmp_path / "another-cache").exists()
 
 
 @pytest.mark.timeout(900)  # numba's JIT of every kernel, then pycc's build: minutes on a busy machine
-def test_warmup_compiles_every_kernel_so_that_plan_neither_compiles_nor_imports_numba(tmp_path):
-    cache = tmp_path / "numba-cache"
-    warm = _rdkbook(["warmup", "--json"], cache, tmp_path)
+def test_warmup_compiles_every_kernel_so_that_plan_neither_compiles_nor_imports_numba(planned_twice, tmp_path):
+    """One ahead-of-time build (pycc, the slow part): made by `warmup` in text mode, on the cache
+    `rdkbook plan` compiled its kernels into, over an older build of the kernels, which it must
+    remove; then `warmup --jit-only --json`, every kernel from numba's cache."""
+    cache = planned_twice[0]
+    assert not list(cache.glob("*.ahead-*"))  # plan makes no build
+    from importlib.machinery import EXTENSION_SUFFIXES
+
+    stale = cache / f"_kernels.ahead-0123456789abcdef{EXTENSION_SUFFIXES[0]}"
+    for old in (stale, stale.with_suffix(".json")):  # a build for another source of the kernels, as _jit names it
+        old.write_text("an older build")
+    warm = _rdkbook(["warmup"], cache, tmp_path)
     assert warm.returncode == 0, warm.stderr
-    report = json.loads(warm.stdout)
-    assert report["cache"] == str(cache) and report["ahead_error"] is None
+    built = [line for line in warm.stdout.splitlines() if line.startswith("ahead-of-time build: ")]
+    assert len(built) == 1 and f"(cache: {cache})" in warm.stdout, warm.stdout
+    ahead = Path(built[0].removeprefix("ahead-of-time build: ").split(";")[0])
+    assert ahead.parent == cache and ahead.exists() and ahead.with_suffix(".json").exists()
+    assert sorted(p.name for p in cache.glob("*.ahead-*")) == sorted([ahead.name, ahead.with_suffix(".json").name])
+    jit = _rdkbook(["warmup", "--jit-only", "--json"], cache, tmp_path)  # every kernel from numba's cache
+    assert jit.returncode == 0, jit.stderr
+    report = json.loads(jit.stdout)
+    assert report["cache"] == str(cache) and report["ahead"] is None and report["ahead_error"] is None
+    assert set(report) == {"kernels", "ahead", "ahead_error", "seconds", "cache"}
     from rdkbook import _jit
 
     kernels = "rdkbook.planning._kernels"
@@ -186,8 +214,7 @@ def test_warmup_compiles_every_kernel_so_that_plan_neither_compiles_nor_imports_
     assert {"improve_path", "expand", "expand_all", "grid_dijkstra", "any_in_runs", "squared_edt", "turn_code"} <= set(called)
     indexed = {p.name.split(".")[1].rsplit("-", 1)[0] for p in cache.rglob("*.nbi")}
     assert set(called) <= indexed, sorted(set(called) - indexed)  # numba's cache holds every kernel called
-    ahead = Path(report["ahead"])
-    assert ahead.parent == cache and ahead.exists() and ahead.with_suffix(".json").exists()
+    assert sorted(p.name for p in cache.glob("*.ahead-*")) == sorted([ahead.name, ahead.with_suffix(".json").name])
     from_python = {"expand", "expand_all", "turn_code", "edge_info", "improve_path", "start_search", "reset",
                    "lower_bound", "back_path", "reopen", "grid_dijkstra", "any_in_runs", "squared_edt", "d2_histogram",
                    "cover_codes", "turn_codes"}
@@ -214,10 +241,6 @@ def test_warmup_compiles_every_kernel_so_that_plan_neither_compiles_nor_imports_
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
                          env={**os.environ, **env}).stdout.split()
     assert out == ["ahead", "jit", "True", "True", "True"]
-
-    again = _rdkbook(["warmup"], cache, tmp_path)
-    assert again.returncode == 0 and "ahead-of-time build:" in again.stdout
-    assert sorted(p.name for p in cache.glob("*.ahead-*")) == sorted([ahead.name, ahead.with_suffix(".json").name])
 
 
 def test_the_ahead_of_time_build_takes_only_the_types_it_was_made_for():
