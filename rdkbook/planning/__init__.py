@@ -65,8 +65,8 @@ _PUBLIC = {
     "fingerprint": ("planner_fingerprint", "CANONICAL_MUS"),
     "promise": (
         "SIDE_REACH", "SIDE_STEP", "HAZARD_STEP", "TURNED", "sideways_room", "replay_turn",
-        "arrival_offsets", "window_survival", "Piece", "LineStart", "line_starts", "promise_pieces", "promised_turns",
-        "promised_segments", "chain_weight"
+        "arrival_offsets", "window_survival", "chain_weight", "Piece", "LineStart", "line_starts", "promise_pieces",
+        "promised_turns", "promised_segments"
     ),
 }
 
