@@ -76,6 +76,7 @@ def test_the_default_table_s_plan_imports_no_pandas(engine):
     """``rdkbook plan`` with the shipped success table and its turn paths (the default), any engine."""
     modules, plan = _modules_after_plan("plan", *EXAMPLE, "--engine", engine, "--json")
     assert not (NEVER & modules), sorted(NEVER & modules)
+    assert "numpy.ma" not in modules  # np.unique without indices imports it (40–160 ms): sorted_unique instead
     assert "rdkbook.risk.turn_file" in modules and plan["found"]
 
 

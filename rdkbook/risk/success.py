@@ -981,16 +981,31 @@ def _sided_rows(sections, controller, terrain, start, length, speed, confidence,
     })
 
 
+def sorted_unique(values) -> np.ndarray:
+    """``np.unique(values)`` of a real array (its sorted distinct values, one NaN for all NaNs), by
+    sorting: ``np.unique`` without indices asks ``np.ma.is_masked`` first, which imports ``numpy.ma``
+    (40–160 ms, longer than planning Example 1) on ``rdkbook plan``'s path."""
+    a = np.sort(np.asarray(values).ravel())
+    if a.dtype.kind not in "biuf":
+        raise TypeError(f"sorted_unique takes a real array, got dtype {a.dtype}")
+    keep = np.empty(a.size, dtype=bool)
+    keep[:1] = True
+    np.not_equal(a[1:], a[:-1], out=keep[1:])
+    if a.dtype.kind == "f" and a.size and np.isnan(a[-1]):  # NaNs sort last: keep the first
+        keep[int(np.searchsorted(a, np.nan)) + 1:] = False
+    return a[keep]
+
+
 def _sided_square(sided: dict, entry: dict, grid, key: tuple, inside, outside, p, n_start):
     """One ``(start, controller, terrain)`` group of two-sided rows (either reader's columns, as
     sequences) into ``sided[key]`` (P on the square grid) and ``entry[key]`` (the share of sections
     starting in each corridor); returns the grid, which every group must share."""
     start, c, t = key
     inside, outside = np.asarray(inside, dtype=float), np.asarray(outside, dtype=float)
-    g = np.unique(inside)
+    g = sorted_unique(inside)
     if grid is None:
         grid = g
-    if not (np.array_equal(g, grid) and np.array_equal(np.unique(outside), g) and len(inside) == g.size ** 2):
+    if not (np.array_equal(g, grid) and np.array_equal(sorted_unique(outside), g) and len(inside) == g.size ** 2):
         raise ValueError(f"the two-sided rows of ({start}, {c}, {t}) must fill one square grid")
     at = (np.searchsorted(g, inside), np.searchsorted(g, outside))
     p2, n2 = np.empty((g.size, g.size)), np.empty((g.size, g.size))
@@ -1150,8 +1165,8 @@ class TurnPaths:
         turn = np.asarray(turn, dtype=float)
         angle = np.full(len(order), np.nan)
         known = ~np.isnan(turn)  # pandas' first(): each run's first turn that is not missing
-        _, first_known = np.unique(inverse[known], return_index=True)
-        angle[rank[np.unique(inverse[known])]] = turn[np.flatnonzero(known)[first_known]]
+        runs, first_known = np.unique(inverse[known], return_index=True)
+        angle[rank[runs]] = turn[np.flatnonzero(known)[first_known]]
         return cls(angle, rank[inverse].astype(np.int64), np.asarray(x, dtype=float), np.asarray(y, dtype=float),
                    np.asarray(theta, dtype=float))
 
@@ -1161,7 +1176,7 @@ class TurnPaths:
 
     def near(self, turn: float) -> "TurnPaths":
         """The runs whose turn is the trials' angle nearest ``turn`` (22.5° classes)."""
-        classes = np.unique(np.round(np.degrees(self.angle) / 22.5) * 22.5)
+        classes = sorted_unique(np.round(np.degrees(self.angle) / 22.5) * 22.5)
         nearest = classes[np.argmin(np.abs(classes - math.degrees(abs(turn))))]
         keep = np.flatnonzero(np.abs(np.degrees(self.angle) - nearest) < 11.25)
         new = -np.ones(self.runs, dtype=np.int64)
@@ -1317,10 +1332,37 @@ def _load_success_model(table: tuple, turns: tuple, path: Path) -> SuccessModel:
     """The model of the table at ``path`` (the files' identities ``table`` and ``turns`` key the
     cache): :func:`load_success_model`'s reading, with ``csv``."""
     import csv
-    import io
+
+    from .csv_bytes import plain_columns
 
     path = Path(path)
     text = _success_text(path)
+    plain = plain_columns(text, _MODEL_NUMBERS, _MODEL_TEXTS, _MISSING_TEXT)
+    header, n_rows, columns = plain if plain is not None else _csv_columns(path, text)
+    _check_success_columns(path, header, n_rows)
+    turn_paths = None
+    if turns_path(path).is_file():
+        with open(turns_path(path), newline="") as f:
+            _check_turn_columns(turns_path(path), next(csv.reader(f), []))
+        turn_paths = TurnPathsOnDemand(turns_path(path))
+    try:
+        return _model_from_columns(columns, turn_paths)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{path}: {exc}") from None
+
+
+#: The columns of a success table :func:`_model_from_columns` reads: numbers, and texts.
+_MODEL_NUMBERS = ("length_m", "delta_m", "p_model", "speed_m_s", "n_start", "delta_outside_m")
+_MODEL_TEXTS = ("controller", "terrain", "start")
+
+
+def _csv_columns(path: Path, text: str) -> tuple[list[str], int, dict[str, list]]:
+    """``(header, number of rows, columns)`` of a success table read with ``csv``: the columns
+    :func:`_model_from_columns` reads, one text per row, ``math.nan`` for a missing-value text (any
+    table; :func:`rdkbook.risk.csv_bytes.plain_columns` reads a plain one faster, the same columns)."""
+    import csv
+    import io
+
     rows = [row for row in csv.reader(io.StringIO(text)) if row and not (len(row) == 1 and not row[0].strip())]
     header, rows = rows[0], rows[1:]
     if rows and max(map(len, rows)) > len(header):
@@ -1328,27 +1370,17 @@ def _load_success_model(table: tuple, turns: tuple, path: Path) -> SuccessModel:
         line, row = next((line, row) for row, line in zip(rows, line_of) if len(row) > len(header))
         raise ValueError(f"{path}: not a well-formed CSV table (Error tokenizing data. C error: Expected "
                          f"{len(header)} fields in line {line}, saw {len(row)})")
-    _check_success_columns(path, header, len(rows))
-    turn_paths = None
-    if turns_path(path).is_file():
-        with open(turns_path(path), newline="") as f:
-            _check_turn_columns(turns_path(path), next(csv.reader(f), []))
-        turn_paths = TurnPathsOnDemand(turns_path(path))
-    if min(map(len, rows)) < len(header):  # a short row: its missing fields are missing values
+    if rows and min(map(len, rows)) < len(header):  # a short row: its missing fields are missing values
         rows = [row + [""] * (len(header) - len(row)) for row in rows]
-    fields = dict(zip(header, zip(*rows)))
+    fields = dict(zip(header, zip(*rows))) if rows else {}
     columns = {}
-    for name in ("length_m", "delta_m", "controller", "terrain", "p_model", "speed_m_s", "start", "n_start",
-                 "delta_outside_m"):
+    for name in _MODEL_NUMBERS + _MODEL_TEXTS:
         if name in fields:
             values = fields[name]
             if not _MISSING_TEXT.isdisjoint(values):
                 values = [math.nan if v in _MISSING_TEXT else v for v in values]
             columns[name] = list(values)
-    try:
-        return _model_from_columns(columns, turn_paths)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{path}: {exc}") from None
+    return header, len(rows), columns
 
 
 def trajectory_success(log_p) -> tuple[float, float]:

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -214,3 +215,102 @@ def test_the_turn_file_reader_knows_the_turn_path_columns():
     from rdkbook.risk.turn_file import NAME_COLUMNS, NUMBER_COLUMNS
 
     assert sorted(NAME_COLUMNS + NUMBER_COLUMNS) == sorted(TURN_PATH_COLUMNS)
+
+
+# ---------------------------------------------------------------------- the plain reading (csv_bytes)
+def _plain(text: str):
+    from rdkbook.risk.csv_bytes import plain_columns
+    from rdkbook.risk.success import _MISSING_TEXT, _MODEL_NUMBERS, _MODEL_TEXTS
+
+    return plain_columns(text, _MODEL_NUMBERS, _MODEL_TEXTS, _MISSING_TEXT)
+
+
+def _csv_and_plain(text: str):
+    from rdkbook.risk.success import _csv_columns
+
+    return _csv_columns(Path("t.csv"), text), _plain(text)
+
+
+def _same_columns(ours, theirs) -> None:
+    from rdkbook.risk.success import _MODEL_NUMBERS
+
+    assert ours[:2] == theirs[:2] and sorted(ours[2]) == sorted(theirs[2])
+    for name, values in theirs[2].items():
+        if name in _MODEL_NUMBERS:  # csv's texts as the model reads them: floats, to the bit
+            assert np.asarray(ours[2][name], dtype=float).tobytes() == np.asarray(values, dtype=float).tobytes(), name
+        else:
+            assert [repr(v) for v in ours[2][name]] == [repr(v) for v in values], name
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=[p.name for p in SHIPPED])
+def test_the_shipped_tables_are_plain_and_read_plainly_give_csv_s_columns(path):
+    from rdkbook.risk.success import _success_text
+
+    by_csv, plain = _csv_and_plain(_success_text(path))
+    assert plain is not None  # the fast reading takes the shipped tables
+    _same_columns(plain, by_csv)
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), n_delta=st.integers(1, 12),
+       fmt=st.sampled_from(["%.6g", "%r", "%.17g", "%.3f", "%.2e"]), holes=st.booleans())
+def test_random_plain_tables_give_csv_s_columns(seed, n_delta, fmt, holes):
+    rng = np.random.default_rng(seed)
+    lines = _table(rng, n_delta, ("steady", "corner"), fmt).splitlines()
+    if holes:  # empty fields: missing values, in a number column and a text column
+        for i in rng.choice(np.arange(1, len(lines)), size=min(3, len(lines) - 1), replace=False):
+            fields = lines[i].split(",")
+            fields[int(rng.choice([0, 3, 9, 11]))] = ""
+            lines[i] = ",".join(fields)
+    by_csv, plain = _csv_and_plain("\n".join(lines) + "\n")
+    assert plain is not None
+    _same_columns(plain, by_csv)
+
+
+NOT_PLAIN = {  # a table the plain reading leaves to csv: (what is changed, the changed third data row)
+    "quoted field": lambda f: [f'"{f[0]}"'] + f[1:],
+    "missing-value text in a number": lambda f: f[:9] + ["NA"] + f[10:],
+    "blank in a number": lambda f: f[:3] + [" " + f[3]] + f[4:],
+    "short row": lambda f: f[:-1],
+    "long row": lambda f: f + ["1"],
+    "inf": lambda f: f[:9] + ["inf"] + f[10:],
+}
+
+
+@pytest.mark.parametrize("case", list(NOT_PLAIN))
+def test_a_table_that_is_not_plain_is_left_to_csv_with_the_same_result(tmp_path, case):
+    good = shipped("success.csv").read_text().splitlines()
+    good[3] = ",".join(NOT_PLAIN[case](good[3].split(",")))
+    text = "\n".join(good) + "\n"
+    assert _plain(text) is None
+    path = tmp_path / "s.csv"
+    path.write_text(text)
+    try:
+        theirs = read_success(path).model()
+    except ValueError as exc:
+        with pytest.raises(ValueError) as ours:
+            load_success_model(path)
+        assert str(ours.value) == str(exc)
+    else:
+        same_model(load_success_model(path), theirs)
+
+
+def test_crlf_and_duplicate_columns_are_left_to_csv():
+    text = shipped("success.csv").read_text()
+    assert _plain(text.replace("\n", "\r\n")) is None
+    lines = text.splitlines()
+    assert _plain("\n".join([lines[0] + ",start"] + [line + ",x" for line in lines[1:]])) is None
+
+
+@settings(max_examples=200, deadline=None)
+@given(values=st.lists(st.one_of(st.integers(-3, 3).map(float), st.just(float("nan")), st.just(-0.0),
+                                 st.floats(allow_nan=True, allow_infinity=True)), max_size=30),
+       as_int=st.booleans())
+def test_sorted_unique_is_np_unique(values, as_int):
+    from rdkbook.risk.success import sorted_unique
+
+    a = np.asarray(values, dtype=float)
+    if as_int:
+        a = np.nan_to_num(a, nan=7, posinf=9, neginf=-9).clip(-1e9, 1e9).astype(np.int64)
+    ours, theirs = sorted_unique(a), np.unique(a)
+    assert ours.dtype == theirs.dtype and ours.tobytes() == theirs.tobytes()

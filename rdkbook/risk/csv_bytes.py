@@ -1,0 +1,107 @@
+"""A plain CSV table's columns read with numpy over its bytes, for a success table (§IV-C, issue 24).
+
+``rdkbook plan`` reads the shipped success table (2.2 MB, about 26 000 rows) on every run: with the
+standard library's ``csv`` and a Python step per row and column that took longer than planning
+Example 1.  :func:`plain_columns` finds the table's lines and fields at once (numpy over the bytes),
+reads each column asked for through its distinct fields (a sort of the fields' bytes; each distinct
+number parsed once, by ``numpy.fromstring``: most columns hold a few values), and returns what :func:`rdkbook.risk.success.load_success_model`'s ``csv``
+reading returns: per column one value per row, ``math.nan`` where the field is a missing-value text.
+
+It takes only a *plain* table, one that the ``csv`` module and this reading cannot read differently:
+no quotes, no carriage returns, no NUL bytes, every non-blank line with the header's number of fields, distinct
+column names, numeric fields made of digits, ``.``, ``e``, ``E``, ``+``, ``-`` (or empty), and at
+least one data row.  For anything else it returns ``None`` and the caller reads the table with
+``csv`` (which also words the errors).  ``tests/risk/test_success_reader.py`` proves both readings
+give the same columns and the same model as pandas' reader.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+__all__ = ["plain_columns", "NUMBER_BYTES"]
+
+#: The bytes a numeric field of a plain table may hold.
+NUMBER_BYTES = b"0123456789.eE+-"
+_IS_NUMBER_BYTE = np.zeros(256, dtype=bool)
+_IS_NUMBER_BYTE[np.frombuffer(NUMBER_BYTES, dtype=np.uint8)] = True
+
+
+def plain_columns(text: str, numbers: tuple[str, ...], texts: tuple[str, ...],
+                  missing: frozenset[str]) -> tuple[list[str], int, dict[str, list]] | None:
+    """``(header, number of rows, columns)`` of a plain table (module docstring), or ``None``.
+
+    ``columns[name]`` for each of ``numbers`` (floats, ``math.nan`` for an empty field) and ``texts``
+    (strings, ``math.nan`` for a text in ``missing``) that the header has.
+    """
+    data = text.encode("utf-8")
+    if b'"' in data or b"\r" in data or b"\x00" in data:
+        return None
+    buf = np.frombuffer(data, dtype=np.uint8)
+    newline = np.flatnonzero(buf == ord("\n"))
+    starts = np.concatenate([[0], newline + 1])
+    ends = np.concatenate([newline, [len(buf)]])
+    keep = ends > starts  # blank lines are skipped
+    starts, ends = starts[keep], ends[keep]
+    if len(starts) < 2:
+        return None
+    header = data[starts[0]:ends[0]].decode().split(",")
+    if len(set(header)) != len(header):
+        return None
+    starts, ends = starts[1:], ends[1:]
+    comma = np.flatnonzero(buf == ord(","))
+    first = np.searchsorted(comma, starts)
+    if not np.array_equal(np.searchsorted(comma, ends) - first, np.full(len(starts), len(header) - 1)):
+        return None  # a line with more or fewer fields than the header (or a line of blanks)
+
+    def bounds(k: int) -> tuple[np.ndarray, np.ndarray]:  # where field k of every line begins and ends
+        lo = starts if k == 0 else comma[first + k - 1] + 1
+        hi = ends if k == len(header) - 1 else comma[first + k]
+        return lo, hi
+
+    columns: dict[str, list] = {}
+    for name in numbers:
+        if name in header:
+            values = _numbers(*_distinct(buf, *bounds(header.index(name))))
+            if values is None:
+                return None
+            columns[name] = values
+    for name in texts:
+        if name in header:
+            distinct, inverse = _distinct(buf, *bounds(header.index(name)))
+            names = [v.decode() for v in distinct]
+            names = [math.nan if v in missing else v for v in names]
+            columns[name] = [names[i] for i in inverse.tolist()]
+    return header, len(starts), columns
+
+
+def _distinct(buf: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple[list[bytes], np.ndarray]:
+    """The distinct fields among ``buf[lo[i]:hi[i]]`` (sorted) and which of them each field is."""
+    width = int(np.max(hi - lo, initial=0))
+    if width == 0:
+        return [b""], np.zeros(len(lo), dtype=np.int64)
+    at = lo[:, None] + np.arange(width)
+    chars = np.where(at < hi[:, None], buf[np.minimum(at, len(buf) - 1)], 0).astype(np.uint8)
+    distinct, inverse = np.unique(np.ascontiguousarray(chars).view(f"S{width}").ravel(), return_inverse=True)
+    return distinct.tolist(), inverse.ravel()
+
+
+def _numbers(distinct: list[bytes], inverse: np.ndarray) -> list[float] | None:
+    """The numbers of a column given as its distinct fields and which each row's is (an empty field:
+    NaN), or ``None`` if a field holds another byte or is not one number.  Each distinct field is
+    parsed once: most of a success table's columns hold a few values."""
+    filled = [v for v in distinct if v]
+    text = b",".join(filled)
+    if not np.all(_IS_NUMBER_BYTE[np.frombuffer(b"".join(filled), dtype=np.uint8)]):
+        return None
+    try:
+        parsed = np.fromstring(text, dtype=float, sep=",") if text else np.zeros(0)
+    except ValueError:
+        return None
+    if parsed.size != len(filled):
+        return None
+    values = np.full(len(distinct), np.nan)
+    values[[i for i, v in enumerate(distinct) if v]] = parsed
+    return values[inverse].tolist()
