@@ -6,6 +6,7 @@ Read in this order:
 - :mod:`~rdkbook.risk.corridor` — what the corridor of Fig. 5 means for a rectangle whose heading wobbles;
 - :mod:`~rdkbook.risk.success` — P(S̃(L); δ) with its intervals, eq. 8 and the cost J of eq. 9 (§IV-B/C, Fig. 6);
 - :mod:`~rdkbook.risk.turn_file` — a success table's turn paths read without pandas, a group at a time;
+- :mod:`~rdkbook.risk.csv_bytes` — a plain success table's columns read with numpy over its bytes;
 - :mod:`~rdkbook.risk.approximations` — checks of eqs. 5–8 against direct estimates.
 - :mod:`~rdkbook.risk.fingerprint` — how trials become probabilities, as a hash (a cache key).
 
@@ -31,9 +32,10 @@ _PUBLIC = {
         "trajectory_success", "controller_crossover", "corner_transient", "turn_end",
         "SECTION_STARTS", "SIDED_STARTS", "SIDED_GRID", "SIDED_SUFFIX", "lateral_reach",
         "sided_counts", "fit_sided_surface", "TURN_PATH_COLUMNS", "turns_path", "TURN_STARTS",
-        "TurnPaths", "PATH_STARTS", "CORNER_KINDS"
+        "TurnPaths", "PATH_STARTS", "CORNER_KINDS", "sorted_unique"
     ),
     "turn_file": ("TurnFile", "NAME_COLUMNS", "NUMBER_COLUMNS"),
+    "csv_bytes": ("plain_columns", "NUMBER_BYTES"),
     "approximations": ("length_scaling_check", "chain_check", "approximation_discrepancies", "CHECK_DELTAS"),
     "fingerprint": ("risk_fingerprint", "digest_frame"),
 }

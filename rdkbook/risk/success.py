@@ -31,6 +31,7 @@ __all__ = [
     "read_success", "load_success_model", "trajectory_success", "controller_crossover", "corner_transient",
     "turn_end", "SECTION_STARTS", "SIDED_STARTS", "SIDED_GRID", "SIDED_SUFFIX", "lateral_reach", "sided_counts",
     "fit_sided_surface", "TURN_PATH_COLUMNS", "turns_path", "TURN_STARTS", "TurnPaths", "PATH_STARTS", "CORNER_KINDS",
+    "sorted_unique",
 ]
 
 
