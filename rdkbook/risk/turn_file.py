@@ -9,7 +9,8 @@ the standard library's ``csv`` is slower still.  :class:`TurnFile`, which
 
 - **indexes** the file the first time anyone looks at the paths: where its lines and fields are
   (numpy over the file's bytes) and which group each line belongs to (the three names of a line,
-  compared with the line before it: a Python step per run of lines of one group, not per line);
+  compared with the line before it eight bytes at a time, :func:`same_as_previous`: a Python step per
+  run of lines of one group, not per line);
 - **parses** a group's numbers when the group is first asked for: its lines' numeric fields joined
   into one text that ``numpy.fromstring`` reads (an empty field is a missing value, as pandas reads it).
 
@@ -27,12 +28,33 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["TurnFile", "NAME_COLUMNS", "NUMBER_COLUMNS"]
+__all__ = ["TurnFile", "NAME_COLUMNS", "NUMBER_COLUMNS", "same_as_previous"]
 
 #: The columns that name a line's group, and the numbers of a line
 #: (:data:`rdkbook.risk.success.TURN_PATH_COLUMNS` are these).
 NAME_COLUMNS = ("start", "terrain", "controller")
 NUMBER_COLUMNS = ("run", "turn_rad", "x_m", "y_m", "theta_rad")
+
+
+def same_as_previous(data: bytes, starts: np.ndarray, stops: np.ndarray) -> np.ndarray:
+    """Whether ``data[starts[i]:stops[i]]`` is the same bytes as ``data[starts[i - 1]:stops[i - 1]]``
+    (``False`` for the first), compared eight bytes at a time (little-endian words read at any offset,
+    the bytes past a stretch's end masked off)."""
+    n = len(starts)
+    same = np.zeros(n, dtype=bool)
+    if n < 2:
+        return same
+    padded = data + bytes(8)
+    words = np.ndarray((len(data) + 1,), dtype="<u8", buffer=padded, strides=(1,))  # words[p]: bytes p … p + 7
+    length = np.asarray(stops, dtype=np.int64) - np.asarray(starts, dtype=np.int64)
+    same[1:] = length[1:] == length[:-1]
+    ones = np.uint64(0xFFFFFFFFFFFFFFFF)
+    for offset in range(0, int(np.max(length, initial=0)), 8):
+        left = np.clip(length - offset, 0, 8)  # bytes of each stretch in this word
+        mask = np.where(left == 8, ones, (np.uint64(1) << (8 * np.minimum(left, 7)).astype(np.uint64)) - np.uint64(1))
+        word = words[np.minimum(starts + offset, len(data))] & mask
+        same[1:] &= word[1:] == word[:-1]
+    return same
 
 
 class TurnFile:
@@ -76,12 +98,7 @@ class TurnFile:
         self.data, self.numbers_from, self.ends = data, bounds[3] + 1, ends
         self.number_columns = header[3:]
         # one Python step per run of lines whose names are the same bytes as the line before's
-        width = int(np.max(bounds[3] - starts, initial=0))
-        names = np.zeros((len(starts), width), dtype=np.uint8)
-        for j in range(width):
-            at = starts + j
-            names[:, j] = np.where(at < bounds[3], buf[np.minimum(at, len(buf) - 1)], 0)
-        run_starts = np.flatnonzero(np.concatenate([[True], np.any(names[1:] != names[:-1], axis=1)]))
+        run_starts = np.flatnonzero(~same_as_previous(data, starts, bounds[3]))
         order = [header.index(c) for c in NAME_COLUMNS]
         triples: dict[tuple, int] = {}
         run_ids = []
@@ -123,16 +140,20 @@ class TurnFile:
         controller_code = {}
         codes = np.asarray([controller_code.setdefault(c if isinstance(c, str) else None, len(controller_code))
                             for _, _, c in self.triples], dtype=np.int64)
+        # the lines of each triple, in the file's order: one stable sort, not a pass over the lines per triple
+        by_triple = np.argsort(self.line_triple, kind="stable")
+        edges = np.concatenate([[0], np.cumsum(np.bincount(self.line_triple, minlength=len(self.triples)))])
+        lines_of = lambda t: by_triple[edges[t]:edges[t + 1]]  # noqa: E731
         groups = {}
         for (start, terrain), members in by_pair.items():
             if start in self.pooled:  # a turn does not depend on the line after it: pooled
-                lines = np.flatnonzero(np.isin(self.line_triple, members))
+                lines = np.sort(np.concatenate([lines_of(t) for t in members]))
                 groups[(start, terrain)] = (lines, codes[self.line_triple[lines]])
             else:
                 for t in members:
                     if isinstance(self.triples[t][2], float):
                         continue
-                    lines = np.flatnonzero(self.line_triple == t)
+                    lines = lines_of(t)
                     groups[(start, self.triples[t][2], terrain)] = (lines, codes[self.line_triple[lines]])
         return groups
 

@@ -314,3 +314,21 @@ def test_sorted_unique_is_np_unique(values, as_int):
         a = np.nan_to_num(a, nan=7, posinf=9, neginf=-9).clip(-1e9, 1e9).astype(np.int64)
     ours, theirs = sorted_unique(a), np.unique(a)
     assert ours.dtype == theirs.dtype and ours.tobytes() == theirs.tobytes()
+
+
+@settings(max_examples=100, deadline=None)
+@given(parts=st.lists(st.sampled_from([b"", b"a", b"ab", b"abcdefgh", b"abcdefghi", b"abcdefghj", b"abcdefgh" * 2 + b"x",
+                                       b"abcdefgh" * 2 + b"y", "ü-corner".encode()]), max_size=30),
+       gaps=st.lists(st.binary(max_size=3), min_size=30, max_size=30))
+def test_same_as_previous_compares_every_byte_of_each_stretch(parts, gaps):
+    """The turn file's run detection (eight bytes at a time) against a comparison of the stretches."""
+    from rdkbook.risk.turn_file import same_as_previous
+
+    data, starts, stops = b"", [], []
+    for part, gap in zip(parts, gaps):
+        starts.append(len(data))
+        data += part
+        stops.append(len(data))
+        data += gap
+    got = same_as_previous(data, np.asarray(starts, dtype=np.int64), np.asarray(stops, dtype=np.int64))
+    assert got.tolist() == [i > 0 and parts[i] == parts[i - 1] for i in range(len(parts))]
