@@ -1066,6 +1066,12 @@ def _turn_paths_of(turns) -> dict:
     return strays
 
 
+def _codes(values: list, distinct: list) -> np.ndarray:
+    """Which of ``distinct`` each of ``values`` is (every value among them), as integers."""
+    index = {v: j for j, v in enumerate(distinct)}
+    return np.fromiter(map(index.__getitem__, values), dtype=np.int64, count=len(values))
+
+
 def _model_from_columns(columns: dict, turn_paths=None) -> SuccessModel:
     """:func:`_model_from_table` without pandas: the same :class:`SuccessModel` from a success table
     given as columns of text, one value per row (``math.nan`` where a field is missing; every column
@@ -1082,19 +1088,26 @@ def _model_from_columns(columns: dict, turn_paths=None) -> SuccessModel:
     n = len(columns["length_m"])
     starts = list(columns["start"]) if "start" in columns else ["steady"] * n
     allowed = SECTION_STARTS + tuple(s + SIDED_SUFFIX for s in SIDED_STARTS)
-    bad = [s for s in starts if s not in allowed]
+    kinds = list(dict.fromkeys(starts))  # the distinct starts, in the order they first appear
+    bad = [s for s in kinds if s not in allowed]
     if "start" in columns and bad:
         raise ValueError(f"column 'start' has {bad[0]!r}; expected one of {', '.join(allowed)}")
-    is_sided = [s.endswith(SIDED_SUFFIX) for s in starts]
-    if any(is_sided) and "delta_outside_m" not in columns:
+    is_sided = np.asarray([s.endswith(SIDED_SUFFIX) for s in kinds], dtype=bool)[_codes(starts, kinds)]
+    if is_sided.any() and "delta_outside_m" not in columns:
         raise ValueError("two-sided rows need the column delta_outside_m")
+    # each (start, controller, terrain)'s rows in the table's order, the groups in the order they first appear
+    keys = list(zip(starts, columns["controller"], columns["terrain"]))
+    distinct = list(dict.fromkeys(keys))
+    code = _codes(keys, distinct)
+    by_key = np.argsort(code, kind="stable")
+    edges = np.concatenate([[0], np.cumsum(np.bincount(code, minlength=len(distinct)))]).tolist()
     one_groups: dict[tuple, list[int]] = {}
     sided_groups: dict[tuple, list[int]] = {}
-    for i, key in enumerate(zip(starts, columns["controller"], columns["terrain"])):
+    for j, key in enumerate(distinct):
         if isinstance(key[1], float) or isinstance(key[2], float):  # missing: no group
             continue
-        (sided_groups if is_sided[i] else one_groups).setdefault(key, []).append(i)
-    one = [i for i in range(n) if not is_sided[i]]
+        (sided_groups if key[0].endswith(SIDED_SUFFIX) else one_groups)[key] = by_key[edges[j]:edges[j + 1]].tolist()
+    one = np.flatnonzero(~is_sided).tolist()
     delta_all = np.full(n, np.nan)
     delta_all[one] = np.asarray([columns["delta_m"][i] for i in one], dtype=float)
     tables = {k: ({}, {}) for k in SECTION_STARTS}
