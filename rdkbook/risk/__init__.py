@@ -35,7 +35,7 @@ _PUBLIC = {
         "TurnPaths", "PATH_STARTS", "CORNER_KINDS", "sorted_unique"
     ),
     "turn_file": ("TurnFile", "NAME_COLUMNS", "NUMBER_COLUMNS", "same_as_previous"),
-    "csv_bytes": ("plain_columns", "NUMBER_BYTES"),
+    "csv_bytes": ("plain_columns", "distinct_fields", "NUMBER_BYTES"),
     "approximations": ("length_scaling_check", "chain_check", "approximation_discrepancies", "CHECK_DELTAS"),
     "fingerprint": ("risk_fingerprint", "digest_frame"),
 }

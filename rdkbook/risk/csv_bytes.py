@@ -21,7 +21,7 @@ import math
 
 import numpy as np
 
-__all__ = ["plain_columns", "NUMBER_BYTES"]
+__all__ = ["plain_columns", "distinct_fields", "NUMBER_BYTES"]
 
 #: The bytes a numeric field of a plain table may hold.
 NUMBER_BYTES = b"0123456789.eE+-"
@@ -64,20 +64,20 @@ def plain_columns(text: str, numbers: tuple[str, ...], texts: tuple[str, ...],
     columns: dict[str, list] = {}
     for name in numbers:
         if name in header:
-            values = _numbers(*_distinct(buf, *bounds(header.index(name))))
+            values = _numbers(*distinct_fields(buf, *bounds(header.index(name))))
             if values is None:
                 return None
             columns[name] = values
     for name in texts:
         if name in header:
-            distinct, inverse = _distinct(buf, *bounds(header.index(name)))
+            distinct, inverse = distinct_fields(buf, *bounds(header.index(name)))
             names = [v.decode() for v in distinct]
             names = [math.nan if v in missing else v for v in names]
             columns[name] = [names[i] for i in inverse.tolist()]
     return header, len(starts), columns
 
 
-def _distinct(buf: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple[list[bytes], np.ndarray]:
+def distinct_fields(buf: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple[list[bytes], np.ndarray]:
     """The distinct fields among ``buf[lo[i]:hi[i]]`` (sorted) and which of them each field is."""
     width = int(np.max(hi - lo, initial=0))
     if width == 0:

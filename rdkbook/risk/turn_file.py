@@ -16,7 +16,7 @@ the standard library's ``csv`` is slower still.  :class:`TurnFile`, which
 
 The groups and their arrays are those :func:`rdkbook.risk.success.read_success` builds with pandas
 (``tests/risk/test_success_reader.py`` compares them to the bit).  A file the fast reading does not
-take — quoted fields, a line with more or fewer fields, a missing-value text other than an empty
+take — quoted fields, NUL bytes, a line with more or fewer fields, a missing-value text other than an empty
 field — is read whole with ``csv`` instead, the same groups.
 """
 
@@ -27,6 +27,8 @@ import math
 from pathlib import Path
 
 import numpy as np
+
+from .csv_bytes import distinct_fields
 
 __all__ = ["TurnFile", "NAME_COLUMNS", "NUMBER_COLUMNS", "same_as_previous"]
 
@@ -69,7 +71,7 @@ class TurnFile:
         data = path.read_bytes()
         if b"\r" in data:
             data = data.replace(b"\r\n", b"\n")
-        self.fast = b'"' not in data and b"\r" not in data and self._index_bytes(data)
+        self.fast = b'"' not in data and b"\r" not in data and b"\x00" not in data and self._index_bytes(data)
         if not self.fast:
             self._index_csv(data.decode())
         self.groups = self._group()
@@ -97,18 +99,20 @@ class TurnFile:
         bounds = [starts] + [comma[first + i] for i in range(3)]  # the three names: bounds[i] + (i > 0) … bounds[i + 1]
         self.data, self.numbers_from, self.ends = data, bounds[3] + 1, ends
         self.number_columns = header[3:]
-        # one Python step per run of lines whose names are the same bytes as the line before's
+        # the runs of lines whose names are the same bytes as the line before's, and one Python step
+        # per distinct names (in the order they first appear), not per run
         run_starts = np.flatnonzero(~same_as_previous(data, starts, bounds[3]))
+        heads, which = distinct_fields(buf, starts[run_starts], bounds[3][run_starts])
+        _, first_run = np.unique(which, return_index=True)
         order = [header.index(c) for c in NAME_COLUMNS]
         triples: dict[tuple, int] = {}
-        run_ids = []
-        for i in run_starts.tolist():
-            fields = data[starts[i]:bounds[3][i]].decode().split(",")
+        head_triple = np.empty(len(heads), dtype=np.int64)
+        for h in np.argsort(first_run, kind="stable").tolist():
+            fields = heads[h].decode().split(",")
             named = tuple(fields[k] if fields[k] not in self.missing else math.nan for k in order)
-            run_ids.append(triples.setdefault(named, len(triples)))
+            head_triple[h] = triples.setdefault(named, len(triples))
         self.triples = list(triples)
-        self.line_triple = np.repeat(np.asarray(run_ids, dtype=np.int64),
-                                     np.diff(np.concatenate([run_starts, [len(starts)]])))
+        self.line_triple = np.repeat(head_triple[which], np.diff(np.concatenate([run_starts, [len(starts)]])))
         return True
 
     def _index_csv(self, text: str) -> None:
