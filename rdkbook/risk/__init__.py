@@ -34,8 +34,8 @@ _PUBLIC = {
         "sided_counts", "fit_sided_surface", "TURN_PATH_COLUMNS", "turns_path", "TURN_STARTS",
         "TurnPaths", "PATH_STARTS", "CORNER_KINDS", "sorted_unique"
     ),
-    "turn_file": ("TurnFile", "NAME_COLUMNS", "NUMBER_COLUMNS", "same_as_previous"),
-    "csv_bytes": ("plain_columns", "distinct_fields", "NUMBER_BYTES"),
+    "turn_file": ("TurnFile", "NAME_COLUMNS", "NUMBER_COLUMNS"),
+    "csv_bytes": ("plain_columns", "distinct_fields", "byte_words", "same_as_previous", "NUMBER_BYTES"),
     "approximations": ("length_scaling_check", "chain_check", "approximation_discrepancies", "CHECK_DELTAS"),
     "fingerprint": ("risk_fingerprint", "digest_frame"),
 }

@@ -21,7 +21,7 @@ import math
 
 import numpy as np
 
-__all__ = ["plain_columns", "distinct_fields", "NUMBER_BYTES"]
+__all__ = ["plain_columns", "distinct_fields", "byte_words", "same_as_previous", "NUMBER_BYTES"]
 
 #: The bytes a numeric field of a plain table may hold.
 NUMBER_BYTES = b"0123456789.eE+-"
@@ -62,30 +62,64 @@ def plain_columns(text: str, numbers: tuple[str, ...], texts: tuple[str, ...],
         return lo, hi
 
     columns: dict[str, list] = {}
+    words = byte_words(data)
     for name in numbers:
         if name in header:
-            values = _numbers(*distinct_fields(buf, *bounds(header.index(name))))
+            values = _numbers(*distinct_fields(buf, *bounds(header.index(name)), words))
             if values is None:
                 return None
             columns[name] = values
     for name in texts:
         if name in header:
-            distinct, inverse = distinct_fields(buf, *bounds(header.index(name)))
+            distinct, inverse = distinct_fields(buf, *bounds(header.index(name)), words)
             names = [v.decode() for v in distinct]
             names = [math.nan if v in missing else v for v in names]
             columns[name] = [names[i] for i in inverse.tolist()]
     return header, len(starts), columns
 
 
-def distinct_fields(buf: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple[list[bytes], np.ndarray]:
-    """The distinct fields among ``buf[lo[i]:hi[i]]`` (sorted) and which of them each field is."""
+def byte_words(data: bytes) -> np.ndarray:
+    """``words[p]``: the eight bytes of ``data`` from ``p`` as a little-endian integer (zeros past its
+    end), for every ``p`` up to ``len(data)``: a view of a padded copy, no word copied."""
+    return np.ndarray((len(data) + 1,), dtype="<u8", buffer=data + bytes(8), strides=(1,))
+
+
+def same_as_previous(words: np.ndarray, starts: np.ndarray, stops: np.ndarray) -> np.ndarray:
+    """Whether the bytes ``starts[i] … stops[i]`` are the same as ``starts[i - 1] … stops[i - 1]``
+    (``False`` for the first), compared eight bytes at a time (``words`` from :func:`byte_words`,
+    the bytes past a stretch's end masked off)."""
+    n = len(starts)
+    same = np.zeros(n, dtype=bool)
+    if n < 2:
+        return same
+    length = np.asarray(stops, dtype=np.int64) - np.asarray(starts, dtype=np.int64)
+    same[1:] = length[1:] == length[:-1]
+    ones = np.uint64(0xFFFFFFFFFFFFFFFF)
+    for offset in range(0, int(np.max(length, initial=0)), 8):
+        left = np.clip(length - offset, 0, 8)  # bytes of each stretch in this word
+        mask = np.where(left == 8, ones, (np.uint64(1) << (8 * np.minimum(left, 7)).astype(np.uint64)) - np.uint64(1))
+        word = words[np.minimum(starts + offset, len(words) - 1)] & mask
+        same[1:] &= word[1:] == word[:-1]
+    return same
+
+
+def distinct_fields(buf: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+                    words: np.ndarray | None = None) -> tuple[list[bytes], np.ndarray]:
+    """The distinct fields among ``buf[lo[i]:hi[i]]`` (sorted) and which of them each field is.
+
+    Only the first field of each run of equal ones (:func:`same_as_previous`) is sorted: a table's
+    text columns, and many of its numbers, come in long runs.  ``words``: :func:`byte_words` of the
+    bytes (made here if not given)."""
     width = int(np.max(hi - lo, initial=0))
     if width == 0:
         return [b""], np.zeros(len(lo), dtype=np.int64)
-    at = lo[:, None] + np.arange(width)
-    chars = np.where(at < hi[:, None], buf[np.minimum(at, len(buf) - 1)], 0).astype(np.uint8)
+    words = byte_words(buf.tobytes()) if words is None else words
+    runs = np.flatnonzero(~same_as_previous(words, lo, hi))
+    lo_r, hi_r = lo[runs], hi[runs]
+    at = lo_r[:, None] + np.arange(width)
+    chars = np.where(at < hi_r[:, None], buf[np.minimum(at, len(buf) - 1)], 0).astype(np.uint8)
     distinct, inverse = np.unique(np.ascontiguousarray(chars).view(f"S{width}").ravel(), return_inverse=True)
-    return distinct.tolist(), inverse.ravel()
+    return distinct.tolist(), np.repeat(inverse.ravel(), np.diff(np.append(runs, len(lo))))
 
 
 def _numbers(distinct: list[bytes], inverse: np.ndarray) -> list[float] | None:

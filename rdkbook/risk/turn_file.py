@@ -9,7 +9,7 @@ the standard library's ``csv`` is slower still.  :class:`TurnFile`, which
 
 - **indexes** the file the first time anyone looks at the paths: where its lines and fields are
   (numpy over the file's bytes) and which group each line belongs to (the three names of a line,
-  compared with the line before it eight bytes at a time, :func:`same_as_previous`: a Python step per
+  compared with the line before it eight bytes at a time, :func:`~rdkbook.risk.csv_bytes.same_as_previous`: a Python step per
   run of lines of one group, not per line);
 - **parses** a group's numbers when the group is first asked for: its lines' numeric fields joined
   into one text that ``numpy.fromstring`` reads (an empty field is a missing value, as pandas reads it).
@@ -28,35 +28,14 @@ from pathlib import Path
 
 import numpy as np
 
-from .csv_bytes import distinct_fields
+from .csv_bytes import byte_words, distinct_fields, same_as_previous
 
-__all__ = ["TurnFile", "NAME_COLUMNS", "NUMBER_COLUMNS", "same_as_previous"]
+__all__ = ["TurnFile", "NAME_COLUMNS", "NUMBER_COLUMNS"]
 
 #: The columns that name a line's group, and the numbers of a line
 #: (:data:`rdkbook.risk.success.TURN_PATH_COLUMNS` are these).
 NAME_COLUMNS = ("start", "terrain", "controller")
 NUMBER_COLUMNS = ("run", "turn_rad", "x_m", "y_m", "theta_rad")
-
-
-def same_as_previous(data: bytes, starts: np.ndarray, stops: np.ndarray) -> np.ndarray:
-    """Whether ``data[starts[i]:stops[i]]`` is the same bytes as ``data[starts[i - 1]:stops[i - 1]]``
-    (``False`` for the first), compared eight bytes at a time (little-endian words read at any offset,
-    the bytes past a stretch's end masked off)."""
-    n = len(starts)
-    same = np.zeros(n, dtype=bool)
-    if n < 2:
-        return same
-    padded = data + bytes(8)
-    words = np.ndarray((len(data) + 1,), dtype="<u8", buffer=padded, strides=(1,))  # words[p]: bytes p … p + 7
-    length = np.asarray(stops, dtype=np.int64) - np.asarray(starts, dtype=np.int64)
-    same[1:] = length[1:] == length[:-1]
-    ones = np.uint64(0xFFFFFFFFFFFFFFFF)
-    for offset in range(0, int(np.max(length, initial=0)), 8):
-        left = np.clip(length - offset, 0, 8)  # bytes of each stretch in this word
-        mask = np.where(left == 8, ones, (np.uint64(1) << (8 * np.minimum(left, 7)).astype(np.uint64)) - np.uint64(1))
-        word = words[np.minimum(starts + offset, len(data))] & mask
-        same[1:] &= word[1:] == word[:-1]
-    return same
 
 
 class TurnFile:
@@ -101,8 +80,9 @@ class TurnFile:
         self.number_columns = header[3:]
         # the runs of lines whose names are the same bytes as the line before's, and one Python step
         # per distinct names (in the order they first appear), not per run
-        run_starts = np.flatnonzero(~same_as_previous(data, starts, bounds[3]))
-        heads, which = distinct_fields(buf, starts[run_starts], bounds[3][run_starts])
+        words = byte_words(data)
+        run_starts = np.flatnonzero(~same_as_previous(words, starts, bounds[3]))
+        heads, which = distinct_fields(buf, starts[run_starts], bounds[3][run_starts], words)
         _, first_run = np.unique(which, return_index=True)
         order = [header.index(c) for c in NAME_COLUMNS]
         triples: dict[tuple, int] = {}

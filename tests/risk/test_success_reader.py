@@ -322,7 +322,7 @@ def test_sorted_unique_is_np_unique(values, as_int):
        gaps=st.lists(st.binary(max_size=3), min_size=30, max_size=30))
 def test_same_as_previous_compares_every_byte_of_each_stretch(parts, gaps):
     """The turn file's run detection (eight bytes at a time) against a comparison of the stretches."""
-    from rdkbook.risk.turn_file import same_as_previous
+    from rdkbook.risk.csv_bytes import byte_words, same_as_previous
 
     data, starts, stops = b"", [], []
     for part, gap in zip(parts, gaps):
@@ -330,5 +330,5 @@ def test_same_as_previous_compares_every_byte_of_each_stretch(parts, gaps):
         data += part
         stops.append(len(data))
         data += gap
-    got = same_as_previous(data, np.asarray(starts, dtype=np.int64), np.asarray(stops, dtype=np.int64))
+    got = same_as_previous(byte_words(data), np.asarray(starts, dtype=np.int64), np.asarray(stops, dtype=np.int64))
     assert got.tolist() == [i > 0 and parts[i] == parts[i - 1] for i in range(len(parts))]
