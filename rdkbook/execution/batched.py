@@ -46,6 +46,18 @@ from ..robot.vehicle import (
 
 __all__ = ["BatchRobot", "rollouts", "half_cycle_rows"]
 
+def _batch_fields(batch) -> tuple:
+    """What a step reads of every body with ``pymunk.batch`` (angle, velocity, spin: 4 floats per body)
+    and writes into it (force, torque: 3 floats), checked against pymunk's layout of them."""
+    f = batch.BodyFields
+    read, write = f.ANGLE | f.VELOCITY | f.ANGULAR_VELOCITY, f.FORCE | f.TORQUE
+    layout_read, layout_write = batch.get_body_layout(read), batch.get_body_layout(write)
+    if ([layout_read[k] for k in (f.ANGLE, f.VELOCITY, f.ANGULAR_VELOCITY)] != [(0, 1), (1, 2), (3, 1)]
+            or [layout_write[k] for k in (f.FORCE, f.TORQUE)] != [(0, 2), (2, 1)]):
+        raise RuntimeError(f"pymunk.batch lays bodies out otherwise: {layout_read.fields}, {layout_write.fields}")
+    return read, write
+
+
 #: The collision group of every robot of a batch: pymunk never collides shapes of one group.
 ROBOT_GROUP = 1
 #: The rows of a half cycle's schedule a batch keeps per step and leg: foot speed ``ℓ φ̇ cos φ``, lateral
@@ -109,7 +121,6 @@ def rollouts(
     ``[execute_segments(segments, world, start, seed=seed, run=r, stream=stream, …) for r in runs]``.
     """
     import pymunk
-    from pymunk._chipmunk import lib  # pymunk's own C calls, without its Python accessors
 
     if not segments:
         raise ValueError("no segments to execute")
@@ -141,7 +152,6 @@ def rollouts(
     shapes = []
     decisions = []
     robot_of_shape: dict = {}
-    pointers = []  # each body's chipmunk pointer
     # every leg's ground and slip, by robot: traction, resistance, fore-aft and sideways slip
     legs = np.zeros((n, 4, 6))
     traction, resistance, slip_long, slip_lat = (legs[:, q] for q in range(4))
@@ -159,7 +169,6 @@ def rollouts(
         robots.append(robot)
         shapes.append(shape)
         robot_of_shape[shape] = robot
-        pointers.append(body._body)
         c, s = math.cos(start[2]), math.sin(start[2])
         for leg, (x, y) in enumerate(hips):
             ground = terrain.at(start[0] + c * x - s * y, start[1] + s * x + c * y)
@@ -218,74 +227,78 @@ def rollouts(
             space.remove(robots[i].body, shapes[i])
             return False
 
-    get_angle, get_velocity, get_spin = lib.cpBodyGetAngle, lib.cpBodyGetVelocity, lib.cpBodyGetAngularVelocity
-    set_force, set_torque = lib.cpBodySetForce, lib.cpBodySetTorque
-    active = [i for i in range(n) if advance(i)]
+    from pymunk import batch
+
+    from ._batch_kernels import body_forces, leg_forces, tick
+
+    # every body's angle, velocity and spin read, and its force and torque written, in one call each
+    # (pymunk.batch), in the space's own order of its bodies: the robots, then the static body
+    read, write = _batch_fields(batch)
+    state, push = batch.Buffer(), batch.Buffer()
+    friction_weight = p.friction * weight
+    f_long, f_lat, cap = np.zeros((n, 6)), np.zeros((n, 6)), np.zeros((n, 6))
+    forces = np.zeros((n + 1, 3))  # force x, y and torque of each robot, then the static body's (none)
+    push.set_float_buf(forces)
+    near = np.zeros((n, 6), dtype=bool)
+    ended_buffer = np.zeros(n, dtype=np.int64)
+    robot_of_body = {robot.body.id: i for i, robot in enumerate(robots)}
+
+    def in_space_order() -> list[int]:
+        """The robots still in the space, in the order pymunk's batch calls visit their bodies."""
+        ids = batch.Buffer()
+        batch.get_space_bodies(space, batch.BodyFields.BODY_ID, ids)
+        order = memoryview(ids.int_buf()).cast("P").tolist()
+        if order[-1:] != [space.static_body.id] or not all(b in robot_of_body for b in order[:-1]):
+            raise RuntimeError("pymunk's batch calls visit other bodies than the batch's robots and the static body")
+        return [robot_of_body[b] for b in order[:-1]]
+
+    for i in range(n):
+        advance(i)  # each robot's first half cycle (or its run's end)
+    active = in_space_order()
+    idx = np.asarray(active, dtype=np.int64)
     while active:
-        idx = np.asarray(active)
-        bodies = [pointers[i] for i in active]
-        theta = np.array([get_angle(b) for b in bodies])
-        velocity = [get_velocity(b) for b in bodies]
-        vx = np.array([v.x for v in velocity])
-        vy = np.array([v.y for v in velocity])
-        omega = np.array([get_spin(b) for b in bodies])
+        m = len(active)
+        state.clear()
+        batch.get_space_bodies(space, read, state)
+        record = np.frombuffer(state.float_buf(), dtype=float).reshape(-1, 4)
+        theta, vx, vy, omega = (record[:m, k].copy() for k in range(4))  # angle, velocity x, y, spin
         c = np.cos(theta)
         s = np.sin(theta)
-        now = rows_of[idx, step[idx]]  # (m, ROWS, 6)
-        landing = now[:, TOUCHDOWN] > 0.5
+        landing = rows_of[idx, step[idx], TOUCHDOWN] > 0.5
         for j in np.flatnonzero(landing.any(axis=1)).tolist():  # footfalls: terrain look-ups, noise draws
             i = active[j]
-            _touchdown(robots[i], np.flatnonzero(landing[j]), now[j, FOOT_SPEED], now[j, REACH], float(c[j]),
+            now = rows_of[i, step[i]]
+            _touchdown(robots[i], np.flatnonzero(landing[j]), now[FOOT_SPEED], now[REACH], float(c[j]),
                        float(s[j]), hx, hy, terrain, traction[i], resistance[i], slip_long[i], slip_lat[i])
-        speeds, lateral, on = now[:, FOOT_SPEED], now[:, GRIP], now[:, STANCE] > 0.5
-        u = c * vx + s * vy
-        w = -s * vx + c * vy
-        n_stance = on.sum(axis=1)
-        some = n_stance > 0
-        count = np.where(some, n_stance, 1).astype(float)
-        load = (3.0 / count)[:, None]
-        cap0 = (p.friction * weight / count)[:, None]
-        t, res, sl_long, sl_lat = legs[idx].transpose(1, 0, 2)
-        # every leg of every robot at once, with Hexapod.half_cycle's operations in its order
-        f_long = -t * (load * p.stiffness_long) * (u[:, None] - omega[:, None] * hy - speeds - sl_long)
-        f_lat = -t * (load * p.stiffness_lateral) * lateral * (w[:, None] + omega[:, None] * hx - sl_lat)
-        cap = t * cap0
-        # a saturated leg: capped with the one-robot rollout's math.hypot (numpy's differs in the last
-        # bit now and then), on the legs numpy's puts within a hair of the cap
-        near = np.nonzero(on & (np.hypot(f_long, f_lat) > cap * (1.0 - 1e-12)))
-        if near[0].size:
-            a, b, limit = f_long[near], f_lat[near], cap[near]
+        # every leg of every robot, with Hexapod.half_cycle's operations in its order (compiled)
+        if leg_forces(idx, step, rows_of, legs, c, s, vx, vy, omega, hx, hy, p.stiffness_long, p.stiffness_lateral,
+                      friction_weight, f_long, f_lat, cap, near):
+            # a saturated leg: capped with the one-robot rollout's math.hypot (numpy's and C's differ
+            # from it in the last bit now and then), on the legs within a hair of the cap
+            at = np.nonzero(near[:m])
+            a, b, limit = f_long[at], f_lat[at], cap[at]
             exact = np.array(list(map(math.hypot, a.tolist(), b.tolist())))
             over = exact > limit
-            f_long[near] = np.where(over, a * (limit / exact), a)
-            f_lat[near] = np.where(over, b * (limit / exact), b)
-        # the sums over the stance legs one leg at a time from +0.0 (cumsum accumulates in order; a
-        # leg in flight adds +0.0, which changes no sum)
-        terms = np.stack([f_long, f_lat, hx * f_lat - hy * f_long, res])
-        fx, fy, torque, total_resistance = np.cumsum(0.0 + np.where(on, terms, 0.0), axis=2)[:, :, -1]
-        ground_resistance = np.where(some, total_resistance / count, res[:, 0])
-        fx = fx - ground_resistance * p.rolling_resistance * u
-        fy = fy - ground_resistance * p.rolling_resistance * w
-        torque = torque - ground_resistance * p.yaw_resistance * omega
-        for b, x, y, z in zip(bodies, (c * fx - s * fy).tolist(), (s * fx + c * fy).tolist(), torque.tolist()):
-            set_force(b, (x, y))
-            set_torque(b, z)
+            f_long[at] = np.where(over, a * (limit / exact), a)
+            f_lat[at] = np.where(over, b * (limit / exact), b)
+        body_forces(idx, step, rows_of, legs, c, s, vx, vy, omega, hx, hy, f_long, f_lat, p.rolling_resistance,
+                    p.yaw_resistance, forces)
+        forces[m] = 0.0  # the static body's
+        batch.set_space_bodies(space, write, push)
         space.step(dt)
-        clock[idx] += dt
-        step_count[idx] += 1
+        ended = ended_buffer[:tick(idx, clock, step_count, step, length, dt, ended_buffer)].tolist()
         if keep_trajectory:
             for i in idx[step_count[idx] % log_every == 0].tolist():
                 pos = robots[i].body.position
                 robots[i]._log.append((float(clock[i]), pos.x, pos.y, robots[i].body.angle))
-        step[idx] += 1
-        ended = idx[step[idx] == length[idx]].tolist()
         if ended:  # those half cycles end: their next decisions
             for i in ended:
                 robots[i].phase = end_phase[i]
                 clock[i] = round(float(clock[i]) / dt) * dt
             over = {i for i in ended if not advance(i)}
             if over:
-                active = [i for i in active if i not in over]
+                active = in_space_order()
+                idx = np.asarray(active, dtype=np.int64)
     out = []
     for i, run in enumerate(runs):
         robot, result = robots[i], results[i]
