@@ -12,18 +12,19 @@ from __future__ import annotations
 
 from .._jit import njit
 
-__all__ = ["leg_forces", "body_forces", "tick"]
+__all__ = ["leg_forces", "body_forces", "landings", "tick"]
 
 #: Rows of a half cycle's schedule (:data:`rdkbook.execution.batched.ROWS`).
 FOOT_SPEED, GRIP, REACH, STANCE, TOUCHDOWN = range(5)
 
 
 @njit(cache=True)
-def leg_forces(idx, step, rows_of, legs, c, s, vx, vy, omega, hx, hy, stiffness_long, stiffness_lateral,
+def leg_forces(idx, step, rows_of, legs, c, s, record, hx, hy, stiffness_long, stiffness_lateral,
                friction_weight, f_long, f_lat, cap, near):  # pragma: no cover - compiled
     """Each stance leg's fore-aft and sideways force (``f_long``, ``f_lat``, robot frame) and grip
-    limit ``cap`` for the robots ``idx`` (their ``step`` in their half cycle's rows ``rows_of``),
-    uncapped; ``near[j, leg]``: a stance leg whose force may exceed its limit (its sum of squares
+    limit ``cap`` for the robots ``idx`` (their ``step`` in their half cycle's rows ``rows_of``;
+    ``record[j]``: robot ``idx[j]``'s angle, velocity x and y and spin; ``c``, ``s``: its angle's
+    cosine and sine), uncapped; ``near[j, leg]``: a stance leg whose force may exceed its limit (its sum of squares
     above the square of ``cap`` less a relative 1e-12), for the caller to cap with Python's
     ``math.hypot``, as the one-robot rollout does; returns how many legs are near.  ``legs``:
     traction, resistance, fore-aft and sideways slip of every robot's legs."""
@@ -38,12 +39,13 @@ def leg_forces(idx, step, rows_of, legs, c, s, vx, vy, omega, hx, hy, stiffness_
         count = float(n_stance) if n_stance > 0 else 1.0
         load = 3.0 / count
         cap0 = friction_weight / count
-        u = c[j] * vx[j] + s[j] * vy[j]
-        w = -s[j] * vx[j] + c[j] * vy[j]
+        vx, vy, omega = record[j, 1], record[j, 2], record[j, 3]
+        u = c[j] * vx + s[j] * vy
+        w = -s[j] * vx + c[j] * vy
         for leg in range(6):
             t = legs[i, 0, leg]
-            a = -t * (load * stiffness_long) * (u - omega[j] * hy[leg] - now[FOOT_SPEED, leg] - legs[i, 2, leg])
-            b = -t * (load * stiffness_lateral) * now[GRIP, leg] * (w + omega[j] * hx[leg] - legs[i, 3, leg])
+            a = -t * (load * stiffness_long) * (u - omega * hy[leg] - now[FOOT_SPEED, leg] - legs[i, 2, leg])
+            b = -t * (load * stiffness_lateral) * now[GRIP, leg] * (w + omega * hx[leg] - legs[i, 3, leg])
             limit = t * cap0
             f_long[j, leg] = a
             f_lat[j, leg] = b
@@ -56,7 +58,7 @@ def leg_forces(idx, step, rows_of, legs, c, s, vx, vy, omega, hx, hy, stiffness_
 
 
 @njit(cache=True)
-def body_forces(idx, step, rows_of, legs, c, s, vx, vy, omega, hx, hy, f_long, f_lat, rolling, yaw,
+def body_forces(idx, step, rows_of, legs, c, s, record, hx, hy, f_long, f_lat, rolling, yaw,
                 out):  # pragma: no cover - compiled
     """The world-frame force and the torque on each robot of ``idx`` from its legs' forces: the sums
     over the stance legs one leg at a time from +0.0, less the ground's rolling and yaw resistance
@@ -86,13 +88,29 @@ def body_forces(idx, step, rows_of, legs, c, s, vx, vy, omega, hx, hy, f_long, f
                 torque += z
                 total += r
         ground = total / float(n_stance) if n_stance > 0 else legs[i, 1, 0]
-        u = c[j] * vx[j] + s[j] * vy[j]
-        w = -s[j] * vx[j] + c[j] * vy[j]
+        vx, vy, omega = record[j, 1], record[j, 2], record[j, 3]
+        u = c[j] * vx + s[j] * vy
+        w = -s[j] * vx + c[j] * vy
         fx = fx - ground * rolling * u
         fy = fy - ground * rolling * w
         out[j, 0] = c[j] * fx - s[j] * fy
         out[j, 1] = s[j] * fx + c[j] * fy
-        out[j, 2] = torque - ground * yaw * omega[j]
+        out[j, 2] = torque - ground * yaw * omega
+
+
+@njit(cache=True)
+def landings(idx, step, rows_of, out):  # pragma: no cover - compiled
+    """Writes into ``out`` which of the robots ``idx`` (their positions ``j``) put a foot down this
+    step, and returns how many."""
+    k = 0
+    for j in range(idx.shape[0]):
+        i = idx[j]
+        for leg in range(6):
+            if rows_of[i, step[i], TOUCHDOWN, leg] > 0.5:
+                out[k] = j
+                k += 1
+                break
+    return k
 
 
 @njit(cache=True)

@@ -229,7 +229,7 @@ def rollouts(
 
     from pymunk import batch
 
-    from ._batch_kernels import body_forces, leg_forces, tick
+    from ._batch_kernels import body_forces, landings, leg_forces, tick
 
     # every body's angle, velocity and spin read, and its force and torque written, in one call each
     # (pymunk.batch), in the space's own order of its bodies: the robots, then the static body
@@ -240,7 +240,7 @@ def rollouts(
     forces = np.zeros((n + 1, 3))  # force x, y and torque of each robot, then the static body's (none)
     push.set_float_buf(forces)
     near = np.zeros((n, 6), dtype=bool)
-    ended_buffer = np.zeros(n, dtype=np.int64)
+    ended_buffer, landing_buffer = np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64)
     robot_of_body = {robot.body.id: i for i, robot in enumerate(robots)}
 
     def in_space_order() -> list[int]:
@@ -260,18 +260,17 @@ def rollouts(
         m = len(active)
         state.clear()
         batch.get_space_bodies(space, read, state)
-        record = np.frombuffer(state.float_buf(), dtype=float).reshape(-1, 4)
-        theta, vx, vy, omega = (record[:m, k].copy() for k in range(4))  # angle, velocity x, y, spin
+        record = np.frombuffer(state.float_buf(), dtype=float).reshape(-1, 4)  # angle, velocity x, y, spin
+        theta = record[:m, 0].copy()
         c = np.cos(theta)
         s = np.sin(theta)
-        landing = rows_of[idx, step[idx], TOUCHDOWN] > 0.5
-        for j in np.flatnonzero(landing.any(axis=1)).tolist():  # footfalls: terrain look-ups, noise draws
+        for j in landing_buffer[:landings(idx, step, rows_of, landing_buffer)].tolist():  # footfalls: terrain, noise
             i = active[j]
             now = rows_of[i, step[i]]
-            _touchdown(robots[i], np.flatnonzero(landing[j]), now[FOOT_SPEED], now[REACH], float(c[j]),
+            _touchdown(robots[i], np.flatnonzero(now[TOUCHDOWN] > 0.5), now[FOOT_SPEED], now[REACH], float(c[j]),
                        float(s[j]), hx, hy, terrain, traction[i], resistance[i], slip_long[i], slip_lat[i])
         # every leg of every robot, with Hexapod.half_cycle's operations in its order (compiled)
-        if leg_forces(idx, step, rows_of, legs, c, s, vx, vy, omega, hx, hy, p.stiffness_long, p.stiffness_lateral,
+        if leg_forces(idx, step, rows_of, legs, c, s, record, hx, hy, p.stiffness_long, p.stiffness_lateral,
                       friction_weight, f_long, f_lat, cap, near):
             # a saturated leg: capped with the one-robot rollout's math.hypot (numpy's and C's differ
             # from it in the last bit now and then), on the legs within a hair of the cap
@@ -281,7 +280,7 @@ def rollouts(
             over = exact > limit
             f_long[at] = np.where(over, a * (limit / exact), a)
             f_lat[at] = np.where(over, b * (limit / exact), b)
-        body_forces(idx, step, rows_of, legs, c, s, vx, vy, omega, hx, hy, f_long, f_lat, p.rolling_resistance,
+        body_forces(idx, step, rows_of, legs, c, s, record, hx, hy, f_long, f_lat, p.rolling_resistance,
                     p.yaw_resistance, forces)
         forces[m] = 0.0  # the static body's
         batch.set_space_bodies(space, write, push)
