@@ -8,6 +8,8 @@ planner) in this process, on one core: ``--runs`` runs with the default engine
 same runs with ``monte_carlo(..., engine="batched", batch=B)`` for every ``B``.  The cases are
 interleaved, repetition after repetition, with the yardstick (``shared/bench/yardstick.py``) measured
 around each, and the batched runs are checked equal to the one-robot runs (times and end poses).
+Before the first measurement a two-run batch loads the batched engine's compiled step (numba's
+import and cache, about a second once per process), so that no case pays it.
 Prints each case's real-time factor per core (simulated seconds of all runs over wall seconds), the
 same in yardsticks (simulated seconds per yardstick), its ratio to the one-robot engine, and what
 the issue's validation workload (20 maps × 5 plans × 100 runs of about 20 s) would take on 2 cores.
@@ -37,7 +39,7 @@ def load_yardstick(path: Path):
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=32)
-    parser.add_argument("--batches", default="8,32,64")
+    parser.add_argument("--batches", default="16,32,64")
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--mu", type=float, default=5.0)
     args = parser.parse_args(argv)
@@ -57,6 +59,9 @@ def main(argv=None) -> int:
     cases.update({f"batched, {b} per Space": dict(engine="batched", batch=b) for b in batches})
     figures = {name: [] for name in cases}
     reference = None
+    # the batched engine's compiled step loaded once before any measurement (numba's import and its
+    # cache: about a second, once per process, as in any Monte Carlo run long enough to matter)
+    monte_carlo(plan, ex.world, 2, **kwargs, engine="batched", batch=2)
     for _ in range(args.repeats):
         for name, options in cases.items():
             before = yardstick()

@@ -196,12 +196,24 @@ def ahead_path(module: str) -> Path:
     """Where the ahead-of-time build of ``module``'s kernels for its current source lives: in the
     cache folder, named by a hash of the module's source, numba's and numpy's versions, Python's and
     the machine's."""
+    source = Path(sys.modules[module].__file__)
+    stat = source.stat()
+    key = (module, str(source), stat.st_mtime_ns, stat.st_size, cache_dir())
+    if key not in _AHEAD_PATHS:  # once per process and source: `rdkbook plan` asks three times
+        _AHEAD_PATHS[key] = _ahead_path(source)
+    return _AHEAD_PATHS[key]
+
+
+#: :func:`ahead_path` by module, its source file's path, modification time and size, and the cache folder.
+_AHEAD_PATHS: dict[tuple, Path] = {}
+
+
+def _ahead_path(source: Path) -> Path:
     import hashlib
     import importlib.util
     import platform
     from importlib.machinery import EXTENSION_SUFFIXES
 
-    source = Path(sys.modules[module].__file__)
     digest = hashlib.sha256(source.read_bytes())
     for package, version_file in (("numba", "_version.py"), ("numpy", "version.py")):  # the compiler, the array ABI
         found = importlib.util.find_spec(package)
