@@ -4,8 +4,10 @@ The one-robot rollout (:func:`rdkbook.execution.execute.execute_segments`) build
 :class:`rdkbook.robot.vehicle.Hexapod` and its own ``Space`` for every run, and computes the six legs'
 contact forces one robot at a time in Python.  Here ``B`` robots share one ``Space`` with the map's
 obstacles: every robot's shape is in one collision group, so that robots hit the obstacles and pass
-through each other, and the legs' forces of every robot are computed together in numpy, step by
-step.  Each robot keeps everything that is its own in the one-robot rollout:
+through each other, and the legs' forces of every robot are computed together, step by step, by
+compiled kernels (:mod:`rdkbook.execution._batch_kernels`, numba: a batch's numpy calls on its small
+arrays cost more than the physics), every body's state read and its force written with one
+``pymunk.batch`` call each.  Each robot keeps everything that is its own in the one-robot rollout:
 
 - its random generators, the ``execution`` stream of ``(stream, seed, run)`` (:mod:`rdkbook.seeding`),
   drawn in the same order (footfall noise from the dynamics generator, the laser localisation's
@@ -16,7 +18,8 @@ step.  Each robot keeps everything that is its own in the one-robot rollout:
 - its clock, phase, leg terrains, foot slips and ground drift.
 
 Every force is the one-robot formula with the same floating-point operations in the same order
-(the sums over the legs one leg at a time, a saturated leg's ``hypot`` from :func:`math.hypot`), and
+(the sums over the legs one leg at a time, a saturated leg's ``hypot`` from :func:`math.hypot`; the
+angles' cosines and sines from numpy, as the one-robot rollout's), and
 pymunk integrates each body on its own, so a run's poses equal the one-robot rollout's
 (``tests/execution/test_batched.py`` checks them run for run).  A robot leaves the space when its
 run ends.
