@@ -35,7 +35,8 @@ _PUBLIC = {
         "TurnPaths", "PATH_STARTS", "CORNER_KINDS", "sorted_unique"
     ),
     "turn_file": ("TurnFile", "NAME_COLUMNS", "NUMBER_COLUMNS"),
-    "csv_bytes": ("plain_columns", "distinct_fields", "byte_words", "same_as_previous", "NUMBER_BYTES"),
+    "csv_bytes": ("plain_columns", "byte_lines", "field_commas", "distinct_fields", "byte_words", "same_as_previous",
+                  "NUMBER_BYTES"),
     "approximations": ("length_scaling_check", "chain_check", "approximation_discrepancies", "CHECK_DELTAS"),
     "fingerprint": ("risk_fingerprint", "digest_frame"),
 }

@@ -21,7 +21,8 @@ import math
 
 import numpy as np
 
-__all__ = ["plain_columns", "distinct_fields", "byte_words", "same_as_previous", "NUMBER_BYTES"]
+__all__ = ["plain_columns", "byte_lines", "field_commas", "distinct_fields", "byte_words", "same_as_previous",
+           "NUMBER_BYTES"]
 
 #: The bytes a numeric field of a plain table may hold.
 NUMBER_BYTES = b"0123456789.eE+-"
@@ -39,21 +40,15 @@ def plain_columns(text: str, numbers: tuple[str, ...], texts: tuple[str, ...],
     data = text.encode("utf-8")
     if b'"' in data or b"\r" in data or b"\x00" in data:
         return None
-    buf = np.frombuffer(data, dtype=np.uint8)
-    newline = np.flatnonzero(buf == ord("\n"))
-    starts = np.concatenate([[0], newline + 1])
-    ends = np.concatenate([newline, [len(buf)]])
-    keep = ends > starts  # blank lines are skipped
-    starts, ends = starts[keep], ends[keep]
+    buf, starts, ends = byte_lines(data)
     if len(starts) < 2:
         return None
     header = data[starts[0]:ends[0]].decode().split(",")
     if len(set(header)) != len(header):
         return None
     starts, ends = starts[1:], ends[1:]
-    comma = np.flatnonzero(buf == ord(","))
-    first = np.searchsorted(comma, starts)
-    if not np.array_equal(np.searchsorted(comma, ends) - first, np.full(len(starts), len(header) - 1)):
+    comma, first = field_commas(buf, starts, ends, len(header))
+    if comma is None:
         return None  # a line with more or fewer fields than the header (or a line of blanks)
 
     def bounds(k: int) -> tuple[np.ndarray, np.ndarray]:  # where field k of every line begins and ends
@@ -76,6 +71,28 @@ def plain_columns(text: str, numbers: tuple[str, ...], texts: tuple[str, ...],
             names = [math.nan if v in missing else v for v in names]
             columns[name] = [names[i] for i in inverse.tolist()]
     return header, len(starts), columns
+
+
+def byte_lines(data: bytes) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The bytes as ``uint8`` and where each line that is not empty starts and ends (blank lines are
+    skipped, as pandas and ``csv`` skip them)."""
+    buf = np.frombuffer(data, dtype=np.uint8)
+    newline = np.flatnonzero(buf == ord("\n"))
+    starts = np.concatenate([[0], newline + 1])
+    ends = np.concatenate([newline, [len(buf)]])
+    keep = ends > starts
+    return buf, starts[keep], ends[keep]
+
+
+def field_commas(buf: np.ndarray, starts: np.ndarray, ends: np.ndarray,
+                 fields: int) -> tuple[np.ndarray, np.ndarray] | tuple[None, None]:
+    """Where every comma is, and the index among them of each line's first: ``(None, None)`` unless
+    every line ``starts … ends`` has ``fields`` fields."""
+    comma = np.flatnonzero(buf == ord(","))
+    first = np.searchsorted(comma, starts)
+    if not np.array_equal(np.searchsorted(comma, ends) - first, np.full(len(starts), fields - 1)):
+        return None, None
+    return comma, first
 
 
 def byte_words(data: bytes) -> np.ndarray:

@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .csv_bytes import byte_words, distinct_fields, same_as_previous
+from .csv_bytes import byte_lines, byte_words, distinct_fields, field_commas, same_as_previous
 
 __all__ = ["TurnFile", "NAME_COLUMNS", "NUMBER_COLUMNS"]
 
@@ -58,12 +58,7 @@ class TurnFile:
     # ------------------------------------------------------------------ the index
     def _index_bytes(self, data: bytes) -> bool:
         """Lines, fields and each line's names from the bytes (False: not a file for this reading)."""
-        buf = np.frombuffer(data, dtype=np.uint8)
-        newline = np.flatnonzero(buf == ord("\n"))
-        starts = np.concatenate([[0], newline + 1])
-        ends = np.concatenate([newline, [len(buf)]])
-        keep = ends > starts  # pandas skips blank lines
-        starts, ends = starts[keep], ends[keep]
+        buf, starts, ends = byte_lines(data)  # pandas skips blank lines
         if not len(starts):
             return False
         header = data[starts[0]:ends[0]].decode().split(",")
@@ -71,9 +66,8 @@ class TurnFile:
                 or not set(NUMBER_COLUMNS) <= set(header[3:])):
             return False
         starts, ends = starts[1:], ends[1:]
-        comma = np.flatnonzero(buf == ord(","))
-        first = np.searchsorted(comma, starts)
-        if not np.all(np.searchsorted(comma, ends) - first == len(header) - 1):
+        comma, first = field_commas(buf, starts, ends, len(header))
+        if comma is None:
             return False  # a line with more or fewer fields than the header
         bounds = [starts] + [comma[first + i] for i in range(3)]  # the three names: bounds[i] + (i > 0) … bounds[i + 1]
         self.data, self.numbers_from, self.ends = data, bounds[3] + 1, ends
