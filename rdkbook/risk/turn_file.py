@@ -9,13 +9,14 @@ the standard library's ``csv`` is slower still.  :class:`TurnFile`, which
 
 - **indexes** the file the first time anyone looks at the paths: where its lines and fields are
   (numpy over the file's bytes) and which group each line belongs to (the three names of a line,
-  compared with the line before it: a Python step per run of lines of one group, not per line);
+  compared with the line before it eight bytes at a time, :func:`~rdkbook.risk.csv_bytes.same_as_previous`: a Python step per
+  run of lines of one group, not per line);
 - **parses** a group's numbers when the group is first asked for: its lines' numeric fields joined
   into one text that ``numpy.fromstring`` reads (an empty field is a missing value, as pandas reads it).
 
 The groups and their arrays are those :func:`rdkbook.risk.success.read_success` builds with pandas
 (``tests/risk/test_success_reader.py`` compares them to the bit).  A file the fast reading does not
-take — quoted fields, a line with more or fewer fields, a missing-value text other than an empty
+take — quoted fields, NUL bytes, a line with more or fewer fields, a missing-value text other than an empty
 field — is read whole with ``csv`` instead, the same groups.
 """
 
@@ -26,6 +27,8 @@ import math
 from pathlib import Path
 
 import numpy as np
+
+from .csv_bytes import byte_lines, byte_words, distinct_fields, field_commas, same_as_previous
 
 __all__ = ["TurnFile", "NAME_COLUMNS", "NUMBER_COLUMNS"]
 
@@ -47,7 +50,7 @@ class TurnFile:
         data = path.read_bytes()
         if b"\r" in data:
             data = data.replace(b"\r\n", b"\n")
-        self.fast = b'"' not in data and b"\r" not in data and self._index_bytes(data)
+        self.fast = b'"' not in data and b"\r" not in data and b"\x00" not in data and self._index_bytes(data)
         if not self.fast:
             self._index_csv(data.decode())
         self.groups = self._group()
@@ -55,12 +58,7 @@ class TurnFile:
     # ------------------------------------------------------------------ the index
     def _index_bytes(self, data: bytes) -> bool:
         """Lines, fields and each line's names from the bytes (False: not a file for this reading)."""
-        buf = np.frombuffer(data, dtype=np.uint8)
-        newline = np.flatnonzero(buf == ord("\n"))
-        starts = np.concatenate([[0], newline + 1])
-        ends = np.concatenate([newline, [len(buf)]])
-        keep = ends > starts  # pandas skips blank lines
-        starts, ends = starts[keep], ends[keep]
+        buf, starts, ends = byte_lines(data)  # pandas skips blank lines
         if not len(starts):
             return False
         header = data[starts[0]:ends[0]].decode().split(",")
@@ -68,30 +66,27 @@ class TurnFile:
                 or not set(NUMBER_COLUMNS) <= set(header[3:])):
             return False
         starts, ends = starts[1:], ends[1:]
-        comma = np.flatnonzero(buf == ord(","))
-        first = np.searchsorted(comma, starts)
-        if not np.all(np.searchsorted(comma, ends) - first == len(header) - 1):
+        comma, first = field_commas(buf, starts, ends, len(header))
+        if comma is None:
             return False  # a line with more or fewer fields than the header
         bounds = [starts] + [comma[first + i] for i in range(3)]  # the three names: bounds[i] + (i > 0) … bounds[i + 1]
         self.data, self.numbers_from, self.ends = data, bounds[3] + 1, ends
         self.number_columns = header[3:]
-        # one Python step per run of lines whose names are the same bytes as the line before's
-        width = int(np.max(bounds[3] - starts, initial=0))
-        names = np.zeros((len(starts), width), dtype=np.uint8)
-        for j in range(width):
-            at = starts + j
-            names[:, j] = np.where(at < bounds[3], buf[np.minimum(at, len(buf) - 1)], 0)
-        run_starts = np.flatnonzero(np.concatenate([[True], np.any(names[1:] != names[:-1], axis=1)]))
+        # the runs of lines whose names are the same bytes as the line before's, and one Python step
+        # per distinct names (in the order they first appear), not per run
+        words = byte_words(data)
+        run_starts = np.flatnonzero(~same_as_previous(words, starts, bounds[3]))
+        heads, which = distinct_fields(buf, starts[run_starts], bounds[3][run_starts], words)
+        _, first_run = np.unique(which, return_index=True)
         order = [header.index(c) for c in NAME_COLUMNS]
         triples: dict[tuple, int] = {}
-        run_ids = []
-        for i in run_starts.tolist():
-            fields = data[starts[i]:bounds[3][i]].decode().split(",")
+        head_triple = np.empty(len(heads), dtype=np.int64)
+        for h in np.argsort(first_run, kind="stable").tolist():
+            fields = heads[h].decode().split(",")
             named = tuple(fields[k] if fields[k] not in self.missing else math.nan for k in order)
-            run_ids.append(triples.setdefault(named, len(triples)))
+            head_triple[h] = triples.setdefault(named, len(triples))
         self.triples = list(triples)
-        self.line_triple = np.repeat(np.asarray(run_ids, dtype=np.int64),
-                                     np.diff(np.concatenate([run_starts, [len(starts)]])))
+        self.line_triple = np.repeat(head_triple[which], np.diff(np.concatenate([run_starts, [len(starts)]])))
         return True
 
     def _index_csv(self, text: str) -> None:
@@ -123,16 +118,20 @@ class TurnFile:
         controller_code = {}
         codes = np.asarray([controller_code.setdefault(c if isinstance(c, str) else None, len(controller_code))
                             for _, _, c in self.triples], dtype=np.int64)
+        # the lines of each triple, in the file's order: one stable sort, not a pass over the lines per triple
+        by_triple = np.argsort(self.line_triple, kind="stable")
+        edges = np.concatenate([[0], np.cumsum(np.bincount(self.line_triple, minlength=len(self.triples)))])
+        lines_of = lambda t: by_triple[edges[t]:edges[t + 1]]  # noqa: E731
         groups = {}
         for (start, terrain), members in by_pair.items():
             if start in self.pooled:  # a turn does not depend on the line after it: pooled
-                lines = np.flatnonzero(np.isin(self.line_triple, members))
+                lines = np.sort(np.concatenate([lines_of(t) for t in members]))
                 groups[(start, terrain)] = (lines, codes[self.line_triple[lines]])
             else:
                 for t in members:
                     if isinstance(self.triples[t][2], float):
                         continue
-                    lines = np.flatnonzero(self.line_triple == t)
+                    lines = lines_of(t)
                     groups[(start, self.triples[t][2], terrain)] = (lines, codes[self.line_triple[lines]])
         return groups
 
