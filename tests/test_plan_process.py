@@ -76,7 +76,11 @@ def test_the_default_table_s_plan_imports_no_pandas(engine):
     """``rdkbook plan`` with the shipped success table and its turn paths (the default), any engine."""
     modules, plan = _modules_after_plan("plan", *EXAMPLE, "--engine", engine, "--json")
     assert not (NEVER & modules), sorted(NEVER & modules)
-    assert "numpy.ma" not in modules  # np.unique without indices imports it (40–160 ms): sorted_unique instead
+    # np.unique without indices imports numpy.ma (40–160 ms): sorted_unique instead.  numba's JIT dispatcher
+    # imports it too (its typeof asks whether an argument is a MaskedArray), so it is ours to avoid only
+    # where the kernels come from the ahead-of-time build or are not needed at all
+    if "numba.core.dispatcher" not in modules:
+        assert "numpy.ma" not in modules
     assert "rdkbook.risk.turn_file" in modules and plan["found"]
 
 
