@@ -200,14 +200,17 @@ def run_trial(spec: TrialSpec, params: VehicleParams = RDK) -> pd.DataFrame:
         traj = robot.trajectory()
         along, e, heading_error = line_errors(segment, traj.x, traj.y, traj.theta)
         first = 0
-    elif spec.protocol == "steady":
-        robot = Hexapod(rng, logged, terrain, start=(-RUN_UP, 0.0, 0.0))
+    elif spec.protocol in ("steady", "enter"):
+        ground = terrain
+        if spec.protocol == "enter":  # the run-up on other ground: the line's terrain starts at its start
+            before = terrain_by_name(entered_from(spec.terrain))
+            ground = TerrainMap(np.array([[0, 1]]), ENTER_CELL, (before, terrain), origin=(-ENTER_CELL, -ENTER_CELL / 2))
+        robot = Hexapod(rng, logged, ground, start=(-RUN_UP, 0.0, 0.0))
         follow_line(robot, Segment((-RUN_UP, 0.0), (spec.length, 0.0), spec.controller), controller,
                     localisation=estimate)
         traj = robot.trajectory()
         along, e, heading_error = line_errors(segment, traj.x, traj.y, traj.theta)
-        entered = np.flatnonzero(along >= 0)
-        first = max(0, int(entered[0]) - 1) if entered.size else len(along)
+        first = _last_before_the_line(along)
     elif spec.protocol == "switch":
         # the run-up along the same line with the other controller, which hands over at the line's
         # start exactly as a plan's change of controller is executed
@@ -219,19 +222,7 @@ def run_trial(spec: TrialSpec, params: VehicleParams = RDK) -> pd.DataFrame:
                         stop_on_contact=False, localisation_sigma=spec.localisation_sigma, pose_rng=pose_rng)
         traj = robot.trajectory()
         along, e, heading_error = line_errors(segment, traj.x, traj.y, traj.theta)
-        entered = np.flatnonzero(along >= 0)
-        first = max(0, int(entered[0]) - 1) if entered.size else len(along)
-    elif spec.protocol == "enter":
-        # the run-up along the same line on other ground: the line's terrain starts at its start
-        before = terrain_by_name(entered_from(spec.terrain))
-        ground = TerrainMap(np.array([[0, 1]]), ENTER_CELL, (before, terrain), origin=(-ENTER_CELL, -ENTER_CELL / 2))
-        robot = Hexapod(rng, logged, ground, start=(-RUN_UP, 0.0, 0.0))
-        follow_line(robot, Segment((-RUN_UP, 0.0), (spec.length, 0.0), spec.controller), controller,
-                    localisation=estimate)
-        traj = robot.trajectory()
-        along, e, heading_error = line_errors(segment, traj.x, traj.y, traj.theta)
-        entered = np.flatnonzero(along >= 0)
-        first = max(0, int(entered[0]) - 1) if entered.size else len(along)
+        first = _last_before_the_line(along)
     else:
         # walk RUN_UP metres towards the corner at the line's start, arriving at heading
         # ``heading_offset``, then the corner and the line, exactly as a plan is followed
@@ -286,6 +277,13 @@ def run_trial(spec: TrialSpec, params: VehicleParams = RDK) -> pd.DataFrame:
         "heading_error_rad": heading_error[keep],
         "protocol": spec.protocol,
     })
+
+
+def _last_before_the_line(along) -> int:
+    """The index of the last sample before a run-up run reaches its line (``along = 0``); the run's
+    length when it never does."""
+    entered = np.flatnonzero(along >= 0)
+    return max(0, int(entered[0]) - 1) if entered.size else len(along)
 
 
 def _earlier_turn(r: int) -> float:
