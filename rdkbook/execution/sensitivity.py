@@ -56,11 +56,12 @@ def _fingerprint(rates, runs: int, seed: int, trial_runs: int) -> str:
     """What the whole study depends on, by behaviour: how the robot and the executor behave with each
     rate's controllers (:func:`rdkbook.execution.fingerprint.executor_fingerprint`), how trials
     become a success table (:func:`rdkbook.risk.fingerprint.risk_fingerprint`), how the planner
-    plans (:func:`rdkbook.planning.fingerprint.planner_fingerprint`), the shipped trials, the turn
+    plans (:func:`rdkbook.planning.fingerprint.planner_fingerprint`) and what its plans promise
+    (:func:`rdkbook.planning.fingerprint.promise_fingerprint`: the table keeps them), the shipped trials, the turn
     gaits and the study's sizes."""
     import hashlib
 
-    from ..planning.fingerprint import planner_fingerprint
+    from ..planning.fingerprint import planner_fingerprint, promise_fingerprint
     from ..risk.fingerprint import risk_fingerprint
     from ..risk.trials import DEFAULT_TRIALS_PATH
     from .fingerprint import executor_fingerprint
@@ -70,6 +71,7 @@ def _fingerprint(rates, runs: int, seed: int, trial_runs: int) -> str:
         h.update(executor_fingerprint(_controllers(TURN_GAITS[rate])).encode())
     h.update(risk_fingerprint().encode())
     h.update(planner_fingerprint().encode())
+    h.update(promise_fingerprint().encode())
     h.update(Path(DEFAULT_TRIALS_PATH).read_bytes())
     h.update(repr(([TURN_GAITS[r] for r in rates], tuple(rates), runs, seed, trial_runs)).encode())
     return h.hexdigest()[:16]

@@ -62,7 +62,7 @@ _PUBLIC = {
     ),
     "lazy": ("LazyLattice", "CostTable", "build_lazy_lattice"),
     "fastsearch": ("SearchSpace", "arastar_lazy"),
-    "fingerprint": ("planner_fingerprint", "CANONICAL_MUS"),
+    "fingerprint": ("planner_fingerprint", "CANONICAL_MUS", "promise_fingerprint"),
     "promise": (
         "SIDE_REACH", "SIDE_STEP", "HAZARD_STEP", "TURNED", "sideways_room", "replay_turn",
         "arrival_offsets", "window_survival", "chain_weight", "Piece", "LineStart", "line_starts", "promise_pieces",

@@ -74,3 +74,14 @@ def test_a_cache_with_another_key_is_recomputed_not_read(study):
     pd.testing.assert_frame_equal(turn_rate_study(**KWARGS, path=path), computed, check_exact=True)
     assert turn_rate_study(**{**KWARGS, "runs": 1}, path=path)["study_key"].iloc[0] != computed["study_key"].iloc[0]
     path.unlink()
+
+
+def test_the_study_s_key_follows_what_its_plans_promise(monkeypatch):
+    """The table keeps each plan's promised P, so how plans are priced keys it: another promise, another
+    key (a stale table is recomputed, not read)."""
+    from rdkbook.execution import sensitivity
+    from rdkbook.planning import fingerprint
+
+    base = sensitivity._fingerprint((0.2,), 100, 0, 38)
+    monkeypatch.setattr(fingerprint, "promise_fingerprint", lambda model=None: "another promise")
+    assert sensitivity._fingerprint((0.2,), 100, 0, 38) != base

@@ -118,3 +118,22 @@ def test_start_and_goal_snap_to_the_nearest_state():
         pl.state((2.0, 0.3, 0.0))  # inside block A
     with pytest.raises(ValueError, match="μ"):
         pl.plan(EXAMPLE_START, EXAMPLE_GOAL, -1.0)
+
+
+def test_the_promise_fingerprint_follows_what_plans_promise(monkeypatch):
+    """Each part of the promise that the canonical search may never meet changes the fingerprint: the
+    arrival after a turn from rest, a chained corner's blend, the ground a transient turned on and the
+    ground it crosses, a line onto new ground; the same model gives the same digest."""
+    from rdkbook.planning import promise
+    from rdkbook.planning.fingerprint import promise_fingerprint
+    from rdkbook.risk.success import load_success_model
+
+    model = load_success_model()
+    base = promise_fingerprint(model)
+    assert promise_fingerprint(model) == base and promise_fingerprint() == base
+    changes = [("_arrivals", lambda plan, m: {}), ("chain_weight", lambda start, length: 1.0),
+               ("GROUND_TABLE", "steady"), ("TRANSIENT_TERRAIN", "turn"), ("_entry_pieces", lambda *a: [])]
+    for name, value in changes:
+        with monkeypatch.context() as m:
+            m.setattr(promise, name, value)
+            assert promise_fingerprint(model) != base, name
