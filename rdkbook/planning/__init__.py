@@ -65,7 +65,7 @@ _PUBLIC = {
     "fingerprint": ("planner_fingerprint", "CANONICAL_MUS", "promise_fingerprint"),
     "promise": (
         "SIDE_REACH", "SIDE_STEP", "HAZARD_STEP", "TURNED", "sideways_room", "replay_turn",
-        "arrival_offsets", "window_survival", "chain_weight", "Piece", "LineStart", "line_starts", "promise_pieces",
+        "arrival_offsets", "window_survival", "CHAIN_TRIALS_GAP", "chain_weight", "Piece", "LineStart", "line_starts", "promise_pieces",
         "promised_turns", "promised_segments"
     ),
 }

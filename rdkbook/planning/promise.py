@@ -44,7 +44,7 @@ from .lattice import HEADING_ANGLES, TURN_CONTROLLER, nearest_heading
 from .lines import plan_lines
 
 __all__ = ["SIDE_REACH", "SIDE_STEP", "HAZARD_STEP", "TURNED", "sideways_room", "replay_turn", "arrival_offsets",
-           "window_survival", "chain_weight",
+           "window_survival", "CHAIN_TRIALS_GAP", "chain_weight",
            "Piece", "LineStart",
            "line_starts",
            "promise_pieces", "promised_turns", "promised_segments"]
@@ -279,19 +279,22 @@ class LineStart:
     walked: float = math.inf
 
 
+#: The distance [m] between the chain trials' corners, :data:`rdkbook.risk.trials.CHAIN_GAP` (not imported:
+#: that module loads pandas and the simulator, which a plan's promise must not; a test holds the two equal).
+CHAIN_TRIALS_GAP = 0.5
+
+
 def chain_weight(start: LineStart, length: float) -> float:
     """How much the chain trials' runs count in the transient after a chained corner (an ``arc`` or a
     ``zigzag``), against the lone corners' runs: 1 when the corner comes
-    :data:`rdkbook.risk.trials.CHAIN_GAP` (0.5 m) or less after the one before (as in the chain
+    :data:`CHAIN_TRIALS_GAP` (0.5 m) or less after the one before (as in the chain
     trials), 0 at ``length`` (``L``, where a corner is lone: the corner trials' 1 m run-up), linear in
     between — the transient is the mixture of the two measured situations, weighted by where between
     them the corner lies; 1 for every other kind of line start.  (Blending the turns in place too
     promised one more development plan too much; they keep the chain runs.)"""
     if start.kind not in ("arc", "zigzag"):
         return 1.0
-    from ..risk.trials import CHAIN_GAP
-
-    return float(np.clip((length - start.walked) / (length - CHAIN_GAP), 0.0, 1.0))
+    return float(np.clip((length - start.walked) / (length - CHAIN_TRIALS_GAP), 0.0, 1.0))
 
 
 def line_starts(plan, length: float) -> tuple[LineStart, ...]:

@@ -321,3 +321,20 @@ def test_a_chained_corner_s_transient_moves_from_the_chain_runs_to_the_lone_corn
     kind, between = exit_promise(0.75)
     assert kind == "arc" and chain < between < lone
     assert promise.chain_weight(line_starts(_plan([seg((0, 0, 0), (1, 0, 0))], (0, 0, 0)), 1.0)[0], 1.0) == 1.0
+
+
+def test_pricing_a_chained_corner_loads_neither_pandas_nor_the_simulator():
+    """The chain trials' gap the blend needs is read without the trials' module (pandas, pymunk): a
+    plan's promise stays on ``rdkbook plan``'s light path; the gap it uses is the trials' own."""
+    import subprocess
+    import sys
+
+    from rdkbook.risk.trials import CHAIN_GAP
+
+    assert promise.CHAIN_TRIALS_GAP == CHAIN_GAP
+
+    code = ("import sys\nfrom rdkbook.planning.promise import LineStart, chain_weight\n"
+            "w = chain_weight(LineStart('arc', 0.4, 0.75), 1.0)\n"
+            "print(w, 'pandas' in sys.modules, 'pymunk' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    assert out == ["0.5", "False", "False"]
