@@ -416,13 +416,11 @@ def promise_pieces(plan, cspace, model, *, window: float | None = None) -> tuple
                 lone = model.transient_runs(line.controller, source, "corner") if w < 1 else None
                 if lone is not None and lone.runs:
                     first_lone, _ = window_survival(cspace, line.start, line.heading, parts[-1][2], lone, mirrors)
-                    survive = lambda d: float(w * np.mean(first > d) + (1 - w) * np.mean(first_lone > d))  # noqa: E731
+                    survive = _survival((first, w), (first_lone, 1 - w))
                 else:
-                    survive = lambda d: float(np.mean(first > d))  # noqa: E731
+                    survive = _survival((first, 1.0))
                 for k, ((i, a0, a1, _), room) in enumerate(zip(parts, rooms)):
-                    before = 1.0 if k == 0 else survive(a0)
-                    after = survive(a1)
-                    factor = after / before if before > 0 else 0.0
+                    factor = _stretch_factor(survive, a0 if k else 0.0, a1)
                     s = plan.segments[i]
                     if TRANSIENT_TERRAIN == "turn+ground" and s.terrain != source:
                         factor *= _ground_factor(model, s.controller, s.terrain, source, room, a1 - a0)
@@ -473,6 +471,20 @@ def promise_pieces(plan, cspace, model, *, window: float | None = None) -> tuple
     return tuple(out)
 
 
+def _survival(*weighted):
+    """``d ↦`` the share of replayed runs that got past ``d`` [m] along a transient without a
+    collision: ``weighted`` pairs of first-collision distances (:func:`window_survival`) and weights
+    (a mixture of two kinds of runs, :func:`chain_weight`)."""
+    return lambda d: float(sum(w * np.mean(first > d) for first, w in weighted))
+
+
+def _stretch_factor(survive, a0: float, a1: float) -> float:
+    """A stretch ``a0 … a1`` [m] of a transient: the share of the runs that reached ``a0`` that also
+    passed ``a1`` (every run reaches the transient's start, ``a0 = 0``)."""
+    before = survive(a0) if a0 > 0 else 1.0
+    return survive(a1) / before if before > 0 else 0.0
+
+
 def _entry_pieces(plan, cspace, model, line, walked, along: float) -> list[Piece]:
     """The first ``L`` on new ground, from ``along`` on ``line`` where its walked segments ``walked``
     (the first on the new terrain) begin, as ``"enter"`` pieces: the trials' ``enter`` runs (their
@@ -491,13 +503,11 @@ def _entry_pieces(plan, cspace, model, line, walked, along: float) -> list[Piece
         parts.append((i, a, min(a + s.length, along + model.length)))
         a += s.length
     hits, _ = window_survival(cspace, first.start[:2], line.heading, parts[-1][2] - along, runs, (1.0, -1.0))
-    survive = lambda d: float(np.mean(hits > d))  # noqa: E731
+    survive = _survival((hits, 1.0))
     out = []
     for i, a0, a1 in parts:
         left, right = _room(cspace, plan.segments[i], line.heading, a0, a1, a0)
-        before = survive(a0 - along) if a0 > along else 1.0
-        factor = survive(a1 - along) / before if before > 0 else 0.0
-        out.append(Piece(i, "enter", a1 - a0, left, right, left, right, factor))
+        out.append(Piece(i, "enter", a1 - a0, left, right, left, right, _stretch_factor(survive, a0 - along, a1 - along)))
     return out
 
 
