@@ -338,9 +338,9 @@ def rocky_stretch(example: Example, opening: tuple[float, float]) -> tuple[float
     if the opening's throat is all smooth."""
     m = example.world
     r = m.resolution
+    terrain = np.asarray(m.terrain)
     columns = [c for c in range(m.shape[1]) if example.wall[0] <= (c + 0.5) * r <= example.wall[1]]
-    rows = [row for row in range(round(opening[0] / r), round(opening[1] / r))
-            if (np.asarray(m.terrain)[row, columns] != 0).any()]
+    rows = [row for row in range(round(opening[0] / r), round(opening[1] / r)) if (terrain[row, columns] != 0).any()]
     return (rows[0] * r, (rows[-1] + 1) * r) if rows else None
 
 
