@@ -148,10 +148,11 @@ def test_the_gait_phase_at_a_corner_and_landing_on_it():
         run_trial(TrialSpec("fast", "carpet", 40, 0, 2.0, "corner", 0.5, run_up=-1.0))
 
 
-def test_an_enter_run_walks_its_run_up_on_the_other_ground():
-    """The same run (its stream is the run's) entering rocks from carpet and walking rocks all along:
-    their run-ups differ (carpet against rocks) and so does where they cross the line's start; the
-    ground each run-up is walked on is carpet, or rocks for a carpet run."""
+def test_an_enter_run_walks_its_run_up_on_the_other_ground(monkeypatch):
+    """The same run (the same stream) entering rocks from carpet and, with its run-up ground made
+    rocks too, walking rocks all along: the run-ups differ, and so does where they cross the line's
+    start; the ground each run-up is walked on is carpet, or rocks for a carpet run."""
+    from rdkbook.risk import trials
     from rdkbook.risk.trials import TrialSpec, entered_from, run_trial
 
     assert entered_from("rocky") == "carpet" and entered_from("tough") == "carpet"
@@ -163,7 +164,8 @@ def test_an_enter_run_walks_its_run_up_on_the_other_ground():
     assert enter["along_m"].iloc[0] < 0 <= enter["along_m"].iloc[1]
     again = run_trial(TrialSpec("fast", "rocky", 7, 0, 1.0, "enter"))
     pd.testing.assert_frame_equal(enter, again)  # seeded: the same bytes
-    on_rock = run_trial(TrialSpec("fast", "rocky", 7, 0, 1.0, "steady"))
+    monkeypatch.setattr(trials, "entered_from", lambda terrain: terrain)
+    on_rock = run_trial(TrialSpec("fast", "rocky", 7, 0, 1.0, "enter"))
     assert not np.isclose(enter["cross_track_m"].iloc[1], on_rock["cross_track_m"].iloc[1])
 
 
