@@ -86,7 +86,9 @@ def spearman(predicted, executed) -> float:
     from scipy.stats import rankdata
 
     rx, ry = rankdata(x), rankdata(y)
-    return float(np.corrcoef(rx, ry)[0, 1])
+    # to 12 places: a few plans' ranks give exact fractions (five plans, one pair swapped: 0.9), which
+    # the correlation's floating point misses by an ulp or two (0.8999999999999998, "below 0.9")
+    return round(float(np.corrcoef(rx, ry)[0, 1]), 12)
 
 
 def safety_order_violations(checks, alpha: float = 0.05) -> list[tuple[str, str]]:

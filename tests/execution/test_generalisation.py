@@ -38,6 +38,17 @@ def test_spearman_is_rank_correlation():
     assert math.isnan(spearman([0.1, 0.5], [0.2, 0.3]))
 
 
+def test_five_plans_with_one_neighbouring_pair_swapped_meet_the_spearman_floor():
+    """1 − 6·2/(5·24) = 0.9 exactly: the floor is met, not missed by floating point."""
+    from rdkbook.execution.generalisation import MapValidation
+
+    assert spearman([0.1, 0.3, 0.5, 0.7, 0.9], [0.1, 0.3, 0.5, 0.9, 0.7]) == 0.9
+    plans = tuple(check(f"({k})", p, e) for k, (p, e) in enumerate([(0.1, 10), (0.3, 30), (0.5, 50), (0.7, 90),
+                                                                     (0.9, 70)], start=1))
+    summary = MapValidation((MapCheck("generated_7", 7, plans),), "measured").summary()
+    assert summary["maps_below_spearman"] == []
+
+
 def test_a_safer_plan_that_executes_significantly_worse_is_flagged():
     faster, safer = check("(1)", 0.5, 80), check("(2)", 0.9, 50)
     assert safety_order_violations([faster, safer]) == [("(1)", "(2)")]
