@@ -250,6 +250,8 @@ class SuccessModel:
         if not self.turn_paths:
             return None
         key = (start, controller, terrain)
+        if key not in self.turn_paths and start in KIND_STANDS_IN:  # a table without long-arc trials
+            key = (KIND_STANDS_IN[start], controller, terrain)
         if key not in self.turn_paths and start not in LINE_TRANSIENTS:
             key = ("corner", controller, terrain)
         return self.turn_paths.get(key)
@@ -260,6 +262,8 @@ class SuccessModel:
         has none of that kind).  ``None`` without turn paths."""
         if not self.turn_paths:
             return None
+        if (start, terrain) not in self.turn_paths and start in KIND_STANDS_IN:  # a table without long-arc trials
+            start = KIND_STANDS_IN[start]
         key = (start, terrain) if (start, terrain) in self.turn_paths else ("turn", terrain)
         paths = self.turn_paths.get(key)
         return None if paths is None else paths.near(turn)
@@ -414,8 +418,11 @@ def segment_costs(model: SuccessModel, mu: float, length, terrain, clearance, co
 #: The sections of the runs that start at a corner, by protocol: the first ``L`` after the turn and the
 #: turn itself (:data:`rdkbook.risk.trials.CORNER_PROTOCOLS`).
 CORNER_KINDS: dict[str, tuple[str, str]] = {"corner": ("corner", "turn"), "arc": ("arc", "arc-turn"),
-                                            "zigzag": ("zigzag", "zigzag-turn"), "start": ("start", "start-turn")}
+                                            "zigzag": ("zigzag", "zigzag-turn"), "start": ("start", "start-turn"),
+                                            "longarc": ("longarc", "longarc-turn")}
 SECTION_STARTS: tuple[str, ...] = ("steady", "switch", "enter") + tuple(k for pair in CORNER_KINDS.values() for k in pair)
+#: The corner kinds whose runs stand in for another's where a table lacks them: a long arc's are an arc's.
+KIND_STANDS_IN: dict[str, str] = {"longarc": "arc", "longarc-turn": "arc-turn"}
 #: The turns in place among them (one per corner run, pooled over the controllers).
 TURN_STARTS: tuple[str, ...] = tuple(turn for _, turn in CORNER_KINDS.values())
 #: Where the sections of a run cut along its line start, by the run's protocol: a ``rest`` run's are
@@ -1152,6 +1159,10 @@ class TurnPaths:
         Which run (0 … r − 1) each sample belongs to.
     x, y, theta : float arrays (m,)
         The samples.
+    trials : tuple of (str, int), optional
+        Each run's trial: its controller and its run id in the trials (``None`` when not known), so
+        that a corner's turn and the walk after it can be taken from the same runs
+        (:meth:`of_trials`).
     """
 
     angle: np.ndarray
@@ -1159,6 +1170,7 @@ class TurnPaths:
     x: np.ndarray
     y: np.ndarray
     theta: np.ndarray
+    trials: tuple | None = None
 
     @classmethod
     def from_table(cls, rows) -> "TurnPaths":
@@ -1168,12 +1180,13 @@ class TurnPaths:
         return cls(np.array([first[k] for k in keys], dtype=float),
                    np.array([index[k] for k in zip(rows["controller"], rows["run"])], dtype=np.int64),
                    rows["x_m"].to_numpy(dtype=float), rows["y_m"].to_numpy(dtype=float),
-                   rows["theta_rad"].to_numpy(dtype=float))
+                   rows["theta_rad"].to_numpy(dtype=float), tuple((str(c), int(r)) for c, r in keys))
 
     @classmethod
-    def from_columns(cls, controller, run, turn, x, y, theta) -> "TurnPaths":
+    def from_columns(cls, controller, run, turn, x, y, theta, names=None) -> "TurnPaths":
         """:meth:`from_table` with numpy: the same arrays from one group's columns (``controller``
-        as integer codes), without a Python loop over the samples."""
+        as integer codes, ``names`` the controller of each code), without a Python loop over the
+        samples."""
         key = np.asarray(controller, dtype=np.int64) * (int(np.max(run, initial=0)) + 1) + np.asarray(run)
         _, first, inverse = np.unique(key, return_index=True, return_inverse=True)
         order = np.argsort(first, kind="stable")  # the runs in the order they first appear
@@ -1184,8 +1197,13 @@ class TurnPaths:
         known = ~np.isnan(turn)  # pandas' first(): each run's first turn that is not missing
         runs, first_known = np.unique(inverse[known], return_index=True)
         angle[rank[runs]] = turn[np.flatnonzero(known)[first_known]]
+        trials = None
+        if names is not None:  # each run's (controller, run id), in the order the runs first appear
+            codes = np.asarray(controller, dtype=np.int64)[first[order]].tolist()
+            ids = np.asarray(run)[first[order]].tolist()
+            trials = tuple((str(names[c]), int(r)) for c, r in zip(codes, ids))
         return cls(angle, rank[inverse].astype(np.int64), np.asarray(x, dtype=float), np.asarray(y, dtype=float),
-                   np.asarray(theta, dtype=float))
+                   np.asarray(theta, dtype=float), trials)
 
     @property
     def runs(self) -> int:
@@ -1196,11 +1214,23 @@ class TurnPaths:
         classes = sorted_unique(np.round(np.degrees(self.angle) / 22.5) * 22.5)
         nearest = classes[np.argmin(np.abs(classes - math.degrees(abs(turn))))]
         keep = np.flatnonzero(np.abs(np.degrees(self.angle) - nearest) < 11.25)
+        return self._subset(keep)
+
+    def of_trials(self, trials) -> "TurnPaths":
+        """The runs among ``trials`` (``(controller, run id)`` pairs), in this table's order (none when
+        the runs' trials are not known)."""
+        wanted = set(trials)
+        mine = self.trials or ()
+        return self._subset(np.asarray([i for i, t in enumerate(mine) if t in wanted], dtype=np.int64))
+
+    def _subset(self, keep: np.ndarray) -> "TurnPaths":
+        """Runs ``keep`` (indices, in order) renumbered 0 … k − 1."""
         new = -np.ones(self.runs, dtype=np.int64)
         new[keep] = np.arange(len(keep))
         samples = np.isin(self.run, keep)
+        trials = None if self.trials is None else tuple(self.trials[i] for i in keep.tolist())
         return TurnPaths(self.angle[keep], new[self.run[samples]], self.x[samples], self.y[samples],
-                         self.theta[samples])
+                         self.theta[samples], trials)
 
 
 def turns_path(path: str | Path) -> Path:

@@ -33,6 +33,9 @@ ground-truth pose is logged at a fixed rate (the paper's Vicon motion capture). 
   runs onto a rocky patch or off it.  The robot brings the other ground's cross-track error with it
   (entering rocks from carpet it is better centred than in the middle of the rocks, leaving them
   worse than in the middle of the carpet): these runs measure the first ``L`` on new ground.
+- ``longarc`` — 38 more runs as ``arc``, whose corner is the fifth of a chain (:data:`EARLIER_CORNERS`):
+  four earlier corners :data:`CHAIN_GAP` apart, every one turning the same way, as a plan's U-turn
+  round an obstacle in short lines; the robot drifts further out than along a three-corner arc.
 
 The result is a *tidy* table, one row per logged sample, whose schema is written
 down in ``data/TRIALS.md`` so that a researcher can bring their own robot's logs instead.
@@ -50,7 +53,7 @@ Columns (units are part of the names):
 ``cross_track_m``      signed distance from the line [m], positive to the left (``e``, Fig. 3)
 ``heading_error_rad``  ``θ − θ_des`` wrapped to [−π, π) [rad]
 ``protocol``           optional: ``steady`` (default when absent), ``corner``, ``switch``, ``arc``,
-                       ``zigzag``, ``start`` or ``enter``
+                       ``zigzag``, ``start``, ``enter`` or ``longarc``
 =====================  =====================================================================
 """
 
@@ -124,9 +127,12 @@ SPEED_SETTLE_TIME = 1.0
 #: The trial protocols: runs entering the line walking, runs starting after a corner, runs starting
 #: where the other controller hands over, and (for comparison only, not run by default) the paper's
 #: runs from rest on the line; runs that come onto the line's terrain from other ground.
-PROTOCOLS: tuple[str, ...] = ("steady", "corner", "rest", "switch", "arc", "zigzag", "start", "enter")
+PROTOCOLS: tuple[str, ...] = ("steady", "corner", "rest", "switch", "arc", "zigzag", "start", "enter", "longarc")
 #: The protocols whose line starts with a corner (the robot turns in place at the line's start).
-CORNER_PROTOCOLS: tuple[str, ...] = ("corner", "arc", "zigzag", "start")
+CORNER_PROTOCOLS: tuple[str, ...] = ("corner", "arc", "zigzag", "start", "longarc")
+#: How many corners come before the measured one in a run of each chain protocol (:data:`CHAIN_GAP`
+#: apart, every one turning the same way in an arc).
+EARLIER_CORNERS: dict[str, int] = {"arc": 2, "zigzag": 2, "longarc": 4}
 #: The distance [m] between the corners of an ``arc`` or ``zigzag`` run: the shortest the lattice
 #: makes (the exit after a corner, :attr:`rdkbook.planning.lattice.LatticeParams.exit_length`).
 CHAIN_GAP = 0.5
@@ -244,6 +250,19 @@ def run_trial(spec: TrialSpec, params: VehicleParams = RDK) -> pd.DataFrame:
             origin = (c0[0] - run_up * math.cos(before), c0[1] - run_up * math.sin(before))
             lines = [Segment(origin, c0, "run-up"), Segment(c0, c1, spec.controller),
                      Segment(c1, (0.0, 0.0), spec.controller)]
+        elif spec.protocol == "longarc":
+            # EARLIER_CORNERS["longarc"] corners CHAIN_GAP apart before this one, each turning the same
+            # way by earlier_turn: a long arc of short lines (a U-turn round an obstacle)
+            side = math.copysign(1.0, phi)
+            corners, heading = [(0.0, 0.0)], phi
+            for _ in range(EARLIER_CORNERS["longarc"]):
+                x, y = corners[0]
+                corners.insert(0, (x - CHAIN_GAP * math.cos(heading), y - CHAIN_GAP * math.sin(heading)))
+                heading += side * spec.earlier_turn
+            before = heading
+            origin = (corners[0][0] - run_up * math.cos(before), corners[0][1] - run_up * math.sin(before))
+            lines = [Segment(origin, corners[0], "run-up")]
+            lines += [Segment(a, b, spec.controller) for a, b in zip(corners[:-1], corners[1:])]
         elif spec.protocol == "start":  # from rest on the corner, facing phi off the line
             before, origin, lines = phi, (0.0, 0.0), []
         else:
@@ -334,7 +353,7 @@ def characterize(
     progress: bool = False,
     localisation_sigma: float = 0.0,
     turn_gait=None,
-    protocols=("steady", "corner", "switch", "arc", "zigzag", "start", "enter"),
+    protocols=("steady", "corner", "switch", "arc", "zigzag", "start", "enter", "longarc"),
 ) -> pd.DataFrame:
     """The §III-D experiment: ``runs`` trials per (controller, terrain) and protocol, as one trial table.
 
@@ -343,8 +362,8 @@ def characterize(
     runs : int
         Runs per combination and protocol (the paper: 38): ids ``0 … runs − 1`` are ``steady``
         runs (with a run-up), ``runs … 2 runs − 1`` ``corner`` runs, ``2 runs … 3 runs − 1`` ``rest``
-        runs, ``3 runs … 4 runs − 1`` ``switch`` runs, then ``arc``, ``zigzag``, ``start`` and ``enter``
-        runs.
+        runs, ``3 runs … 4 runs − 1`` ``switch`` runs, then ``arc``, ``zigzag``, ``start``, ``enter`` and
+        ``longarc`` runs.
     controllers, terrains : sequence of str
         Which combinations.
     seed : int
@@ -405,6 +424,10 @@ def characterize(
     if "enter" in protocols:
         specs += [TrialSpec(c, t, 7 * runs + r, seed, length, "enter", localisation_sigma=localisation_sigma,
                             turn_gait=turn_gait) for t in terrains for c in controllers for r in range(runs)]
+    if "longarc" in protocols:
+        specs += [TrialSpec(c, t, 8 * runs + r, seed, length, "longarc", CORNER_OFFSETS[r % len(CORNER_OFFSETS)],
+                            localisation_sigma, turn_gait, earlier_turn=_earlier_turn(r))
+                  for t in terrains for c in controllers for r in range(runs)]
     specs.sort(key=lambda s: (terrains.index(s.terrain), controllers.index(s.controller), s.run))
     chunk = max(1, runs // 2)
     batches = [specs[i:i + chunk] for i in range(0, len(specs), chunk)]

@@ -118,6 +118,7 @@ class TurnFile:
         controller_code = {}
         codes = np.asarray([controller_code.setdefault(c if isinstance(c, str) else None, len(controller_code))
                             for _, _, c in self.triples], dtype=np.int64)
+        self.controller_names = list(controller_code)  # each code's controller (None: missing)
         # the lines of each triple, in the file's order: one stable sort, not a pass over the lines per triple
         by_triple = np.argsort(self.line_triple, kind="stable")
         edges = np.concatenate([[0], np.cumsum(np.bincount(self.line_triple, minlength=len(self.triples)))])

@@ -35,6 +35,7 @@ def same_model(a, b) -> None:
         for name in ("angle", "run", "x", "y", "theta"):
             u, v = getattr(x[key], name), getattr(y[key], name)
             assert u.dtype == v.dtype and u.tobytes() == v.tobytes(), ("turn_paths", key, name)
+        assert x[key].trials == y[key].trials and x[key].trials is not None, ("turn_paths", key, "trials")
 
 
 @pytest.mark.parametrize("path", SHIPPED, ids=[p.name for p in SHIPPED])
@@ -160,6 +161,18 @@ def test_the_turn_paths_are_read_when_first_used_and_checked_at_once(tmp_path):
     for read in (read_success, load_success_model):
         with pytest.raises(ValueError, match=r"s_turns.csv: missing column\(s\) turn_rad, y_m, theta_rad$"):
             read(table)
+
+
+def test_each_turn_path_run_names_its_trial():
+    """The exit and the turn of one corner run are the same trial (a controller and a run id of
+    data/trials.csv): the arc runs are ids 152-189 of each controller, their turns pooled over both."""
+    model = load_success_model()
+    exits = model.transient_runs("fast", "carpet", "arc")
+    assert exits.trials == tuple(("fast", r) for r in range(152, 190))
+    turns = model.turn_paths[("arc-turn", "carpet")]
+    assert sorted(turns.trials) == sorted([("fast", r) for r in range(152, 190)] + [("slow", r) for r in range(152, 190)])
+    mine = turns.of_trials(exits.trials[:3])
+    assert mine.trials == exits.trials[:3] and mine.runs == 3 and set(mine.run.tolist()) == {0, 1, 2}
 
 
 # ---------------------------------------------------------------------- the turn paths, without pandas

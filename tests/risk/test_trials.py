@@ -32,7 +32,7 @@ def summary(shipped):
 
 def test_shipped_data_has_38_runs_of_every_combination(shipped, summary):
     assert summary["runs"] == 38
-    for protocol in ("steady", "corner", "switch", "enter"):
+    for protocol in ("steady", "corner", "switch", "arc", "zigzag", "start", "enter", "longarc"):
         runs = shipped[shipped["protocol"] == protocol]
         combos = runs.groupby(["controller", "terrain"])["run"].nunique()
         assert len(combos) == 12 and (combos == 38).all(), protocol
@@ -183,3 +183,49 @@ def test_coming_onto_rocks_from_carpet_the_robot_is_better_centred_than_in_their
 
     assert within("rocky", "enter") > within("rocky", "steady") + 0.1
     assert within("carpet", "enter") < within("carpet", "steady") - 0.1
+
+
+def test_the_longer_the_arc_of_corners_before_a_line_the_further_out_the_robot_walks_it(shipped):
+    """What the long-arc trials measure: on carpet, of the sections after a lone corner, after the
+    third corner of an arc and after the fifth, fewer and fewer start and stay within 15 cm of the line
+    (with the RDK's outline): the robot drifts further out with every same-way corner 0.5 m before."""
+    from rdkbook.risk.trials import CHAIN_GAP, EARLIER_CORNERS
+
+    assert EARLIER_CORNERS == {"arc": 2, "zigzag": 2, "longarc": 4} and CHAIN_GAP == 0.5
+    sections = cut_sections(shipped, 1.0)
+    for controller in ("fast", "slow"):
+        share = []
+        for start in ("corner", "arc", "longarc"):
+            n_stay = raw_success(sections, controller, "carpet", 0.15, start)[1]
+            total = np.sum((sections.controller == controller) & (sections.terrain == "carpet") & (sections.start == start))
+            share.append(n_stay / total)
+        assert share[0] > share[1] + 0.2 and share[1] > share[2] + 0.2, (controller, share)
+
+
+def test_a_long_arc_run_turns_four_corners_the_same_way_before_its_line(monkeypatch):
+    """The longarc run's walk before its line, as the follower is given it: a 1 m run-up, then four
+    legs of 0.5 m, the heading stepping the same way by the earlier turn (22.5°) at each corner, the
+    last leg arriving at the line's start 22.5° off it (and the arc run: two such legs)."""
+    import math
+
+    from rdkbook.risk import trials
+    from rdkbook.risk.trials import TrialSpec, run_trial
+
+    given = []
+    real = trials.follow_segments
+
+    def spy(robot, segments, **kwargs):
+        given.append(list(segments))
+        return real(robot, segments, **kwargs)
+
+    monkeypatch.setattr(trials, "follow_segments", spy)
+    d = math.radians(22.5)
+    for protocol, legs in (("longarc", 4), ("arc", 2)):
+        run_trial(TrialSpec("slow", "carpet", 0, 0, 1.0, protocol, d, earlier_turn=d))
+        segments = given[-1]
+        assert len(segments) == legs + 2 and segments[0].controller == "run-up"
+        lengths = [math.dist(s.start, s.end) for s in segments]
+        headings = [math.atan2(s.end[1] - s.start[1], s.end[0] - s.start[0]) for s in segments]
+        assert lengths[0] == pytest.approx(1.0) and lengths[1:-1] == pytest.approx([0.5] * legs)
+        assert headings[:-1] == pytest.approx([d * (legs + 1 - k) for k in range(legs + 1)])
+        assert segments[-2].end == pytest.approx((0.0, 0.0)) and headings[-1] == pytest.approx(0.0)
