@@ -93,8 +93,16 @@ def _promise_fingerprint(model) -> str:
     corridor = [(0.3, 2.0, 0.0), (1.8, 2.0, 0.0), (2.4, 2.0, 0.0), (2.9, 2.0, 0.0), (4.2, 2.0, 0.0)]
     plans = [_canonical_plan(chain, ["fast"] * 8, ["carpet"] * 5 + ["rocky"] * 3),
              _canonical_plan(corridor, ["fast", "fast", "fast", "slow"], ["carpet", "rocky", "carpet", "carpet"])]
+    # a U-turn of four 45° left turns 0.5 m apart round a pillar, under a wall: its last corner a long arc's
+    u_turn = configuration_space(map_from_boxes(2.05, 2.2, 0.05, ("carpet",), [(1.0, 1.35, 0.95, 1.25), (0.0, 1.2, 2.0, 2.2)],
+                                                name="promise fingerprint, U-turn"), RDK_FOOTPRINT)
+    poses = [(0.3, 0.5, 0.0), (1.3, 0.5, 0.0)]
+    for k in range(4):
+        x, y, heading = poses[-1]
+        walk = 0.5 if k < 3 else 0.6
+        poses += [(x, y, heading + d2), (x + walk * math.cos(heading + d2), y + walk * math.sin(heading + d2), heading + d2)]
     h = hashlib.sha256()
-    for plan in plans:
+    for plan, cs in ((plans[0], cs), (plans[1], cs), (_canonical_plan(poses, ["fast"] * 9, ["carpet"] * 9), u_turn)):
         for q in promise_pieces(plan, cs, model):
             h.update(repr((q.segment, q.kind, round(q.length, 9), round(q.p, 9))).encode())
         h.update(repr([round(s.p, 9) for s in promised_segments(plan, cs, model)]).encode())
@@ -112,7 +120,8 @@ def promise_fingerprint(model=None) -> str:
     """A SHA-256 (hex) of what plans promise (:mod:`rdkbook.planning.promise`) with ``model`` (default
     the shipped table, remembered in this process): the pieces and segments of two canonical plans —
     a turn from rest, a lone corner, an arc and a zig-zag of corners 0.75 m and 0.5 m apart; a straight
-    line onto and off a rocky patch in a corridor, with a switch of controller — so that a change in
+    line onto and off a rocky patch in a corridor, with a switch of controller; a U-turn of four corners
+    0.5 m apart, the last a long arc's — so that a change in
     how a found plan is priced re-keys the studies that keep plans' promises, though the canonical
     search of :func:`planner_fingerprint` may not meet it."""
     return _shipped_promise_fingerprint() if model is None else _promise_fingerprint(model)

@@ -14,8 +14,10 @@ plan, as the robot will execute it (:func:`rdkbook.planning.lines.plan_lines`, :
   corner, a corner in an **arc** or a **zig-zag** of corners less than ``L`` apart (the robot arrives
   still in the last one's transient, and along an arc of short lines it cuts wide, outwards; a corner
   between 0.5 m and ``L`` after the last mixes the chain runs with the lone corners' by where between
-  the two measured gaps it lies, :func:`chain_weight`), a turn from rest at the plan's start, a switch
-  from the other controller.  The first corner after a turn
+  the two measured gaps it lies, :func:`chain_weight`; from the fourth corner in a row turning the same
+  way, the ``longarc`` runs), a turn from rest at the plan's start, a switch from the other controller.
+  The walk after a turn replays the runs that came through that turn here (:data:`EXIT_RUNS`): the
+  robots that collided in the turn never walk its exit.  The first corner after a turn
   from rest is replayed from where the ``start`` runs were that far along (:func:`arrival_offsets`):
   walking off ``θ_max`` short of its line, the robot reaches it off the line;
 - **new ground**: where a line runs onto other ground (a rocky patch, or off it) after at least ``L`` of
@@ -39,12 +41,13 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..risk.success import CORNER_KINDS
+from ..risk.success import CORNER_KINDS, KIND_STANDS_IN
 from .lattice import HEADING_ANGLES, TURN_CONTROLLER, nearest_heading
 from .lines import plan_lines
 
 __all__ = ["SIDE_REACH", "SIDE_STEP", "HAZARD_STEP", "TURNED", "sideways_room", "replay_turn", "arrival_offsets",
-           "window_survival", "CHAIN_TRIALS_GAP", "chain_weight",
+           "window_survival", "CHAIN_TRIALS_GAP", "chain_weight", "CHAINED", "LONG_ARC_AFTER", "ARC_TRIALS_EARLIER",
+           "long_arc_weight", "transient_mixture", "EXIT_RUNS", "turn_collisions",
            "Piece", "LineStart",
            "line_starts",
            "promise_pieces", "promised_turns", "promised_segments"]
@@ -113,17 +116,15 @@ def replay_turn(cspace, corner, heading_in: float, heading_out: float, paths, ar
     ``arrival`` (optional, ``(k,)`` [m]): where the robot arrives, off the line it came along (to its
     left, positive), when it is still in an earlier transient there (:func:`arrival_offsets`): the
     runs are replayed in ``max(runs, k)`` pairs, run ``i mod runs`` shifted by offset ``i mod k``."""
+    if arrival is None or len(arrival) == 0 or not paths.runs:
+        collided = turn_collisions(cspace, corner, heading_in, heading_out, paths)
+        return float(1.0 - collided.mean()) if paths.runs else 1.0
     turn = math.remainder(heading_out - heading_in, 2 * math.pi)
     mirror = 1.0 if turn < 0 else -1.0  # a right turn's outside is the new line's left
     theta = float(HEADING_ANGLES[nearest_heading(heading_out)])
     c, s = math.cos(theta), math.sin(theta)
     x0 = corner[0] + paths.x * c - mirror * paths.y * s
     y0 = corner[1] + paths.x * s + mirror * paths.y * c
-    if arrival is None or len(arrival) == 0 or not paths.runs:
-        hit = _poses_collide(cspace.map, cspace.footprint, x0, y0, theta + mirror * paths.theta)
-        collided = np.zeros(paths.runs, dtype=bool)
-        np.logical_or.at(collided, paths.run, hit)
-        return float(1.0 - collided.mean()) if paths.runs else 1.0
     pairs, shift, of_run = _arrival_shifts(paths.run, paths.runs, x0 - corner[0], y0 - corner[1], arrival, heading_in)
     collided = np.zeros(pairs, dtype=bool)
     for i in range(pairs):
@@ -131,6 +132,21 @@ def replay_turn(cspace, corner, heading_in: float, heading_out: float, paths, ar
         collided[i] = _poses_collide(cspace.map, cspace.footprint, x0[sel] + shift[i, 0], y0[sel] + shift[i, 1],
                                      theta + mirror * paths.theta[sel]).any()
     return float(1.0 - collided.mean())
+
+
+def turn_collisions(cspace, corner, heading_in: float, heading_out: float, paths) -> np.ndarray:
+    """Which of the corner runs ``paths`` collide in their turn replayed at ``corner``
+    (:func:`replay_turn` without other arrivals): a bool per run."""
+    turn = math.remainder(heading_out - heading_in, 2 * math.pi)
+    mirror = 1.0 if turn < 0 else -1.0  # a right turn's outside is the new line's left
+    theta = float(HEADING_ANGLES[nearest_heading(heading_out)])
+    c, s = math.cos(theta), math.sin(theta)
+    x0 = corner[0] + paths.x * c - mirror * paths.y * s
+    y0 = corner[1] + paths.x * s + mirror * paths.y * c
+    hit = _poses_collide(cspace.map, cspace.footprint, x0, y0, theta + mirror * paths.theta)
+    collided = np.zeros(paths.runs, dtype=bool)
+    np.logical_or.at(collided, paths.run, hit)
+    return collided
 
 
 def _arrival_shifts(run, runs: int, dx, dy, offsets, heading_in: float):
@@ -252,7 +268,7 @@ class Piece:
 
 #: How a line that starts by turning is priced, by how the robot arrives at its corner: the kind of
 #: its first ``L`` and of its turn (:data:`rdkbook.risk.success.CORNER_KINDS`).
-TURNED = ("corner", "arc", "zigzag", "start")
+TURNED = ("corner", "arc", "zigzag", "start", "longarc")
 
 
 @dataclass(frozen=True)
@@ -270,18 +286,58 @@ class LineStart:
     turn : float
         The turn at the line's start [rad], positive to the left (0 for other lines).
     walked : float
-        For an ``"arc"`` or a ``"zigzag"``: how far [m] the robot walked since the corner before
-        (∞ for other lines).
+        For an ``"arc"``, a ``"zigzag"`` or a ``"longarc"``: how far [m] the robot walked since the
+        corner before (∞ for other lines).
+    streak : int
+        How many chained corners in a row, turning the same way as this one, came just before it (0
+        for a lone corner or a zig-zag's; a ``"longarc"`` from :data:`LONG_ARC_AFTER` on).
     """
 
     kind: str
     turn: float
     walked: float = math.inf
+    streak: int = 0
 
+
+#: The line starts of a corner less than ``L`` after the one before (:func:`line_starts`).
+CHAINED = ("arc", "zigzag", "longarc")
+#: From how many chained corners before it, turning the same way, a corner is priced from the ``longarc``
+#: trials (four such corners before the measured one) rather than the ``arc`` trials (two).
+LONG_ARC_AFTER = 3
 
 #: The distance [m] between the chain trials' corners, :data:`rdkbook.risk.trials.CHAIN_GAP` (not imported:
 #: that module loads pandas and the simulator, which a plan's promise must not; a test holds the two equal).
 CHAIN_TRIALS_GAP = 0.5
+
+
+#: How many same-way corners the ``arc`` and ``longarc`` trials turned before the measured one,
+#: :data:`rdkbook.risk.trials.EARLIER_CORNERS` (not imported, as :data:`CHAIN_TRIALS_GAP`; a test holds them equal).
+ARC_TRIALS_EARLIER = {"arc": 2, "longarc": 4}
+
+
+def long_arc_weight(start: LineStart) -> float:
+    """How much the ``longarc`` runs count against the ``arc`` runs at a corner of a long arc: by where
+    its same-way chained corners before it (:attr:`LineStart.streak`) lie between the two trials' (2
+    and 4): 1/2 after three, 1 after four or more; 0 for other line starts."""
+    if start.kind != "longarc":
+        return 0.0
+    arc, long = ARC_TRIALS_EARLIER["arc"], ARC_TRIALS_EARLIER["longarc"]
+    return float(np.clip((start.streak - arc) / (long - arc), 0.0, 1.0))
+
+
+def transient_mixture(start: LineStart, length: float) -> tuple[tuple[str, float], ...]:
+    """The corner kinds whose runs price the transient after a line start, and their weights (which
+    add up to 1): a chained corner's chain runs and the lone corners' by :func:`chain_weight`, a long
+    arc's chain runs split between the ``longarc`` and the ``arc`` runs by :func:`long_arc_weight`."""
+    w = chain_weight(start, length)
+    if start.kind == "longarc":
+        wl = long_arc_weight(start)
+        parts = (("longarc", w * wl), ("arc", w * (1 - wl)), ("corner", 1 - w))
+    elif start.kind in CHAINED:
+        parts = ((start.kind, w), ("corner", 1 - w))
+    else:
+        parts = ((start.kind, 1.0),)
+    return tuple(p for p in parts if p[1] > 0)
 
 
 def chain_weight(start: LineStart, length: float) -> float:
@@ -292,7 +348,7 @@ def chain_weight(start: LineStart, length: float) -> float:
     between — the transient is the mixture of the two measured situations, weighted by where between
     them the corner lies; 1 for every other kind of line start.  (Blending the turns in place too
     promised one more development plan too much; they keep the chain runs.)"""
-    if start.kind not in ("arc", "zigzag"):
+    if start.kind not in CHAINED:
         return 1.0
     return float(np.clip((length - start.walked) / (length - CHAIN_TRIALS_GAP), 0.0, 1.0))
 
@@ -302,6 +358,7 @@ def line_starts(plan, length: float) -> tuple[LineStart, ...]:
     corner is chained when less than ``length`` was walked since the one before."""
     out: list[LineStart] = []
     previous, walked, last_turn = None, math.inf, 0.0  # walked since the last corner, and its turn
+    streak = 0  # the chained corners just before, turning the same way as the last
     for line, members in plan_lines(plan):
         if previous is None:  # from rest: turning on the spot first, it walks off θ_max short
             turn = math.remainder(line.heading - plan.start[2], 2 * math.pi)
@@ -311,13 +368,17 @@ def line_starts(plan, length: float) -> tuple[LineStart, ...]:
             turn = math.remainder(line.heading - previous.heading, 2 * math.pi)
             if abs(turn) > 1e-6:
                 kind = "corner" if walked >= length - 1e-9 else ("arc" if turn * last_turn > 0 else "zigzag")
+                streak = streak + 1 if kind == "arc" else 0
+                if kind == "arc" and streak >= LONG_ARC_AFTER:
+                    kind = "longarc"
             else:
                 kind = "switch" if line.controller != previous.controller else "steady"
         since = walked
         if kind in TURNED and kind != "start":  # a turn from rest leaves no momentum to chain
             walked, last_turn = 0.0, turn
         walked += line.length
-        out.append(LineStart(kind, turn if kind in TURNED else 0.0, since if kind in ("arc", "zigzag") else math.inf))
+        out.append(LineStart(kind, turn if kind in TURNED else 0.0, since if kind in CHAINED else math.inf,
+                             streak if kind in ("arc", "longarc") else 0))
         previous = line
     return tuple(out)
 
@@ -390,9 +451,12 @@ def promise_pieces(plan, cspace, model, *, window: float | None = None) -> tuple
     previous_rooms = None  # (left, right) where the robot was last priced
     ground = None  # the terrain the robot last walked, and how far it has walked it [m]
     arrivals = _arrivals(plan, model)
-    for j, ((line, members), start) in enumerate(zip(plan_lines(plan), line_starts(plan, model.length))):
+    starts = line_starts(plan, model.length)
+    carried = None  # the last corner's transient, when the next line (a switch) starts within it
+    for j, ((line, members), start) in enumerate(zip(plan_lines(plan), starts)):
         kind = start.kind
         turned = kind in TURNED
+        carrying, carried = carried, None
         flip = turned and start.turn < 0  # a right turn's inside is its right
         orient = (lambda lr: lr[::-1]) if flip else (lambda lr: lr)
         walked = [i for i in members if plan.segments[i].length > 0]
@@ -410,21 +474,43 @@ def promise_pieces(plan, cspace, model, *, window: float | None = None) -> tuple
             runs = model.transient_runs(line.controller, source, kind) if parts else None
             if runs is not None and runs.runs:  # the trials' transients replayed here
                 mirrors = (1.0, -1.0) if kind == "switch" else ((1.0,) if start.turn < 0 else (-1.0,))
-                first, n = window_survival(cspace, line.start, line.heading, parts[-1][2], runs, mirrors,
-                                           arrivals.get(j))
-                w = chain_weight(start, model.length)
-                lone = model.transient_runs(line.controller, source, "corner") if w < 1 else None
-                if lone is not None and lone.runs:
-                    first_lone, _ = window_survival(cspace, line.start, line.heading, parts[-1][2], lone, mirrors)
-                    survive = _survival((first, w), (first_lone, 1 - w))
-                else:
-                    survive = _survival((first, 1.0))
+                turning = _turn_of(plan, members) if turned and j not in arrivals else None
+                walked_here = sum(plan.segments[i].length for i in walked)
+                # a switch of controller on the same line within the window: the corner's runs walk on into it
+                carries = (CARRY_TRANSIENTS and turned and j + 1 < len(starts) and starts[j + 1].kind == "switch"
+                           and walked_here < window - 1e-9)
+                reach = window if carries else parts[-1][2]
+                weighted = []
+                for part, weight in transient_mixture(start, model.length):
+                    these = runs if part == kind else model.transient_runs(line.controller, source, part)
+                    if these is None or not these.runs:
+                        continue
+                    survived = None
+                    if turning is not None:
+                        these, survived = _after_their_turns(cspace, model, turning, start.turn, part,
+                                                             line.controller, these)
+                    first, _ = window_survival(cspace, line.start, line.heading, reach, these, mirrors,
+                                               arrivals.get(j) if part == kind else None)
+                    weighted.append((first if survived is None else first[survived], weight))
+                if len(weighted) < len(transient_mixture(start, model.length)):  # a kind the table lacks
+                    total = sum(w for _, w in weighted)
+                    weighted = [(first, w / total) for first, w in weighted]
+                survive = _survival(*weighted)
+                carry = window - carrying[1] if (carrying is not None and kind == "switch") else 0.0
                 for k, ((i, a0, a1, _), room) in enumerate(zip(parts, rooms)):
-                    factor = _stretch_factor(survive, a0 if k else 0.0, a1)
                     s = plan.segments[i]
-                    if TRANSIENT_TERRAIN == "turn+ground" and s.terrain != source:
-                        factor *= _ground_factor(model, s.controller, s.terrain, source, room, a1 - a0)
-                    out.append(Piece(i, kind, a1 - a0, *orient(room), room[0], room[1], factor))
+                    stretches = []
+                    if a0 < carry - 1e-9:  # still in the last corner's transient: its runs walk on
+                        b1 = min(a1, carry)
+                        stretches.append((carrying[2], a0, b1, carrying[0], carrying[1], carrying[3]))
+                    if a1 > carry + 1e-9:
+                        stretches.append((kind, max(a0, carry), a1, survive, 0.0, source))
+                    for what, b0, b1, surviving, offset, turned_on in stretches:
+                        factor = _stretch_factor(surviving, (b0 if (k or b0 > 0) else 0.0) + offset, b1 + offset)
+                        if TRANSIENT_TERRAIN == "turn+ground" and s.terrain != turned_on:
+                            factor *= _ground_factor(model, s.controller, s.terrain, turned_on, room, b1 - b0)
+                        out.append(Piece(i, what, b1 - b0, *orient(room), room[0], room[1], factor))
+                carried = (survive, walked_here, kind, source) if carries else None
             else:
                 for (i, a0, a1, _), room in zip(parts, rooms):
                     s = plan.segments[i]
@@ -469,6 +555,56 @@ def promise_pieces(plan, cspace, model, *, window: float | None = None) -> tuple
                              math.exp(log_p) if log_p > -745 else 0.0))
             along += s.length
     return tuple(out)
+
+
+#: Whether a change of controller less than ``L`` after a corner, on the same line, keeps the corner's
+#: transient: its first ``L`` minus what was walked since the corner replays the corner runs walking on
+#: (they still swing out there), the switch runs only after it.
+CARRY_TRANSIENTS = True
+
+#: Which trial runs price the walk after a corner (:func:`_after_their_turns`): ``"all"``, every run of
+#: the corner's kind (of every angle), each walk counted whether or not its turn would have collided
+#: here; ``"near"``, those of the turn's angle class; ``"joint"``, those of its angle class whose turn,
+#: replayed at this corner, did not collide; ``"joint-all"`` (the default), every run whose own turn,
+#: replayed here, did not collide — the first ``L`` priced as executions count it, the walk of the
+#: robots that came through the turn (``"all"`` counts a run that swings out twice, in its turn and its
+#: exit: on the development maps, before the long-arc runs, largest |ΔP| 0.56 against 0.40; ``"near"``
+#: and ``"joint"``, with half the runs, had 18 and 17 plans pessimistic against 10).
+EXIT_RUNS = "joint-all"
+
+
+def _turn_of(plan, members):
+    """The turn in place of a line that starts by turning (its last, :func:`_transient_terrain`), or
+    ``None``."""
+    turns = [plan.segments[i] for i in members if plan.segments[i].controller == TURN_CONTROLLER]
+    return turns[-1] if turns else None
+
+
+def _after_their_turns(cspace, model, turning, turn: float, kind: str, controller: str, runs):
+    """The exit runs ``runs`` that price the walk after the turn in place ``turning`` (a segment) by
+    :data:`EXIT_RUNS`, and which of them survived their turn replayed here (a bool array, or
+    ``None`` for ``"all"`` and ``"near"``).  The runs as they are when the model's turn paths do not
+    name their trials, or none of the turn's angle is among them."""
+    if EXIT_RUNS == "all" or runs.trials is None:
+        return runs, None
+    turns = model.turn_runs(turning.terrain, turn, CORNER_KINDS[kind][1])
+    if EXIT_RUNS == "joint-all":
+        turn_kind = CORNER_KINDS[kind][1]
+        if model.turn_paths and (turn_kind, turning.terrain) not in model.turn_paths:
+            turn_kind = KIND_STANDS_IN.get(turn_kind, turn_kind)
+        turns = model.turn_paths.get((turn_kind, turning.terrain)) if model.turn_paths else None
+    if turns is None or turns.trials is None:
+        return runs, None
+    mine = runs.of_trials([t for t in turns.trials if t[0] == controller])
+    if not mine.runs:
+        return runs, None
+    if EXIT_RUNS == "near":
+        return mine, None
+    theirs = turns.of_trials(mine.trials)
+    collided = dict(zip(theirs.trials, turn_collisions(cspace, turning.start, turning.start[2], turning.end[2],
+                                                       theirs).tolist()))
+    survived = np.array([not collided.get(t, False) for t in mine.trials], dtype=bool)
+    return mine, (survived if survived.any() else None)
 
 
 def _survival(*weighted):
@@ -527,9 +663,18 @@ def promised_turns(plan, cspace, model) -> dict[int, float]:
             if s.controller != TURN_CONTROLLER:
                 continue
             turn = math.remainder(s.end[2] - s.start[2], 2 * math.pi)
-            runs = model.turn_runs(s.terrain, turn, CORNER_KINDS[start.kind][1] if start.kind in TURNED else "turn")
-            if runs is not None:
-                out[i] = replay_turn(cspace, s.start, s.start[2], s.end[2], runs, arrival)
+            if start.kind == "longarc":  # the long-arc and the arc runs' turns, by the corners before it
+                wl = long_arc_weight(start)
+                mixture = [(k, w) for k, w in (("longarc", wl), ("arc", 1 - wl)) if w > 0]
+            else:
+                mixture = [(start.kind if start.kind in TURNED else None, 1.0)]
+            replays = []
+            for kind, w in mixture:
+                runs = model.turn_runs(s.terrain, turn, CORNER_KINDS[kind][1] if kind is not None else "turn")
+                if runs is not None:
+                    replays.append((replay_turn(cspace, s.start, s.start[2], s.end[2], runs, arrival), w))
+            if replays:
+                out[i] = sum(p * w for p, w in replays) / sum(w for _, w in replays)
     return out
 
 

@@ -123,7 +123,8 @@ def test_start_and_goal_snap_to_the_nearest_state():
 def test_the_promise_fingerprint_follows_what_plans_promise(monkeypatch):
     """Each part of the promise that the canonical search may never meet changes the fingerprint: the
     arrival after a turn from rest, a chained corner's blend, the ground a transient turned on and the
-    ground it crosses, a line onto new ground; the same model gives the same digest."""
+    ground it crosses, a line onto new ground, the exit runs taken from those that came through their
+    turn, a long arc; the same model gives the same digest."""
     from rdkbook.planning import promise
     from rdkbook.planning.fingerprint import promise_fingerprint
     from rdkbook.risk.success import load_success_model
@@ -132,7 +133,8 @@ def test_the_promise_fingerprint_follows_what_plans_promise(monkeypatch):
     base = promise_fingerprint(model)
     assert promise_fingerprint(model) == base and promise_fingerprint() == base
     changes = [("_arrivals", lambda plan, m: {}), ("chain_weight", lambda start, length: 1.0),
-               ("GROUND_TABLE", "steady"), ("TRANSIENT_TERRAIN", "turn"), ("_entry_pieces", lambda *a: [])]
+               ("GROUND_TABLE", "steady"), ("TRANSIENT_TERRAIN", "turn"), ("_entry_pieces", lambda *a: []),
+               ("EXIT_RUNS", "all"), ("LONG_ARC_AFTER", 9)]
     for name, value in changes:
         with monkeypatch.context() as m:
             m.setattr(promise, name, value)

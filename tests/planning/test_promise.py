@@ -329,12 +329,95 @@ def test_pricing_a_chained_corner_loads_neither_pandas_nor_the_simulator():
     import subprocess
     import sys
 
-    from rdkbook.risk.trials import CHAIN_GAP
+    from rdkbook.risk.trials import CHAIN_GAP, EARLIER_CORNERS
 
     assert promise.CHAIN_TRIALS_GAP == CHAIN_GAP
+    assert promise.ARC_TRIALS_EARLIER == {k: EARLIER_CORNERS[k] for k in ("arc", "longarc")}
 
     code = ("import sys\nfrom rdkbook.planning.promise import LineStart, chain_weight\n"
             "w = chain_weight(LineStart('arc', 0.4, 0.75), 1.0)\n"
             "print(w, 'pandas' in sys.modules, 'pymunk' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
     assert out == ["0.5", "False", "False"]
+
+
+def test_line_starts_price_a_long_arc_from_its_fourth_chained_corner():
+    """Six left turns of 22.5°, 0.5 m apart (a U-turn round an obstacle): the first is a lone corner,
+    the next two are an arc's (as the arc trials: two corners before the measured one), from the
+    fourth on the robot has come through more same-way corners than the arc trials did: a long arc.
+    A turn the other way breaks the streak."""
+    d = math.radians(22.5)
+    pose, segments = (0.0, 0.0, 0.0), []
+    for k, turn in enumerate([d] * 6 + [-d]):
+        end = (pose[0] + (1.5 if k == 0 else 0.5) * math.cos(pose[2]), pose[1] + (1.5 if k == 0 else 0.5)
+               * math.sin(pose[2]), pose[2])
+        turned = (*end[:2], end[2] + turn)
+        segments += [seg(pose, end, "fast"), seg(end, turned)]
+        pose = turned
+    segments.append(seg(pose, (pose[0] + math.cos(pose[2]), pose[1] + math.sin(pose[2]), pose[2]), "fast"))
+    kinds = [s.kind for s in line_starts(_plan(segments, (0.0, 0.0, 0.0)), 1.0)]
+    assert kinds == ["steady", "corner", "arc", "arc", "longarc", "longarc", "longarc", "zigzag"]
+
+
+def test_a_corner_s_exit_is_priced_from_the_runs_that_came_through_its_turn(model):
+    """Two corner runs of the same trials, listed in other orders in the turn and the exit paths:
+    the fast run 7 swings 0.3 m outwards in its turn and stays out along its exit, into a wall 0.2 m
+    outside; run 3 stays on its line.  The turn promises 1/2; its exit is walked only by the robots
+    that came through the turn, so it promises 1 (priced on its own from both runs it would be 1/2, and
+    the plan's P 1/4: the same run's collision counted twice)."""
+    import dataclasses
+
+    from rdkbook.risk.success import TurnPaths
+
+    def paths(order, ys, xs):
+        run = np.repeat(np.arange(len(order)), len(xs))
+        y = np.concatenate([np.full(len(xs), ys[r]) for r in order])
+        return TurnPaths(np.full(len(order), math.radians(45)), run, np.tile(xs, len(order)), y,
+                         np.zeros(len(run)), tuple(("fast", r) for r in order))
+
+    swing = {7: 0.3, 3: 0.0}
+    mine = dataclasses.replace(model, turn_paths={
+        ("turn", "carpet"): paths([7, 3], swing, np.array([0.0, 0.0])),
+        ("corner", "fast", "carpet"): paths([3, 7], swing, np.linspace(0.0, 1.0, 11))})
+    wall = map_from_boxes(3.0, 2.0, 0.05, ("carpet",), [(1.0, 3.0, 1.2, 2.0)])  # 0.2 m outside the exit
+    cs = configuration_space(wall, POINT)
+    d = math.radians(45)
+    a, c = (0.2, 0.2, d), (1.0, 1.0, d)  # arriving north-east, turning right: the outside is up
+    plan = _plan([seg(a, c, "fast"), seg(c, (1.0, 1.0, 0.0)), seg((1.0, 1.0, 0.0), (2.8, 1.0, 0.0), "fast")], a)
+    assert promise.promised_turns(plan, cs, mine) == {1: 0.5}
+    exit_pieces = [q for q in promise_pieces(plan, cs, mine) if q.segment == 2 and q.kind == "corner"]
+    assert exit_pieces and math.prod(q.p for q in exit_pieces) == 1.0
+
+
+def test_a_switch_soon_after_a_corner_is_walked_in_the_corner_s_transient(model, monkeypatch):
+    """A right turn, 0.5 m fast, then slow along the same line, under a wall 10 cm above the first
+    half metre of the slow stretch only: the corner's transient has not ended at the switch (it lasts
+    L = 1 m), so the slow line's first 0.5 m replays the corner runs walking on, which swing out into
+    the wall, and only then the switch runs; priced as a switch from steady walking it would promise
+    that stretch whole."""
+    d = math.radians(45)
+    a, c = (1.5 - math.cos(d), 1.5 - math.sin(d), d), (1.5, 1.5, d)
+    plan = _plan([seg(a, c, "fast"), seg(c, (1.5, 1.5, 0.0)), seg((1.5, 1.5, 0.0), (2.0, 1.5, 0.0), "fast"),
+                  seg((2.0, 1.5, 0.0), (3.5, 1.5, 0.0), "slow")], a)
+    cs = configuration_space(map_from_boxes(4.0, 2.5, 0.05, ("carpet",), [(2.0, 2.5, 1.8, 2.5)]), RDK_FOOTPRINT)
+    assert [s.kind for s in line_starts(plan, model.length)] == ["steady", "corner", "switch"]
+    slow = [(q.kind, round(q.length, 6)) for q in promise_pieces(plan, cs, model) if q.segment == 3]
+    assert slow == [("corner", 0.5), ("switch", 0.5), ("steady", 0.5)]
+    carried = math.prod(q.p for q in promise_pieces(plan, cs, model) if q.segment == 3)
+    monkeypatch.setattr(promise, "CARRY_TRANSIENTS", False)
+    assert [q.kind for q in promise_pieces(plan, cs, model) if q.segment == 3] == ["switch", "steady"]
+    assert carried < math.prod(q.p for q in promise_pieces(plan, cs, model) if q.segment == 3) - 0.05
+
+
+def test_a_long_arc_mixes_the_arc_and_long_arc_runs_by_the_corners_before_it():
+    """The arc trials turned two same-way corners before the measured one, the long-arc trials four:
+    after three a corner is priced half from each, after four or more from the long arcs'; and 0.75 m
+    after the last corner (half-way from the chain trials' 0.5 m to L) half of it is a lone corner's."""
+    from rdkbook.planning.promise import LineStart, long_arc_weight, transient_mixture
+
+    assert [long_arc_weight(LineStart("longarc", 0.4, 0.5, k)) for k in (3, 4, 6)] == [0.5, 1.0, 1.0]
+    assert long_arc_weight(LineStart("arc", 0.4, 0.5, 2)) == 0.0
+    assert transient_mixture(LineStart("longarc", 0.4, 0.5, 3), 1.0) == (("longarc", 0.5), ("arc", 0.5))
+    assert transient_mixture(LineStart("longarc", 0.4, 0.75, 4), 1.0) == (("longarc", 0.5), ("corner", 0.5))
+    assert transient_mixture(LineStart("arc", 0.4, 0.5, 2), 1.0) == (("arc", 1.0),)
+    assert transient_mixture(LineStart("switch", 0.0), 1.0) == (("switch", 1.0),)
