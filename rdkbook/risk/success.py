@@ -1332,7 +1332,8 @@ class TurnPathsOnDemand(Mapping):
     def __getitem__(self, key) -> TurnPaths:
         if key not in self._paths:
             codes, v = self._index().columns(key)  # KeyError for a group the file lacks
-            self._paths[key] = TurnPaths.from_columns(codes, v["run"], v["turn_rad"], v["x_m"], v["y_m"], v["theta_rad"])
+            self._paths[key] = TurnPaths.from_columns(codes, v["run"], v["turn_rad"], v["x_m"], v["y_m"], v["theta_rad"],
+                                                      self._index().controller_names)
         return self._paths[key]
 
     def __contains__(self, key) -> bool:
