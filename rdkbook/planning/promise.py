@@ -47,7 +47,7 @@ from .lines import plan_lines
 
 __all__ = ["SIDE_REACH", "SIDE_STEP", "HAZARD_STEP", "TURNED", "sideways_room", "replay_turn", "arrival_offsets",
            "window_survival", "CHAIN_TRIALS_GAP", "chain_weight", "CHAINED", "LONG_ARC_AFTER", "ARC_TRIALS_EARLIER",
-           "long_arc_weight", "transient_mixture", "EXIT_RUNS", "turn_collisions",
+           "long_arc_weight", "chain_depth_weight", "transient_mixture", "EXIT_RUNS", "turn_collisions",
            "Piece", "LineStart",
            "line_starts",
            "promise_pieces", "promised_turns", "promised_segments"]
@@ -291,12 +291,16 @@ class LineStart:
     streak : int
         How many chained corners in a row, turning the same way as this one, came just before it (0
         for a lone corner or a zig-zag's; a ``"longarc"`` from :data:`LONG_ARC_AFTER` on).
+    chained : int
+        How many corners in a row, either way, came just before it less than ``L`` apart (0 for a lone
+        corner; :func:`chain_depth_weight`).
     """
 
     kind: str
     turn: float
     walked: float = math.inf
     streak: int = 0
+    chained: int = 0
 
 
 #: The line starts of a corner less than ``L`` after the one before (:func:`line_starts`).
@@ -325,11 +329,26 @@ def long_arc_weight(start: LineStart) -> float:
     return float(np.clip((start.streak - arc) / (long - arc), 0.0, 1.0))
 
 
+def chain_depth_weight(start: LineStart) -> float:
+    """How much the chain runs count at an ``arc`` or a ``zigzag`` corner, against the lone corners',
+    by how many corners of its chain came before it: the chain trials turned two
+    (:data:`ARC_TRIALS_EARLIER`; for an arc, two the same way, :attr:`LineStart.streak`; for a zig-zag,
+    two either way, :attr:`LineStart.chained`), a lone corner none; after one, half of each; 1 for
+    other line starts.  (The second corner of a chain, priced as the chain trials' third, promised
+    0.43 for a plan that passed 0.83 on the development maps.)"""
+    if start.kind not in ("arc", "zigzag"):
+        return 1.0
+    before = start.streak if start.kind == "arc" else start.chained
+    trials = ARC_TRIALS_EARLIER["arc"]
+    return min(before, trials) / trials
+
+
 def transient_mixture(start: LineStart, length: float) -> tuple[tuple[str, float], ...]:
     """The corner kinds whose runs price the transient after a line start, and their weights (which
-    add up to 1): a chained corner's chain runs and the lone corners' by :func:`chain_weight`, a long
-    arc's chain runs split between the ``longarc`` and the ``arc`` runs by :func:`long_arc_weight`."""
-    w = chain_weight(start, length)
+    add up to 1): a chained corner's chain runs and the lone corners' by :func:`chain_weight` and
+    :func:`chain_depth_weight`, a long arc's chain runs split between the ``longarc`` and the ``arc``
+    runs by :func:`long_arc_weight`."""
+    w = chain_weight(start, length) * chain_depth_weight(start)
     if start.kind == "longarc":
         wl = long_arc_weight(start)
         parts = (("longarc", w * wl), ("arc", w * (1 - wl)), ("corner", 1 - w))
@@ -346,8 +365,9 @@ def chain_weight(start: LineStart, length: float) -> float:
     :data:`CHAIN_TRIALS_GAP` (0.5 m) or less after the one before (as in the chain
     trials), 0 at ``length`` (``L``, where a corner is lone: the corner trials' 1 m run-up), linear in
     between — the transient is the mixture of the two measured situations, weighted by where between
-    them the corner lies; 1 for every other kind of line start.  (Blending the turns in place too
-    promised one more development plan too much; they keep the chain runs.)"""
+    them the corner lies; 1 for every other kind of line start.  (Blending the turns in place by the
+    gap too promised one more development plan too much; they keep the chain runs, blended only by
+    the chain's depth, :func:`chain_depth_weight`.)"""
     if start.kind not in CHAINED:
         return 1.0
     return float(np.clip((length - start.walked) / (length - CHAIN_TRIALS_GAP), 0.0, 1.0))
@@ -359,6 +379,7 @@ def line_starts(plan, length: float) -> tuple[LineStart, ...]:
     out: list[LineStart] = []
     previous, walked, last_turn = None, math.inf, 0.0  # walked since the last corner, and its turn
     streak = 0  # the chained corners just before, turning the same way as the last
+    chained = 0  # the chained corners just before, either way
     for line, members in plan_lines(plan):
         if previous is None:  # from rest: turning on the spot first, it walks off θ_max short
             turn = math.remainder(line.heading - plan.start[2], 2 * math.pi)
@@ -369,6 +390,7 @@ def line_starts(plan, length: float) -> tuple[LineStart, ...]:
             if abs(turn) > 1e-6:
                 kind = "corner" if walked >= length - 1e-9 else ("arc" if turn * last_turn > 0 else "zigzag")
                 streak = streak + 1 if kind == "arc" else 0
+                chained = chained + 1 if kind in ("arc", "zigzag") else 0
                 if kind == "arc" and streak >= LONG_ARC_AFTER:
                     kind = "longarc"
             else:
@@ -378,7 +400,7 @@ def line_starts(plan, length: float) -> tuple[LineStart, ...]:
             walked, last_turn = 0.0, turn
         walked += line.length
         out.append(LineStart(kind, turn if kind in TURNED else 0.0, since if kind in CHAINED else math.inf,
-                             streak if kind in ("arc", "longarc") else 0))
+                             streak if kind in ("arc", "longarc") else 0, chained if kind in CHAINED else 0))
         previous = line
     return tuple(out)
 
@@ -666,6 +688,9 @@ def promised_turns(plan, cspace, model) -> dict[int, float]:
             if start.kind == "longarc":  # the long-arc and the arc runs' turns, by the corners before it
                 wl = long_arc_weight(start)
                 mixture = [(k, w) for k, w in (("longarc", wl), ("arc", 1 - wl)) if w > 0]
+            elif start.kind in ("arc", "zigzag"):  # the chain and the lone corners' turns, by its depth
+                wd = chain_depth_weight(start)
+                mixture = [(k, w) for k, w in ((start.kind, wd), ("corner", 1 - wd)) if w > 0]
             else:
                 mixture = [(start.kind if start.kind in TURNED else None, 1.0)]
             replays = []

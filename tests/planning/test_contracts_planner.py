@@ -134,7 +134,7 @@ def test_the_promise_fingerprint_follows_what_plans_promise(monkeypatch):
     assert promise_fingerprint(model) == base and promise_fingerprint() == base
     changes = [("_arrivals", lambda plan, m: {}), ("chain_weight", lambda start, length: 1.0),
                ("GROUND_TABLE", "steady"), ("TRANSIENT_TERRAIN", "turn"), ("_entry_pieces", lambda *a: []),
-               ("EXIT_RUNS", "all"), ("LONG_ARC_AFTER", 9)]
+               ("EXIT_RUNS", "all"), ("LONG_ARC_AFTER", 9), ("chain_depth_weight", lambda start: 1.0)]
     for name, value in changes:
         with monkeypatch.context() as m:
             m.setattr(promise, name, value)

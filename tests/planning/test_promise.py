@@ -355,8 +355,10 @@ def test_line_starts_price_a_long_arc_from_its_fourth_chained_corner():
         segments += [seg(pose, end, "fast"), seg(end, turned)]
         pose = turned
     segments.append(seg(pose, (pose[0] + math.cos(pose[2]), pose[1] + math.sin(pose[2]), pose[2]), "fast"))
-    kinds = [s.kind for s in line_starts(_plan(segments, (0.0, 0.0, 0.0)), 1.0)]
-    assert kinds == ["steady", "corner", "arc", "arc", "longarc", "longarc", "longarc", "zigzag"]
+    starts = line_starts(_plan(segments, (0.0, 0.0, 0.0)), 1.0)
+    assert [s.kind for s in starts] == ["steady", "corner", "arc", "arc", "longarc", "longarc", "longarc", "zigzag"]
+    assert [s.streak for s in starts] == [0, 0, 1, 2, 3, 4, 5, 0]
+    assert [s.chained for s in starts] == [0, 0, 1, 2, 3, 4, 5, 6]
 
 
 def test_a_corner_s_exit_is_priced_from_the_runs_that_came_through_its_turn(model):
@@ -421,3 +423,38 @@ def test_a_long_arc_mixes_the_arc_and_long_arc_runs_by_the_corners_before_it():
     assert transient_mixture(LineStart("longarc", 0.4, 0.75, 4), 1.0) == (("longarc", 0.5), ("corner", 0.5))
     assert transient_mixture(LineStart("arc", 0.4, 0.5, 2), 1.0) == (("arc", 1.0),)
     assert transient_mixture(LineStart("switch", 0.0), 1.0) == (("switch", 1.0),)
+
+
+def test_the_second_corner_of_a_chain_is_priced_half_from_the_chain_runs():
+    """The chain trials' corner had two corners of its chain before it; a chain's second corner has one:
+    its transient and its turn are half the chain runs', half the lone corners'.  An arc's depth counts
+    the corners before it turning its way, a zig-zag's any."""
+    from rdkbook.planning.promise import LineStart, chain_depth_weight, transient_mixture
+
+    arc_of_two = LineStart("arc", 0.4, 0.5, streak=1, chained=1)
+    assert chain_depth_weight(arc_of_two) == 0.5
+    assert transient_mixture(arc_of_two, 1.0) == (("arc", 0.5), ("corner", 0.5))
+    assert chain_depth_weight(LineStart("arc", 0.4, 0.5, streak=1, chained=2)) == 0.5  # after a zig-zag's
+    assert chain_depth_weight(LineStart("zigzag", -0.4, 0.5, streak=0, chained=1)) == 0.5
+    assert chain_depth_weight(LineStart("zigzag", -0.4, 0.5, streak=0, chained=2)) == 1.0
+    assert chain_depth_weight(LineStart("arc", 0.4, 0.5, streak=3, chained=3)) == 1.0
+    assert chain_depth_weight(LineStart("corner", 0.4)) == 1.0
+
+
+def test_a_chain_s_second_turn_lies_between_the_lone_and_the_chain_runs_turns(model):
+    """A right turn 0.5 m after an earlier right turn, under a wall outside it: its turn in place is
+    priced half from the arc runs' turns and half from the lone corners'."""
+    from rdkbook.planning.promise import promised_turns
+
+    d1, d2 = math.radians(22.5), math.radians(45)
+    corner = (1.5, 1.0)
+    c1 = (corner[0] - 0.5 * math.cos(d1), corner[1] - 0.5 * math.sin(d1))
+    a = (c1[0] - 0.6 * math.cos(d2), c1[1] - 0.6 * math.sin(d2), d2)
+    plan = _plan([seg(a, (*c1, d2), "fast"), seg((*c1, d2), (*c1, d1)), seg((*c1, d1), (*corner, d1), "fast"),
+                  seg((*corner, d1), (*corner, 0.0)), seg((*corner, 0.0), (3.0, corner[1], 0.0), "fast")], a)
+    cs = configuration_space(map_from_boxes(3.5, 2.5, 0.05, ("carpet",), [(1.2, 3.5, 1.3, 2.5)]), RDK_FOOTPRINT)
+    assert line_starts(plan, model.length)[-1].kind == "arc"
+    both = promised_turns(plan, cs, model)[3]
+    arc = replay_turn(cs, corner, d1, 0.0, model.turn_runs("carpet", -d1, "arc-turn"))
+    lone = replay_turn(cs, corner, d1, 0.0, model.turn_runs("carpet", -d1, "turn"))
+    assert arc != lone and both == pytest.approx((arc + lone) / 2, abs=1e-12)
