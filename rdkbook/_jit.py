@@ -33,7 +33,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 __all__ = ["njit", "numpy_twin", "cache_dir", "Kernel", "kernel_names", "loaded", "load", "cold", "build_ahead",
-           "ahead_path", "ahead_built"]
+           "ahead_path", "ahead_built", "warm_up"]
 
 
 def _writable(path: Path) -> bool:
@@ -341,3 +341,57 @@ def build_ahead(module: str) -> Path:
     except Exception as exc:  # noqa: BLE001  (a compiler, setuptools or pycc missing: say what)
         raise RuntimeError(f"no ahead-of-time build of {module}: {type(exc).__name__}: {exc}") from exc
     return path
+
+
+# ---------------------------------------------------------------------- warming up (``rdkbook warmup``)
+def _call(work: str) -> None:
+    """Call ``work``, a function named ``"package.module:function"``."""
+    import importlib
+
+    module, name = work.split(":")
+    getattr(importlib.import_module(module), name)()
+
+
+def warm_up(module: str, work: str, ahead: bool = True, force: bool = False) -> dict:
+    """Compile the kernels of ``module`` once per install, as ``rdkbook warmup`` does.
+
+    ``work`` (``"package.module:function"``) calls every kernel of ``module`` that Python calls, with
+    the argument types it calls them with.  It runs under numba's JIT (compiling into numba's cache, or
+    loading from there); then, with ``ahead``, it runs again in a fresh process that makes the
+    ahead-of-time build of the same kernels for the same argument types (:func:`build_ahead`: a fresh
+    process, so that numba knows only the calls from Python, not those between kernels).
+
+    With ``ahead`` and an ahead-of-time build already there for the module's current source and these
+    versions of numba, numpy and Python (:func:`ahead_built`, the build's key), nothing is compiled
+    unless ``force``: the build would be the same.
+
+    Returns ``{"kernels": names, "ahead": path or None, "ahead_error": why not or None,
+    "already_built": bool}``.
+    """
+    import subprocess
+
+    if module not in sys.modules:
+        __import__(module)
+    if ahead and not force and ahead_built(module):
+        return {"kernels": kernel_names(module), "ahead": str(ahead_path(module)), "ahead_error": None,
+                "already_built": True}
+    load(module, ahead=False)
+    _call(work)
+    out = {"kernels": kernel_names(module), "ahead": None, "ahead_error": None, "already_built": False}
+    if ahead:
+        code = f"from rdkbook._jit import _build_ahead_by\nprint(_build_ahead_by({module!r}, {work!r}))"
+        proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=False)
+        if proc.returncode == 0:
+            out["ahead"] = proc.stdout.strip().splitlines()[-1]
+        else:
+            lines = proc.stderr.strip().splitlines()
+            out["ahead_error"] = lines[-1] if lines else f"the build exited with status {proc.returncode}"
+    return out
+
+
+def _build_ahead_by(module: str, work: str) -> str:
+    """The ahead-of-time build of :func:`warm_up`, in a process of its own: the kernels loaded from
+    numba's cache by ``work``, then built (:func:`build_ahead`); returns the build's path."""
+    load(module, ahead=False)
+    _call(work)
+    return str(build_ahead(module))

@@ -513,24 +513,36 @@ def _print_pieces(v) -> None:
 
 def _cmd_warmup(args: argparse.Namespace) -> int:
     from ._jit import cache_dir
+    from .execution.batched import warm_up_batch
     from .planning.planner import warm_up
 
     if not args.json:
-        print("compiling the planner's kernels: numba's JIT (about 10 s unless cached), then "
-              + ("nothing more (--jit-only)" if args.jit_only else "the ahead-of-time build (about 30 s)") + " …",
-              file=sys.stderr)
+        print("compiling the planner's kernels and the batched Monte Carlo step: numba's JIT (about 10 s unless "
+              "cached), then " + ("nothing more (--jit-only)" if args.jit_only else
+                                  "their ahead-of-time builds (about 30 s each) unless they are already built")
+              + " …", file=sys.stderr)
     t0 = time.perf_counter()
-    result = warm_up(ahead=not args.jit_only)
+    result = warm_up(ahead=not args.jit_only, force=args.force)
+    batch = warm_up_batch(ahead=not args.jit_only, force=args.force)
     elapsed = time.perf_counter() - t0
     where = cache_dir() or "numba's cache next to the installed code (__pycache__)"
     if args.json:
-        print(json.dumps({**result, "seconds": round(elapsed, 3), "cache": where}, indent=2))
+        print(json.dumps({**result, "batch": batch, "seconds": round(elapsed, 3), "cache": where}, indent=2))
         return 0
-    print(f"{len(result['kernels'])} kernels compiled in {elapsed:.1f} s (cache: {where})")
-    if result["ahead"]:
-        print(f"ahead-of-time build: {result['ahead']}; `rdkbook plan` now loads it without numba")
-    elif result["ahead_error"]:
-        print(f"no ahead-of-time build ({result['ahead_error']}); `rdkbook plan` loads the kernels from numba's cache")
+    if result["already_built"] and batch["already_built"]:
+        print(f"nothing to compile: the ahead-of-time builds for this source and these library versions are there "
+              f"(`rdkbook warmup --force` builds them again; cache: {where})")
+    else:
+        compiled = sum(len(r["kernels"]) for r in (result, batch) if not r["already_built"])
+        kept = [what for what, r in (("the planner's", result), ("the Monte Carlo step's", batch)) if r["already_built"]]
+        print(f"{compiled} kernels compiled in {elapsed:.1f} s (cache: {where})"
+              + (f"; {kept[0]} ahead-of-time build was already there" if kept else ""))
+    for what, r in (("", result), (" of the Monte Carlo step", batch)):
+        if r["ahead"]:
+            print(f"ahead-of-time build{what}: {r['ahead']}; " + ("`rdkbook plan` now loads it without numba" if not what
+                                                                 else "a batched Monte Carlo loads it without numba"))
+        elif r["ahead_error"]:
+            print(f"no ahead-of-time build{what} ({r['ahead_error']}); the kernels load from numba's cache")
     return 0
 
 
@@ -737,10 +749,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_cmd_plan)
 
-    p = sub.add_parser("warmup", help="compile the planner's kernels now, once per install: into numba's cache and "
-                                      "ahead of time, so that `rdkbook plan` neither compiles nor imports numba")
+    p = sub.add_parser("warmup", help="compile the planner's kernels and the batched Monte Carlo step now, once per "
+                                      "install: into numba's cache and ahead of time, so that `rdkbook plan` neither "
+                                      "compiles nor imports numba (a no-op once built)")
     p.add_argument("--jit-only", action="store_true",
                    help="only fill numba's cache: no ahead-of-time build (which needs a C compiler)")
+    p.add_argument("--force", action="store_true",
+                   help="build the ahead-of-time kernels again even when a build for this source and these "
+                        "library versions exists")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_cmd_warmup)
 

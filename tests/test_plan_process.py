@@ -206,12 +206,26 @@ def test_warmup_compiles_every_kernel_so_that_plan_neither_compiles_nor_imports_
     assert len(built) == 1 and f"(cache: {cache})" in warm.stdout, warm.stdout
     ahead = Path(built[0].removeprefix("ahead-of-time build: ").split(";")[0])
     assert ahead.parent == cache and ahead.exists() and ahead.with_suffix(".json").exists()
-    assert sorted(p.name for p in cache.glob("*.ahead-*")) == sorted([ahead.name, ahead.with_suffix(".json").name])
+    assert sorted(p.name for p in cache.glob("_kernels.ahead-*")) == sorted([ahead.name, ahead.with_suffix(".json").name])
+    step = [line for line in warm.stdout.splitlines() if line.startswith("ahead-of-time build of the Monte Carlo step: ")]
+    assert len(step) == 1, warm.stdout  # the batched engine's kernels too
+    batch_build = Path(step[0].split(": ", 1)[1].split(";")[0])
+    assert batch_build.parent == cache and batch_build.name.startswith("_batch_kernels.ahead-")
+    assert batch_build.exists() and batch_build.with_suffix(".json").exists()
+    stamps = {p.name: p.stat().st_mtime_ns for p in cache.glob("*.ahead-*")}
+    again = _rdkbook(["warmup", "--json"], cache, tmp_path)  # both built for this source: nothing to do
+    assert again.returncode == 0, again.stderr
+    kept = json.loads(again.stdout)
+    assert kept["already_built"] and kept["batch"]["already_built"]
+    assert (kept["ahead"], kept["batch"]["ahead"]) == (str(ahead), str(batch_build))
+    assert {p.name: p.stat().st_mtime_ns for p in cache.glob("*.ahead-*")} == stamps  # not rebuilt
     jit = _rdkbook(["warmup", "--jit-only", "--json"], cache, tmp_path)  # every kernel from numba's cache
     assert jit.returncode == 0, jit.stderr
     report = json.loads(jit.stdout)
     assert report["cache"] == str(cache) and report["ahead"] is None and report["ahead_error"] is None
-    assert set(report) == {"kernels", "ahead", "ahead_error", "seconds", "cache"}
+    assert set(report) == {"kernels", "ahead", "ahead_error", "already_built", "batch", "seconds", "cache"}
+    assert not report["already_built"] and report["batch"]["ahead"] is None
+    assert {"leg_forces", "body_forces", "landings", "tick"} <= set(report["batch"]["kernels"])
     from rdkbook import _jit
 
     kernels = "rdkbook.planning._kernels"
@@ -219,7 +233,7 @@ def test_warmup_compiles_every_kernel_so_that_plan_neither_compiles_nor_imports_
     assert {"improve_path", "expand", "expand_all", "grid_dijkstra", "any_in_runs", "squared_edt", "turn_code"} <= set(called)
     indexed = {p.name.split(".")[1].rsplit("-", 1)[0] for p in cache.rglob("*.nbi")}
     assert set(called) <= indexed, sorted(set(called) - indexed)  # numba's cache holds every kernel called
-    assert sorted(p.name for p in cache.glob("*.ahead-*")) == sorted([ahead.name, ahead.with_suffix(".json").name])
+    assert sorted(p.name for p in cache.glob("_kernels.ahead-*")) == sorted([ahead.name, ahead.with_suffix(".json").name])
     from_python = {"expand", "expand_all", "turn_code", "edge_info", "improve_path", "start_search", "reset",
                    "lower_bound", "back_path", "reopen", "grid_dijkstra", "any_in_runs", "squared_edt", "d2_histogram",
                    "cover_codes", "turn_codes"}
@@ -246,6 +260,68 @@ def test_warmup_compiles_every_kernel_so_that_plan_neither_compiles_nor_imports_
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
                          env={**os.environ, **env}).stdout.split()
     assert out == ["ahead", "jit", "True", "True", "True"]
+
+    # the batched Monte Carlo on the step's ahead-of-time build, without numba: the one-robot rollout's runs
+    code = ("import json, sys\nsys.path.insert(0, 'tests')\nfrom rdkbook import _jit\n"
+            "from rdkbook.execution.execute import monte_carlo\nfrom plans import plan_of\n"
+            "from test_batched import WORLD\nimport math\n"
+            "plan = plan_of(((0.5, 0.8, 0.0), (1.5, 0.8, 0.0), 'slow'), ((1.5, 0.8, 0.0), (1.5, 0.8, math.pi / 4), "
+            "'turn_in_place'), ((1.5, 0.8, math.pi / 4), (2.3, 1.6, math.pi / 4), 'fast'))\n"
+            "runs = {e: [(x.time, x.end_pose, x.collided) for x in monte_carlo(plan, WORLD, 6, seed=3, stream='aot', "
+            "jobs=1, engine=e, batch=6)] for e in ('batched', 'robot')}\n"
+            "print(json.dumps([_jit.loaded('rdkbook.execution._batch_kernels'), 'numba' in sys.modules, "
+            "runs['batched'] == runs['robot']]))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT,
+                         env={**os.environ, **env, "PYTHONPATH": str(ROOT / "tests" / "execution")})
+    assert json.loads(out.stdout.splitlines()[-1]) == ["ahead", False, True]
+
+
+#: A module of one kernel, and the work that calls it (``_jit.warm_up``'s arguments).
+TINY_KERNELS = """
+from rdkbook._jit import njit
+
+
+@njit(cache=True)
+def scaled(x):
+    return 2.0 * x
+
+
+def work():
+    scaled(1.5)
+"""
+
+
+@pytest.mark.timeout(900)
+def test_warmup_keeps_a_build_of_the_same_source_and_builds_again_when_forced_or_edited(tmp_path):
+    """``_jit.warm_up`` (what ``rdkbook warmup`` runs per module) on a one-kernel module: the first call
+    builds, the second finds the build of this source and versions and compiles nothing, ``force``
+    builds again, and an edited kernel is a new key whose build computes the edited kernel."""
+    (tmp_path / "tiny_kernels.py").write_text(TINY_KERNELS)
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache"), "PYTHONPATH": str(tmp_path)}
+    code = ("import json, sys\nfrom rdkbook import _jit\n"
+            "print(json.dumps(_jit.warm_up('tiny_kernels', 'tiny_kernels:work', force=sys.argv[1] == 'force')))")
+
+    def warm(force: str = "keep") -> dict:
+        proc = subprocess.run([sys.executable, "-c", code, force], capture_output=True, text=True, cwd=tmp_path, env=env,
+                              timeout=600)
+        assert proc.returncode == 0, proc.stderr
+        return json.loads(proc.stdout.splitlines()[-1])
+
+    first = warm()
+    assert not first["already_built"] and first["ahead_error"] is None and first["kernels"] == ["scaled"]
+    build = Path(first["ahead"])
+    stamp = build.stat().st_mtime_ns
+    again = warm()
+    assert again["already_built"] and again["ahead"] == first["ahead"] and build.stat().st_mtime_ns == stamp
+    forced = warm("force")
+    assert not forced["already_built"] and forced["ahead"] == first["ahead"] and build.stat().st_mtime_ns != stamp
+    (tmp_path / "tiny_kernels.py").write_text(TINY_KERNELS.replace("2.0 * x", "3.0 * x"))
+    edited = warm()
+    assert not edited["already_built"] and edited["ahead"] != first["ahead"] and not build.exists()
+    use = ("import sys\nfrom rdkbook import _jit\nimport tiny_kernels\nvalue = tiny_kernels.scaled(2.0)\n"
+           "print(_jit.loaded('tiny_kernels'), 'numba' in sys.modules, value)")
+    out = subprocess.run([sys.executable, "-c", use], capture_output=True, text=True, check=True, cwd=tmp_path, env=env)
+    assert out.stdout.split() == ["ahead", "False", "6.0"]
 
 
 def test_the_ahead_of_time_build_takes_only_the_types_it_was_made_for():

@@ -19,11 +19,11 @@ from .._face import public_face
 
 _PUBLIC = {
     "execute": ("Execution", "LOCALISATIONS", "execute_segments", "execute_plan", "execute_batch", "monte_carlo"),
-    "batched": ("BatchRobot", "rollouts", "half_cycle_rows"),
+    "batched": ("BatchRobot", "rollouts", "half_cycle_rows", "BATCH_KERNELS", "warm_up_batch"),
     "results": (
         "ExamplePlans", "example_plans", "risk_levels", "execution_study", "study_summary",
         "DATA_DIR", "EXECUTION_COLUMNS", "LASER_COLUMNS", "study_key", "simulator_fingerprint", "study_stream",
-        "study_run"
+        "study_run", "study_batch", "STUDY_BATCH_MAX"
     ),
     "validation": (
         "PlanCheck", "PieceCheck", "Piece", "PIECE_KINDS", "AT_RISK_P", "plan_pieces",

@@ -47,7 +47,10 @@ from ..robot.vehicle import (
     VehicleParams,
 )
 
-__all__ = ["BatchRobot", "rollouts", "half_cycle_rows"]
+__all__ = ["BatchRobot", "rollouts", "half_cycle_rows", "BATCH_KERNELS", "warm_up_batch"]
+
+#: The module of the batched engine's compiled step.
+BATCH_KERNELS = "rdkbook.execution._batch_kernels"
 
 def _batch_fields(batch) -> tuple:
     """What a step reads of every body with ``pymunk.batch`` (angle, velocity, spin: 4 floats per body)
@@ -309,6 +312,28 @@ def rollouts(
                     sum(seg.completed for seg in result.segments), (float(x), float(y), float(theta)),
                     result.trajectory if keep_trajectory else None))
     return out
+
+
+def warm_up_batch(ahead: bool = True, force: bool = False) -> dict:
+    """Compile the batched engine's step (:mod:`rdkbook.execution._batch_kernels`) once per install, as
+    ``rdkbook warmup`` does, so that the first batched Monte Carlo after an install neither compiles
+    it nor imports numba: :func:`rdkbook._jit.warm_up` with :func:`_warm_up_work` (numba's cache, then
+    with ``ahead`` the ahead-of-time build, kept when it is already there for the kernels' source and
+    these library versions unless ``force``).  Returns what :func:`rdkbook._jit.warm_up` returns."""
+    from .. import _jit
+
+    return _jit.warm_up(BATCH_KERNELS, "rdkbook.execution.batched:_warm_up_work", ahead=ahead, force=force)
+
+
+def _warm_up_work() -> None:
+    """Call every kernel of the batched step with the argument types a batch gives them: two robots
+    along a line and a turn onto another in a small room."""
+    from ..planning.maps import map_from_boxes
+    from ..robot.controller import Segment
+
+    room = map_from_boxes(2.0, 1.2, 0.05, ("carpet",), name="warm-up")
+    lines = (Segment((0.4, 0.5), (0.9, 0.5), "fast"), Segment((0.9, 0.5), (1.3, 0.8), "slow"))
+    rollouts(lines, room, (0.4, 0.5, 0.0), (0, 1), stream="warm-up")
 
 
 def half_cycle_rows(command: GaitCommand, start_phase: float, dt: float) -> HalfCycleSchedule:

@@ -117,42 +117,19 @@ def _warm_up_work() -> None:
     lazy.edge(s, corner)  # a corner's edge and turn codes
 
 
-def _build_ahead() -> str:
-    """The ahead-of-time build, in a process of its own (:func:`warm_up`): its kernels loaded from
-    numba's cache by the same work, so that numba knows only the argument types Python calls them with
-    (a fresh compile also lists the calls between kernels, which ``pycc`` cannot export)."""
-    from .. import _jit
+def warm_up(ahead: bool = True, force: bool = False) -> dict:
+    """Compile every kernel of the planner, as ``rdkbook warmup`` does (:func:`rdkbook._jit.warm_up`
+    with :func:`_warm_up_work`): with numba's JIT into its cache (or load them from there); then, with
+    ``ahead``, the ahead-of-time build of the same kernels for the same argument types, which later
+    processes load without importing numba.  With ``ahead``, an existing build for the kernels'
+    current source and these library versions is kept and nothing compiled, unless ``force``.
 
-    _jit.load(_KERNELS, ahead=False)
-    _warm_up_work()
-    return str(_jit.build_ahead(_KERNELS))
-
-
-def warm_up(ahead: bool = True) -> dict:
-    """Compile every kernel of the planner, as ``rdkbook warmup`` does: with numba's JIT into its
-    cache (or load them from there), by :func:`_warm_up_work`; then, with ``ahead``, the
-    ahead-of-time build of the same kernels for the same argument types (:func:`rdkbook._jit.build_ahead`,
-    in a fresh process), which later processes load without importing numba.
-
-    Returns ``{"kernels": names, "ahead": path or None, "ahead_error": why not or None}``.
+    Returns ``{"kernels": names, "ahead": path or None, "ahead_error": why not or None,
+    "already_built": bool}``.
     """
-    import subprocess
-    import sys
-
     from .. import _jit
 
-    _jit.load(_KERNELS, ahead=False)
-    _warm_up_work()
-    out = {"kernels": _jit.kernel_names(_KERNELS), "ahead": None, "ahead_error": None}
-    if ahead:
-        proc = subprocess.run([sys.executable, "-c", "from rdkbook.planning.planner import _build_ahead\n"
-                               "print(_build_ahead())"], capture_output=True, text=True, check=False)
-        if proc.returncode == 0:
-            out["ahead"] = proc.stdout.strip().splitlines()[-1]
-        else:
-            lines = proc.stderr.strip().splitlines()
-            out["ahead_error"] = lines[-1] if lines else f"the build exited with status {proc.returncode}"
-    return out
+    return _jit.warm_up(_KERNELS, "rdkbook.planning.planner:_warm_up_work", ahead=ahead, force=force)
 
 
 # ---------------------------------------------------------------------- success models
