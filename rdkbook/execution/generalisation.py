@@ -21,6 +21,8 @@ The seeds are written down once: :data:`DEVELOPMENT_SEEDS` may be looked at whil
 from __future__ import annotations
 
 import math
+import os
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -228,17 +230,25 @@ def validate_maps(examples, *, runs: int = 100, seed: int = 0, mus=GENERATED_MUS
     path = GENERATED_STUDY_PATH if path is None else Path(path)
     seeds = list(seeds) if seeds is not None else [None] * len(examples)
     maps, tables = [], []
-    for ex, map_seed in zip(examples, seeds):
-        plans = example_plans(ex, mus, planner=ex.planner(model=model))
-        if not plans.plans:
-            maps.append(MapCheck(ex.name, map_seed, ()))
-            continue
-        chosen = chosen_plans(len(plans.plans))
-        table = execution_study(plans, chosen, runs=runs, seed=seed, executor=executor, jobs=jobs, cache=cache,
-                                fresh=fresh, path=path, localisation=localisation, localiser=localiser)
-        tables.append(table)
-        checks = plan_checks(plans, chosen, [f"({i + 1})" for i in chosen], table, pieces=pieces)
-        maps.append(MapCheck(ex.name, map_seed, tuple(checks)))
+    # one pool of workers for every map's executions, not one per plan: a worker loads the simulator
+    # and the batched engine's compiled step once
+    own = executor is None and jobs != 1
+    pool = ProcessPoolExecutor(max_workers=jobs or os.cpu_count() or 1) if own else executor
+    try:
+        for ex, map_seed in zip(examples, seeds):
+            plans = example_plans(ex, mus, planner=ex.planner(model=model))
+            if not plans.plans:
+                maps.append(MapCheck(ex.name, map_seed, ()))
+                continue
+            chosen = chosen_plans(len(plans.plans))
+            table = execution_study(plans, chosen, runs=runs, seed=seed, executor=pool, jobs=jobs, cache=cache,
+                                    fresh=fresh, path=path, localisation=localisation, localiser=localiser)
+            tables.append(table)
+            checks = plan_checks(plans, chosen, [f"({i + 1})" for i in chosen], table, pieces=pieces)
+            maps.append(MapCheck(ex.name, map_seed, tuple(checks)))
+    finally:
+        if own:
+            pool.shutdown()
     if write and tables:
         keep = []
         if path.exists() and not fresh:  # the other model's executions stay beside these

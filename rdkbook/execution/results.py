@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import hashlib
 import math
+import os
 from concurrent.futures import Executor
 from dataclasses import dataclass
 from pathlib import Path
@@ -30,7 +31,8 @@ from ..risk.success import clopper_pearson
 from .execute import monte_carlo
 
 __all__ = ["ExamplePlans", "example_plans", "risk_levels", "execution_study", "study_summary", "DATA_DIR",
-           "EXECUTION_COLUMNS", "LASER_COLUMNS", "study_key", "simulator_fingerprint", "study_stream", "study_run"]
+           "EXECUTION_COLUMNS", "LASER_COLUMNS", "study_key", "simulator_fingerprint", "study_stream", "study_run",
+           "study_batch", "STUDY_BATCH_MAX"]
 
 DATA_DIR = data_dir()
 EXECUTION_COLUMNS = ("example", "plan", "mu", "plan_key", "predicted_p", "predicted_time_s", "seed",
@@ -180,6 +182,7 @@ def execution_study(
     stream_of=None,
     localisation: str = "gaussian",
     localiser=None,
+    engine: str | None = None,
 ) -> pd.DataFrame:
     """Execute the chosen plans ``runs`` times each on the example's world, with the example's
     localisation error (:attr:`rdkbook.planning.examples.Example.localisation_sigma`), reusing a cached
@@ -215,6 +218,11 @@ def execution_study(
         with another must name its own ``path``.
     localiser : rdkbook.robot.localiser.LocaliserParams, optional
         The laser localiser's settings (default its defaults); part of the key.
+    engine : {"batched", "robot"}, optional
+        How the runs are executed (:func:`rdkbook.execution.execute.monte_carlo`): by default the
+        batched engine, many robots in one ``Space`` (:func:`study_batch` of them), and one robot at
+        a time with the laser localiser, which the batch does not have.  Both give the same runs to
+        the bit, so the engine is not part of the key.
 
     Returns
     -------
@@ -231,6 +239,7 @@ def execution_study(
         raise ValueError(f"the shipped execution studies are the Gaussian localisation's; write the "
                          f"{localisation!r} study to a path of its own")
     sigma = {"gaussian": ex.localisation_sigma, "none": 0.0, "laser": math.nan}[localisation]
+    engine = engine if engine is not None else "robot" if localisation == "laser" else "batched"
     indices = list(range(len(plans.plans))) if indices is None else list(indices)
     path = Path(path) if path is not None else DATA_DIR / f"executions_{ex.name}.csv"
     streams = {i: (stream_of(i) if stream_of is not None else study_stream(ex.name, plans.plans[i])) for i in indices}
@@ -259,7 +268,8 @@ def execution_study(
         plan = plans.plans[i]
         executions = monte_carlo(plan, ex.world, runs, seed=seed, stream=streams[i], executor=executor, jobs=jobs,
                                  localisation_sigma=0.0 if localisation == "laser" else sigma, controllers=controllers,
-                                 localisation=localisation, localiser=localiser)
+                                 localisation=localisation, localiser=localiser, engine=engine,
+                                 batch=study_batch(runs, jobs, executor) if engine == "batched" else 10)
         laser = ({"localisation_error_m": [e.localisation_error for e in executions],
                   "lost": [e.lost for e in executions]} if localisation == "laser" else {})
         frames.append(pd.DataFrame({
@@ -278,6 +288,21 @@ def execution_study(
         write_csv_atomic(table, path, "%.6g")
         return pd.read_csv(path, dtype={"study_key": str})  # the same types whether computed now or read from the cache
     return as_written(table, "%.6g", dtype={"study_key": str})  # the same types as a table read back from CSV
+
+
+#: The most robots the batched engine puts in one ``Space`` for a study (``docs/benchmarks.md``: 32 to 64
+#: run fastest per core; with more the broad phase pairs every robot with every other).
+STUDY_BATCH_MAX = 64
+
+
+def study_batch(runs: int, jobs: int | None = None, executor=None) -> int:
+    """Robots per ``Space`` for a study of ``runs`` runs on ``jobs`` workers: the runs split evenly into
+    as few batches as keep every worker busy, each of at most :data:`STUDY_BATCH_MAX` (100 runs on 2
+    workers: 2 batches of 50; 200 runs: 4 of 50).  With an ``executor`` of unknown size, or ``jobs``
+    unset, as many workers as this machine has cores."""
+    workers = 1 if jobs == 1 and executor is None else (jobs or os.cpu_count() or 1)
+    tasks = workers * math.ceil(runs / (workers * STUDY_BATCH_MAX))
+    return max(1, math.ceil(runs / tasks))
 
 
 def study_summary(table: pd.DataFrame, confidence: float = 0.95) -> pd.DataFrame:

@@ -61,6 +61,24 @@ def test_a_cached_study_is_used_only_whole(one_plan, tmp_path, monkeypatch):
     assert calls == [3, 2] and len(again) == 2 and again.equals(first)
 
 
+def test_a_study_runs_batched_and_gives_the_one_robot_rollout_s_table(one_plan, monkeypatch):
+    """A study executes with the batched engine (robots sharing a Space, :func:`results.study_batch`
+    of them) unless told otherwise, and its table is the one-robot rollout's, run for run."""
+    asked = []
+    real = results.monte_carlo
+    monkeypatch.setattr(results, "monte_carlo", lambda *a, **k: asked.append((k["engine"], k["batch"])) or real(*a, **k))
+    batched = results.execution_study(one_plan, runs=6, cache=False, jobs=1)
+    robot = results.execution_study(one_plan, runs=6, cache=False, jobs=1, engine="robot")
+    assert asked[0] == ("batched", 6) and asked[1][0] == "robot"
+    assert batched.equals(robot) and batched["end_x_m"].nunique() == 6
+
+
+@pytest.mark.parametrize("runs, jobs, batch", [(100, 2, 50), (200, 2, 50), (100, 1, 50), (10, 2, 5), (1000, 2, 63),
+                                               (64, 1, 64), (65, 1, 33), (1, 4, 1)])
+def test_a_study_s_runs_split_evenly_into_batches_that_keep_every_worker_busy(runs, jobs, batch):
+    assert results.study_batch(runs, jobs) == batch
+
+
 def test_a_cached_path_serves_whichever_place_it_has_in_a_sweep(one_plan, tmp_path, monkeypatch):
     """The same plan cached as plan 3 (another model's sweep, or another μ) is the same study: reused
     by its key, renumbered as the plan asking for it, with nothing executed."""
