@@ -25,6 +25,10 @@ median over them.
 - **Cold queries** in a fresh process, after the imports and after the compiled kernels are loaded
   (a tiny plan; that load is reported beside): build, cost table, heuristic, ARA* from ε = 3 to 1.
   SBPL's cold query is its driver's: reading the environment and primitives, the heuristic, ARA*.
+- **Example 1, phase by phase**: the work of ``rdkbook plan`` on Example 1 (all carpet, μ = 0) in
+  fresh processes with a perf counter around each phase (numpy's import, the other imports, the
+  success table, its turn paths' index, the planner, the search, the promise of the chosen plan, the
+  output), and the interpreter's own start (``python -c pass``).
 - **Example 1, warm planner, new μ**: a planner that has planned once plans again at a μ it has not
   seen, as a notebook's slider does.
 - **First compile**: ``rdkbook warmup`` with an empty numba cache, then the first ``rdkbook plan`` after it.
@@ -202,6 +206,56 @@ def child_cold(case: str, carpet: bool, mu: float) -> dict:
             "first_expansions": solutions[0].expansions, "cost": solutions[-1].cost, "vm_hwm_mb": vm_hwm_mb()}
 
 
+def child_phases(case: str, carpet: bool, mu: float) -> dict:
+    """``rdkbook plan``'s work in this fresh process, phase by phase (perf counters, as ``rdkbook.cli``'s
+    ``plan`` does it): numpy's import (one BLAS thread, as ``rdkbook plan`` starts it), the rest of the
+    imports, the success table, its turn paths' index (the plan's promise reads them), the planner
+    (configuration space, lattice), the search, the chosen plan's promise, the output."""
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+    marks = [("start", time.perf_counter())]
+    import numpy  # noqa: F401
+
+    marks.append(("numpy", time.perf_counter()))
+    import contextlib
+    import io
+
+    import rdkbook.cli as cli
+    import rdkbook.planning.promise as promise
+    from rdkbook.planning.lattice import RDK_FOOTPRINT, LatticeParams
+    from rdkbook.planning.planner import Planner
+    from rdkbook.risk.success import load_success_model
+
+    marks.append(("rdkbook imports", time.perf_counter()))
+    m, start, goal = CASES[case]()
+    m = all_carpet(m) if carpet else m
+    marks.append(("map", time.perf_counter()))
+    model = load_success_model(cli.DEFAULT_SUCCESS)
+    marks.append(("success table", time.perf_counter()))
+    if model.turn_paths is not None:
+        len(model.turn_paths)  # the index the promise would make on its first look
+    marks.append(("turn paths index", time.perf_counter()))
+    planner = Planner(m, RDK_FOOTPRINT, model, LatticeParams(), engine="auto")
+    marks.append(("Planner (C-space, lattice)", time.perf_counter()))
+    real = promise.promised_segments
+
+    def timed_promise(*args, **kwargs):
+        marks.append(("search", time.perf_counter()))
+        out = real(*args, **kwargs)
+        marks.append(("promise of the plan", time.perf_counter()))
+        return out
+
+    promise.promised_segments = timed_promise
+    result = planner.plan(start, goal, mu)
+    marks.append(("rest of plan()", time.perf_counter()))
+    with contextlib.redirect_stdout(io.StringIO()):
+        for seg in result.segments:
+            print(seg)
+    marks.append(("output", time.perf_counter()))
+    assert result.found
+    return {"phases": {name: t - marks[i][1] for i, (name, t) in enumerate(marks[1:])}, "engine": planner.engine,
+            "total_s": marks[-1][1] - marks[0][1]}
+
+
 def child_warm_example_1(repeat: int) -> dict:
     """A warm planner (the default engine, as a notebook makes it) re-planning Example 1 at new μ."""
     from rdkbook.planning import example_1 as ex1
@@ -344,7 +398,8 @@ def main() -> None:
     if args.child:
         kind = args.child[0]
         result = (child_imports() if kind == "imports" else child_warm_example_1(int(args.child[1]))
-                  if kind == "warm" else child_cold(kind, args.child[1] == "carpet", float(args.child[2])))
+                  if kind == "warm" else child_phases(args.child[1], args.child[2] == "carpet", float(args.child[3]))
+                  if kind == "phases" else child_cold(kind, args.child[1] == "carpet", float(args.child[2])))
         print(json.dumps(result))
         return
     with tempfile.TemporaryDirectory(prefix="rdkbook-bench-") as work:
@@ -440,6 +495,13 @@ def measure(args, work: Path) -> dict:
         for name, v in sbpl_out.items():  # its cold query in the yardstick measured around its own process
             report["sbpl"][name]["cold_x"] = median([run["cold_s"] / y for run, (_, y) in zip(v, whole[name])])
 
+    # ---------------------------------------------------------- Example 1's process, phase by phase
+    phases = [ys.around(lambda: run_child(["phases", "example_1", "carpet", "0.0"])) for _ in range(args.repeat)]
+    starts = [ys.around(lambda: timed([sys.executable, "-c", "pass"]))[0][0] for _ in range(args.repeat)]
+    report["example_1_phases"] = {"interpreter start": median(starts),
+                                  **{k: median([r["phases"][k] for r, _ in phases]) for k in phases[0][0]["phases"]}}
+    report["example_1_phases_engine"] = phases[0][0]["engine"]
+
     # ---------------------------------------------------------- imports, cold queries, warm re-plan
     imports = [ys.around(lambda: run_child(["imports"])) for _ in range(args.repeat)]
     report["imports"] = {"s": median([r["imports_s"] for r, _ in imports]), "x": median([r["imports_s"] / y for r, y in imports]),
@@ -518,6 +580,14 @@ def print_report(r: dict) -> None:
     for name, v in w.items():
         mem = f"{v['vm_hwm_mb']:.0f} MB" if v["vm_hwm_mb"] == v["vm_hwm_mb"] else ""
         print(f"{name:<44} {v['s']:>8.3f}s {v['x']:>11.1f}× {mem:>9}")
+    if "example_1_phases" in r:
+        ph = r["example_1_phases"]
+        sbpl = r["whole"].get("SBPL, Example 1, carpet")
+        print(f"\nExample 1 (carpet, μ = 0), `rdkbook plan`'s work phase by phase in fresh processes (median; "
+              f"{r['example_1_phases_engine']} engine)" + (f"; SBPL's whole process {sbpl['s'] * 1e3:.0f} ms" if sbpl else ""))
+        for name, t in ph.items():
+            print(f"  {name:<30} {t * 1e3:>7.1f} ms")
+        print(f"  {'sum':<30} {sum(ph.values()) * 1e3:>7.1f} ms")
     im = r["imports"]
     print(f"\nimports on the plan path: {im['s']:.3f} s ({im['x']:.1f}× yardstick), VmHWM {im['mb']:.0f} MB; loaded: "
           f"{', '.join(im['loaded'])}; numba's import (when the first kernel runs) {im['numba_import_s']:.3f} s, "
