@@ -87,10 +87,21 @@ def byte_lines(data: bytes) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 def field_commas(buf: np.ndarray, starts: np.ndarray, ends: np.ndarray,
                  fields: int) -> tuple[np.ndarray, np.ndarray] | tuple[None, None]:
     """Where every comma is, and the index among them of each line's first: ``(None, None)`` unless
-    every line ``starts … ends`` has ``fields`` fields."""
+    every line ``starts … ends`` has ``fields`` fields.
+
+    The lines are :func:`byte_lines`' (from the first line on, only newlines lie between one line's
+    end and the next one's start, and after the last): every line has ``fields - 1`` commas exactly
+    when the commas from the first line's start on number ``fields - 1`` per line and each line's
+    share of them, taken in order, lies within the line — two gathers, not a search per line."""
     comma = np.flatnonzero(buf == ord(","))
-    first = np.searchsorted(comma, starts)
-    if not np.array_equal(np.searchsorted(comma, ends) - first, np.full(len(starts), fields - 1)):
+    n, per_line = len(starts), fields - 1
+    if not n:
+        return comma, np.zeros(0, dtype=np.int64)
+    before = int(np.searchsorted(comma, starts[0]))  # the commas of the lines before (a header's)
+    if len(comma) - before != per_line * n:
+        return None, None
+    first = before + per_line * np.arange(n, dtype=np.int64)
+    if per_line and not (np.all(comma[first] >= starts) and np.all(comma[first + per_line - 1] < ends)):
         return None, None
     return comma, first
 
@@ -111,13 +122,15 @@ def same_as_previous(words: np.ndarray, starts: np.ndarray, stops: np.ndarray) -
         return same
     length = np.asarray(stops, dtype=np.int64) - np.asarray(starts, dtype=np.int64)
     same[1:] = length[1:] == length[:-1]
-    ones = np.uint64(0xFFFFFFFFFFFFFFFF)
     for offset in range(0, int(np.max(length, initial=0)), 8):
         left = np.clip(length - offset, 0, 8)  # bytes of each stretch in this word
-        mask = np.where(left == 8, ones, (np.uint64(1) << (8 * np.minimum(left, 7)).astype(np.uint64)) - np.uint64(1))
-        word = words[np.minimum(starts + offset, len(words) - 1)] & mask
+        word = words[np.minimum(starts + offset, len(words) - 1)] & _LOW_BYTES[left]
         same[1:] &= word[1:] == word[:-1]
     return same
+
+
+#: ``_LOW_BYTES[n]``: the mask of a word's first ``n`` bytes (little-endian), ``n`` = 0 … 8.
+_LOW_BYTES = np.array([(1 << (8 * n)) - 1 for n in range(9)], dtype=np.uint64)
 
 
 def distinct_fields(buf: np.ndarray, lo: np.ndarray, hi: np.ndarray,

@@ -332,3 +332,30 @@ def test_same_as_previous_compares_every_byte_of_each_stretch(parts, gaps):
         data += gap
     got = same_as_previous(byte_words(data), np.asarray(starts, dtype=np.int64), np.asarray(stops, dtype=np.int64))
     assert got.tolist() == [i > 0 and parts[i] == parts[i - 1] for i in range(len(parts))]
+
+
+@settings(max_examples=150, deadline=None)
+@given(rows=st.lists(st.tuples(st.integers(0, 4), st.binary(max_size=4).map(lambda b: b.replace(b",", b"").replace(b"\n", b""))),
+                     max_size=25),
+       blanks=st.lists(st.integers(0, 2), min_size=25, max_size=25), fields=st.integers(1, 4),
+       header_commas=st.integers(0, 3))
+def test_field_commas_takes_exactly_the_lines_of_the_header_s_width(rows, blanks, fields, header_commas):
+    """Two gathers over the commas against counting each line's commas: the comma index of every
+    line's first comma when every line has ``fields`` fields, ``None`` otherwise (blank lines, which
+    byte_lines skips, between them)."""
+    from rdkbook.risk.csv_bytes import byte_lines, field_commas
+
+    lines = [b"h" + b",h" * header_commas] + [b",".join([text] * (commas + 1)) for commas, text in rows]
+    data = b"".join(line + b"\n" * (1 + extra) for line, extra in zip(lines, [0] + blanks))
+    buf, starts, ends = byte_lines(data)
+    kept = [line for line in lines if line]  # a data row of one empty field is a blank line: skipped
+    assert len(starts) == len(kept)
+    starts, ends = starts[1:], ends[1:]
+    comma, first = field_commas(buf, starts, ends, fields)
+    counts = [data[a:b].count(b",") for a, b in zip(starts.tolist(), ends.tolist())]
+    if all(n == fields - 1 for n in counts):
+        every = [i for i, byte in enumerate(data) if byte == ord(",")]
+        assert comma.tolist() == every
+        assert first.tolist() == [next((j for j, p in enumerate(every) if p >= a), len(every)) for a in starts.tolist()]
+    else:
+        assert comma is None and first is None
