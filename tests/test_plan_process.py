@@ -272,8 +272,13 @@ def test_warmup_compiles_every_kernel_so_that_plan_neither_compiles_nor_imports_
             "print(json.dumps([_jit.loaded('rdkbook.execution._batch_kernels'), 'numba' in sys.modules, "
             "runs['batched'] == runs['robot']]))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT,
-                         env={**os.environ, **env, "PYTHONPATH": str(ROOT / "tests" / "execution")})
+                         env={**os.environ, **env, "PYTHONPATH": _with_path(ROOT / "tests" / "execution")})
     assert json.loads(out.stdout.splitlines()[-1]) == ["ahead", False, True]
+
+
+def _with_path(folder: Path) -> str:
+    """``PYTHONPATH`` with ``folder`` first (a checkout's copy on the path stays on it)."""
+    return os.pathsep.join([str(folder), *filter(None, [os.environ.get("PYTHONPATH")])])
 
 
 #: A module of one kernel, and the work that calls it (``_jit.warm_up``'s arguments).
@@ -297,7 +302,7 @@ def test_warmup_keeps_a_build_of_the_same_source_and_builds_again_when_forced_or
     builds, the second finds the build of this source and versions and compiles nothing, ``force``
     builds again, and an edited kernel is a new key whose build computes the edited kernel."""
     (tmp_path / "tiny_kernels.py").write_text(TINY_KERNELS)
-    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache"), "PYTHONPATH": str(tmp_path)}
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache"), "PYTHONPATH": _with_path(tmp_path)}
     code = ("import json, sys\nfrom rdkbook import _jit\n"
             "print(json.dumps(_jit.warm_up('tiny_kernels', 'tiny_kernels:work', force=sys.argv[1] == 'force')))")
 

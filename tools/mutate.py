@@ -484,6 +484,15 @@ MUTATIONS: tuple[Mutation, ...] = (
              "                    pass",
              "warmup's ahead-of-time build removes the older builds of the kernels (only the current one is left)",
              ("tests/test_plan_process.py::test_warmup_compiles_every_kernel_so_that_plan_neither_compiles_nor_imports_numba",)),
+    Mutation("jit-warmup-ignores-force", "rdkbook/_jit.py", "    if ahead and not force and ahead_built(module):",
+             "    if ahead and ahead_built(module):",
+             "`rdkbook warmup --force` builds the ahead-of-time kernels again though a build of this source exists",
+             ("tests/test_plan_process.py::test_warmup_keeps_a_build_of_the_same_source_and_builds_again_when_forced_or_edited",)),
+    Mutation("csv-field-commas-counts-only", "rdkbook/risk/csv_bytes.py",
+             "    if per_line and not (np.all(comma[first] >= starts) and np.all(comma[first + per_line - 1] < ends)):",
+             "    if False:",
+             "a plain table's lines each have the header's number of fields, not merely as many in all",
+             ("tests/risk/test_success_reader.py::test_field_commas_takes_exactly_the_lines_of_the_header_s_width",)),
 )
 
 #: Tests that compare with shipped files (golden files), and the stale-study tripwires (which fail
