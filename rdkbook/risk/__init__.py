@@ -7,6 +7,7 @@ Read in this order:
 - :mod:`~rdkbook.risk.success` — P(S̃(L); δ) with its intervals, eq. 8 and the cost J of eq. 9 (§IV-B/C, Fig. 6);
 - :mod:`~rdkbook.risk.turn_file` — a success table's turn paths read without pandas, a group at a time;
 - :mod:`~rdkbook.risk.csv_bytes` — a plain success table's columns read with numpy over its bytes;
+- :mod:`~rdkbook.risk.table_cache` — what was read from a table and its turn paths, kept between processes;
 - :mod:`~rdkbook.risk.approximations` — checks of eqs. 5–8 against direct estimates.
 - :mod:`~rdkbook.risk.fingerprint` — how trials become probabilities, as a hash (a cache key).
 
@@ -38,6 +39,7 @@ _PUBLIC = {
     "turn_file": ("TurnFile", "NAME_COLUMNS", "NUMBER_COLUMNS"),
     "csv_bytes": ("plain_columns", "byte_lines", "field_commas", "distinct_fields", "byte_words", "same_as_previous",
                   "NUMBER_BYTES"),
+    "table_cache": ("table_cache_dir", "cache_key", "recall", "remember"),
     "approximations": ("length_scaling_check", "chain_check", "approximation_discrepancies", "CHECK_DELTAS"),
     "fingerprint": ("risk_fingerprint", "digest_frame"),
 }

@@ -1383,20 +1383,33 @@ def _load_success_model(table: tuple, turns: tuple, path: Path) -> SuccessModel:
 
     from .csv_bytes import plain_columns
 
+    import copy
+
+    from .table_cache import cache_key, recall, remember
+
     path = Path(path)
     text = _success_text(path)
-    plain = plain_columns(text, _MODEL_NUMBERS, _MODEL_TEXTS, _MISSING_TEXT)
-    header, n_rows, columns = plain if plain is not None else _csv_columns(path, text)
-    _check_success_columns(path, header, n_rows)
+    key = cache_key("success", text.encode())
+    model = recall(key)  # the same table read by an earlier process (rdkbook.risk.table_cache)
+    if not isinstance(model, SuccessModel):
+        model = None
+        plain = plain_columns(text, _MODEL_NUMBERS, _MODEL_TEXTS, _MISSING_TEXT)
+        header, n_rows, columns = plain if plain is not None else _csv_columns(path, text)
+        _check_success_columns(path, header, n_rows)
     turn_paths = None
     if turns_path(path).is_file():
         with open(turns_path(path), newline="") as f:
             _check_turn_columns(turns_path(path), next(csv.reader(f), []))
         turn_paths = TurnPathsOnDemand(turns_path(path))
-    try:
-        return _model_from_columns(columns, turn_paths)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{path}: {exc}") from None
+    if model is None:
+        try:
+            model = _model_from_columns(columns, None)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"{path}: {exc}") from None
+        remember(key, model)
+        model = copy.copy(model)  # the table's own, to give its turn paths (the kept one has none)
+    object.__setattr__(model, "turn_paths", turn_paths)  # a fresh object: its own, unpickled or copied
+    return model
 
 
 #: The columns of a success table :func:`_model_from_columns` reads: numbers, and texts.

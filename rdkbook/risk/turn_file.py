@@ -50,10 +50,20 @@ class TurnFile:
         data = path.read_bytes()
         if b"\r" in data:
             data = data.replace(b"\r\n", b"\n")
+        from .table_cache import cache_key, recall, remember
+
+        key = cache_key("turns", data, *self.pooled, *sorted(self.missing))
+        index = recall(key)  # the same file indexed by an earlier process (rdkbook.risk.table_cache)
+        if isinstance(index, dict) and index.get("fast"):
+            self.__dict__.update(index)
+            self.data = data
+            return
         self.fast = b'"' not in data and b"\r" not in data and b"\x00" not in data and self._index_bytes(data)
         if not self.fast:
             self._index_csv(data.decode())
         self.groups = self._group()
+        if self.fast:  # the index, without the file's bytes (read again to check the key)
+            remember(key, {k: v for k, v in self.__dict__.items() if k not in ("data", "path", "pooled", "missing")})
 
     # ------------------------------------------------------------------ the index
     def _index_bytes(self, data: bytes) -> bool:
