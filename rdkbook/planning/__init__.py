@@ -64,9 +64,11 @@ _PUBLIC = {
     "fastsearch": ("SearchSpace", "arastar_lazy"),
     "fingerprint": ("planner_fingerprint", "CANONICAL_MUS", "promise_fingerprint"),
     "promise": (
-        "SIDE_REACH", "SIDE_STEP", "HAZARD_STEP", "TURNED", "sideways_room", "replay_turn",
-        "arrival_offsets", "window_survival", "CHAIN_TRIALS_GAP", "chain_weight", "Piece", "LineStart", "line_starts", "promise_pieces",
-        "promised_turns", "promised_segments"
+        "SIDE_REACH", "SIDE_STEP", "HAZARD_STEP", "TURNED", "sideways_room", "replay_turn", "arrival_offsets",
+        "window_survival", "CHAIN_TRIALS_GAP", "chain_weight", "CHAINED", "LONG_ARC_AFTER",
+        "ARC_TRIALS_EARLIER", "long_arc_weight", "chain_depth_weight", "transient_mixture", "EXIT_RUNS",
+        "turn_collisions", "Piece", "LineStart", "line_starts", "promise_pieces", "promised_turns",
+        "promised_segments"
     ),
 }
 
