@@ -30,13 +30,14 @@ from pathlib import Path
 
 import numpy as np
 
+from ..paths import data_dir
 from ..planning.localisation_error import BUFFER_K, buffered_map, localisation_error_map
 from ..planning.maps import Map, map_from_boxes
 from .generalisation import GENERATED_MUS, MapValidation, map_example, validate_maps
 
 __all__ = ["room_and_corridor", "ROOM_START", "ROOM_GOAL", "BufferComparison", "compare_buffers", "room_beside",
            "ROOM_SIZE", "TUNING_MAPS", "HELD_OUT_SEEDS", "STUDY_RUNS", "study_worlds", "study_cache_path",
-           "BufferStudy", "buffer_study"]
+           "BufferStudy", "buffer_study", "STUDY_MODELS", "validate_conditioned", "LOCALISATION_STUDY_PATH"]
 
 #: Start and goal of :func:`room_and_corridor`: across the open room, then down the corridor.
 ROOM_START = (0.6, 5.025, 0.0)
@@ -118,6 +119,12 @@ def study_worlds(names=None) -> dict[str, tuple]:
     return out
 
 
+#: The shipped laser executions of :func:`buffer_study` (every model, :data:`STUDY_RUNS` runs a plan):
+#: written only by ``python -m rdkbook.execution.localisation_study --ship`` (an explicit
+#: regeneration); the notebook reads them, and the promises beside them are always the live plans'.
+LOCALISATION_STUDY_PATH = data_dir() / "executions_localisation_laser.csv"
+
+
 def study_cache_path() -> Path | None:
     """Where the laser executions of the buffer studies are remembered (keyed by behaviour):
     ``localisation-study/executions_laser.csv`` beside the σ_loc maps'
@@ -131,29 +138,96 @@ def study_cache_path() -> Path | None:
 
 @dataclasses.dataclass(frozen=True)
 class BufferComparison:
-    """The two buffers' validations, executed with the laser localiser."""
+    """The buffers' validations, executed with the laser localiser: the constant and the local buffer
+    and, when it was run, the σ-conditioned model (:func:`validate_conditioned`)."""
 
     constant: MapValidation
     local: MapValidation
     k: float
+    conditioned: MapValidation | None = None
+
+    def validations(self) -> dict[str, MapValidation]:
+        """``{model: validation}`` in :data:`STUDY_MODELS` order (those that were run)."""
+        out = {"constant": self.constant, "local": self.local}
+        if self.conditioned is not None:
+            out["conditioned"] = self.conditioned
+        return out
 
     def rows(self) -> list[dict]:
-        """One row per plan: buffer, map, label, μ, predicted and executed P, interval, verdict."""
+        """One row per plan: buffer (model), map, label, μ, predicted and executed P, interval, verdict."""
         out = []
-        for buffer, v in (("constant", self.constant), ("local", self.local)):
+        for buffer, v in self.validations().items():
             for c in v.plans:
                 d = c.to_dict()
                 out.append({"buffer": buffer, "map": c.example, **{k: d[k] for k in d if k != "pieces"}})
         return out
 
 
-def compare_buffers(worlds, *, runs: int = 40, mus=GENERATED_MUS, k: float = BUFFER_K, seed: int = 0,
-                    jobs: int | None = None, executor=None, path: str | Path | None = None) -> BufferComparison:
-    """Plan every ``(world, start, goal)`` of ``worlds`` with the constant and the local buffer and
-    execute the chosen plans ``runs`` times with the laser localiser (see the module docstring).
+#: The models of the study: the paper's constant buffer, the local buffer ``k·σ_loc``, and P(S̃)
+#: conditioned on σ_loc on the unbuffered map (:class:`rdkbook.planning.localised_planner.LocalisedPlanner`).
+STUDY_MODELS: tuple[str, ...] = ("constant", "local", "conditioned")
 
-    ``path``: a table of laser executions to read where the keys match and to write back with these
-    (the same plan chosen with both buffers is executed once); None: nothing cached."""
+
+def validate_conditioned(worlds, localised=None, *, runs: int = 40, mus=GENERATED_MUS, seed: int = 0,
+                         jobs: int | None = None, executor=None, path: str | Path | None = None,
+                         write: bool | None = None) -> MapValidation:
+    """:func:`rdkbook.execution.generalisation.validate_maps` for the σ-conditioned model: every
+    ``(world, start, goal)`` planned unbuffered by
+    :class:`~rdkbook.planning.localised_planner.LocalisedPlanner` with the levels' tables
+    (``localised``, default :func:`rdkbook.risk.localised_success.load_localised_success`), its chosen
+    plans executed ``runs`` times with the laser localiser (the same streams as the buffers' for the
+    same plan), every promise checked plan by plan (not piece by piece: the pieces' checks re-price
+    with one table).  ``path``: the executions' table, read where the keys match and, with ``write``
+    (default: whenever ``path`` is given), written back keeping the other rows."""
+    import pandas as pd
+
+    from ..io import write_csv_atomic
+    from ..planning.localised_planner import LocalisedPlanner
+    from ..risk.localised_success import load_localised_success
+    from .generalisation import MapCheck, chosen_plans
+    from .results import example_plans, execution_study
+    from .validation import plan_checks
+
+    localised = load_localised_success() if localised is None else localised
+    write = path is not None if write is None else write
+    maps, tables = [], []
+    for world, start, goal in worlds:
+        ex = map_example(world, start, goal, name=world.name)
+        planner = LocalisedPlanner(world, localisation_error_map(world), localised, ex.footprint, ex.params)
+        plans = example_plans(ex, mus, planner=planner)
+        if not plans.plans:
+            maps.append(MapCheck(ex.name, None, ()))
+            continue
+        chosen = chosen_plans(len(plans.plans))
+        table = execution_study(plans, chosen, runs=runs, seed=seed, executor=executor, jobs=jobs,
+                                cache=path is not None, path=path, localisation="laser")
+        tables.append(table)
+        maps.append(MapCheck(ex.name, None, tuple(plan_checks(plans, chosen, [f"({i + 1})" for i in chosen], table,
+                                                              pieces=False))))
+    if write and path is not None and tables:
+        path = Path(path)
+        keep = []
+        if path.exists():
+            old = pd.read_csv(path, dtype={"study_key": str})
+            keep = [old[~old["study_key"].isin(set().union(*(set(t["study_key"]) for t in tables)))]]
+        write_csv_atomic(pd.concat(keep + tables, ignore_index=True), path, "%.6g")
+    return MapValidation(tuple(maps), "conditioned")
+
+
+def compare_buffers(worlds, *, runs: int = 40, mus=GENERATED_MUS, k: float = BUFFER_K, seed: int = 0,
+                    jobs: int | None = None, executor=None, path: str | Path | None = None,
+                    models=STUDY_MODELS, localised=None, write: bool | None = None) -> BufferComparison:
+    """Plan every ``(world, start, goal)`` of ``worlds`` with the constant and the local buffer (and,
+    when ``models`` has ``"conditioned"``, with P(S̃) conditioned on σ_loc: :func:`validate_conditioned`)
+    and execute the chosen plans ``runs`` times with the laser localiser (see the module docstring).
+
+    ``path``: a table of laser executions to read where the keys match and, with ``write`` (default:
+    whenever ``path`` is given), to write back with these (the same plan chosen by two models is
+    executed once); None: nothing cached."""
+    unknown = [m for m in models if m not in STUDY_MODELS]
+    if unknown or not {"constant", "local"} <= set(models):
+        raise ValueError(f"models {list(models)!r}: expected constant, local and optionally conditioned")
+    write = path is not None if write is None else write
     found = {}
     for buffer in ("constant", "local"):
         examples = []
@@ -163,9 +237,12 @@ def compare_buffers(worlds, *, runs: int = 40, mus=GENERATED_MUS, k: float = BUF
             ex = map_example(world, start, goal, name=world.name)   # the same plan draws the same noise
             examples.append(dataclasses.replace(ex, map=planning_map))
         found[buffer] = validate_maps(examples, runs=runs, seed=seed, mus=mus, jobs=jobs, executor=executor,
-                                      cache=path is not None, write=path is not None, path=path,
+                                      cache=path is not None, write=write and path is not None, path=path,
                                       localisation="laser")
-    return BufferComparison(found["constant"], found["local"], k)
+    conditioned = (validate_conditioned(worlds, localised, runs=runs, mus=mus, seed=seed, jobs=jobs,
+                                        executor=executor, path=path, write=write)
+                   if "conditioned" in models else None)
+    return BufferComparison(found["constant"], found["local"], k, conditioned)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -190,33 +267,39 @@ class BufferStudy:
         out = {"k": self.tuning.k, "runs": self.runs, "seed": self.seed, "tuning_maps": list(TUNING_MAPS),
                "held_out_seeds": list(HELD_OUT_SEEDS)}
         for name, c in (("tuning", self.tuning), ("held_out", self.held_out)):
-            out[name] = {b: {key: v.summary().get(key) for key in keys}
-                         for b, v in (("constant", c.constant), ("local", c.local))}
+            out[name] = {b: {key: v.summary().get(key) for key in keys} for b, v in c.validations().items()}
         return out
 
 
 def buffer_study(*, runs: int = STUDY_RUNS, k: float = BUFFER_K, seed: int = 0, jobs: int | None = None,
-                 executor=None, path: str | Path | None = "cache") -> BufferStudy:
+                 executor=None, path: str | Path | None = "cache", models=STUDY_MODELS, localised=None,
+                 write: bool | None = None) -> BufferStudy:
     """The constant against the local buffer on :data:`TUNING_MAPS` and on the held-out maps
     (:data:`HELD_OUT_SEEDS`), ``runs`` laser executions per chosen plan (module docstring).
 
     ``path``: the executions' table, read where the keys match and written back — ``"cache"``
     (default) :func:`study_cache_path`, a path of the caller's (the study as a file to keep), or
-    None (nothing remembered).  About 20 min of one core at 50 runs when nothing is cached."""
+    None (nothing remembered); ``write`` (default: whenever there is a path) writes it back.
+    ``models``: which of :data:`STUDY_MODELS` (all by default).  About 30 min of one core at 50 runs
+    when nothing is cached; a few seconds of planning when the executions are
+    (:data:`LOCALISATION_STUDY_PATH`, the shipped study)."""
     if path == "cache":
         path = study_cache_path()
-    if path is not None:
+    if path is not None and (write is None or write):
         Path(path).parent.mkdir(parents=True, exist_ok=True)
     worlds = study_worlds()
     tuning = [worlds[n] for n in TUNING_MAPS]
     held = [w for n, w in worlds.items() if n not in TUNING_MAPS]
-    common = dict(runs=runs, k=k, seed=seed, jobs=jobs, executor=executor, path=path)
+    common = dict(runs=runs, k=k, seed=seed, jobs=jobs, executor=executor, path=path, models=models,
+                  localised=localised, write=write)
     return BufferStudy(compare_buffers(tuning, **common), compare_buffers(held, **common), runs, seed)
 
 
 def main(argv=None) -> int:
-    """``python -m rdkbook.execution.localisation_study [--runs N] [--jobs J] [--out FILE] [--json]``:
-    run :func:`buffer_study` and print every executed plan and the summary."""
+    """``python -m rdkbook.execution.localisation_study [--runs N] [--jobs J] [--out FILE | --ship] [--json]``:
+    run :func:`buffer_study` and print every executed plan and the summary.  ``--ship`` (the explicit
+    regeneration) writes :data:`LOCALISATION_STUDY_PATH`; by default the executions are remembered in
+    the cache (:func:`study_cache_path`), never ``data/``."""
     import argparse
     import json
     import sys
@@ -227,6 +310,8 @@ def main(argv=None) -> int:
     parser.add_argument("--runs", type=int, default=STUDY_RUNS, help=f"executions per plan (default {STUDY_RUNS})")
     parser.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
     parser.add_argument("--out", default=None, help="the executions' table (default: the cache, never data/)")
+    parser.add_argument("--ship", action="store_true",
+                        help=f"regenerate the shipped study, data/{LOCALISATION_STUDY_PATH.name}")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     try:
         args, unknown = parser.parse_known_args(argv)
@@ -236,10 +321,13 @@ def main(argv=None) -> int:
             value = getattr(args, name)
             if value is not None and value < 1:
                 raise argparse.ArgumentError(None, f"--{name} {value}: expected a positive integer")
+        if args.ship and args.out:
+            raise argparse.ArgumentError(None, "--ship writes the shipped study: give it or --out, not both")
     except argparse.ArgumentError as error:
         print(f"{prog}: error: {error}", file=sys.stderr)
         return 2
-    study = buffer_study(runs=args.runs, jobs=args.jobs, path=args.out if args.out else "cache")
+    path = LOCALISATION_STUDY_PATH if args.ship else args.out if args.out else "cache"
+    study = buffer_study(runs=args.runs, jobs=args.jobs, path=path)
     if args.json:
         from .validation import json_safe
 
