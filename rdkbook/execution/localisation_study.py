@@ -1,4 +1,5 @@
-"""Constant against local buffers, executed with the laser localiser (beyond the paper: its §VI).
+"""Constant against local buffers, and P(S̃) conditioned on σ_loc, executed with the laser localiser
+(beyond the paper: its §VI).
 
 The paper buffers every obstacle by the localiser's 5 cm (§V-D).  With the laser localiser of
 :mod:`rdkbook.robot.localiser` the error depends on where the robot is (σ_loc,
@@ -20,6 +21,13 @@ chosen while the local buffer was built, looking at :data:`TUNING_MAPS` (room_an
 generated map 2000); :data:`HELD_OUT_SEEDS` are development seeds of generated maps
 (:data:`rdkbook.execution.generalisation.DEVELOPMENT_SEEDS`) nobody looked at with the laser, each
 behind the open room: measured with that ``k``, never tuned on.  Every executed plan is reported.
+
+The third model (:data:`STUDY_MODELS`, :func:`validate_conditioned`) is issue 25's other way: no
+buffer, and every segment priced with the success table of trials steered by an estimate as far off
+as σ_loc where the segment runs (:class:`rdkbook.planning.localised_planner.LocalisedPlanner`, the
+levels of :mod:`rdkbook.risk.localised_success`).  It has no setting tuned on the study's maps: its
+levels, bands and interpolation were fixed before the tuning maps were executed.  The executions of
+all three are shipped (:data:`LOCALISATION_STUDY_PATH`) so that notebook 10 shows the study in seconds.
 """
 
 from __future__ import annotations
@@ -216,14 +224,16 @@ def validate_conditioned(worlds, localised=None, *, runs: int = 40, mus=GENERATE
 
 def compare_buffers(worlds, *, runs: int = 40, mus=GENERATED_MUS, k: float = BUFFER_K, seed: int = 0,
                     jobs: int | None = None, executor=None, path: str | Path | None = None,
-                    models=STUDY_MODELS, localised=None, write: bool | None = None) -> BufferComparison:
+                    models=STUDY_MODELS, localised=None, write: bool | None = None,
+                    pieces: bool = True) -> BufferComparison:
     """Plan every ``(world, start, goal)`` of ``worlds`` with the constant and the local buffer (and,
     when ``models`` has ``"conditioned"``, with P(S̃) conditioned on σ_loc: :func:`validate_conditioned`)
     and execute the chosen plans ``runs`` times with the laser localiser (see the module docstring).
 
     ``path``: a table of laser executions to read where the keys match and, with ``write`` (default:
     whenever ``path`` is given), to write back with these (the same plan chosen by two models is
-    executed once); None: nothing cached."""
+    executed once); None: nothing cached.  ``pieces``: check the buffers' plans piece by piece too
+    (:func:`rdkbook.execution.generalisation.validate_maps`)."""
     unknown = [m for m in models if m not in STUDY_MODELS]
     if unknown or not {"constant", "local"} <= set(models):
         raise ValueError(f"models {list(models)!r}: expected constant, local and optionally conditioned")
@@ -238,7 +248,7 @@ def compare_buffers(worlds, *, runs: int = 40, mus=GENERATED_MUS, k: float = BUF
             examples.append(dataclasses.replace(ex, map=planning_map))
         found[buffer] = validate_maps(examples, runs=runs, seed=seed, mus=mus, jobs=jobs, executor=executor,
                                       cache=path is not None, write=write and path is not None, path=path,
-                                      localisation="laser")
+                                      localisation="laser", pieces=pieces)
     conditioned = (validate_conditioned(worlds, localised, runs=runs, mus=mus, seed=seed, jobs=jobs,
                                         executor=executor, path=path, write=write)
                    if "conditioned" in models else None)
@@ -273,16 +283,16 @@ class BufferStudy:
 
 def buffer_study(*, runs: int = STUDY_RUNS, k: float = BUFFER_K, seed: int = 0, jobs: int | None = None,
                  executor=None, path: str | Path | None = "cache", models=STUDY_MODELS, localised=None,
-                 write: bool | None = None) -> BufferStudy:
+                 write: bool | None = None, pieces: bool = True) -> BufferStudy:
     """The constant against the local buffer on :data:`TUNING_MAPS` and on the held-out maps
     (:data:`HELD_OUT_SEEDS`), ``runs`` laser executions per chosen plan (module docstring).
 
     ``path``: the executions' table, read where the keys match and written back — ``"cache"``
     (default) :func:`study_cache_path`, a path of the caller's (the study as a file to keep), or
     None (nothing remembered); ``write`` (default: whenever there is a path) writes it back.
-    ``models``: which of :data:`STUDY_MODELS` (all by default).  About 30 min of one core at 50 runs
-    when nothing is cached; a few seconds of planning when the executions are
-    (:data:`LOCALISATION_STUDY_PATH`, the shipped study)."""
+    ``models``: which of :data:`STUDY_MODELS` (all by default); ``pieces``: :func:`compare_buffers`'s.
+    About 30 min of one core at 50 runs when nothing is cached; about a minute of planning when the
+    executions are (:data:`LOCALISATION_STUDY_PATH`, the shipped study)."""
     if path == "cache":
         path = study_cache_path()
     if path is not None and (write is None or write):
@@ -291,7 +301,7 @@ def buffer_study(*, runs: int = STUDY_RUNS, k: float = BUFFER_K, seed: int = 0, 
     tuning = [worlds[n] for n in TUNING_MAPS]
     held = [w for n, w in worlds.items() if n not in TUNING_MAPS]
     common = dict(runs=runs, k=k, seed=seed, jobs=jobs, executor=executor, path=path, models=models,
-                  localised=localised, write=write)
+                  localised=localised, write=write, pieces=pieces)
     return BufferStudy(compare_buffers(tuning, **common), compare_buffers(held, **common), runs, seed)
 
 

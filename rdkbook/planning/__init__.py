@@ -17,6 +17,8 @@ Read in this order — the readable reference first:
 - :mod:`~rdkbook.planning.fingerprint` — how the planner plans, as a hash (a cache key).
 - :mod:`~rdkbook.planning.localisation_error` — σ_loc(x, y), the laser localiser's expected error
   cell by cell (beyond the paper, its §VI), for a buffer that depends on where the robot is.
+- :mod:`~rdkbook.planning.localised_planner` — a planner that prices every segment with P(S̃)
+  conditioned on σ_loc where it runs (beyond the paper, its §VI).
 
 The names below are the wing's public face (``from rdkbook.planning import …``); each is loaded from its
 module when first used.
@@ -54,6 +56,8 @@ _PUBLIC = {
         "localisation_cache_dir", "local_margin", "buffered_map", "BUFFERS", "check_against_localiser",
         "LocaliserCheck"
     ),
+    "localised_planner": ("BAND_SIGMAS", "band_of", "band_terrain", "banded_map", "banded_model", "segment_sigmas",
+                          "LocalisedPlanner"),
     "generated": ("GeneratedMap", "LAYOUTS", "generate"),
     "examples": (
         "Example", "MODELS", "as_model", "example_1", "example_2", "example_3", "EXAMPLES",

@@ -155,15 +155,17 @@ class LocalisedPlanner:
         level's promise, ``log P`` weighted by the levels' weights of σ_loc along the segment."""
         from .promise import promised_segments
 
-        by_level = [promised_segments(plan, self.cspace, m) for m in self.localised.models]
+        weights = [self.localised.level_weights(segment_sigmas(self.error_map, seg.start, seg.end))
+                   for seg in plan.segments]
+        used = [j for j in range(len(self.localised.levels)) if any(w[j] > 0 for w in weights)]
+        by_level = {j: promised_segments(plan, self.cspace, self.localised.models[j]) for j in used}  # the rest weigh 0
         out = []
-        for i, seg in enumerate(plan.segments):
-            weights = self.localised.level_weights(segment_sigmas(self.error_map, seg.start, seg.end))
+        for i, w in enumerate(weights):
             log_p = 0.0
-            for w, level in zip(weights, by_level):
-                if w > 0:
-                    p = level[i].p
-                    log_p += w * (math.log(p) if p > 0 else -math.inf)
-            g = by_level[0][i]
+            for j in used:
+                if w[j] > 0:
+                    p = by_level[j][i].p
+                    log_p += w[j] * (math.log(p) if p > 0 else -math.inf)
+            g = by_level[used[0]][i]
             out.append((math.exp(log_p) if log_p > -math.inf else 0.0, g.clearance_left, g.clearance_right))
         return tuple(out)

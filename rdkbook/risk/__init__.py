@@ -8,6 +8,8 @@ Read in this order:
 - :mod:`~rdkbook.risk.turn_file` — a success table's turn paths read without pandas, a group at a time;
 - :mod:`~rdkbook.risk.csv_bytes` — a plain success table's columns read with numpy over its bytes;
 - :mod:`~rdkbook.risk.approximations` — checks of eqs. 5–8 against direct estimates.
+- :mod:`~rdkbook.risk.localised_success` — P(S̃) of trials steered with several localisation errors,
+  interpolated in log σ (beyond the paper, its §VI).
 - :mod:`~rdkbook.risk.fingerprint` — how trials become probabilities, as a hash (a cache key).
 
 The names below are the wing's public face (``from rdkbook.risk import …``); each is loaded from its
@@ -40,6 +42,8 @@ _PUBLIC = {
                   "NUMBER_BYTES"),
     "approximations": ("length_scaling_check", "chain_check", "approximation_discrepancies", "CHECK_DELTAS"),
     "fingerprint": ("risk_fingerprint", "digest_frame"),
+    "localised_success": ("LOCALISATION_LEVELS", "SHIPPED_LEVEL", "LASER_TRIAL_TERRAINS", "level_table", "level_trials",
+                          "regenerate_levels", "LocalisedSuccess", "load_localised_success", "interpolation_weights"),
 }
 
 __all__, __getattr__, __dir__ = public_face(__name__, _PUBLIC)

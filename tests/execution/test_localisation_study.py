@@ -88,7 +88,7 @@ def test_compare_buffers_reads_its_executions_back_from_the_cache(tmp_path, monk
 
 
 def test_the_study_command_refuses_bad_input_in_one_line(capsys):
-    for argv in (["--runs", "0"], ["--runs", "x"], ["--jobs", "0"], ["--bogus"]):
+    for argv in (["--runs", "0"], ["--runs", "x"], ["--jobs", "0"], ["--bogus"], ["--out", "x.csv", "--ship"]):
         assert study.main(argv) == 2
         err = capsys.readouterr().err
         assert len(err.strip().splitlines()) == 1 and "error" in err, argv
@@ -107,3 +107,49 @@ def test_the_summary_reports_both_sets_and_every_plan(tmp_path, monkeypatch):
     for name in ("tuning", "held_out"):
         assert summary[name]["local"]["localised_runs"] == 2 * len(c.local.plans)
         assert summary[name]["constant"]["plans_checked"] == len(c.constant.plans)
+        assert summary[name]["conditioned"]["plans_checked"] == len(c.conditioned.plans) >= 1
+    assert {r["buffer"] for r in s.rows()} == set(study.STUDY_MODELS)
+
+
+def test_the_conditioned_model_plans_unbuffered_and_prices_with_the_levels(tmp_path, monkeypatch):
+    """The σ-conditioned model's plans come from LocalisedPlanner on the map as it is: with every
+    level's table replaced by the 5 cm one, its plans and promises are the ordinary planner's on the
+    unbuffered map (not the constant buffer's, which plans on a map thickened by 5 cm)."""
+    from rdkbook.planning.planner import Planner
+    from rdkbook.risk.localised_success import LocalisedSuccess
+    from rdkbook.risk.success import load_success_model
+    from rdkbook.paths import shipped
+
+    monkeypatch.setenv("RDKBOOK_CACHE_DIR", str(tmp_path))
+    world = map_from_boxes(3.0, 1.6, 0.05, ("carpet",), [(1.0, 2.0, 0.0, 0.5), (1.0, 2.0, 1.1, 1.6)], name="narrows")
+    start, goal = (0.425, 0.825, 0.0), (2.575, 0.825, 0.0)
+    five = load_success_model(shipped("success_laser.csv"))
+    same = LocalisedSuccess((0.01, 0.05), (five, five))
+    v = study.validate_conditioned([(world, start, goal)], same, runs=2, mus=(1.0,))
+    plain = Planner(world, model=five).plan(start, goal, 1.0)
+    buffered = Planner(study.buffered_map(world, "constant"), model=five).plan(start, goal, 1.0)
+    (check,) = v.plans
+    assert check.p_predicted == pytest.approx(plain.p_success, rel=1e-9)
+    assert abs(check.p_predicted - buffered.p_success) > 0.01
+    assert check.lost_runs is not None                    # executed with the laser localiser
+
+
+def test_the_shipped_study_holds_every_plans_executions(monkeypatch):
+    """Notebook 10 reads the shipped study: every plan of the three models must find its executions
+    there (nothing executed), and the file must not change by being read."""
+    import rdkbook.execution.results as results
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("the shipped localisation study is stale: "
+                             "run `python -m rdkbook.execution.localisation_study --ship`")
+
+    monkeypatch.setattr(results, "monte_carlo", refuse)
+    before = study.LOCALISATION_STUDY_PATH.read_bytes()
+    s = study.buffer_study(path=study.LOCALISATION_STUDY_PATH, write=False)
+    assert study.LOCALISATION_STUDY_PATH.read_bytes() == before
+    summary = s.summary()
+    for name in ("tuning", "held_out"):
+        assert set(summary[name]) == set(study.STUDY_MODELS)
+        for model in study.STUDY_MODELS:
+            assert summary[name][model]["plans_checked"] >= 2
+            assert summary[name][model]["localised_runs"] == study.STUDY_RUNS * summary[name][model]["plans_checked"]
