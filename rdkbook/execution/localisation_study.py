@@ -146,20 +146,18 @@ def study_cache_path() -> Path | None:
 
 @dataclasses.dataclass(frozen=True)
 class BufferComparison:
-    """The buffers' validations, executed with the laser localiser: the constant and the local buffer
-    and, when it was run, the σ-conditioned model (:func:`validate_conditioned`)."""
+    """The models' validations, executed with the laser localiser: the constant and the local buffer
+    and the σ-conditioned model (:func:`validate_conditioned`); None for a model that was not run."""
 
-    constant: MapValidation
-    local: MapValidation
+    constant: MapValidation | None
+    local: MapValidation | None
     k: float
     conditioned: MapValidation | None = None
 
     def validations(self) -> dict[str, MapValidation]:
         """``{model: validation}`` in :data:`STUDY_MODELS` order (those that were run)."""
-        out = {"constant": self.constant, "local": self.local}
-        if self.conditioned is not None:
-            out["conditioned"] = self.conditioned
-        return out
+        found = {"constant": self.constant, "local": self.local, "conditioned": self.conditioned}
+        return {m: v for m, v in found.items() if v is not None}
 
     def rows(self) -> list[dict]:
         """One row per plan: buffer (model), map, label, μ, predicted and executed P, interval, verdict."""
@@ -235,11 +233,11 @@ def compare_buffers(worlds, *, runs: int = 40, mus=GENERATED_MUS, k: float = BUF
     executed once); None: nothing cached.  ``pieces``: check the buffers' plans piece by piece too
     (:func:`rdkbook.execution.generalisation.validate_maps`)."""
     unknown = [m for m in models if m not in STUDY_MODELS]
-    if unknown or not {"constant", "local"} <= set(models):
-        raise ValueError(f"models {list(models)!r}: expected constant, local and optionally conditioned")
+    if unknown or not models:
+        raise ValueError(f"models {list(models)!r}: expected some of {', '.join(STUDY_MODELS)}")
     write = path is not None if write is None else write
     found = {}
-    for buffer in ("constant", "local"):
+    for buffer in [m for m in ("constant", "local") if m in models]:
         examples = []
         for world, start, goal in worlds:
             planning_map = buffered_map(world, buffer, k=k,
@@ -252,7 +250,7 @@ def compare_buffers(worlds, *, runs: int = 40, mus=GENERATED_MUS, k: float = BUF
     conditioned = (validate_conditioned(worlds, localised, runs=runs, mus=mus, seed=seed, jobs=jobs,
                                         executor=executor, path=path, write=write)
                    if "conditioned" in models else None)
-    return BufferComparison(found["constant"], found["local"], k, conditioned)
+    return BufferComparison(found.get("constant"), found.get("local"), k, conditioned)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -271,7 +269,8 @@ class BufferStudy:
 
     def summary(self) -> dict:
         """Per set and buffer: :meth:`rdkbook.execution.generalisation.MapValidation.summary`'s
-        mean and largest ``|ΔP|``, optimistic plans, and the runs in which the localiser lost the robot."""
+        mean and largest ``|ΔP|``, optimistic plans, and the runs in which the localiser lost the robot
+        (the models that were run)."""
         keys = ("plans_checked", "mean_abs_dp", "max_abs_dp", "optimistic", "pessimistic", "lost_runs",
                 "localised_runs", "lost_fraction")
         out = {"k": self.tuning.k, "runs": self.runs, "seed": self.seed, "tuning_maps": list(TUNING_MAPS),
