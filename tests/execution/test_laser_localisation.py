@@ -105,7 +105,7 @@ def test_compare_buffers_plans_both_and_executes_with_the_laser(tmp_path, monkey
     before = _data_digest()
     c = compare_buffers([(world, (0.425, 0.825, 0.0), (2.575, 0.825, 0.0))], runs=2, mus=(1.0,), jobs=1)
     rows = c.rows()
-    assert {r["buffer"] for r in rows} == {"constant", "local"}
+    assert {r["buffer"] for r in rows} == {"constant", "local", "conditioned"}   # the study's three models
     assert all(r["runs"] == 2 for r in rows)
     constant, local = (next(r for r in rows if r["buffer"] == b) for b in ("constant", "local"))
     assert local["p_predicted"] > constant["p_predicted"]     # more room planned where the laser localises well
