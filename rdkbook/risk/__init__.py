@@ -9,6 +9,8 @@ Read in this order:
 - :mod:`~rdkbook.risk.csv_bytes` — a plain success table's columns read with numpy over its bytes;
 - :mod:`~rdkbook.risk.table_cache` — what was read from a table and its turn paths, kept between processes;
 - :mod:`~rdkbook.risk.approximations` — checks of eqs. 5–8 against direct estimates.
+- :mod:`~rdkbook.risk.localised_success` — P(S̃) of trials steered with several localisation errors,
+  interpolated in log σ (beyond the paper, its §VI).
 - :mod:`~rdkbook.risk.fingerprint` — how trials become probabilities, as a hash (a cache key).
 
 The names below are the wing's public face (``from rdkbook.risk import …``); each is loaded from its
@@ -42,6 +44,8 @@ _PUBLIC = {
     "table_cache": ("table_cache_dir", "cache_key", "recall", "remember"),
     "approximations": ("length_scaling_check", "chain_check", "approximation_discrepancies", "CHECK_DELTAS"),
     "fingerprint": ("risk_fingerprint", "digest_frame"),
+    "localised_success": ("LOCALISATION_LEVELS", "SHIPPED_LEVEL", "LASER_TRIAL_TERRAINS", "level_table", "level_trials",
+                          "regenerate_levels", "LocalisedSuccess", "load_localised_success", "interpolation_weights"),
 }
 
 __all__, __getattr__, __dir__ = public_face(__name__, _PUBLIC)
