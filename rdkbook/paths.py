@@ -9,9 +9,10 @@ an explicit regeneration; :func:`is_shipped` lets a command refuse a default tha
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
-__all__ = ["PACKAGE_DIR", "SOURCE_ROOT", "data_dir", "shipped", "source_checkout", "is_shipped"]
+__all__ = ["PACKAGE_DIR", "SOURCE_ROOT", "data_dir", "shipped", "source_checkout", "is_shipped", "user_cache_dir"]
 
 PACKAGE_DIR = Path(__file__).resolve().parent
 #: The repository root when running from a source checkout (it may not exist in an install).
@@ -48,3 +49,19 @@ def is_shipped(path: str | Path) -> bool:
     except ValueError:
         return False
     return True
+
+
+def user_cache_dir(name: str) -> Path | None:
+    """Where what is kept between processes under ``name`` lives: ``$RDKBOOK_CACHE_DIR/name`` (an empty
+    variable: nowhere, ``None``), else ``$XDG_CACHE_HOME/rdkbook/name`` or ``~/.cache/rdkbook/name``
+    (``None`` without a home directory) — never the shipped ``data/``."""
+    env = os.environ.get("RDKBOOK_CACHE_DIR")
+    if env is not None:
+        return Path(env) / name if env else None
+    base = os.environ.get("XDG_CACHE_HOME")
+    if not base:
+        try:
+            base = str(Path.home() / ".cache")
+        except RuntimeError:
+            return None
+    return Path(base) / "rdkbook" / name

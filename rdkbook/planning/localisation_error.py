@@ -86,16 +86,9 @@ def localisation_cache_dir() -> Path | None:
     """Where σ_loc maps are remembered: ``$RDKBOOK_CACHE_DIR/localisation-error`` (empty variable:
     nowhere), else ``$XDG_CACHE_HOME/rdkbook/localisation-error`` or ``~/.cache/rdkbook/…`` — never
     ``data/``."""
-    env = os.environ.get("RDKBOOK_CACHE_DIR")
-    if env is not None:
-        return Path(env) / "localisation-error" if env else None
-    base = os.environ.get("XDG_CACHE_HOME")
-    if not base:
-        try:
-            base = str(Path.home() / ".cache")
-        except RuntimeError:
-            return None
-    return Path(base) / "rdkbook" / "localisation-error"
+    from ..paths import user_cache_dir
+
+    return user_cache_dir("localisation-error")
 
 
 @functools.lru_cache(maxsize=1)

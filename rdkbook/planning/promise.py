@@ -119,12 +119,7 @@ def replay_turn(cspace, corner, heading_in: float, heading_out: float, paths, ar
     if arrival is None or len(arrival) == 0 or not paths.runs:
         collided = turn_collisions(cspace, corner, heading_in, heading_out, paths)
         return float(1.0 - collided.mean()) if paths.runs else 1.0
-    turn = math.remainder(heading_out - heading_in, 2 * math.pi)
-    mirror = 1.0 if turn < 0 else -1.0  # a right turn's outside is the new line's left
-    theta = float(HEADING_ANGLES[nearest_heading(heading_out)])
-    c, s = math.cos(theta), math.sin(theta)
-    x0 = corner[0] + paths.x * c - mirror * paths.y * s
-    y0 = corner[1] + paths.x * s + mirror * paths.y * c
+    mirror, theta, x0, y0 = _placed_at(corner, heading_in, heading_out, paths)
     pairs, shift, of_run = _arrival_shifts(paths.run, paths.runs, x0 - corner[0], y0 - corner[1], arrival, heading_in)
     collided = np.zeros(pairs, dtype=bool)
     for i in range(pairs):
@@ -134,15 +129,21 @@ def replay_turn(cspace, corner, heading_in: float, heading_out: float, paths, ar
     return float(1.0 - collided.mean())
 
 
-def turn_collisions(cspace, corner, heading_in: float, heading_out: float, paths) -> np.ndarray:
-    """Which of the corner runs ``paths`` collide in their turn replayed at ``corner``
-    (:func:`replay_turn` without other arrivals): a bool per run."""
+def _placed_at(corner, heading_in: float, heading_out: float, paths):
+    """The corner runs' samples placed at ``corner`` in its frame: the mirror image that puts the
+    runs' outside on the turn's (``1``: their +y to the new line's left), the new line's lattice
+    heading, and the samples' x and y [m]."""
     turn = math.remainder(heading_out - heading_in, 2 * math.pi)
     mirror = 1.0 if turn < 0 else -1.0  # a right turn's outside is the new line's left
     theta = float(HEADING_ANGLES[nearest_heading(heading_out)])
     c, s = math.cos(theta), math.sin(theta)
-    x0 = corner[0] + paths.x * c - mirror * paths.y * s
-    y0 = corner[1] + paths.x * s + mirror * paths.y * c
+    return mirror, theta, corner[0] + paths.x * c - mirror * paths.y * s, corner[1] + paths.x * s + mirror * paths.y * c
+
+
+def turn_collisions(cspace, corner, heading_in: float, heading_out: float, paths) -> np.ndarray:
+    """Which of the corner runs ``paths`` collide in their turn replayed at ``corner``
+    (:func:`replay_turn` without other arrivals): a bool per run."""
+    mirror, theta, x0, y0 = _placed_at(corner, heading_in, heading_out, paths)
     hit = _poses_collide(cspace.map, cspace.footprint, x0, y0, theta + mirror * paths.theta)
     collided = np.zeros(paths.runs, dtype=bool)
     np.logical_or.at(collided, paths.run, hit)

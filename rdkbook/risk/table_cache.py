@@ -41,16 +41,9 @@ MAX_ENTRIES = 12
 
 def table_cache_dir() -> Path | None:
     """Where read tables are remembered (module docstring), or ``None``: nowhere."""
-    env = os.environ.get("RDKBOOK_CACHE_DIR")
-    if env is not None:
-        return Path(env) / "success-tables" if env else None
-    base = os.environ.get("XDG_CACHE_HOME")
-    if not base:
-        try:
-            base = str(Path.home() / ".cache")
-        except RuntimeError:  # no home directory
-            return None
-    return Path(base) / "rdkbook" / "success-tables"
+    from ..paths import user_cache_dir
+
+    return user_cache_dir("success-tables")
 
 
 @functools.lru_cache(maxsize=1)

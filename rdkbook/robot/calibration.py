@@ -21,7 +21,6 @@ import functools
 import hashlib
 import json
 import math
-import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -137,16 +136,9 @@ def measure_gait(
 def gait_cache_dir() -> Path | None:
     """Where measured gaits are remembered between processes: ``$RDKBOOK_CACHE_DIR`` (empty: nowhere),
     else ``$XDG_CACHE_HOME/rdkbook`` or ``~/.cache/rdkbook`` — never ``data/``."""
-    env = os.environ.get("RDKBOOK_CACHE_DIR")
-    if env is not None:
-        return Path(env) / "gait-measurements" if env else None
-    base = os.environ.get("XDG_CACHE_HOME")
-    if not base:
-        try:
-            base = str(Path.home() / ".cache")
-        except RuntimeError:  # no home directory: remember in memory only
-            return None
-    return Path(base) / "rdkbook" / "gait-measurements"
+    from ..paths import user_cache_dir
+
+    return user_cache_dir("gait-measurements")  # None: remembered in memory only
 
 
 @functools.lru_cache(maxsize=1)
