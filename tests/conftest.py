@@ -29,10 +29,53 @@ ROOT = Path(__file__).resolve().parent.parent
 BROWSER_TIMEOUT = 900
 
 
+#: The files that take longest, longest first (measured with ``pytest --durations=0``, each file's
+#: setup, call and teardown times summed; issue 26).  ``--dist loadfile`` with
+#: ``--no-loadscope-reorder`` (pyproject.toml) hands whole files to the two workers in collection
+#: order, the next one to whichever worker is free: starting the long files first leaves the many
+#: short ones to fill the end, so neither worker is left running a long file alone while the other
+#: idles (xdist's own order, files with the most tests first, put the browser tests last, and the
+#: ``rdkbook reproduce`` fixture in the middle).  The list only orders files: a file missing from it,
+#: or listed and gone, changes how long the run takes, never what it tests.
+LONGEST_FIRST = (
+    "tests/course/test_reproduce_and_cli.py",
+    "tests/test_browser.py",
+    "tests/test_plan_process.py",
+    "notebooks/09-does-the-model-generalise.ipynb",
+    "notebooks/solutions/03-line-following-and-characterisation-solutions.ipynb",
+    "tests/test_docs.py",
+    "notebooks/solutions/09-does-the-model-generalise-solutions.ipynb",
+    "tests/test_own_data.py",
+    "notebooks/solutions/10-localisation-that-depends-on-where-you-are-solutions.ipynb",
+    "tests/risk/test_success.py",
+    "tests/execution/test_honest_predictions.py",
+    "notebooks/10-localisation-that-depends-on-where-you-are.ipynb",
+    "tests/risk/test_trials.py",
+    "tests/planning/test_localisation_error.py",
+    "tests/execution/test_sensitivity.py",
+    "tests/planning/test_examples.py",
+    "notebooks/solutions/08-example-3-execution-solutions.ipynb",
+    "notebooks/solutions/04-from-trials-to-probabilities-solutions.ipynb",
+    "tests/risk/test_success_reader.py",
+    "tests/planning/test_measured_engines.py",
+)
+
+
+def _file_of(item: pytest.Item) -> str:
+    return item.nodeid.split("::", 1)[0]
+
+
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
     for item in items:
         if item.path.name == "test_browser.py" and item.get_closest_marker("timeout") is None:
             item.add_marker(pytest.mark.timeout(BROWSER_TIMEOUT))
+    # the long files first (LONGEST_FIRST), then the others, most tests first (xdist's own order);
+    # each file's tests stay together and in their order (a stable sort on the file alone)
+    rank = {name: i for i, name in enumerate(LONGEST_FIRST)}
+    count: dict[str, int] = {}
+    for item in items:
+        count[_file_of(item)] = count.get(_file_of(item), 0) + 1
+    items.sort(key=lambda item: (rank.get(_file_of(item), len(rank)), -count[_file_of(item)]))
 
 
 def _fingerprint(folder: Path) -> dict[str, str]:

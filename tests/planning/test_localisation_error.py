@@ -33,9 +33,15 @@ def test_the_open_middle_glows_and_the_corridor_stays_dark(room_error):
     assert 0.0 < corridor < 0.02 and middle > 0.03
     assert np.isnan(e.at(10.5, 1.0))                    # inside the corridor's wall
     assert e.by_heading.shape == (HEADINGS, *ROOM.shape)
-    # a pillar in the open room localises its surroundings
-    pillar = map_from_boxes(12.0, 9.0, 0.05, ("carpet",), WALLS + [(4.8, 5.2, 4.8, 5.2)], name="pillar")
-    assert localisation_error_map(pillar, cache=False).at(4.5, 4.5) < 0.5 * middle
+    # a pillar in the open room localises its surroundings: the room with and without it on a 10 cm
+    # grid (every wall and the pillar lie on it; an eighth of the 5 cm grid's work, a quarter of the
+    # cells and each beam half as many), where the bound is the 5 cm grid's to within 4 % in the
+    # middle, the corridor and beside the wall (0.0486, 0.0079, 0.0217 m against 0.0489, 0.0080, 0.0217)
+    coarse = [map_from_boxes(12.0, 9.0, 0.1, ("carpet",), WALLS + pillars, name="room")
+              for pillars in ([], [(4.8, 5.2, 4.8, 5.2)])]
+    without, with_pillar = (localisation_error_map(m, cache=False).at(4.5, 4.5) for m in coarse)
+    assert without == pytest.approx(middle, rel=0.05)
+    assert with_pillar < 0.5 * without
 
 
 def test_cached_by_content_outside_data(cache):
