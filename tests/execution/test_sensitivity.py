@@ -67,12 +67,21 @@ def test_turn_rate_study_computed_in_memory_is_the_table_the_cache_holds(study):
 
 def test_a_cache_with_another_key_is_recomputed_not_read(study):
     """The key covers the study's sizes: a table cached for other sizes, or changed by hand under
-    another key, is never returned."""
+    another key, is never returned.  The table's key is the fingerprint of its own sizes, and each
+    size changes it (read from the key itself rather than from a second study for other sizes: a
+    study is the costly part, and the forged table below already shows that another key is
+    recomputed, not read)."""
+    from rdkbook.execution.sensitivity import _fingerprint
+
     computed, path = study
+    key = computed["study_key"].iloc[0]
+    assert (computed["study_key"] == key).all() and key == _fingerprint((0.6,), 2, 0, 2)
+    others = [_fingerprint((0.6,), 1, 0, 2), _fingerprint((0.6,), 2, 1, 2), _fingerprint((0.6,), 2, 0, 1),
+              _fingerprint((0.2,), 2, 0, 2), _fingerprint((0.2, 0.6), 2, 0, 2)]
+    assert key not in others and len(set(others)) == len(others)
     forged = computed.assign(p_executed=np.where(computed["p_executed"] > 0.5, 0.0, 1.0), study_key="0" * 16)
     forged.to_csv(path, index=False, float_format="%.6g")
     pd.testing.assert_frame_equal(turn_rate_study(**KWARGS, path=path), computed, check_exact=True)
-    assert turn_rate_study(**{**KWARGS, "runs": 1}, path=path)["study_key"].iloc[0] != computed["study_key"].iloc[0]
     path.unlink()
 
 
