@@ -1,4 +1,6 @@
-"""Per-test time limits that fit each kind of test, and the documentation site built once per session.
+"""Per-test time limits that fit each kind of test, the order the files go to the xdist workers in, and
+the expensive shared results (the documentation site, the examples' sweeps, the shipped success
+tables) computed once per run for both workers (:func:`once_per_run`).
 
 Every test gets the global limit (pytest-timeout, ``timeout`` in pyproject.toml), except the
 real-browser tests: each one starts JupyterLab and Chromium and runs a whole notebook, and has its
@@ -15,11 +17,13 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
-import json
+import pickle
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import TypeVar
 
 import pytest
 
@@ -27,6 +31,8 @@ ROOT = Path(__file__).resolve().parent.parent
 
 #: pytest-timeout limit [s] of a real-browser test: above the sum of its own stage deadlines.
 BROWSER_TIMEOUT = 900
+
+T = TypeVar("T")
 
 
 #: The files that take longest, longest first (measured with ``pytest --durations=0``, each file's
@@ -107,59 +113,80 @@ def _build_docs(html: Path) -> DocsBuild:
     return DocsBuild(html, proc.returncode, proc.stdout + proc.stderr, seconds, sources, after)
 
 
+def once_per_run(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory, name: str,
+                 compute: Callable[[Path], T]) -> T:
+    """``compute(folder)`` once for the whole run, whichever xdist worker asks first.
+
+    ``--dist loadfile`` may send the files that need one expensive, immutable result to both workers.
+    The first to ask computes it into this run's shared temporary folder (above every worker's own,
+    so it lives as long as the run and no longer: nothing outlives the session to go stale), under
+    an advisory lock, and pickles it there; the other waits for the lock and unpickles it.  Without
+    xdist, or without advisory locks (Windows), each process computes its own."""
+    worker = getattr(request.config, "workerinput", {}).get("workerid")
+    try:
+        import fcntl
+    except ImportError:
+        fcntl = None
+    if worker is None or fcntl is None:
+        return compute(tmp_path_factory.mktemp(name))
+    shared = tmp_path_factory.getbasetemp().parent  # this run's folder, above every worker's own
+    record = shared / f"{name}.pickle"
+    with open(shared / f"{name}.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not record.is_file():
+            folder = shared / name
+            folder.mkdir(exist_ok=True)
+            value = compute(folder)
+            temporary = record.with_suffix(f".{worker}.tmp")
+            temporary.write_bytes(pickle.dumps(value))
+            temporary.replace(record)
+            return value
+        return pickle.loads(record.read_bytes())
+
+
 @pytest.fixture(scope="session")
 def docs_site(tmp_path_factory, request) -> DocsBuild:
     """The site of ``docs/``, built with warnings as errors into a temporary folder (nothing is
     written into the checkout; the notebooks are rendered as committed, never executed).
 
-    Under pytest-xdist the site is built once for the whole run, not once per worker: ``--dist
-    loadfile`` may send ``test_docs.py`` and ``test_browser.py`` to different workers, and the first
-    to ask builds it into the run's shared temporary folder (under a lock) while the other waits
-    and reads the record of that build."""
-    worker = getattr(request.config, "workerinput", {}).get("workerid")
-    try:
-        import fcntl
-    except ImportError:  # no advisory locks (Windows): each worker builds its own
-        fcntl = None
-    if worker is None or fcntl is None:
-        return _build_docs(tmp_path_factory.mktemp("docs") / "html")
-    shared = tmp_path_factory.getbasetemp().parent  # this run's folder, above every worker's own
-    record = shared / "docs-build.json"
-    with open(shared / "docs-build.lock", "w") as lock:
-        fcntl.flock(lock, fcntl.LOCK_EX)
-        if not record.is_file():
-            build = _build_docs(shared / "docs" / "html")
-            record.write_text(json.dumps({**dataclasses.asdict(build), "html": str(build.html)}))
-        fields = json.loads(record.read_text())
-    return DocsBuild(**{**fields, "html": Path(fields["html"])})
+    Under pytest-xdist the site is built once for the whole run, not once per worker
+    (:func:`once_per_run`): ``--dist loadfile`` may send ``test_docs.py`` and ``test_browser.py`` to
+    different workers, and the first to ask builds it while the other waits and reads the record of
+    that build."""
+    return once_per_run(request, tmp_path_factory, "docs-build", lambda folder: _build_docs(folder / "html"))
 
 
 # ---------------------------------------------------------------------- shared, expensive, immutable
 # The μ sweeps of Examples 1 and 3 (the planner over the whole sweep, a few seconds each): several
-# test modules read them, and nothing can change them (ExamplePlans and its plans are frozen), so each
-# worker computes each once.
-@pytest.fixture(scope="session")
-def example_1_plans():
+# test modules on either worker read them, and nothing can change them (ExamplePlans and its plans are
+# frozen), so the run computes each once (:func:`once_per_run`).
+def _sweep(example: str):
     from rdkbook.execution.results import example_plans
-    from rdkbook.planning.examples import example_1
+    from rdkbook.planning import examples
 
-    return example_plans(example_1())
+    return example_plans(getattr(examples, example)())
 
 
 @pytest.fixture(scope="session")
-def example_3_plans():
-    from rdkbook.execution.results import example_plans
-    from rdkbook.planning.examples import example_3
+def example_1_plans(request, tmp_path_factory):
+    return once_per_run(request, tmp_path_factory, "example_1_plans", lambda _: _sweep("example_1"))
 
-    return example_plans(example_3())
+
+@pytest.fixture(scope="session")
+def example_3_plans(request, tmp_path_factory):
+    return once_per_run(request, tmp_path_factory, "example_3_plans", lambda _: _sweep("example_3"))
 
 
 # The success tables estimated from the shipped trials (estimate_success(read_trials()), about 5 s):
-# several tests of one module, and modules that share a worker, read it; none changes it (they filter
+# several tests of one module, and modules on either worker, read it; none changes it (they filter
 # its tables into new frames and build models from it).
-@pytest.fixture(scope="session")
-def shipped_estimate():
+def _shipped_estimate():
     from rdkbook.risk.success import estimate_success
     from rdkbook.risk.trials import read_trials
 
     return estimate_success(read_trials())
+
+
+@pytest.fixture(scope="session")
+def shipped_estimate(request, tmp_path_factory):
+    return once_per_run(request, tmp_path_factory, "shipped_estimate", lambda _: _shipped_estimate())

@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import json
 import math
-import subprocess
-import sys
 
 import pytest
 
@@ -61,12 +59,19 @@ def test_the_same_plan_has_the_same_stream_whoever_found_it():
         assert study_stream(ex.name, a) == study_stream(ex.name, b)
 
 
-def test_validate_generated_json_contract(tmp_path):
-    out = subprocess.run([sys.executable, "-m", "rdkbook", "validate", "--generated", "1", "--seed",
-                          str(DEVELOPMENT_SEEDS[0]), "--runs", "3", "--jobs", "1", "--mu", "0,100", "--json"],
-                         capture_output=True, text=True, cwd=tmp_path, timeout=600)
-    assert out.returncode == 0, out.stderr
-    data = json.loads(out.stdout)
+def test_validate_generated_json_contract(tmp_path, monkeypatch, capsys):
+    """Through ``rdkbook.cli.main`` in this process, in an empty folder (a new process would add only
+    the interpreter's start and the imports; tests/test_bad_input.py runs ``python -m rdkbook`` end to
+    end): the JSON's keys, one map, the seed asked for, and nothing left in the folder."""
+    from rdkbook.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    code = main(["validate", "--generated", "1", "--seed", str(DEVELOPMENT_SEEDS[0]), "--runs", "3", "--jobs", "1",
+                 "--mu", "0,100", "--json"])
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    assert list(tmp_path.iterdir()) == []
+    data = json.loads(out)
     assert set(data) >= {"plans", "maps", "summary"}
     assert data["plans"] and all(p["map"] == f"generated_{DEVELOPMENT_SEEDS[0]}" for p in data["plans"])
     assert {"name", "seed", "plans", "mean_abs_dp", "max_abs_dp", "spearman"} <= set(data["maps"][0])

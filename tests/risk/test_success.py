@@ -213,7 +213,18 @@ def test_shipped_success_table_is_the_one_the_trials_give(tmp_path, shipped_esti
 
 
 def test_success_json_contract(tmp_path, capsys):
-    assert main(["success", "--out", str(tmp_path / "s.csv"), "--json"]) == 0
+    """``rdkbook success --json`` on the first four runs of every protocol, controller and terrain of
+    the shipped trials: the contract is the JSON's shape, which needs every controller and terrain but
+    not every run (all 266 runs of each are the costly part; the table they give is pinned by
+    test_shipped_success_table_is_the_one_the_trials_give).  Without --trials it reads the shipped ones."""
+    from rdkbook.cli import build_parser
+    from rdkbook.risk.trials import DEFAULT_TRIALS_PATH, read_trials, write_trials
+
+    assert build_parser().parse_args(["success"]).trials == str(DEFAULT_TRIALS_PATH)
+    trials = read_trials()
+    first = trials.groupby("protocol")["run"].rank(method="dense") <= 4
+    few = write_trials(trials[first], tmp_path / "few.csv")
+    assert main(["success", "--trials", str(few), "--out", str(tmp_path / "s.csv"), "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert data["length"] == 1.0 and data["delta"] == list(JSON_DELTAS)
     assert set(data["p"]) == {"slow", "fast"}
