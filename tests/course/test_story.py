@@ -15,6 +15,12 @@ def fig7():
     return example_plans(ex, planner=ex.planner(model=STORY_MODEL))
 
 
+@pytest.fixture(scope="module")
+def fig9():
+    ex = example_3()
+    return example_plans(ex, planner=ex.planner(model=STORY_MODEL))
+
+
 def test_openings_are_numbered_from_the_bottom():
     # the gaps of example_1's docstring: y = 0.85–1.45, 1.6–2.2 and above 2.8 m (a flipped map breaks this)
     flat = lambda gaps: [y for gap in gaps for y in gap]  # noqa: E731
@@ -47,30 +53,27 @@ def test_a_paper_plan_without_its_counterpart_is_left_out(fig7):
     assert sorted(found) == [1, 5]
 
 
-def test_time_budget_counts_the_turns_a_plan_makes():
+def test_time_budget_counts_the_turns_a_plan_makes(fig9):
     """Example 3 starts heading 45° up and ends heading 45° down: every route turns through at least
     90° in all, in turns in place (the lattice changes heading nowhere else)."""
     import math
 
     from rdkbook.course.story import time_budget
 
-    ex = example_3()
-    plans = example_plans(ex, planner=ex.planner(model=STORY_MODEL))
-    for plan in plans.plans:
+    for plan in fig9.plans:
         b = time_budget(plan)
         assert b.corners == sum(s.controller == "turn_in_place" for s in plan.segments) >= 2
         assert math.pi / 2 - 1e-9 <= b.turn_rad < 2 * math.pi
         assert b.walking_s > 0 and b.turning_s > 0 and b.length_m > 0
 
 
-def test_fig9_s_medium_route_needs_the_narrow_first_opening():
+def test_fig9_s_medium_route_needs_the_narrow_first_opening(fig9):
     """describe_fig9_map's claim: in a wider opening 1 (0.75 m, as the map had it before) the slow
     controller is the cheaper buy, and the medium-risk plan is the high-risk route driven slowly."""
     from rdkbook.course.story import fig9_indices
     from rdkbook.planning.maps import map_from_boxes
 
-    ex = example_3()
-    narrow = example_plans(ex, planner=ex.planner(model=STORY_MODEL))
+    ex, narrow = fig9.example, fig9
     levels = fig9_indices(narrow)
     high, medium = (features(narrow.plans[levels[k]], ex) for k in ("high", "medium"))
     assert (high.opening, medium.opening) == (1, 2) and medium.length_m > high.length_m + 0.5
