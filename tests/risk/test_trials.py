@@ -63,9 +63,10 @@ def test_magnitudes_give_the_planner_a_trade_off(shipped):
 
 
 def test_same_seed_same_bytes_and_independent_of_jobs(tmp_path):
-    a = characterize(3, terrains=("carpet", "rocky"), seed=4)
-    b = characterize(3, terrains=("carpet", "rocky"), seed=4, jobs=2)
-    c = characterize(3, terrains=("carpet", "rocky"), seed=5)
+    # one run of each protocol, controller and terrain: 28 runs, which two jobs share out unlike one
+    a = characterize(1, terrains=("carpet", "rocky"), seed=4)
+    b = characterize(1, terrains=("carpet", "rocky"), seed=4, jobs=2)
+    c = characterize(1, terrains=("carpet", "rocky"), seed=5)
     pa, pb = write_trials(a, tmp_path / "a.csv"), write_trials(b, tmp_path / "b.csv")
     assert pa.read_bytes() == pb.read_bytes()
     assert not a.equals(c)
