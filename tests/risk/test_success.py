@@ -277,7 +277,8 @@ def test_a_corner_outlasts_its_exit():
     from rdkbook.risk.success import corner_transient
     from rdkbook.risk.trials import read_trials
 
-    table = corner_transient(read_trials()).set_index(["controller", "terrain"])
+    trials = read_trials()
+    table = corner_transient(trials).set_index(["controller", "terrain"])
     for key in [("slow", "carpet"), ("fast", "carpet"), ("slow", "rocky"), ("fast", "rocky")]:
         row = table.loc[key]
         if key[1] == "carpet":
@@ -287,10 +288,10 @@ def test_a_corner_outlasts_its_exit():
         assert row["corner_first"] >= 0.8 * row["corner_second"], key
     assert table.loc[("slow", "carpet"), "corner_second"] > 2 * table.loc[("slow", "carpet"), "steady"]
     # a stretch further from the corner is calmer: the transient decays
-    late = corner_transient(read_trials(), split=1.0, length=1.8).set_index(["controller", "terrain"])
+    late = corner_transient(trials, split=1.0, length=1.8).set_index(["controller", "terrain"])
     assert late.loc[("slow", "carpet"), "corner_second"] < table.loc[("slow", "carpet"), "corner_first"]
     with pytest.raises(ValueError, match="split"):
-        corner_transient(read_trials(), split=1.0, length=0.5)
+        corner_transient(trials, split=1.0, length=0.5)
 
 
 def test_a_process_reads_a_table_once_and_an_edited_table_again(tmp_path):
