@@ -213,7 +213,18 @@ def test_shipped_success_table_is_the_one_the_trials_give(tmp_path, shipped_esti
 
 
 def test_success_json_contract(tmp_path, capsys):
-    assert main(["success", "--out", str(tmp_path / "s.csv"), "--json"]) == 0
+    """``rdkbook success --json`` on the first four runs of every protocol, controller and terrain of
+    the shipped trials: the contract is the JSON's shape, which needs every controller and terrain but
+    not every run (all 266 runs of each are the costly part; the table they give is pinned by
+    test_shipped_success_table_is_the_one_the_trials_give).  Without --trials it reads the shipped ones."""
+    from rdkbook.cli import build_parser
+    from rdkbook.risk.trials import DEFAULT_TRIALS_PATH, read_trials, write_trials
+
+    assert build_parser().parse_args(["success"]).trials == str(DEFAULT_TRIALS_PATH)
+    trials = read_trials()
+    first = trials.groupby("protocol")["run"].rank(method="dense") <= 4
+    few = write_trials(trials[first], tmp_path / "few.csv")
+    assert main(["success", "--trials", str(few), "--out", str(tmp_path / "s.csv"), "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert data["length"] == 1.0 and data["delta"] == list(JSON_DELTAS)
     assert set(data["p"]) == {"slow", "fast"}
@@ -266,7 +277,8 @@ def test_a_corner_outlasts_its_exit():
     from rdkbook.risk.success import corner_transient
     from rdkbook.risk.trials import read_trials
 
-    table = corner_transient(read_trials()).set_index(["controller", "terrain"])
+    trials = read_trials()
+    table = corner_transient(trials).set_index(["controller", "terrain"])
     for key in [("slow", "carpet"), ("fast", "carpet"), ("slow", "rocky"), ("fast", "rocky")]:
         row = table.loc[key]
         if key[1] == "carpet":
@@ -276,10 +288,10 @@ def test_a_corner_outlasts_its_exit():
         assert row["corner_first"] >= 0.8 * row["corner_second"], key
     assert table.loc[("slow", "carpet"), "corner_second"] > 2 * table.loc[("slow", "carpet"), "steady"]
     # a stretch further from the corner is calmer: the transient decays
-    late = corner_transient(read_trials(), split=1.0, length=1.8).set_index(["controller", "terrain"])
+    late = corner_transient(trials, split=1.0, length=1.8).set_index(["controller", "terrain"])
     assert late.loc[("slow", "carpet"), "corner_second"] < table.loc[("slow", "carpet"), "corner_first"]
     with pytest.raises(ValueError, match="split"):
-        corner_transient(read_trials(), split=1.0, length=0.5)
+        corner_transient(trials, split=1.0, length=0.5)
 
 
 def test_a_process_reads_a_table_once_and_an_edited_table_again(tmp_path):
