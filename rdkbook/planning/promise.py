@@ -94,8 +94,52 @@ def _outline(footprint, step: float = 0.02) -> np.ndarray:
 
 def _poses_collide(m, footprint, x, y, theta) -> np.ndarray:
     """Whether the footprint at each pose overlaps an obstacle cell or leaves the map (its outline's
-    points, at the pose's own heading, in the map's cells)."""
+    points, at the pose's own heading, in the map's cells): :func:`_outline_collides` for the poses
+    whose cell lies near an obstacle or the map's edge (:func:`_near_obstacles`), ``False`` for the
+    others, which no outline point can reach (``tests/planning/test_promise.py`` holds the two equal)."""
     outline = _outline(footprint)
+    x, y, theta = np.asarray(x, dtype=float), np.asarray(y, dtype=float), np.asarray(theta, dtype=float)
+    reach = float(np.sqrt((outline ** 2).sum(axis=1)).max())
+    near = _near_obstacles(m, int(math.ceil(reach / m.resolution)) + 1)
+    cols = np.floor(x / m.resolution + 1e-9).astype(np.int64)
+    rows = np.floor(y / m.resolution + 1e-9).astype(np.int64)
+    off = (rows < 0) | (rows >= m.shape[0]) | (cols < 0) | (cols >= m.shape[1])
+    maybe = np.flatnonzero(off | near[np.clip(rows, 0, m.shape[0] - 1), np.clip(cols, 0, m.shape[1] - 1)])
+    out = np.zeros(len(x), dtype=bool)
+    if maybe.size:
+        out[maybe] = _outline_collides(m, outline, x[maybe], y[maybe], theta[maybe])
+    return out
+
+
+#: The maps' near-obstacle masks (:func:`_near_obstacles`), by their obstacle grids (read-only arrays:
+#: a map is never changed in place), each entry beside a weak reference that tells a reused id apart.
+_NEAR: dict = {}
+
+
+def _near_obstacles(m, cells: int) -> np.ndarray:
+    """Which cells of map ``m`` have an obstacle cell, or the map's edge, within ``cells`` cells in
+    either direction (a square box: a pose whose outline reaches no farther than that from its cell
+    cannot collide elsewhere).  Box sums of an integral image, remembered per map."""
+    key = (id(m.obstacle), cells)
+    hit = _NEAR.get(key)
+    if hit is not None and hit[0]() is m.obstacle:
+        return hit[1]
+    import weakref
+
+    blocked = np.pad(m.obstacle, cells + 1, constant_values=True).astype(np.int32)
+    integral = blocked.cumsum(axis=0).cumsum(axis=1)
+    w = 2 * cells + 1
+    box = integral[w:, w:] - integral[:-w, w:] - integral[w:, :-w] + integral[:-w, :-w]
+    near = box[: m.shape[0], : m.shape[1]] > 0
+    if len(_NEAR) > 64:
+        _NEAR.clear()
+    _NEAR[key] = (weakref.ref(m.obstacle), near)
+    return near
+
+
+def _outline_collides(m, outline, x, y, theta) -> np.ndarray:
+    """Whether the outline's points (``outline``, in the robot's frame) at each pose fall on an obstacle
+    cell or off the map: every point of every pose looked up."""
     c, s = np.cos(theta)[:, None], np.sin(theta)[:, None]
     px = x[:, None] + outline[None, :, 0] * c - outline[None, :, 1] * s
     py = y[:, None] + outline[None, :, 0] * s + outline[None, :, 1] * c
@@ -591,7 +635,7 @@ CARRY_TRANSIENTS = True
 #: replayed at this corner, did not collide; ``"joint-all"`` (the default), every run whose own turn,
 #: replayed here, did not collide — the first ``L`` priced as executions count it, the walk of the
 #: robots that came through the turn (``"all"`` counts a run that swings out twice, in its turn and its
-#: exit: on the development maps, before the long-arc runs, largest |ΔP| 0.56 against 0.40; ``"near"``
+#: exit: on the development maps, before the long-arc runs, largest error 0.56 against 0.40; ``"near"``
 #: and ``"joint"``, with half the runs, had 18 and 17 plans pessimistic against 10).
 EXIT_RUNS = "joint-all"
 

@@ -458,3 +458,25 @@ def test_a_chain_s_second_turn_lies_between_the_lone_and_the_chain_runs_turns(mo
     arc = replay_turn(cs, corner, d1, 0.0, model.turn_runs("carpet", -d1, "arc-turn"))
     lone = replay_turn(cs, corner, d1, 0.0, model.turn_runs("carpet", -d1, "turn"))
     assert arc != lone and both == pytest.approx((arc + lone) / 2, abs=1e-12)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_the_near_obstacle_filter_changes_no_verdict(seed):
+    """Poses are looked up point by point only where an obstacle or the map's edge is near their cell
+    (promise._near_obstacles); every verdict equals the point-by-point look-up of every pose, for the
+    RDK and a point robot, on random maps of boxes, poses inside, at and beyond the edges."""
+    from rdkbook.planning.lattice import Footprint
+
+    rng = np.random.default_rng([seed, 22])
+    boxes = []
+    for _ in range(int(rng.integers(0, 6))):
+        x0, y0 = rng.uniform(0, 3.0), rng.uniform(0, 2.0)
+        boxes.append((x0, x0 + rng.uniform(0.05, 0.6), y0, y0 + rng.uniform(0.05, 0.6)))
+    m = map_from_boxes(3.0, 2.0, 0.05, ("carpet",), boxes)
+    n = 4000
+    x, y, theta = rng.uniform(-0.3, 3.3, n), rng.uniform(-0.3, 2.3, n), rng.uniform(-math.pi, math.pi, n)
+    for footprint in (RDK_FOOTPRINT, POINT, Footprint(0.9, 0.1)):
+        outline = promise._outline(footprint)
+        every = promise._outline_collides(m, outline, x, y, theta)
+        assert np.array_equal(promise._poses_collide(m, footprint, x, y, theta), every)
+        assert every.any() and not every.all()
