@@ -680,7 +680,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="recompute the cached Monte Carlo executions (data/executions_*.csv, a few minutes)")
     p.set_defaults(func=_cmd_reproduce)
 
-    p = sub.add_parser("regenerate", help="rewrite every shipped data file in data/ from the code (a few minutes)")
+    p = sub.add_parser("regenerate", help="rewrite every shipped data file in data/ from the code (about half an hour)")
     p.add_argument("--jobs", type=_count, default=1, help="worker processes (the data do not depend on it)")
     p.set_defaults(func=_cmd_regenerate)
 

@@ -8,13 +8,17 @@ the experiments of the paper again with the shipped seeds and rewrites ``data/``
    protocol of :data:`rdkbook.risk.trials.PROTOCOLS` but ``rest``) and ``trials_laser.csv`` (carpet and rocky, the
    controllers steering by the 5 cm laser localisation of §V-D);
 3. the success tables (§IV-B): ``success.csv`` (the RDK's outline), ``success_point.csv`` (a point
-   robot, Example 2) and ``success_laser.csv`` (from the laser trials, Example 3);
+   robot, Example 2) and ``success_laser.csv`` (from the laser trials, Example 3), and the laser
+   tables at the other localisation errors of chapter 10 (``success_laser_sigma*mm.csv``,
+   :func:`rdkbook.risk.localised_success.regenerate_levels`);
 4. the cached studies (§V-D): the execution studies of Examples 1 and 3 (the plans of both models,
    :data:`rdkbook.planning.examples.MODELS`), the turn-rate study, and the executions of the
    generated maps, the development and the test set (:data:`rdkbook.execution.generalisation.TEST_SEEDS`,
-   both models, 100 runs a plan).
+   both models, 100 runs a plan), and chapter 10's laser-localised study of the obstacle buffers
+   (:func:`rdkbook.execution.localisation_study.buffer_study`, the longest step: about half an hour of
+   one core).
 
-Same code, same seeds: the same bytes.  It takes a few minutes on two cores.
+Same code, same seeds: the same bytes.  It takes about half an hour on two cores.
 """
 
 from __future__ import annotations
@@ -48,10 +52,12 @@ def regenerate(jobs: int = 1, *, report: Callable[[str], None] = print, seed: in
     from ..execution.results import execution_study, example_plans
     from ..io import write_csv_atomic
     from ..planning.examples import MODELS
+    from ..execution.localisation_study import LOCALISATION_STUDY_PATH, buffer_study
     from ..execution.sensitivity import SENSITIVITY_PATH, turn_rate_study
     from ..paths import data_dir
     from ..planning.examples import example_1, example_3
     from ..planning.maps import write_example_maps
+    from ..risk.localised_success import regenerate_levels
     from ..risk.success import estimate_success, write_success
     from ..risk.trials import characterize, read_trials, write_trials
     from ..robot.controller import LOCALISATION_SIGMA
@@ -78,6 +84,10 @@ def regenerate(jobs: int = 1, *, report: Callable[[str], None] = print, seed: in
                                    ("success_laser.csv", laser, None)):
         t0 = time.perf_counter()
         done(write_success(estimate_success(table, footprint=footprint), data / name), t0)
+    t0 = time.perf_counter()
+    for path in regenerate_levels(data, seed=seed, jobs=jobs, report=lambda line: None):
+        done(path, t0)
+        t0 = time.perf_counter()
     for example in (example_1(), example_3()):
         t0 = time.perf_counter()
         tables = []
@@ -97,4 +107,8 @@ def regenerate(jobs: int = 1, *, report: Callable[[str], None] = print, seed: in
     for kind in MODELS:  # the second keeps the first's executions and adds its own
         validate_maps(examples, runs=100, seed=seed, model=kind, jobs=jobs, write=True, seeds=seeds, pieces=False)
     done(GENERATED_STUDY_PATH, t0)
+    t0 = time.perf_counter()
+    LOCALISATION_STUDY_PATH.unlink(missing_ok=True)
+    buffer_study(seed=seed, jobs=jobs, path=LOCALISATION_STUDY_PATH)
+    done(LOCALISATION_STUDY_PATH, t0)
     return written
