@@ -36,6 +36,7 @@ promises what the search priced.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, replace
 
@@ -76,14 +77,32 @@ def sideways_room(cspace, points, heading: float, side: int, reach: float = SIDE
     cols = np.floor(xy[..., 0] / m.resolution + 1e-9).astype(np.int64)
     rows = np.floor(xy[..., 1] / m.resolution + 1e-9).astype(np.int64)
     off = (rows < 0) | (rows >= m.shape[0]) | (cols < 0) | (cols >= m.shape[1])
-    hit = off | cspace.collision[k, np.clip(rows, 0, m.shape[0] - 1), np.clip(cols, 0, m.shape[1] - 1)]
+    hit = off | cspace.collision[k, _within(rows, m.shape[0]), _within(cols, m.shape[1])]
     first = np.argmax(hit, axis=1)
     return np.where(hit.any(axis=1), offsets[first], reach)
 
 
+def _within(index: np.ndarray, size: int) -> np.ndarray:
+    """Cell indices clipped to ``0 … size − 1`` (``np.clip``'s result, by two ufuncs: ``np.clip`` on
+    integers checks their type's limits in Python on every call, a fifth of a promise's time)."""
+    return np.minimum(np.maximum(index, 0), size - 1)
+
+
 def _outline(footprint, step: float = 0.02) -> np.ndarray:
-    """Points along a footprint's outline in its own frame (``(1, 2)`` zeros for a point robot)."""
-    a, b = footprint.length / 2, footprint.width / 2
+    """Points along a footprint's outline in its own frame (``(1, 2)`` zeros for a point robot; a
+    read-only array, made once per footprint and step)."""
+    return _outline_of(float(footprint.length), float(footprint.width), float(step))
+
+
+@functools.lru_cache(maxsize=32)
+def _outline_of(length: float, width: float, step: float) -> np.ndarray:
+    out = _outline_points(length, width, step)
+    out.flags.writeable = False
+    return out
+
+
+def _outline_points(length: float, width: float, step: float) -> np.ndarray:
+    a, b = length / 2, width / 2
     if a == 0 and b == 0:
         return np.zeros((1, 2))
     us = np.linspace(-a, a, max(2, int(math.ceil(2 * a / step)) + 1))
@@ -104,7 +123,7 @@ def _poses_collide(m, footprint, x, y, theta) -> np.ndarray:
     cols = np.floor(x / m.resolution + 1e-9).astype(np.int64)
     rows = np.floor(y / m.resolution + 1e-9).astype(np.int64)
     off = (rows < 0) | (rows >= m.shape[0]) | (cols < 0) | (cols >= m.shape[1])
-    maybe = np.flatnonzero(off | near[np.clip(rows, 0, m.shape[0] - 1), np.clip(cols, 0, m.shape[1] - 1)])
+    maybe = np.flatnonzero(off | near[_within(rows, m.shape[0]), _within(cols, m.shape[1])])
     out = np.zeros(len(x), dtype=bool)
     if maybe.size:
         out[maybe] = _outline_collides(m, outline, x[maybe], y[maybe], theta[maybe])
@@ -146,7 +165,7 @@ def _outline_collides(m, outline, x, y, theta) -> np.ndarray:
     cols = np.floor(px / m.resolution + 1e-9).astype(np.int64)
     rows = np.floor(py / m.resolution + 1e-9).astype(np.int64)
     off = (rows < 0) | (rows >= m.shape[0]) | (cols < 0) | (cols >= m.shape[1])
-    hit = off | m.obstacle[np.clip(rows, 0, m.shape[0] - 1), np.clip(cols, 0, m.shape[1] - 1)]
+    hit = off | m.obstacle[_within(rows, m.shape[0]), _within(cols, m.shape[1])]
     return hit.any(axis=1)
 
 
@@ -371,7 +390,7 @@ def long_arc_weight(start: LineStart) -> float:
     if start.kind != "longarc":
         return 0.0
     arc, long = ARC_TRIALS_EARLIER["arc"], ARC_TRIALS_EARLIER["longarc"]
-    return float(np.clip((start.streak - arc) / (long - arc), 0.0, 1.0))
+    return min(max((start.streak - arc) / (long - arc), 0.0), 1.0)
 
 
 def chain_depth_weight(start: LineStart) -> float:
@@ -415,7 +434,7 @@ def chain_weight(start: LineStart, length: float) -> float:
     the chain's depth, :func:`chain_depth_weight`.)"""
     if start.kind not in CHAINED:
         return 1.0
-    return float(np.clip((length - start.walked) / (length - CHAIN_TRIALS_GAP), 0.0, 1.0))
+    return float(min(max((length - start.walked) / (length - CHAIN_TRIALS_GAP), 0.0), 1.0))
 
 
 def line_starts(plan, length: float) -> tuple[LineStart, ...]:
