@@ -239,26 +239,18 @@ def run_trial(spec: TrialSpec, params: VehicleParams = RDK) -> pd.DataFrame:
         run_up = RUN_UP if spec.run_up is None else spec.run_up
         if not (math.isfinite(run_up) and run_up > 0):
             raise ValueError(f"run_up={run_up!r} m must be a positive distance")
-        if spec.protocol in ("arc", "zigzag"):
-            # two corners CHAIN_GAP apart before this one, turning by earlier_turn each: the same way
-            # as this one (an arc) or alternately (a zig-zag); the robot arrives in their transients
+        if spec.protocol in EARLIER_CORNERS:
+            # EARLIER_CORNERS[protocol] corners CHAIN_GAP apart before this one, each turning by
+            # earlier_turn: the same way as this one (an arc, a long arc of short lines) or, walking
+            # back from it, first the other way and then the same (a zig-zag); the robot arrives in
+            # their transients.  Built back from the corner, one leg a corner.
             side = math.copysign(1.0, phi)
-            h1 = phi + side * spec.earlier_turn if spec.protocol == "arc" else phi - side * spec.earlier_turn
-            before = h1 + side * spec.earlier_turn
-            c1 = (-CHAIN_GAP * math.cos(phi), -CHAIN_GAP * math.sin(phi))
-            c0 = (c1[0] - CHAIN_GAP * math.cos(h1), c1[1] - CHAIN_GAP * math.sin(h1))
-            origin = (c0[0] - run_up * math.cos(before), c0[1] - run_up * math.sin(before))
-            lines = [Segment(origin, c0, "run-up"), Segment(c0, c1, spec.controller),
-                     Segment(c1, (0.0, 0.0), spec.controller)]
-        elif spec.protocol == "longarc":
-            # EARLIER_CORNERS["longarc"] corners CHAIN_GAP apart before this one, each turning the same
-            # way by earlier_turn: a long arc of short lines (a U-turn round an obstacle)
-            side = math.copysign(1.0, phi)
+            ways = [-1.0, 1.0] if spec.protocol == "zigzag" else [1.0] * EARLIER_CORNERS[spec.protocol]
             corners, heading = [(0.0, 0.0)], phi
-            for _ in range(EARLIER_CORNERS["longarc"]):
+            for way in ways:
                 x, y = corners[0]
                 corners.insert(0, (x - CHAIN_GAP * math.cos(heading), y - CHAIN_GAP * math.sin(heading)))
-                heading += side * spec.earlier_turn
+                heading += way * side * spec.earlier_turn
             before = heading
             origin = (corners[0][0] - run_up * math.cos(before), corners[0][1] - run_up * math.sin(before))
             lines = [Segment(origin, corners[0], "run-up")]
