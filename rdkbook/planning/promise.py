@@ -42,7 +42,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..risk.success import CORNER_KINDS, KIND_STANDS_IN
+from ..risk.success import CORNER_KINDS
 from .lattice import HEADING_ANGLES, TURN_CONTROLLER, nearest_heading
 from .lines import plan_lines
 
@@ -566,37 +566,35 @@ def promise_pieces(plan, cspace, model, *, window: float | None = None) -> tuple
                 carries = (CARRY_TRANSIENTS and turned and j + 1 < len(starts) and starts[j + 1].kind == "switch"
                            and walked_here < window - 1e-9)
                 reach = window if carries else parts[-1][2]
-                weighted = []
-                for part, weight in transient_mixture(start, model.length):
+                weighted, mixture = [], transient_mixture(start, model.length)
+                for part, weight in mixture:
                     these = runs if part == kind else model.transient_runs(line.controller, source, part)
                     if these is None or not these.runs:
                         continue
                     survived = None
                     if turning is not None:
-                        these, survived = _after_their_turns(cspace, model, turning, start.turn, part,
-                                                             line.controller, these)
+                        these, survived = _after_their_turns(cspace, model, turning, part, line.controller, these)
                     first, _ = window_survival(cspace, line.start, line.heading, reach, these, mirrors,
                                                arrivals.get(j) if part == kind else None)
                     weighted.append((first if survived is None else first[survived], weight))
-                if len(weighted) < len(transient_mixture(start, model.length)):  # a kind the table lacks
+                if len(weighted) < len(mixture):  # a kind the table lacks
                     total = sum(w for _, w in weighted)
                     weighted = [(first, w / total) for first, w in weighted]
-                survive = _survival(*weighted)
-                carry = window - carrying[1] if (carrying is not None and kind == "switch") else 0.0
-                for k, ((i, a0, a1, _), room) in enumerate(zip(parts, rooms)):
+                mine = _Transient(_survival(*weighted), kind, source)
+                carry = window - carrying.walked if (carrying is not None and kind == "switch") else 0.0
+                for (i, a0, a1, _), room in zip(parts, rooms):
                     s = plan.segments[i]
                     stretches = []
                     if a0 < carry - 1e-9:  # still in the last corner's transient: its runs walk on
-                        b1 = min(a1, carry)
-                        stretches.append((carrying[2], a0, b1, carrying[0], carrying[1], carrying[3]))
+                        stretches.append((carrying, a0, min(a1, carry)))
                     if a1 > carry + 1e-9:
-                        stretches.append((kind, max(a0, carry), a1, survive, 0.0, source))
-                    for what, b0, b1, surviving, offset, turned_on in stretches:
-                        factor = _stretch_factor(surviving, (b0 if (k or b0 > 0) else 0.0) + offset, b1 + offset)
-                        if TRANSIENT_TERRAIN == "turn+ground" and s.terrain != turned_on:
-                            factor *= _ground_factor(model, s.controller, s.terrain, turned_on, room, b1 - b0)
-                        out.append(Piece(i, what, b1 - b0, *orient(room), room[0], room[1], factor))
-                carried = (survive, walked_here, kind, source) if carries else None
+                        stretches.append((mine, max(a0, carry), a1))
+                    for transient, b0, b1 in stretches:
+                        factor = _stretch_factor(transient.survive, b0 + transient.walked, b1 + transient.walked)
+                        if TRANSIENT_TERRAIN == "turn+ground" and s.terrain != transient.turned_on:
+                            factor *= _ground_factor(model, s.controller, s.terrain, transient.turned_on, room, b1 - b0)
+                        out.append(Piece(i, transient.kind, b1 - b0, *orient(room), room[0], room[1], factor))
+                carried = replace(mine, walked=walked_here) if carries else None
             else:
                 for (i, a0, a1, _), room in zip(parts, rooms):
                     s = plan.segments[i]
@@ -643,20 +641,31 @@ def promise_pieces(plan, cspace, model, *, window: float | None = None) -> tuple
     return tuple(out)
 
 
+@dataclass(frozen=True)
+class _Transient:
+    """A transient replayed along a line (:func:`promise_pieces`): ``survive`` (:func:`_survival`), its
+    kind, the terrain whose runs were replayed, and how far [m] along it the line being priced starts
+    (0, or what was walked since the corner, when a switch on the same line comes within it)."""
+
+    survive: object
+    kind: str
+    turned_on: str
+    walked: float = 0.0
+
+
 #: Whether a change of controller less than ``L`` after a corner, on the same line, keeps the corner's
 #: transient: its first ``L`` minus what was walked since the corner replays the corner runs walking on
 #: (they still swing out there), the switch runs only after it.
 CARRY_TRANSIENTS = True
 
-#: Which trial runs price the walk after a corner (:func:`_after_their_turns`): ``"all"``, every run of
-#: the corner's kind (of every angle), each walk counted whether or not its turn would have collided
-#: here; ``"near"``, those of the turn's angle class; ``"joint"``, those of its angle class whose turn,
-#: replayed at this corner, did not collide; ``"joint-all"`` (the default), every run whose own turn,
-#: replayed here, did not collide — the first ``L`` priced as executions count it, the walk of the
-#: robots that came through the turn (``"all"`` counts a run that swings out twice, in its turn and its
-#: exit: on the development maps, before the long-arc runs, largest error 0.56 against 0.40; ``"near"``
-#: and ``"joint"``, with half the runs, had 18 and 17 plans pessimistic against 10).
-EXIT_RUNS = "joint-all"
+#: Which trial runs price the walk after a corner (:func:`_after_their_turns`): ``"came through"`` (the
+#: default), every run of the corner's kind whose own turn, replayed at this corner, did not collide —
+#: the first ``L`` priced as executions count it, the walk of the robots that came through the turn; or
+#: ``"all"``, every run, whether or not its turn would have collided here, which counts a run that swings
+#: out twice, in its turn and its exit (on the development maps, before the long-arc runs, largest error
+#: 0.56 against 0.40; taking only the runs of the turn's angle class, conditioned or not, left 17 and 18
+#: plans pessimistic against 10).
+EXIT_RUNS = "came through"
 
 
 def _turn_of(plan, members):
@@ -666,26 +675,19 @@ def _turn_of(plan, members):
     return turns[-1] if turns else None
 
 
-def _after_their_turns(cspace, model, turning, turn: float, kind: str, controller: str, runs):
+def _after_their_turns(cspace, model, turning, kind: str, controller: str, runs):
     """The exit runs ``runs`` that price the walk after the turn in place ``turning`` (a segment) by
-    :data:`EXIT_RUNS`, and which of them survived their turn replayed here (a bool array, or
-    ``None`` for ``"all"`` and ``"near"``).  The runs as they are when the model's turn paths do not
-    name their trials, or none of the turn's angle is among them."""
+    :data:`EXIT_RUNS`, and which of them survived their turn replayed here (a bool array, or ``None``:
+    all of them count).  The runs as they are when the model's turn paths do not name their trials, or
+    none of them is among the turn's runs."""
     if EXIT_RUNS == "all" or runs.trials is None:
         return runs, None
-    turns = model.turn_runs(turning.terrain, turn, CORNER_KINDS[kind][1])
-    if EXIT_RUNS == "joint-all":
-        turn_kind = CORNER_KINDS[kind][1]
-        if model.turn_paths and (turn_kind, turning.terrain) not in model.turn_paths:
-            turn_kind = KIND_STANDS_IN.get(turn_kind, turn_kind)
-        turns = model.turn_paths.get((turn_kind, turning.terrain)) if model.turn_paths else None
+    turns = model.turn_runs(turning.terrain, None, CORNER_KINDS[kind][1])  # every angle: each run its own
     if turns is None or turns.trials is None:
         return runs, None
     mine = runs.of_trials([t for t in turns.trials if t[0] == controller])
     if not mine.runs:
         return runs, None
-    if EXIT_RUNS == "near":
-        return mine, None
     theirs = turns.of_trials(mine.trials)
     collided = dict(zip(theirs.trials, turn_collisions(cspace, turning.start, turning.start[2], turning.end[2],
                                                        theirs).tolist()))

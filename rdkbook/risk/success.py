@@ -256,17 +256,17 @@ class SuccessModel:
             key = ("corner", controller, terrain)
         return self.turn_paths.get(key)
 
-    def turn_runs(self, terrain: str, turn: float, start: str = "turn") -> "TurnPaths | None":
-        """The corner runs of about the angle ``turn`` [rad] (the nearest the trials turned) on
-        ``terrain``, of kind ``start`` (:data:`TURN_STARTS`; the lone corners' ``"turn"`` when the table
-        has none of that kind).  ``None`` without turn paths."""
+    def turn_runs(self, terrain: str, turn: float | None, start: str = "turn") -> "TurnPaths | None":
+        """The corner runs of about the angle ``turn`` [rad] (the nearest the trials turned; ``None``:
+        of every angle) on ``terrain``, of kind ``start`` (:data:`TURN_STARTS`; the lone corners'
+        ``"turn"`` when the table has none of that kind).  ``None`` without turn paths."""
         if not self.turn_paths:
             return None
         if (start, terrain) not in self.turn_paths and start in KIND_STANDS_IN:  # a table without long-arc trials
             start = KIND_STANDS_IN[start]
         key = (start, terrain) if (start, terrain) in self.turn_paths else ("turn", terrain)
         paths = self.turn_paths.get(key)
-        return None if paths is None else paths.near(turn)
+        return paths if paths is None or turn is None else paths.near(turn)
 
     @property
     def has_sided(self) -> bool:

@@ -171,6 +171,8 @@ def test_each_turn_path_run_names_its_trial():
     assert exits.trials == tuple(("fast", r) for r in range(152, 190))
     turns = model.turn_paths[("arc-turn", "carpet")]
     assert sorted(turns.trials) == sorted([("fast", r) for r in range(152, 190)] + [("slow", r) for r in range(152, 190)])
+    assert model.turn_runs("carpet", None, "arc-turn") is turns  # every angle
+    assert model.turn_runs("carpet", 0.4, "arc-turn").runs < turns.runs  # the nearest angle class
     mine = turns.of_trials(exits.trials[:3])
     assert mine.trials == exits.trials[:3] and mine.runs == 3 and set(mine.run.tolist()) == {0, 1, 2}
 
