@@ -1,6 +1,6 @@
 """``rdkbook regenerate`` rewrites every shipped data file: each file in data/ has a step that writes it
-(the experiments themselves replaced by stand-ins that record what they were asked to write, into a
-temporary folder: nothing in data/ is touched)."""
+(the maps written for real, the experiments replaced by stand-ins that record what they were asked to
+write, all into a temporary folder: nothing in data/ is touched)."""
 
 from __future__ import annotations
 
@@ -15,7 +15,6 @@ def test_every_shipped_data_file_has_a_regeneration_step(tmp_path, monkeypatch):
     from rdkbook import paths
     from rdkbook.course import regeneration
     from rdkbook.execution import generalisation, localisation_study, results, sensitivity
-    from rdkbook.planning import maps
     from rdkbook.risk import localised_success, success, trials
 
     shipped = data_dir()
@@ -24,9 +23,6 @@ def test_every_shipped_data_file_has_a_regeneration_step(tmp_path, monkeypatch):
     monkeypatch.setattr(paths, "data_dir", lambda: out)
     frame = pd.DataFrame({"x": [1]})
     touch = lambda path: (Path(path).write_text("x"), Path(path))[1]  # noqa: E731
-    monkeypatch.setattr(maps, "write_example_maps", lambda folder: [touch(Path(folder, p.name)) for p in
-                                                                    (shipped / "maps").glob("*.map")]
-                        if Path(folder).mkdir(exist_ok=True) is None else [])
     monkeypatch.setattr(trials, "characterize", lambda *a, **k: frame)
     monkeypatch.setattr(trials, "write_trials", lambda table, path: touch(path))
     monkeypatch.setattr(trials, "read_trials", lambda path: frame)
