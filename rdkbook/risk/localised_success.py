@@ -15,8 +15,8 @@ runs the same trials at several localisation errors and interpolates between the
   the ``trial`` domain with the same keys at every level (common random numbers): the levels differ in
   the scale of the localisation error alone, so their tables differ by the error and not by the luck of
   the draw, and the 5 cm level *is* ``data/trials_laser.csv`` (:data:`SHIPPED_LEVEL`).
-- :func:`regenerate_levels` (``python -m rdkbook.risk.localised_success``) — the one command that
-  writes the other levels' tables, new files beside the shipped one (:func:`level_table`); it never
+- :func:`regenerate_levels` (``python -m rdkbook.risk.localised_success --ship``, or ``--out DIR`` for a
+  folder of one's own) — the one command that writes the other levels' tables, new files beside the shipped one (:func:`level_table`); it never
   writes ``success_laser.csv``.
 - :class:`LocalisedSuccess` — the levels' models, and P at any σ: **log P is interpolated linearly in
   log σ** between the two levels around σ (:meth:`LocalisedSuccess.weights`), i.e.
@@ -228,14 +228,15 @@ def load_localised_success(levels: Sequence[float] = LOCALISATION_LEVELS,
         path = folder / level_table(sigma)
         if not path.is_file():
             raise FileNotFoundError(f"{path}: no success table for σ = {100 * sigma:g} cm; write it with "
-                                    f"`python -m rdkbook.risk.localised_success`")
+                                    f"`python -m rdkbook.risk.localised_success --ship` (or `--out DIR`)")
         models.append(load_success_model(path))
     return LocalisedSuccess(tuple(levels), tuple(models))
 
 
 def main(argv=None) -> int:
-    """``python -m rdkbook.risk.localised_success [--jobs J] [--out DIR]``: write the levels' success
-    tables (:func:`regenerate_levels`; default into ``data/``)."""
+    """``python -m rdkbook.risk.localised_success [--jobs J] (--out DIR | --ship)``: write the levels'
+    success tables (:func:`regenerate_levels`) into ``DIR``, or, with ``--ship`` (the explicit
+    regeneration), into the shipped ``data/``; neither given is an error, not a write into data/."""
     import argparse
     import sys
 
@@ -243,7 +244,8 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog=prog, exit_on_error=False,
                                      description="success tables of trials steered with several localisation errors")
     parser.add_argument("--jobs", type=int, default=1, help="worker processes (the tables do not depend on it)")
-    parser.add_argument("--out", default=None, help="the folder to write into (default: data/)")
+    parser.add_argument("--out", default=None, help="the folder to write into")
+    parser.add_argument("--ship", action="store_true", help="regenerate the shipped tables in data/")
     try:
         args, unknown = parser.parse_known_args(argv)
         if unknown:
@@ -252,6 +254,9 @@ def main(argv=None) -> int:
             raise argparse.ArgumentError(None, f"--jobs {args.jobs}: expected a positive integer")
         if args.out is not None and not Path(args.out).is_dir():
             raise argparse.ArgumentError(None, f"--out {args.out}: expected an existing folder")
+        if (args.out is None) == (not args.ship):
+            raise argparse.ArgumentError(None, "give --out DIR (a folder of your own) or --ship (rewrite the "
+                                               "shipped tables in data/), one of them")
     except argparse.ArgumentError as error:
         print(f"{prog}: error: {error}", file=sys.stderr)
         return 2

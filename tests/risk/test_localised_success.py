@@ -118,7 +118,7 @@ def test_missing_table_names_the_command(tmp_path):
 
 
 @pytest.mark.parametrize("argv, word", [(["--jobs", "0"], "--jobs 0"), (["--out", "/no/such/folder"], "/no/such"),
-                                        (["--bogus"], "--bogus")])
+                                        (["--bogus"], "--bogus"), ([], "--ship"), (["--ship", "--out", "."], "--ship")])
 def test_bad_arguments_exit_2_with_one_line(argv, word, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err
