@@ -245,7 +245,7 @@ def run_trial(spec: TrialSpec, params: VehicleParams = RDK) -> pd.DataFrame:
             # back from it, first the other way and then the same (a zig-zag); the robot arrives in
             # their transients.  Built back from the corner, one leg a corner.
             side = math.copysign(1.0, phi)
-            ways = [-1.0, 1.0] if spec.protocol == "zigzag" else [1.0] * EARLIER_CORNERS[spec.protocol]
+            ways = [-1.0 if spec.protocol == "zigzag" and k % 2 == 0 else 1.0 for k in range(EARLIER_CORNERS[spec.protocol])]
             corners, heading = [(0.0, 0.0)], phi
             for way in ways:
                 x, y = corners[0]
