@@ -44,6 +44,7 @@ DOMAINS: dict[str, str] = {
     "widget": "the noise of a robot simulated live in a notebook widget",
     "notebook": "a draw made in a notebook's own code, keyed by the notebook and its purpose",
     "benchmark": "the noise of a benchmark's simulated robot",
+    "spearman ceiling": "the re-executions drawn to find how high a map's Spearman can be measured",
 }
 
 

@@ -41,7 +41,7 @@ _PUBLIC = {
     "generalisation": (
         "DEVELOPMENT_SEEDS", "TEST_SEEDS", "GENERATED_MUS", "MAX_PLANS", "GENERATED_STUDY_PATH",
         "generated_example", "map_example", "chosen_plans", "MapCheck", "MapValidation",
-        "validate_maps", "spearman", "safety_order_violations"
+        "validate_maps", "spearman", "spearman_ceiling", "CEILING_DRAWS", "safety_order_violations"
     ),
 }
 

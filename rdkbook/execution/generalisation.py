@@ -32,10 +32,12 @@ from ..paths import data_dir
 
 __all__ = ["DEVELOPMENT_SEEDS", "TEST_SEEDS", "GENERATED_MUS", "MAX_PLANS", "GENERATED_STUDY_PATH",
            "generated_example", "map_example", "chosen_plans", "MapCheck", "MapValidation",
-           "validate_maps", "spearman", "safety_order_violations"]
+           "validate_maps", "spearman", "spearman_ceiling", "CEILING_DRAWS",
+           "safety_order_violations"]
 
-#: Seeds of the maps a model may be tuned on.
-DEVELOPMENT_SEEDS: tuple[int, ...] = tuple(range(1000, 1012))
+#: Seeds of the maps a model may be tuned on: 1000–1011, and from the sixth round of model choices on
+#: (the approach to a corner) also 1012–1023, drawn before any choice was made on them.
+DEVELOPMENT_SEEDS: tuple[int, ...] = tuple(range(1000, 1024))
 #: Seeds of the test maps: measured, never tuned on.
 TEST_SEEDS: tuple[int, ...] = tuple(range(2000, 2020))
 #: The μ of a generated map's sweep.
@@ -93,6 +95,31 @@ def spearman(predicted, executed) -> float:
     return round(float(np.corrcoef(rx, ry)[0, 1]), 12)
 
 
+#: How many re-executions :func:`spearman_ceiling` draws.
+CEILING_DRAWS = 400
+
+
+def spearman_ceiling(executed, runs, *, key: str = "", draws: int = CEILING_DRAWS) -> float:
+    """How high Spearman's correlation can be measured with these executions: the median, over
+    ``draws`` re-executions (each plan's successes drawn again, binomially, at its executed rate,
+    with as many runs), of the correlation of a model that knew every plan's rate exactly with what
+    the re-execution measured.  Plans whose rates lie within each other's sampling noise score below
+    1 even so: a map below the target :data:`rdkbook.execution.validation.TARGETS` ``"spearman"``
+    whose ceiling is also below it cannot tell a good model from a bad one at this many runs.
+    ``key`` names the map's stream (domain ``"spearman ceiling"``); NaN as :func:`spearman`."""
+    from ..seeding import generator
+
+    p = np.clip(np.asarray(executed, dtype=float), 0.0, 1.0)
+    n = np.broadcast_to(np.asarray(runs, dtype=int), p.shape)
+    if len(p) < 3 or np.ptp(p) == 0:
+        return math.nan
+    rng = generator("spearman ceiling", key, *(int(k) for k in n))
+    again = rng.binomial(n[None, :], p[None, :], size=(draws, len(p))) / n[None, :]
+    rhos = [spearman(p, row) for row in again]
+    finite = [r for r in rhos if math.isfinite(r)]
+    return round(float(np.median(finite)), 12) if finite else math.nan
+
+
 def safety_order_violations(checks, alpha: float = 0.05) -> list[tuple[str, str]]:
     """Pairs ``(faster, safer)`` of one map's plans in which the plan the planner calls safer (higher
     predicted P) executed significantly worse than the faster one: a one-sided Fisher exact test at
@@ -133,6 +160,11 @@ class MapCheck:
         return spearman([c.p_predicted for c in self.plans], [c.p_executed for c in self.plans])
 
     @property
+    def spearman_ceiling(self) -> float:
+        """:func:`spearman_ceiling` of its executions."""
+        return spearman_ceiling([c.p_executed for c in self.plans], [c.runs for c in self.plans], key=self.name)
+
+    @property
     def safety_violations(self) -> list[tuple[str, str]]:
         return safety_order_violations(self.plans)
 
@@ -145,6 +177,7 @@ class MapCheck:
     def to_dict(self) -> dict:
         return {"name": self.name, "seed": self.seed, "plans": len(self.plans), "mean_abs_dp": self.mean_abs_dp,
                 "max_abs_dp": self.max_abs_dp, "spearman": self.spearman,
+                "spearman_ceiling": self.spearman_ceiling,
                 "safety_violations": [list(v) for v in self.safety_violations], "lost_runs": self.lost_runs}
 
 
@@ -170,6 +203,10 @@ class MapValidation:
                     "spearman_mean": float(np.mean(finite)) if finite else math.nan,
                     "maps_below_spearman": [m.name for m in self.maps if len(m.plans) >= 3
                                             and not (m.spearman >= TARGETS["spearman"])],
+                    # of those, the maps whose executions could show the target (:func:`spearman_ceiling`)
+                    "maps_below_spearman_measurable": [
+                        m.name for m in self.maps if len(m.plans) >= 3 and not (m.spearman >= TARGETS["spearman"])
+                        and m.spearman_ceiling >= TARGETS["spearman"]],
                     "safety_violations": sum(len(m.safety_violations) for m in self.maps)})
         return out
 

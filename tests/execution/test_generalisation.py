@@ -47,6 +47,27 @@ def test_five_plans_with_one_neighbouring_pair_swapped_meet_the_spearman_floor()
     assert summary["maps_below_spearman"] == []
 
 
+def test_the_spearman_ceiling_tells_plans_apart_only_beyond_their_sampling_noise():
+    """Five plans executing 0.1 … 0.9 at 100 runs can always be ranked (ceiling 1); four executing
+    0.89–0.97 cannot, even by a model that knew their rates (the development map 1006's executions):
+    a map below 0.9 with such a ceiling is not counted among the measurable misses, one with a high
+    ceiling is."""
+    from rdkbook.execution.generalisation import MapValidation, spearman_ceiling
+
+    assert spearman_ceiling([0.1, 0.3, 0.5, 0.7, 0.9], 100, key="spread") == 1.0
+    tied = spearman_ceiling([0.96, 0.97, 0.92, 0.89], 100, key="tied")
+    assert tied < 0.9 and tied == spearman_ceiling([0.96, 0.97, 0.92, 0.89], 100, key="tied")
+    assert spearman_ceiling([0.96, 0.97, 0.92, 0.89], 10_000, key="tied") == 1.0  # more runs resolve them
+    assert math.isnan(spearman_ceiling([0.5, 0.5, 0.5], 100))
+    noisy = tuple(check(f"({k})", p, e) for k, (p, e) in enumerate([(0.8, 96), (0.9, 97), (0.95, 92), (0.99, 89)], 1))
+    clear = tuple(check(f"({k})", p, e) for k, (p, e) in enumerate([(0.9, 10), (0.7, 30), (0.5, 50), (0.3, 70)], 1))
+    summary = MapValidation((MapCheck("generated_6", 6, noisy), MapCheck("generated_7", 7, clear)),
+                            "measured").summary()
+    assert summary["maps_below_spearman"] == ["generated_6", "generated_7"]
+    assert summary["maps_below_spearman_measurable"] == ["generated_7"]
+    assert MapCheck("generated_6", 6, noisy).to_dict()["spearman_ceiling"] < 0.9
+
+
 def test_a_safer_plan_that_executes_significantly_worse_is_flagged():
     faster, safer = check("(1)", 0.5, 80), check("(2)", 0.9, 50)
     assert safety_order_violations([faster, safer]) == [("(1)", "(2)")]
