@@ -17,7 +17,10 @@ plan, as the robot will execute it (:func:`rdkbook.planning.lines.plan_lines`, :
   the two measured gaps it lies, :func:`chain_weight`; from the fourth corner in a row turning the same
   way, the ``longarc`` runs), a turn from rest at the plan's start, a switch from the other controller.
   The walk after a turn replays the runs that came through that turn here (:data:`EXIT_RUNS`): the
-  robots that collided in the turn never walk its exit.  The first corner after a turn
+  robots that collided in the turn never walk its exit.  Nor do the robots that could not have
+  reached the corner: a run whose arrival, moved back :data:`APPROACH` along the way in, overlaps an
+  obstacle there prices neither the turn nor the exit (:func:`approach_collisions`; a turn after a
+  squeeze had promised 0.44 where 0.94 of the robots that arrived came through).  The first corner after a turn
   from rest is replayed from where the ``start`` runs were that far along (:func:`arrival_offsets`):
   walking off ``θ_max`` short of its line, the robot reaches it off the line;
 - **new ground**: where a line runs onto other ground (a rocky patch, or off it) after at least ``L`` of
@@ -49,6 +52,7 @@ from .lines import plan_lines
 __all__ = ["SIDE_REACH", "SIDE_STEP", "HAZARD_STEP", "TURNED", "sideways_room", "replay_turn", "arrival_offsets",
            "window_survival", "CHAIN_TRIALS_GAP", "chain_weight", "CHAINED", "LONG_ARC_AFTER", "ARC_TRIALS_EARLIER",
            "long_arc_weight", "chain_depth_weight", "transient_mixture", "EXIT_RUNS", "turn_collisions",
+           "APPROACH", "APPROACH_STEP", "approach_collisions",
            "Piece", "LineStart",
            "line_starts",
            "promise_pieces", "promised_turns", "promised_segments"]
@@ -211,6 +215,37 @@ def turn_collisions(cspace, corner, heading_in: float, heading_out: float, paths
     collided = np.zeros(paths.runs, dtype=bool)
     np.logical_or.at(collided, paths.run, hit)
     return collided
+
+
+#: How far back [m] along the line it came along a corner run's arrival is checked against the map
+#: (:func:`approach_collisions`; 0: not at all).
+APPROACH = 0.25
+#: The step [m] of that check.
+APPROACH_STEP = 0.05
+
+
+def approach_collisions(cspace, corner, heading_in: float, heading_out: float, paths, back: float) -> np.ndarray:
+    """Which of the corner runs ``paths`` could not have reached ``corner`` as they arrived: each run's
+    first pose, placed as :func:`replay_turn` places it, moved back along the line it came along
+    (heading ``heading_in``) up to ``back`` [m], overlaps an obstacle there (a bool per run).  Its
+    offset from the line persists over the last stretch of the approach, so such a robot collides
+    before the corner, and the executions count it there, not in the turn."""
+    mirror, theta, x0, y0 = _placed_at(corner, heading_in, heading_out, paths)
+    first = np.full(paths.runs, -1, dtype=np.int64)
+    order = np.arange(len(paths.run))[::-1]
+    first[paths.run[order]] = order
+    have = first >= 0
+    d = np.arange(APPROACH_STEP, back + 1e-9, APPROACH_STEP)
+    if not d.size or not have.any():
+        return np.zeros(paths.runs, dtype=bool)
+    f = first[have]
+    bx = (x0[f][:, None] - d[None, :] * math.cos(heading_in)).ravel()
+    by = (y0[f][:, None] - d[None, :] * math.sin(heading_in)).ravel()
+    bt = np.repeat(theta + mirror * paths.theta[f], d.size)
+    hit = _poses_collide(cspace.map, cspace.footprint, bx, by, bt).reshape(-1, d.size).any(axis=1)
+    out = np.zeros(paths.runs, dtype=bool)
+    out[np.flatnonzero(have)] = hit
+    return out
 
 
 def _arrival_shifts(run, runs: int, dx, dy, offsets, heading_in: float):
@@ -539,6 +574,9 @@ def promise_pieces(plan, cspace, model, *, window: float | None = None) -> tuple
     arrivals = _arrivals(plan, model)
     starts = line_starts(plan, model.length)
     carried = None  # the last corner's transient, when the next line (a switch) starts within it
+    lines = plan_lines(plan)
+    approach = {j: (lines[j - 1][0].heading, min(APPROACH, lines[j - 1][0].length)) for j in range(1, len(lines))
+                if APPROACH > 0 and j not in arrivals}
     for j, ((line, members), start) in enumerate(zip(plan_lines(plan), starts)):
         kind = start.kind
         turned = kind in TURNED
@@ -573,7 +611,8 @@ def promise_pieces(plan, cspace, model, *, window: float | None = None) -> tuple
                         continue
                     survived = None
                     if turning is not None:
-                        these, survived = _after_their_turns(cspace, model, turning, part, line.controller, these)
+                        these, survived = _after_their_turns(cspace, model, turning, part, line.controller, these,
+                                                             approach.get(j))
                     first, _ = window_survival(cspace, line.start, line.heading, reach, these, mirrors,
                                                arrivals.get(j) if part == kind else None)
                     weighted.append((first if survived is None else first[survived], weight))
@@ -675,10 +714,11 @@ def _turn_of(plan, members):
     return turns[-1] if turns else None
 
 
-def _after_their_turns(cspace, model, turning, kind: str, controller: str, runs):
+def _after_their_turns(cspace, model, turning, kind: str, controller: str, runs, approach=None):
     """The exit runs ``runs`` that price the walk after the turn in place ``turning`` (a segment) by
     :data:`EXIT_RUNS`, and which of them survived their turn replayed here (a bool array, or ``None``:
-    all of them count).  The runs as they are when the model's turn paths do not name their trials, or
+    all of them count) and, given ``approach`` (the way in's heading and how far back to look), could
+    have arrived (:func:`approach_collisions`).  The runs as they are when the model's turn paths do not name their trials, or
     none of them is among the turn's runs."""
     if EXIT_RUNS == "all" or runs.trials is None:
         return runs, None
@@ -689,8 +729,10 @@ def _after_their_turns(cspace, model, turning, kind: str, controller: str, runs)
     if not mine.runs:
         return runs, None
     theirs = turns.of_trials(mine.trials)
-    collided = dict(zip(theirs.trials, turn_collisions(cspace, turning.start, turning.start[2], turning.end[2],
-                                                       theirs).tolist()))
+    hit = turn_collisions(cspace, turning.start, turning.start[2], turning.end[2], theirs)
+    if approach is not None:
+        hit = hit | approach_collisions(cspace, turning.start, approach[0], turning.end[2], theirs, approach[1])
+    collided = dict(zip(theirs.trials, hit.tolist()))
     survived = np.array([not collided.get(t, False) for t in mine.trials], dtype=bool)
     return mine, (survived if survived.any() else None)
 
@@ -738,13 +780,15 @@ def _entry_pieces(plan, cspace, model, line, walked, along: float) -> list[Piece
 def promised_turns(plan, cspace, model) -> dict[int, float]:
     """The promise of each turn in place of ``plan`` (index into ``plan.segments``): the corner runs'
     turns replayed at the corner (:func:`replay_turn`; the runs of the same kind: a lone corner, one in
-    an arc or a zig-zag, one from rest).  Empty
+    an arc or a zig-zag, one from rest), over the runs that could have arrived there
+    (:func:`approach_collisions`).  Empty
     without turn paths."""
     out: dict[int, float] = {}
     if not model.turn_paths:
         return out
     arrivals = _arrivals(plan, model)
-    for j, ((line, members), start) in enumerate(zip(plan_lines(plan), line_starts(plan, model.length))):
+    lines = plan_lines(plan)
+    for j, ((line, members), start) in enumerate(zip(lines, line_starts(plan, model.length))):
         arrival = arrivals[j][0] if j in arrivals else None
         for i in members:
             s = plan.segments[i]
@@ -760,10 +804,18 @@ def promised_turns(plan, cspace, model) -> dict[int, float]:
             else:
                 mixture = [(start.kind if start.kind in TURNED else None, 1.0)]
             replays = []
+            back = min(APPROACH, lines[j - 1][0].length) if j > 0 else 0.0
             for kind, w in mixture:
                 runs = model.turn_runs(s.terrain, turn, CORNER_KINDS[kind][1] if kind is not None else "turn")
-                if runs is not None:
-                    replays.append((replay_turn(cspace, s.start, s.start[2], s.end[2], runs, arrival), w))
+                if runs is None:
+                    continue
+                if arrival is None and back > 0 and runs.runs:
+                    came = ~approach_collisions(cspace, s.start, lines[j - 1][0].heading, s.end[2], runs, back)
+                    if came.any():
+                        hit = turn_collisions(cspace, s.start, s.start[2], s.end[2], runs)[came]
+                        replays.append((float(1.0 - hit.mean()), w))
+                        continue
+                replays.append((replay_turn(cspace, s.start, s.start[2], s.end[2], runs, arrival), w))
             if replays:
                 out[i] = sum(p * w for p, w in replays) / sum(w for _, w in replays)
     return out

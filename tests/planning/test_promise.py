@@ -441,10 +441,13 @@ def test_the_second_corner_of_a_chain_is_priced_half_from_the_chain_runs():
     assert chain_depth_weight(LineStart("corner", 0.4)) == 1.0
 
 
-def test_a_chain_s_second_turn_lies_between_the_lone_and_the_chain_runs_turns(model):
+def test_a_chain_s_second_turn_lies_between_the_lone_and_the_chain_runs_turns(model, monkeypatch):
     """A right turn 0.5 m after an earlier right turn, under a wall outside it: its turn in place is
-    priced half from the arc runs' turns and half from the lone corners'."""
+    priced half from the arc runs' turns and half from the lone corners' (every run: the wall also
+    lies beside the way in, and which runs could have arrived is another test's)."""
     from rdkbook.planning.promise import promised_turns
+
+    monkeypatch.setattr(promise, "APPROACH", 0.0)
 
     d1, d2 = math.radians(22.5), math.radians(45)
     corner = (1.5, 1.0)
@@ -480,3 +483,46 @@ def test_the_near_obstacle_filter_changes_no_verdict(seed):
         every = promise._outline_collides(m, outline, x, y, theta)
         assert np.array_equal(promise._poses_collide(m, footprint, x, y, theta), every)
         assert every.any() and not every.all()
+
+
+def test_a_corner_s_turn_and_exit_are_priced_from_the_runs_that_could_have_arrived(model, monkeypatch):
+    """Three corner runs at a corner reached along a wall that ends just before it.  Runs 0 and 2
+    arrive 12 cm to the left of the corner, where the wall's end leaves room, but 10 cm back along
+    their way in they would have been inside it: such robots collide before the corner, and the
+    executions count them there.  Run 0 then swings into a post in its turn, run 2 into a block along
+    its exit; run 1 arrives on the line and passes both.  Over every run the turn promises 2/3 and the
+    exit 1/2; over the runs that could have arrived, both promise 1."""
+    import dataclasses
+
+    from rdkbook.risk.success import TurnPaths
+
+    def paths(samples):  # one (xs, ys) per run, in the corner's frame (a right turn: +y the new line's left)
+        run = np.concatenate([np.full(len(xs), r) for r, (xs, _) in enumerate(samples)])
+        x = np.concatenate([np.asarray(xs, dtype=float) for xs, _ in samples])
+        y = np.concatenate([np.asarray(ys, dtype=float) for _, ys in samples])
+        return TurnPaths(np.full(len(samples), math.radians(45)), run.astype(np.int64), x, y, np.zeros(len(x)),
+                         tuple(("fast", r) for r in range(len(samples))))
+
+    along = np.linspace(0.0, 1.0, 21)
+    turns = paths([([0.0, 0.07], [0.12, 0.22]), ([0.0, 0.05], [0.0, 0.0]), ([0.0, 0.05], [0.12, 0.12])])
+    exits = paths([(along, np.full(21, 0.22)), (along, np.zeros(21)), (along, np.full(21, 0.12))])
+    mine = dataclasses.replace(model, turn_paths={("turn", "carpet"): turns, ("corner", "fast", "carpet"): exits})
+    boxes = [(0.75, 0.95, 1.0, 1.2),  # the wall beside the way in, ending 5 cm before the corner
+             (1.05, 1.1, 1.2, 1.25),  # the post run 0 swings into (out of reach ahead of the others)
+             (1.5, 1.6, 1.1, 1.15)]  # the block along run 2's exit
+    cs = configuration_space(map_from_boxes(3.0, 2.0, 0.05, ("carpet",), boxes), POINT)
+    d = math.radians(45)
+    a, c = (0.5, 0.5, d), (1.0, 1.0, d)  # arriving north-east, turning right onto +x
+    plan = _plan([seg(a, c, "fast"), seg(c, (1.0, 1.0, 0.0)), seg((1.0, 1.0, 0.0), (2.8, 1.0, 0.0), "fast")], a)
+    came = promise.approach_collisions(cs, c[:2], d, 0.0, turns, promise.APPROACH)
+    assert came.tolist() == [True, False, True]
+    assert not promise.approach_collisions(cs, c[:2], d, 0.0, turns, 0.0).any()
+
+    def exit_p():
+        return math.prod(q.p for q in promise_pieces(plan, cs, mine) if q.segment == 2 and q.kind == "corner")
+
+    assert promise.promised_turns(plan, cs, mine) == {1: 1.0}
+    assert exit_p() == 1.0
+    monkeypatch.setattr(promise, "APPROACH", 0.0)
+    assert promise.promised_turns(plan, cs, mine) == {1: pytest.approx(2 / 3)}
+    assert exit_p() == pytest.approx(0.5)
