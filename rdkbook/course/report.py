@@ -54,9 +54,24 @@ def describe_generalisation(measured, paper, *, what: str = "the test set") -> s
         f"{len(m['pessimistic'])} pessimistic plans. On the maps with three plans or more, the planner ranks "
         f"its plans as execution does with a Spearman correlation of {_fmt(m['spearman_mean'])} on average "
         f"(lowest {_fmt(m['spearman_min'])}) against {_fmt(p['spearman_mean'])} (lowest "
-        f"{_fmt(p['spearman_min'])}) for the paper's model. Times hold for both: the largest error is "
-        f"{100 * m['max_time_error']:.1f} % and {100 * p['max_time_error']:.1f} %."
+        f"{_fmt(p['spearman_min'])}) for the paper's model.{_spearman_noise(m)} Times hold for both: the "
+        f"largest error is {100 * m['max_time_error']:.1f} % and {100 * p['max_time_error']:.1f} %."
     )
+
+
+def _spearman_noise(summary: dict) -> str:
+    """How many of the maps below the Spearman target could not have shown it at their runs
+    (:func:`rdkbook.execution.generalisation.spearman_ceiling`): a sentence, or nothing."""
+    from ..execution.validation import TARGETS
+
+    below, measurable = summary["maps_below_spearman"], summary["maps_below_spearman_measurable"]
+    if not below:
+        return ""
+    noise = len(below) - len(measurable)
+    return (f" Under the measured model {len(below)} of those maps rank below {_fmt(TARGETS['spearman'])}; on "
+            f"{noise} of them not even a model that knew each plan's P exactly would reach "
+            f"{_fmt(TARGETS['spearman'])} at this many runs: their plans' executed P lie within each other's "
+            f"sampling noise (the Spearman ceiling).")
 
 
 def worst_pieces(validation, n: int = 10, *, min_runs: int = 20) -> "pd.DataFrame":

@@ -97,3 +97,26 @@ def test_plans_that_trade_time_for_promise_are_not_dominated():
     plans = [_plan(0.0, 10.0, 0.5, 0.4), _plan(1.0, 11.0, 0.7, 0.6), _plan(10.0, 11.0 * (1 + 1e-12), 0.7, 0.6)]
     assert dominated_plans(plans, ["(1)", "(2)", "(3)"]) == []   # equal P is not more
     assert describe_dominated(plans, ["(1)", "(2)", "(3)"]).startswith("No plan of this map is dominated")
+
+
+def test_the_generalisation_paragraph_says_which_spearman_misses_the_runs_could_not_show():
+    """Two maps below 0.9: one whose four plans executed 0.89–0.97 (no model could be measured at 0.9
+    with 100 runs each), one whose plans were ranked backwards though far apart (a real miss)."""
+    from rdkbook.course.report import describe_generalisation
+    from rdkbook.risk.success import clopper_pearson
+
+    def plan(label, p, k):
+        lo, hi = clopper_pearson(k, 100)
+        return PlanCheck("m", label, 0.0, 100, p, k / 100, (float(lo), float(hi)), 10.0, 10.0, 1.0, 0.0)
+
+    noisy = MapCheck("generated_6", 6, tuple(plan(f"({i})", p, k) for i, (p, k) in
+                                             enumerate([(0.8, 96), (0.9, 97), (0.95, 92), (0.99, 89)], 1)))
+    backwards = MapCheck("generated_7", 7, tuple(plan(f"({i})", p, k) for i, (p, k) in
+                                                 enumerate([(0.9, 10), (0.7, 30), (0.5, 50), (0.3, 70)], 1)))
+    spread = MapCheck("generated_8", 8, tuple(plan(f"({i})", p, k) for i, (p, k) in
+                                              enumerate([(0.1, 10), (0.3, 30), (0.5, 50)], 1)))
+    text = describe_generalisation(MapValidation((noisy, backwards), "measured"),
+                                   MapValidation((spread,), "paper"))
+    assert "2 of those maps rank below 0.90; on 1 of them not even a model" in text
+    assert "sampling noise" not in describe_generalisation(MapValidation((spread,), "measured"),
+                                                           MapValidation((spread,), "paper"))
