@@ -17,7 +17,12 @@ is planned **unbuffered**: the error is in P, not in the obstacles.
   :func:`rdkbook.planning.promise.promised_segments` with every level's model; each segment's ``log P``
   is the levels' ``log P`` weighted by :meth:`LocalisedSuccess.level_weights` of σ_loc sampled along it
   (every cell it crosses; a turn in place at its cell): eq. 8's ``log P`` of a stretch is the sum of its
-  parts', and log P is linear in log σ between levels.
+  parts', and log P is linear in log σ between levels.  With ``monotone`` (the default), each
+  segment's levels' P are first made non-increasing in σ
+  (:func:`rdkbook.risk.localised_success.monotone_in_sigma`): where σ_loc is small (beside walls,
+  in gaps) the levels' tables differ by their trials' noise alone, and one level's 38 runs would
+  decide the promise; a larger error cannot help, so the levels that say it does are pooled
+  (the diagnosis on the study's tuning maps: :mod:`rdkbook.course.localisation`).
 
 :class:`LocalisedPlanner` has :meth:`~LocalisedPlanner.plan` as :class:`rdkbook.planning.planner.Planner`
 has, so a μ sweep (:func:`rdkbook.planning.examples.sweep`) takes it as it is.
@@ -30,7 +35,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from ..risk.localised_success import LocalisedSuccess
+from ..risk.localised_success import LocalisedSuccess, monotone_in_sigma
 from ..risk.success import SuccessModel
 from .lattice import RDK_FOOTPRINT, Footprint, LatticeParams
 from .localisation_error import LocalisationErrorMap
@@ -114,12 +119,16 @@ class LocalisedPlanner:
         As :class:`rdkbook.planning.planner.Planner`'s.
     bands : sequence of float
         The search's σ bands [m] (:data:`BAND_SIGMAS`).
+    monotone : bool
+        Make every segment's levels' P non-increasing in σ before interpolating (module docstring);
+        False: each level's own promise, as the levels' tables give it.
     """
 
     def __init__(self, world: Map, error_map: LocalisationErrorMap, localised: LocalisedSuccess,
                  footprint: Footprint = RDK_FOOTPRINT, params: LatticeParams = LatticeParams(),
-                 bands=BAND_SIGMAS) -> None:
+                 bands=BAND_SIGMAS, monotone: bool = True) -> None:
         self.world, self.error_map, self.localised = world, error_map, localised
+        self.monotone = bool(monotone)
         self.bands = tuple(float(b) for b in bands)
         self.search_planner = Planner(banded_map(world, error_map, self.bands), footprint,
                                       banded_model(localised, world.terrains, self.bands), params)
@@ -152,19 +161,24 @@ class LocalisedPlanner:
 
     def promise(self, plan: Plan) -> tuple[tuple[float, float, float], ...]:
         """``(P, room left, room right)`` of every segment of ``plan`` (real terrain names): every
-        level's promise, ``log P`` weighted by the levels' weights of σ_loc along the segment."""
+        level's promise (made non-increasing in σ with :attr:`monotone`), ``log P`` weighted by the
+        levels' weights of σ_loc along the segment."""
         from .promise import promised_segments
 
         weights = [self.localised.level_weights(segment_sigmas(self.error_map, seg.start, seg.end))
                    for seg in plan.segments]
-        used = [j for j in range(len(self.localised.levels)) if any(w[j] > 0 for w in weights)]
+        used = (list(range(len(self.localised.levels))) if self.monotone   # every level enters the fit
+                else [j for j in range(len(self.localised.levels)) if any(w[j] > 0 for w in weights)])
         by_level = {j: promised_segments(plan, self.cspace, self.localised.models[j]) for j in used}  # the rest weigh 0
         out = []
         for i, w in enumerate(weights):
+            p_levels = {j: by_level[j][i].p for j in used}
+            if self.monotone:
+                p_levels = dict(zip(used, monotone_in_sigma([p_levels[j] for j in used])))
             log_p = 0.0
             for j in used:
                 if w[j] > 0:
-                    p = by_level[j][i].p
+                    p = p_levels[j]
                     log_p += w[j] * (math.log(p) if p > 0 else -math.inf)
             g = by_level[used[0]][i]
             out.append((math.exp(log_p) if log_p > -math.inf else 0.0, g.clearance_left, g.clearance_right))

@@ -45,7 +45,8 @@ _PUBLIC = {
     "approximations": ("length_scaling_check", "chain_check", "approximation_discrepancies", "CHECK_DELTAS"),
     "fingerprint": ("risk_fingerprint", "digest_frame"),
     "localised_success": ("LOCALISATION_LEVELS", "SHIPPED_LEVEL", "LASER_TRIAL_TERRAINS", "level_table", "level_trials",
-                          "regenerate_levels", "LocalisedSuccess", "load_localised_success", "interpolation_weights"),
+                          "regenerate_levels", "LocalisedSuccess", "load_localised_success", "interpolation_weights",
+                          "monotone_in_sigma"),
 }
 
 __all__, __getattr__, __dir__ = public_face(__name__, _PUBLIC)

@@ -23,6 +23,12 @@ runs the same trials at several localisation errors and interpolates between the
   ``P(σ) = P(σ_a)^(1−w) P(σ_b)^w`` with ``w = log(σ/σ_a) / log(σ_b/σ_a)``; constant beyond the first
   and last level.  A geometric mean of non-decreasing tables is non-decreasing, so every interpolated
   table is a valid :class:`rdkbook.risk.success.SuccessModel` table; a 0 at either level stays 0.
+- :func:`monotone_in_sigma` — the levels' P of one stretch made non-increasing in σ (isotonic least
+  squares, :func:`scipy.optimize.isotonic_regression`): a larger localisation error cannot help, so
+  where the levels' promises rise with σ the difference is the trials' noise (38 runs a protocol at
+  every level), and the levels that disagree are pooled.  Beside walls, where σ_loc is 0.5–1 cm, the
+  tables of the small levels differ by noise alone, and one level's 38 runs decide a promise that
+  five levels' runs can (:class:`rdkbook.planning.localised_planner.LocalisedPlanner`).
 """
 
 from __future__ import annotations
@@ -37,7 +43,8 @@ import numpy as np
 from .success import SuccessModel
 
 __all__ = ["LOCALISATION_LEVELS", "SHIPPED_LEVEL", "LASER_TRIAL_TERRAINS", "level_table", "level_trials",
-           "regenerate_levels", "LocalisedSuccess", "load_localised_success", "interpolation_weights"]
+           "regenerate_levels", "LocalisedSuccess", "load_localised_success", "interpolation_weights",
+           "monotone_in_sigma"]
 
 #: The localisation errors [m] of the trials (module docstring).
 LOCALISATION_LEVELS: tuple[float, ...] = (0.005, 0.01, 0.02, 0.035, 0.05)
@@ -122,6 +129,19 @@ def interpolation_weights(levels, sigma) -> tuple[np.ndarray, np.ndarray, np.nda
     span = grid[upper] - grid[lower]
     w = np.where(span > 0, (x - grid[lower]) / np.where(span > 0, span, 1.0), 0.0)
     return lower, upper, np.clip(w, 0.0, 1.0)
+
+
+def monotone_in_sigma(p) -> np.ndarray:
+    """The P of one stretch at each level (``(len(levels),)``, σ increasing), made non-increasing in
+    σ: the least-squares isotonic fit (:func:`scipy.optimize.isotonic_regression`, the pool-adjacent-
+    violators algorithm, every level weighted alike: each is the same number of trials).  P already
+    non-increasing comes back unchanged; levels that rise with σ are replaced by their mean."""
+    from scipy.optimize import isotonic_regression
+
+    p = np.asarray(p, dtype=float)
+    if p.ndim != 1 or p.size == 0 or np.any(~np.isfinite(p)) or np.any((p < 0) | (p > 1)):
+        raise ValueError(f"P by level {p!r}: expected a non-empty 1-d sequence of probabilities")
+    return np.clip(isotonic_regression(p, increasing=False).x, 0.0, 1.0)
 
 
 def _geometric(a, b, w: float) -> np.ndarray:

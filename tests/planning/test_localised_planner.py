@@ -13,7 +13,7 @@ from rdkbook.planning.localisation_error import LocalisationErrorMap
 from rdkbook.planning.localised_planner import (BAND_SIGMAS, LocalisedPlanner, band_of, band_terrain, banded_map,
                                                  segment_sigmas)
 from rdkbook.planning.planner import Planner
-from rdkbook.risk.localised_success import LocalisedSuccess, load_localised_success
+from rdkbook.risk.localised_success import LocalisedSuccess, load_localised_success, monotone_in_sigma
 
 EX = example_3()
 MU = 3.0
@@ -47,11 +47,12 @@ def test_bands_are_nearest_in_log_sigma():
 
 @pytest.mark.parametrize("level", [0, 4])
 def test_at_a_level_everywhere_it_plans_and_promises_as_that_levels_table(localised, level):
-    """σ_loc the same everywhere and equal to a level (and a band): the planner is the ordinary one
-    on the unbuffered map with that level's table — the same route, the same promise."""
+    """σ_loc the same everywhere and equal to a level (and a band): without the monotone fit the
+    planner is the ordinary one on the unbuffered map with that level's table — the same route, the
+    same promise."""
     sigma = localised.levels[level]
     assert any(math.isclose(sigma, b) for b in BAND_SIGMAS)
-    mine = LocalisedPlanner(EX.world, _constant(sigma), localised).plan(EX.start, EX.goal, MU)
+    mine = LocalisedPlanner(EX.world, _constant(sigma), localised, monotone=False).plan(EX.start, EX.goal, MU)
     theirs = Planner(EX.world, model=localised.models[level]).plan(EX.start, EX.goal, MU)
     assert _motion(mine) == _motion(theirs)
     assert mine.p_success == pytest.approx(theirs.p_success, rel=1e-9)
@@ -63,7 +64,7 @@ def test_the_promise_uses_the_sigma_where_each_segment_runs(localised):
     x = (np.arange(EX.world.shape[1]) + 0.5) * EX.world.resolution
     split = 2.65                       # the middle of the wall: the crossing is where the halves meet
     sigma = np.where(x[None, :] < split, 0.005, 0.05) * np.ones(EX.world.shape)
-    planner = LocalisedPlanner(EX.world, _error_map(sigma), localised)
+    planner = LocalisedPlanner(EX.world, _error_map(sigma), localised, monotone=False)
     plan = planner.plan(EX.start, EX.goal, 0.3)       # through the rock of opening 1, near its walls
     low = Planner(EX.world, model=localised.models[0])
     high = Planner(EX.world, model=localised.models[-1])
@@ -83,6 +84,29 @@ def test_the_promise_uses_the_sigma_where_each_segment_runs(localised):
     assert checked["left"] and checked["right"]          # segments on both sides where the tables differ
     both = plan.p_success
     assert np.prod(p_high) < both < np.prod(p_low)
+
+
+@pytest.mark.parametrize("level", [0, 2])
+def test_the_monotone_promise_pools_the_levels_that_rise_with_sigma(localised, level):
+    """With the monotone fit (the default) every segment is promised the isotonic fit of the five
+    levels' own promises of it, at its σ: where the levels' P rise with σ (trial noise) the promise
+    differs from that level's own, elsewhere it is the level's own; the route is the same."""
+    from rdkbook.planning.promise import promised_segments
+
+    sigma = localised.levels[level]
+    fitted = LocalisedPlanner(EX.world, _constant(sigma), localised).plan(EX.start, EX.goal, MU)
+    own = LocalisedPlanner(EX.world, _constant(sigma), localised, monotone=False).plan(EX.start, EX.goal, MU)
+    assert _motion(fitted) == _motion(own)
+    cspace = Planner(EX.world, model=localised.models[0]).cspace
+    levels = np.array([[g.p for g in promised_segments(own, cspace, m)] for m in localised.models])
+    rising = np.any(np.diff(levels, axis=0) > 0, axis=0)
+    assert rising.any() and (~rising).any()          # both kinds of segment on Example 3
+    for i, (a, b) in enumerate(zip(fitted.segments, own.segments)):
+        expected = monotone_in_sigma(levels[:, i])[level]
+        assert a.p == pytest.approx(expected, rel=1e-9, abs=1e-12)
+        assert b.p == pytest.approx(levels[level, i], rel=1e-9)
+    changed = [abs(a.p - b.p) > 1e-9 for a, b in zip(fitted.segments, own.segments)]
+    assert any(changed)
 
 
 def test_segment_sigmas_sample_every_cell_crossed():

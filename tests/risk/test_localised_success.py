@@ -12,7 +12,7 @@ import pytest
 
 from rdkbook.risk.localised_success import (LOCALISATION_LEVELS, SHIPPED_LEVEL, LocalisedSuccess,
                                             interpolation_weights, level_table, level_trials,
-                                            load_localised_success, main)
+                                            load_localised_success, main, monotone_in_sigma)
 from rdkbook.risk.success import SuccessModel
 
 SPEEDS = {("slow", "carpet"): 0.38, ("fast", "carpet"): 0.61}
@@ -59,6 +59,23 @@ def test_level_weights_average_along_a_stretch():
     assert localised.level_weights([0.01, 0.04]) == pytest.approx([0.5, 0.5])
     assert localised.level_weights([0.02, 0.02, 0.04, 0.04]) == pytest.approx([0.25, 0.75])
     assert localised.level_weights(0.001) == pytest.approx([1.0, 0.0])
+
+
+def test_monotone_in_sigma_pools_only_the_levels_that_rise():
+    """A larger error cannot help: P rising with σ is pooled to its mean (least squares), the rest kept."""
+    already = [0.99, 0.95, 0.95, 0.9, 0.7]
+    assert monotone_in_sigma(already).tolist() == already
+    # the generated map 2000 exit of the study: 0.5 cm level alone 0.807, the others mostly higher
+    pooled = monotone_in_sigma([0.81, 0.90, 0.86, 0.88, 0.80])
+    assert pooled == pytest.approx([0.8625, 0.8625, 0.8625, 0.8625, 0.80])
+    assert monotone_in_sigma([0.5, 0.9, 1.0, 0.2, 0.0]) == pytest.approx([0.8, 0.8, 0.8, 0.2, 0.0])
+    assert np.all(np.diff(monotone_in_sigma(np.random.default_rng(3).random(5))) <= 1e-12)
+
+
+@pytest.mark.parametrize("bad", [[], [0.5, 1.2], [0.5, math.nan], [[0.5, 0.4]]])
+def test_monotone_in_sigma_wants_probabilities(bad):
+    with pytest.raises(ValueError, match="P by level"):
+        monotone_in_sigma(bad)
 
 
 def test_levels_must_increase_and_share_a_grid():
