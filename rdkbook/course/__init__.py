@@ -7,7 +7,7 @@
 - :mod:`~rdkbook.course.promises` — notebook 08's paragraphs: the plans' promises against their executions;
 - :mod:`~rdkbook.course.fixes` — what each fix of the first, literal model is worth (notebook 08);
 - :mod:`~rdkbook.course.story` — the paper's story of Figs. 7 and 9: which computed plan is which of the paper's;
-- :mod:`~rdkbook.course.localisation` — chapter 10's buffer study as a table and a paragraph;
+- :mod:`~rdkbook.course.localisation` — chapter 10's buffer study as a table and a paragraph, and where the conditioned promises miss;
 - :mod:`~rdkbook.course.gallery` — the README's animation;
 - :mod:`~rdkbook.course.regeneration` — ``rdkbook regenerate``: every shipped data file rewritten from the code;
 - :mod:`~rdkbook.course.student_copy` — ``rdkbook course DIR``: a student's own copy of the notebooks.
@@ -43,7 +43,7 @@ _PUBLIC = {
     "gallery": ("write_example_3_gif",),
     "regeneration": ("regenerate", "LASER_TERRAINS"),
     "student_copy": ("COURSE_DIR", "CourseCopy", "course_files", "copy_course"),
-    "localisation": ("buffer_study_table", "describe_conditioned"),
+    "localisation": ("buffer_study_table", "describe_conditioned", "piece_levels_table", "describe_diagnosis"),
     "report": ("validation_table", "describe_generalisation", "worst_pieces", "misses_by_kind", "map_plans_table",
                "NEVER_P", "describe_log_error", "Dominated", "dominated_plans", "describe_dominated"),
 }

@@ -9,6 +9,7 @@ Read in this order:
 - :mod:`~rdkbook.execution.sensitivity` — how the plans and their calibration depend on the turn rate;
 - :mod:`~rdkbook.execution.generalisation` — the same promises on maps nobody tuned for (generated or your own).
 - :mod:`~rdkbook.execution.localisation_study` — constant against local buffers and P(S̃) conditioned on σ_loc, executed with the laser localiser (§VI).
+- :mod:`~rdkbook.execution.localisation_diagnosis` — where the conditioned promises miss, piece by piece: σ_loc against the localiser's measured error, the levels' promises, each level's promise against executions steered by its own error.
 - :mod:`~rdkbook.execution.fingerprint` — how plans execute, as a hash: the key of the execution studies.
 
 The names below are the wing's public face (``from rdkbook.execution import …``); each is loaded from its
@@ -35,8 +36,11 @@ _PUBLIC = {
     "localisation_study": (
         "room_and_corridor", "ROOM_START", "ROOM_GOAL", "BufferComparison", "compare_buffers", "room_beside",
         "ROOM_SIZE", "TUNING_MAPS", "HELD_OUT_SEEDS", "STUDY_RUNS", "study_worlds", "study_cache_path",
-        "BufferStudy", "buffer_study", "STUDY_MODELS", "validate_conditioned", "LOCALISATION_STUDY_PATH"
+        "BufferStudy", "buffer_study", "STUDY_MODELS", "validate_conditioned", "LOCALISATION_STUDY_PATH",
+        "ConditionedMap", "conditioned_maps"
     ),
+    "localisation_diagnosis": ("SIGMA_BANDS", "LocaliserErrors", "localiser_errors", "PieceLevels", "piece_levels",
+                               "GaussianCheck", "gaussian_check"),
     "fingerprint": ("executor_fingerprint", "localiser_fingerprint"),
     "generalisation": (
         "DEVELOPMENT_SEEDS", "TEST_SEEDS", "GENERATED_MUS", "MAX_PLANS", "GENERATED_STUDY_PATH",

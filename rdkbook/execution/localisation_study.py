@@ -45,7 +45,8 @@ from .generalisation import GENERATED_MUS, MapValidation, map_example, validate_
 
 __all__ = ["room_and_corridor", "ROOM_START", "ROOM_GOAL", "BufferComparison", "compare_buffers", "room_beside",
            "ROOM_SIZE", "TUNING_MAPS", "HELD_OUT_SEEDS", "STUDY_RUNS", "study_worlds", "study_cache_path",
-           "BufferStudy", "buffer_study", "STUDY_MODELS", "validate_conditioned", "LOCALISATION_STUDY_PATH"]
+           "BufferStudy", "buffer_study", "STUDY_MODELS", "validate_conditioned", "LOCALISATION_STUDY_PATH",
+           "ConditionedMap", "conditioned_maps"]
 
 #: Start and goal of :func:`room_and_corridor`: across the open room, then down the corridor.
 ROOM_START = (0.6, 5.025, 0.0)
@@ -153,6 +154,8 @@ class BufferComparison:
     local: MapValidation | None
     k: float
     conditioned: MapValidation | None = None
+    #: The conditioned model's planners, plans and executions, map by map (:class:`ConditionedMap`).
+    conditioned_maps: tuple = ()
 
     def validations(self) -> dict[str, MapValidation]:
         """``{model: validation}`` in :data:`STUDY_MODELS` order (those that were run)."""
@@ -174,6 +177,21 @@ class BufferComparison:
 STUDY_MODELS: tuple[str, ...] = ("constant", "local", "conditioned")
 
 
+@dataclasses.dataclass(frozen=True, eq=False)
+class ConditionedMap:
+    """One map of :func:`validate_conditioned`: its planner
+    (:class:`~rdkbook.planning.localised_planner.LocalisedPlanner`, which remembers every level's
+    promise of the plans it found), the μ sweep's distinct plans, the indices executed and their
+    executions' rows."""
+
+    name: str
+    world: Map
+    planner: object
+    plans: object
+    chosen: tuple[int, ...]
+    table: object
+
+
 def validate_conditioned(worlds, localised=None, *, runs: int = 40, mus=GENERATED_MUS, seed: int = 0,
                          jobs: int | None = None, executor=None, path: str | Path | None = None,
                          write: bool | None = None) -> MapValidation:
@@ -185,6 +203,15 @@ def validate_conditioned(worlds, localised=None, *, runs: int = 40, mus=GENERATE
     same plan), every promise checked plan by plan (not piece by piece: the pieces' checks re-price
     with one table).  ``path``: the executions' table, read where the keys match and, with ``write``
     (default: whenever ``path`` is given), written back keeping the other rows."""
+    return conditioned_maps(worlds, localised, runs=runs, mus=mus, seed=seed, jobs=jobs, executor=executor,
+                            path=path, write=write)[0]
+
+
+def conditioned_maps(worlds, localised=None, *, runs: int = 40, mus=GENERATED_MUS, seed: int = 0,
+                     jobs: int | None = None, executor=None, path: str | Path | None = None,
+                     write: bool | None = None) -> tuple[MapValidation, tuple[ConditionedMap, ...]]:
+    """:func:`validate_conditioned`, and every map's :class:`ConditionedMap` beside it (the plans and
+    planners, for a look at the promises piece by piece)."""
     import pandas as pd
 
     from ..io import write_csv_atomic
@@ -196,7 +223,7 @@ def validate_conditioned(worlds, localised=None, *, runs: int = 40, mus=GENERATE
 
     localised = load_localised_success() if localised is None else localised
     write = path is not None if write is None else write
-    maps, tables = [], []
+    maps, tables, kept = [], [], []
     for world, start, goal in worlds:
         ex = map_example(world, start, goal, name=world.name)
         planner = LocalisedPlanner(world, localisation_error_map(world), localised, ex.footprint, ex.params)
@@ -208,6 +235,7 @@ def validate_conditioned(worlds, localised=None, *, runs: int = 40, mus=GENERATE
         table = execution_study(plans, chosen, runs=runs, seed=seed, executor=executor, jobs=jobs,
                                 cache=path is not None, path=path, localisation="laser")
         tables.append(table)
+        kept.append(ConditionedMap(ex.name, world, planner, plans, tuple(chosen), table))
         maps.append(MapCheck(ex.name, None, tuple(plan_checks(plans, chosen, [f"({i + 1})" for i in chosen], table,
                                                               pieces=False))))
     if write and path is not None and tables:
@@ -217,7 +245,7 @@ def validate_conditioned(worlds, localised=None, *, runs: int = 40, mus=GENERATE
             old = pd.read_csv(path, dtype={"study_key": str})
             keep = [old[~old["study_key"].isin(set().union(*(set(t["study_key"]) for t in tables)))]]
         write_csv_atomic(pd.concat(keep + tables, ignore_index=True), path, "%.6g")
-    return MapValidation(tuple(maps), "conditioned")
+    return MapValidation(tuple(maps), "conditioned"), tuple(kept)
 
 
 def compare_buffers(worlds, *, runs: int = 40, mus=GENERATED_MUS, k: float = BUFFER_K, seed: int = 0,
@@ -247,10 +275,10 @@ def compare_buffers(worlds, *, runs: int = 40, mus=GENERATED_MUS, k: float = BUF
         found[buffer] = validate_maps(examples, runs=runs, seed=seed, mus=mus, jobs=jobs, executor=executor,
                                       cache=path is not None, write=write and path is not None, path=path,
                                       localisation="laser", pieces=pieces)
-    conditioned = (validate_conditioned(worlds, localised, runs=runs, mus=mus, seed=seed, jobs=jobs,
-                                        executor=executor, path=path, write=write)
-                   if "conditioned" in models else None)
-    return BufferComparison(found.get("constant"), found.get("local"), k, conditioned)
+    conditioned, kept = (conditioned_maps(worlds, localised, runs=runs, mus=mus, seed=seed, jobs=jobs,
+                                          executor=executor, path=path, write=write)
+                         if "conditioned" in models else (None, ()))
+    return BufferComparison(found.get("constant"), found.get("local"), k, conditioned, kept)
 
 
 @dataclasses.dataclass(frozen=True)

@@ -57,7 +57,7 @@ _PUBLIC = {
         "LocaliserCheck"
     ),
     "localised_planner": ("BAND_SIGMAS", "band_of", "band_terrain", "banded_map", "banded_model", "segment_sigmas",
-                          "LocalisedPlanner"),
+                          "LevelPromises", "LocalisedPlanner"),
     "generated": ("GeneratedMap", "LAYOUTS", "generate"),
     "examples": (
         "Example", "MODELS", "as_model", "example_1", "example_2", "example_3", "EXAMPLES",

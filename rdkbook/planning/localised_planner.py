@@ -31,7 +31,7 @@ has, so a μ sweep (:func:`rdkbook.planning.examples.sweep`) takes it as it is.
 from __future__ import annotations
 
 import math
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -43,7 +43,7 @@ from .maps import Map
 from .planner import Plan, Planner
 
 __all__ = ["BAND_SIGMAS", "band_of", "band_terrain", "banded_map", "banded_model", "segment_sigmas",
-           "LocalisedPlanner"]
+           "LevelPromises", "LocalisedPlanner"]
 
 #: The σ [m] each band of the search stands for: log-spaced from 0.5 to 5 cm, a factor 2.15 apart
 #: (σ_loc outside is clamped, as the levels' tables are).  Four, because the compiled lazy lattice
@@ -104,6 +104,43 @@ def segment_sigmas(error_map: LocalisationErrorMap, start, end) -> np.ndarray:
     return values if values.size else np.array([float(np.nanmin(error_map.sigma))])
 
 
+@dataclass(frozen=True, eq=False)
+class LevelPromises:
+    """What :meth:`LocalisedPlanner.level_promises` found for one plan.
+
+    Attributes
+    ----------
+    own : (levels, segments) array
+        Each level's promise of each segment (:func:`rdkbook.planning.promise.promised_segments`
+        with that level's table); NaN for a level not computed (one that weighs 0 everywhere, without
+        the monotone fit).
+    fitted : (levels, segments) array
+        The same made non-increasing in σ segment by segment
+        (:func:`rdkbook.risk.localised_success.monotone_in_sigma`), or ``own`` without the fit.
+    weights : (segments, levels) array
+        The levels' weights of σ_loc along each segment (:meth:`LocalisedSuccess.level_weights`).
+    clearance_left, clearance_right : (segments,) arrays
+        Each segment's room on either side [m].
+    """
+
+    own: np.ndarray
+    fitted: np.ndarray
+    weights: np.ndarray
+    clearance_left: np.ndarray
+    clearance_right: np.ndarray
+
+    @property
+    def p(self) -> np.ndarray:
+        """Each segment's promise: ``exp Σ_j w_j log P_j`` over the fitted levels (eq. 8 at σ_loc)."""
+        out = np.empty(self.fitted.shape[1])
+        for i in range(out.size):
+            w = self.weights[i]
+            on = w > 0
+            p = self.fitted[on, i]
+            out[i] = 0.0 if np.any(p <= 0) else math.exp(float(np.sum(w[on] * np.log(p))))
+        return out
+
+
 class LocalisedPlanner:
     """Plans on an unbuffered map with P(S̃) conditioned on σ_loc where the robot is (module docstring).
 
@@ -135,6 +172,7 @@ class LocalisedPlanner:
         self.real_terrain = {band_terrain(t, b): t for t in world.terrains for b in range(len(self.bands))}
         self.cspace = self.search_planner.cspace   # the same obstacles: the same clearances
         self._promises: dict = {}
+        self._levels: dict = {}
 
     @property
     def map(self) -> Map:
@@ -150,7 +188,7 @@ class LocalisedPlanner:
             return found
         segments = tuple(replace(s, terrain=self.real_terrain.get(s.terrain, s.terrain)) for s in found.segments)
         plan = replace(found, segments=segments)
-        key = (plan.start, tuple((g.start, g.end, g.controller, g.terrain) for g in segments))
+        key = self._key(plan)
         promised = self._promises.get(key)
         if promised is None:
             promised = self._promises[key] = self.promise(plan)
@@ -159,27 +197,41 @@ class LocalisedPlanner:
         return replace(plan, segments=segments, p_success=float(np.prod([g.p for g in segments])),
                        p_search=found.p_search)
 
+    def _key(self, plan: Plan) -> tuple:
+        return (tuple(plan.start), tuple((g.start, g.end, g.controller, g.terrain) for g in plan.segments))
+
+    def level_promises(self, plan: Plan) -> LevelPromises:
+        """Every level's promise of every segment of ``plan`` (real terrain names), the monotone fit
+        of them and the weights of σ_loc along each segment (:class:`LevelPromises`); remembered by
+        the plan's segments, so that asking again after :meth:`plan` costs nothing."""
+        from .promise import promised_segments
+
+        key = self._key(plan)
+        found = self._levels.get(key)
+        if found is not None:
+            return found
+        levels = len(self.localised.levels)
+        weights = np.array([self.localised.level_weights(segment_sigmas(self.error_map, seg.start, seg.end))
+                            for seg in plan.segments]).reshape(len(plan.segments), levels)
+        used = (list(range(levels)) if self.monotone   # every level enters the fit
+                else [j for j in range(levels) if np.any(weights[:, j] > 0)])   # the rest weigh 0
+        by_level = {j: promised_segments(plan, self.cspace, self.localised.models[j]) for j in used}
+        own = np.full((levels, len(plan.segments)), np.nan)
+        for j in used:
+            own[j] = [g.p for g in by_level[j]]
+        fitted = own.copy()
+        if self.monotone:
+            for i in range(len(plan.segments)):
+                fitted[:, i] = monotone_in_sigma(own[:, i])
+        g = by_level[used[0]]
+        found = self._levels[key] = LevelPromises(own, fitted, weights, np.array([s.clearance_left for s in g]),
+                                                  np.array([s.clearance_right for s in g]))
+        return found
+
     def promise(self, plan: Plan) -> tuple[tuple[float, float, float], ...]:
         """``(P, room left, room right)`` of every segment of ``plan`` (real terrain names): every
         level's promise (made non-increasing in σ with :attr:`monotone`), ``log P`` weighted by the
-        levels' weights of σ_loc along the segment."""
-        from .promise import promised_segments
-
-        weights = [self.localised.level_weights(segment_sigmas(self.error_map, seg.start, seg.end))
-                   for seg in plan.segments]
-        used = (list(range(len(self.localised.levels))) if self.monotone   # every level enters the fit
-                else [j for j in range(len(self.localised.levels)) if any(w[j] > 0 for w in weights)])
-        by_level = {j: promised_segments(plan, self.cspace, self.localised.models[j]) for j in used}  # the rest weigh 0
-        out = []
-        for i, w in enumerate(weights):
-            p_levels = {j: by_level[j][i].p for j in used}
-            if self.monotone:
-                p_levels = dict(zip(used, monotone_in_sigma([p_levels[j] for j in used])))
-            log_p = 0.0
-            for j in used:
-                if w[j] > 0:
-                    p = p_levels[j]
-                    log_p += w[j] * (math.log(p) if p > 0 else -math.inf)
-            g = by_level[used[0]][i]
-            out.append((math.exp(log_p) if log_p > -math.inf else 0.0, g.clearance_left, g.clearance_right))
-        return tuple(out)
+        levels' weights of σ_loc along the segment (:meth:`level_promises`)."""
+        levels = self.level_promises(plan)
+        return tuple((float(p), float(left), float(right))
+                     for p, left, right in zip(levels.p, levels.clearance_left, levels.clearance_right))
