@@ -125,6 +125,8 @@ class PieceLevels:
         The map and the plan (``(1)`` the fastest).
     kind, controller : str
         The piece's (:class:`rdkbook.execution.validation.Piece`).
+    segments : tuple of int
+        Its segments (indices into the plan's).
     clearance_m, length_m : float
     sigma_mean_m : float
         σ_loc along the piece, mean over the cells it crosses [m].
@@ -142,6 +144,7 @@ class PieceLevels:
     label: str
     kind: str
     controller: str
+    segments: tuple[int, ...]
     clearance_m: float
     length_m: float
     sigma_mean_m: float
@@ -179,9 +182,9 @@ def piece_levels(conditioned_map, at_risk: float | None = None) -> tuple[PieceLe
             idx = list(piece.segments)
             sigma = np.concatenate([segment_sigmas(planner.error_map, plan.segments[k].start, plan.segments[k].end)
                                     for k in idx])
-            out.append(PieceLevels(cm.name, f"({i + 1})", piece.kind, piece.controller, piece.clearance_m,
+            out.append(PieceLevels(cm.name, f"({i + 1})", piece.kind, piece.controller, tuple(idx), piece.clearance_m,
                                    piece.length_m, float(sigma.mean()),
-                                   tuple(float(np.prod(levels.own[:, idx], axis=1)[j]) for j in range(levels.own.shape[0])),
+                                   tuple(float(v) for v in np.prod(levels.own[:, idx], axis=1)),
                                    tuple(float(v) for v in np.prod(levels.fitted[:, idx], axis=1)),
                                    piece.p_predicted, q.entered, q.passed))
     return tuple(out)
