@@ -25,9 +25,12 @@ behind the open room: measured with that ``k``, never tuned on.  Every executed 
 The third model (:data:`STUDY_MODELS`, :func:`validate_conditioned`) is issue 25's other way: no
 buffer, and every segment priced with the success table of trials steered by an estimate as far off
 as σ_loc where the segment runs (:class:`rdkbook.planning.localised_planner.LocalisedPlanner`, the
-levels of :mod:`rdkbook.risk.localised_success`).  It has no setting tuned on the study's maps: its
-levels, bands and interpolation were fixed before the tuning maps were executed.  The executions of
-all three are shipped (:data:`LOCALISATION_STUDY_PATH`) so that notebook 10 shows the study in seconds.
+levels of :mod:`rdkbook.risk.localised_success`).  Its levels, bands and interpolation were fixed
+before the tuning maps were executed; the one choice made on the tuning maps is the monotone fit across
+the levels (the planner's ``monotone``, chosen after the diagnosis of
+:mod:`rdkbook.execution.localisation_diagnosis`), and the held-out maps were measured once after it.
+The executions of all three are shipped (:data:`LOCALISATION_STUDY_PATH`) so that notebook 10 shows the
+study from them.
 """
 
 from __future__ import annotations
