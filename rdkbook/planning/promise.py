@@ -508,9 +508,34 @@ def line_starts(plan, length: float) -> tuple[LineStart, ...]:
 HAZARD_STEP = 0.05
 
 
+#: :func:`_room`'s answers, by configuration space (its read-only collision grid, beside a weak
+#: reference that tells a reused id apart) and stretch: the same stretches recur across the plans of
+#: a μ sweep and across the success models that price one plan (:mod:`rdkbook.planning.localised_planner`).
+_ROOMS: dict = {}
+
+
 def _room(cspace, s, heading: float, b0: float, b1: float, along: float) -> tuple[float, float]:
     """The least room (left, right) [m] of segment ``s`` from ``b0`` to ``b1`` along its line (which
-    reaches the segment's start at ``along``)."""
+    reaches the segment's start at ``along``); remembered (:data:`_ROOMS`)."""
+    import weakref
+
+    grid = cspace.collision
+    rooms = _ROOMS.get(id(grid))
+    if rooms is None or rooms[0]() is not grid:
+        if len(_ROOMS) > 16:
+            _ROOMS.clear()
+        rooms = _ROOMS[id(grid)] = (weakref.ref(grid), {})
+    key = (s.start, s.end, float(heading), float(b0), float(b1), float(along))
+    found = rooms[1].get(key)
+    if found is None:
+        if len(rooms[1]) > 200_000:
+            rooms[1].clear()
+        found = rooms[1][key] = _room_of(cspace, s, heading, b0, b1, along)
+    return found
+
+
+def _room_of(cspace, s, heading: float, b0: float, b1: float, along: float) -> tuple[float, float]:
+    """:func:`_room`, computed."""
     n = max(2, int(math.ceil((b1 - b0) / SIDE_STEP)) + 1)
     frac = (np.linspace(b0, b1, n) - along) / s.length
     pts = np.column_stack([s.start[0] + frac * (s.end[0] - s.start[0]), s.start[1] + frac * (s.end[1] - s.start[1])])

@@ -526,3 +526,17 @@ def test_a_corner_s_turn_and_exit_are_priced_from_the_runs_that_could_have_arriv
     monkeypatch.setattr(promise, "APPROACH", 0.0)
     assert promise.promised_turns(plan, cs, mine) == {1: pytest.approx(2 / 3)}
     assert exit_p() == pytest.approx(0.5)
+
+
+def test_a_remembered_room_is_the_room_of_its_own_configuration_space():
+    """The same stretch on two maps, a wall 0.3 m to its left on one and none on the other: each map's
+    room, asked in turn and again, is what the sideways scan gives on that map (a memo keyed by the
+    stretch alone would hand the second map the first's)."""
+    walled = configuration_space(map_from_boxes(3.0, 2.0, 0.05, ("carpet",), [(0.0, 3.0, 1.3, 2.0)]), POINT)
+    open_ = configuration_space(map_from_boxes(3.0, 2.0, 0.05, ("carpet",), []), POINT)
+    s = seg((0.5, 1.0, 0.0), (2.5, 1.0, 0.0), "fast")
+    for cs in (walled, open_, walled, open_):
+        pts = np.column_stack([np.linspace(1.0, 1.5, 51), np.full(51, 1.0)])
+        expected = (float(sideways_room(cs, pts, 0.0, 1).min()), float(sideways_room(cs, pts, 0.0, -1).min()))
+        assert promise._room(cs, s, 0.0, 0.5, 1.0, 0.0) == expected
+    assert promise._room(walled, s, 0.0, 0.5, 1.0, 0.0)[0] < promise._room(open_, s, 0.0, 0.5, 1.0, 0.0)[0]
