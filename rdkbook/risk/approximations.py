@@ -101,22 +101,25 @@ def chain_check(trials, length: float = 1.0, delta=CHECK_DELTAS, *, seed: int = 
             start[i] = sections.start_error[sel][m][order]
             worst[i] = sections.max_error[sel][m][order]
 
-        def products(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-            s, w = start[rows], worst[rows]  # (runs, sections)
-            d = delta[:, None, None]
-            began = s[None] < d  # (δ, runs, sections)
-            stayed = w[None] < d
-            n_k = began.sum(axis=1)
-            k_k = stayed.sum(axis=1)
+        began_at = [start < d for d in delta]  # per δ: (runs, sections), the runs that start each section within δ
+        stayed_at = [worst < d for d in delta]  # and stay within δ along it
+
+        def products(draws: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            """Eq. 7's per-section and pooled products, (..., δ) each, over a sample of the runs given
+            by ``draws`` (..., runs): how many times it draws each run (the counts as whole numbers,
+            exact in float64, so every resample's quotients are those of its runs listed one by one)."""
+            n_k = np.stack([draws @ b for b in began_at], axis=-2)  # (..., δ, sections)
+            k_k = np.stack([draws @ s for s in stayed_at], axis=-2)
             with np.errstate(invalid="ignore", divide="ignore"):
                 per_section = np.where(n_k > 0, k_k / np.maximum(n_k, 1), np.nan)
-                pooled = k_k.sum(axis=1) / np.maximum(n_k.sum(axis=1), 1)
-            direct = (w.max(axis=1)[None, :] < delta[:, None]).mean(axis=1)
-            return np.prod(per_section, axis=1), pooled**n_sec, direct
+                pooled = k_k.sum(axis=-1) / np.maximum(n_k.sum(axis=-1), 1)
+            return np.prod(per_section, axis=-1), pooled**n_sec
 
-        product, pooled, direct = products(np.arange(len(complete)))
+        product, pooled = products(np.ones(len(complete)))
+        direct = (worst.max(axis=1)[None, :] < delta[:, None]).mean(axis=1)
         boot = rng.integers(0, len(complete), size=(resamples, len(complete)))
-        bp = np.array([products(b)[:2] for b in boot])  # (B, 2, δ)
+        drawn = np.stack([np.bincount(b, minlength=len(complete)) for b in boot]).astype(float)  # (B, runs)
+        bp = np.stack(products(drawn), axis=1)  # (B, 2, δ)
         with warnings.catch_warnings():  # a δ at which no resample has a section that starts within it
             warnings.simplefilter("ignore", RuntimeWarning)
             lo_prod, hi_prod = np.nanpercentile(bp[:, 0], [100 * alpha / 2, 100 * (1 - alpha / 2)], axis=0)

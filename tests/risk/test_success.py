@@ -260,6 +260,46 @@ def test_eq8_scaling_to_half_a_section_on_hand_made_runs():
     assert checks["p_direct"] > p_one
 
 
+def test_eq7_bootstrap_intervals_are_those_of_the_resampled_runs_listed_one_by_one():
+    """chain_check's intervals for the products: percentiles over resamples of the runs (the seeded
+    stream of ``generator("approximations", seed)``), each resample's products counted from its runs
+    listed one by one, repeats included, here in plain Python.  Runs that end 0–24 cm off the line,
+    the second section's start where the first ended; a wrong count of a run drawn twice, a resample
+    read across the wrong axis or another stream moves the percentiles."""
+    ends = np.linspace(0.0, 0.24, 25)
+    rows = []
+    for run, e in enumerate(ends):
+        for i in range(21):
+            rows.append({"run": run, "controller": "slow", "terrain": "carpet", "time_s": 0.25 * i,
+                         "x_m": 0.1 * i, "y_m": e * min(1.0, i / 10), "theta_rad": 0.0, "along_m": 0.1 * i,
+                         "cross_track_m": e * min(1.0, i / 10), "heading_error_rad": 0.0})
+    df = pd.DataFrame(rows, columns=list(COLUMNS))
+    delta = (0.05, 0.12, 0.3)
+    chain = chain_check(df, delta=delta, seed=4, resamples=60)
+    sections = cut_sections(df, 1.0)
+    start = {(r, i): s for r, i, s in zip(sections.run, sections.index, sections.start_error)}
+    worst = {(r, i): w for r, i, w in zip(sections.run, sections.index, sections.max_error)}
+    from rdkbook.seeding import generator
+
+    draws = generator("approximations", 4).integers(0, len(ends), size=(60, len(ends)))
+    products, pooled = [], []
+    for d in delta:
+        per, pool = [], []
+        for draw in draws:
+            began = [sum(start[r, i] < d for r in draw) for i in (0, 1)]
+            stayed = [sum(worst[r, i] < d for r in draw) for i in (0, 1)]
+            p = [k / n if n else math.nan for k, n in zip(stayed, began)]
+            per.append(p[0] * p[1])
+            pool.append((sum(stayed) / max(sum(began), 1)) ** 2)
+        products.append(per)
+        pooled.append(pool)
+    for column, values in (("product", products), ("pooled", pooled)):
+        low, high = np.nanpercentile(np.array(values).T, [2.5, 97.5], axis=0)
+        assert chain[f"{column}_low"].to_numpy() == pytest.approx(low, abs=1e-12), column
+        assert chain[f"{column}_high"].to_numpy() == pytest.approx(high, abs=1e-12), column
+    assert chain["product_low"].iloc[1] < chain["p_product"].iloc[1] < chain["product_high"].iloc[1]
+
+
 def test_corridor_geometry_and_run():
     square = [(0, 0), (1, 0), (1, 1), (0, 1)]
     d = point_polygon_distance([(0.5, 0.5), (2, 0.5), (2, 2), (-0.5, 0.5)], square)
