@@ -106,14 +106,21 @@ def test_turn_stray_splits_the_farthest_displacement_along_and_across_the_arrivi
     assert out.loc["rocky", "across_m"] == pytest.approx(0.05)
 
 
-def test_turn_stray_of_the_shipped_trials():
+@pytest.fixture(scope="module")
+def shipped_trials():
+    """``data/trials.csv``, read once for the module's tests of it (none changes it)."""
+    from rdkbook.risk.trials import read_trials
+
+    return read_trials()
+
+
+def test_turn_stray_of_the_shipped_trials(shipped_trials):
     """The numbers data/SUCCESS.md quotes: with the follower landing on corners the median stray is
     about 4 cm on carpet and 7–8 cm on rocks, and on carpet no longer mostly along the arriving line
     (walking one gait it overshot by about 10 cm along it)."""
     from rdkbook.course.analysis import turn_stray
-    from rdkbook.risk.trials import read_trials
 
-    out = turn_stray(read_trials()).set_index(["controller", "terrain"])
+    out = turn_stray(shipped_trials).set_index(["controller", "terrain"])
     assert (out["runs"] == 38).all() and len(out) == 12
     for controller in ("slow", "fast"):
         assert 0.035 <= out.loc[(controller, "carpet"), "stray_m"] < 0.045
@@ -151,13 +158,12 @@ def test_corner_side_reads_the_outside_of_the_turn_from_where_the_robot_came_fro
     assert short["e_outside_m"] == 0.0
 
 
-def test_corner_side_of_the_shipped_trials():
+def test_corner_side_of_the_shipped_trials(shipped_trials):
     """After a corner the robot drifts to the turn's outside: on carpet in about three corners of
     four, and the median run never crosses to the inside (the numbers notebook 04 shows)."""
     from rdkbook.course.analysis import corner_side
-    from rdkbook.risk.trials import read_trials
 
-    out = corner_side(read_trials()).set_index(["controller", "terrain"])
+    out = corner_side(shipped_trials).set_index(["controller", "terrain"])
     assert (out["runs"] == 38).all()
     for controller in ("slow", "fast"):
         assert out.loc[(controller, "carpet"), "outside"] > 0.65
@@ -168,8 +174,13 @@ def test_corner_side_of_the_shipped_trials():
 
 @pytest.mark.parametrize("length", [0, -0.5, float("nan")])
 def test_corner_side_bad_length(length):
+    """Refused by name on a table it could score (a corner run that drifts, as in the test above):
+    without the check a zero or negative length scores the turn's first sample alone and a NaN one
+    none (numpy's error on an empty argmax, not one naming the length)."""
     from rdkbook.course.analysis import corner_side
-    from rdkbook.risk.trials import read_trials
 
+    up, t = math.radians(45.0), math.radians(10.0)
+    rows = _corner_run([(0, 0), (0, 0), (0.2, 0.08), (0.4, 0.03), (0.7, 0.0)], [up, t, t, 0.0, 0.0])
+    assert corner_side(pd.DataFrame(rows))["runs"].iloc[0] == 1
     with pytest.raises(ValueError, match="length"):
-        corner_side(read_trials(), length=length)
+        corner_side(pd.DataFrame(rows), length=length)
