@@ -35,8 +35,8 @@ BROWSER_TIMEOUT = 900
 T = TypeVar("T")
 
 
-#: The files that take longest, longest first (measured with ``pytest --durations=0``, each file's
-#: setup, call and teardown times summed; issue 26).  ``--dist loadfile`` with
+#: The files that take longest, longest first (measured with ``pytest -n 0 --durations=0``, each
+#: file's setup, call and teardown times summed, and the longest files' CPU seconds each alone; issue 26).  ``--dist loadfile`` with
 #: ``--no-loadscope-reorder`` (pyproject.toml) hands whole files to the two workers in collection
 #: order, the next one to whichever worker is free: starting the long files first leaves the many
 #: short ones to fill the end, so neither worker is left running a long file alone while the other
@@ -44,26 +44,32 @@ T = TypeVar("T")
 #: ``rdkbook reproduce`` fixture in the middle).  The list only orders files: a file missing from it,
 #: or listed and gone, changes how long the run takes, never what it tests.
 LONGEST_FIRST = (
-    "tests/course/test_reproduce_and_cli.py",
+    "tests/course/test_reproduce_and_cli.py",        # the `rdkbook reproduce` fixture, one test's setup
     "tests/test_browser.py",
-    "tests/test_plan_process.py",
-    "notebooks/09-does-the-model-generalise.ipynb",
-    "notebooks/solutions/03-line-following-and-characterisation-solutions.ipynb",
+    "tests/test_plan_process.py",                    # numba's first compile and two ahead-of-time builds
+    "tests/execution/test_localisation_study.py",    # the shipped buffer study, every plan planned afresh
+    "notebooks/10-localisation-that-depends-on-where-you-are.ipynb",
+    "notebooks/04-from-trials-to-probabilities.ipynb",
     "tests/test_docs.py",
+    "notebooks/09-does-the-model-generalise.ipynb",
+    "tests/planning/test_promise.py",                # the first to ask for the shipped estimate
     "notebooks/solutions/09-does-the-model-generalise-solutions.ipynb",
-    "tests/test_own_data.py",
-    "notebooks/solutions/10-localisation-that-depends-on-where-you-are-solutions.ipynb",
+    "notebooks/08-example-3-execution.ipynb",
     "tests/risk/test_success.py",
     "tests/execution/test_honest_predictions.py",
-    "notebooks/10-localisation-that-depends-on-where-you-are.ipynb",
     "tests/risk/test_trials.py",
+    "tests/test_own_data.py",
+    "notebooks/solutions/08-example-3-execution-solutions.ipynb",
     "tests/planning/test_localisation_error.py",
     "tests/execution/test_sensitivity.py",
-    "tests/planning/test_examples.py",
-    "notebooks/solutions/08-example-3-execution-solutions.ipynb",
+    "notebooks/07-example-2.ipynb",
+    "notebooks/05-planning-with-ara-star.ipynb",
+    "tests/planning/test_heuristic.py",
+    "notebooks/solutions/10-localisation-that-depends-on-where-you-are-solutions.ipynb",
     "notebooks/solutions/04-from-trials-to-probabilities-solutions.ipynb",
-    "tests/risk/test_success_reader.py",
-    "tests/planning/test_measured_engines.py",
+    "tests/planning/test_examples.py",
+    "tests/execution/test_batched.py",
+    "notebooks/solutions/03-line-following-and-characterisation-solutions.ipynb",
 )
 
 
