@@ -223,6 +223,10 @@ MUTATIONS: tuple[Mutation, ...] = (
              "p[:first] = p[first] * delta[:first] / delta[first]", "p[:first] = 0.0",
              "the fitted curve falls linearly to 0 at δ = 0 below the first success",
              (SUCCESS + "test_fitted_curve_follows_the_raw_fractions_and_never_decreases",)),
+    Mutation("approximations-bootstrap-counts-a-repeated-run-once", "rdkbook/risk/approximations.py",
+             "np.bincount(b, minlength=len(complete))", "np.minimum(np.bincount(b, minlength=len(complete)), 1)",
+             "eq. 7's bootstrap intervals: a resample counts a run as often as it draws it",
+             ("tests/risk/test_success.py::test_eq7_bootstrap_intervals_are_those_of_the_resampled_runs_listed_one_by_one",)),
     # ---------------------------------------------------------------- lattice (§IV)
     Mutation("lattice-turns-free-when-charged", "rdkbook/planning/lattice.py",
              "cost[~straight] = turn_time if self.params.charge_turns else 0.0", "cost[~straight] = 0.0",
