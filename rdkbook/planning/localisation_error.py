@@ -17,11 +17,13 @@ particle filter itself along the same walks to check the bound.
 
 The maps are cached by content — the occupancy grid, the resolution, every setting, and the bound's
 value on a small canonical grid (so a change in how it is computed re-keys) — in
-:func:`localisation_cache_dir`, never in ``data/``.
+:func:`localisation_cache_dir`, never in ``data/``; processes that ask for one map at once (two
+notebooks, two test workers) compute it once, the others waiting for it under a lock per map.
 """
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import hashlib
 import math
@@ -106,6 +108,41 @@ def _key(world: Map, lead_in: float, speed: float, params: LocaliserParams, find
     return h.hexdigest()[:24]
 
 
+def _remembered(path: Path | None, shape: tuple[int, int]) -> np.ndarray | None:
+    """The cached ``by_heading`` at ``path`` when it holds one of this map's shape, else None."""
+    if path is None or not path.is_file():
+        return None
+    try:
+        by_heading = np.load(path)
+    except (OSError, ValueError):
+        return None
+    return by_heading if by_heading.shape == (HEADINGS, *shape) else None
+
+
+@contextlib.contextmanager
+def _computing(path: Path | None):
+    """Hold an advisory lock on ``path``'s ``.lock`` file while the map is computed and written, so
+    that processes asking for the same map at once (two notebooks, two test workers) compute it once:
+    the others wait and then read it.  Without a cache, a writable one or advisory locks (Windows),
+    each computes its own."""
+    try:
+        import fcntl
+    except ImportError:
+        fcntl = None
+    if path is None or fcntl is None:
+        yield
+        return
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        lock = open(path.with_suffix(".lock"), "w")
+    except OSError:
+        yield
+        return
+    with lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        yield
+
+
 def localisation_error_map(world: Map, *, lead_in: float = LEAD_IN, speed: float | None = None,
                            params: LocaliserParams = LocaliserParams(), finder: RangeFinder = URG_04LX,
                            cache: bool = True) -> LocalisationErrorMap:
@@ -129,26 +166,21 @@ def localisation_error_map(world: Map, *, lead_in: float = LEAD_IN, speed: float
         raise ValueError(f"lead_in={lead_in!r} m and speed={speed!r} m/s must be positive")
     folder = localisation_cache_dir() if cache else None
     path = folder / f"{_key(world, lead_in, speed, params, finder)}.npy" if folder is not None else None
-    by_heading = None
-    if path is not None and path.is_file():
-        try:
-            by_heading = np.load(path)
-        except (OSError, ValueError):
-            by_heading = None
-        if by_heading is not None and by_heading.shape != (HEADINGS, *world.shape):
-            by_heading = None
+    by_heading = _remembered(path, world.shape)
     if by_heading is None:
-        variance = expected_errors(world.obstacle, world.resolution, lead_in=lead_in, speed=speed, headings=HEADINGS,
-                                   params=params, finder=finder)
-        by_heading = np.sqrt(variance)
-        if path is not None:
-            try:
-                path.parent.mkdir(parents=True, exist_ok=True)
-                temporary = path.with_suffix(f".{os.getpid()}.tmp.npy")
-                np.save(temporary, by_heading)
-                os.replace(temporary, path)
-            except OSError:
-                pass  # a read-only cache: computed, not remembered
+        with _computing(path):  # another process computing this map: wait for it and read what it wrote
+            by_heading = _remembered(path, world.shape)
+            if by_heading is None:
+                variance = expected_errors(world.obstacle, world.resolution, lead_in=lead_in, speed=speed,
+                                           headings=HEADINGS, params=params, finder=finder)
+                by_heading = np.sqrt(variance)
+                if path is not None:
+                    try:
+                        temporary = path.with_suffix(f".{os.getpid()}.tmp.npy")
+                        np.save(temporary, by_heading)
+                        os.replace(temporary, path)
+                    except OSError:
+                        pass  # a read-only cache: computed, not remembered
     sigma = np.sqrt(np.mean(by_heading ** 2, axis=0))
     return LocalisationErrorMap(sigma, by_heading, float(world.resolution), float(lead_in), speed)
 

@@ -60,6 +60,45 @@ def test_cached_by_content_outside_data(cache):
     assert localisation_cache_dir() == cache
 
 
+def test_a_map_being_computed_elsewhere_is_waited_for_and_read_not_computed_again(cache, monkeypatch):
+    """Two processes asking for one map at once (two notebooks, two test workers) compute it once: while
+    another holds the map's lock, a call waits, then reads what the other wrote.  Here the test holds the
+    lock, the call (in a thread) has looked in the cache and found nothing, the test writes the map and
+    lets go: the call returns what was written, and never computed it.  Without the lock it would have
+    gone on to compute as soon as it found nothing."""
+    import fcntl
+    import threading
+
+    from rdkbook.planning import localisation_error as module
+
+    small = map_from_boxes(3.0, 2.0, 0.05, ("carpet",), [(1.0, 1.2, 0.0, 1.0)])
+    computed = localisation_error_map(small)              # the cache's file for this map
+    (written,) = cache.glob("*.npy")
+    written.unlink()
+    computing, looked = [], threading.Event()
+    remembered = module._remembered
+
+    def look(*args):
+        found = remembered(*args)
+        looked.set()
+        return found
+
+    monkeypatch.setattr(module, "_remembered", look)
+    monkeypatch.setattr(module, "expected_errors", lambda *a, **k: computing.append(1) or np.ones((HEADINGS, *small.shape)))
+    result = []
+    with open(written.with_suffix(".lock"), "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)                 # another process computing this map
+        caller = threading.Thread(target=lambda: result.append(localisation_error_map(small)))
+        caller.start()
+        assert looked.wait(60)                           # it found nothing in the cache
+        caller.join(0.5)
+        assert caller.is_alive() and computing == []     # and waits instead of computing
+        np.save(written, np.full_like(computed.by_heading, 0.123))
+    caller.join(60)
+    assert not caller.is_alive() and computing == []
+    assert result[0].at(2.0, 1.5) == pytest.approx(0.123)
+
+
 def test_the_bound_agrees_with_the_particle_filter(room_error):
     check = check_against_localiser(ROOM, room_error, samples=16, repeats=3)
     assert check.log_correlation > 0.6
