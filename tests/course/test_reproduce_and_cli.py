@@ -13,6 +13,11 @@ from rdkbook.course.reproduction import format_rows, reproduce
 
 ROOT = Path(__file__).resolve().parents[2]
 
+#: `reproduce` (the `result` fixture, in the setup of the first test that asks for it) is about a minute
+#: of CPU: on a 2-core machine shared at a load of 7-10 it took more than the 300 s every test gets
+#: (pyproject.toml), so this file's tests get the longer limit the ahead-of-time builds have.
+pytestmark = pytest.mark.timeout(900)
+
 
 @pytest.fixture(scope="module")
 def result(tmp_path_factory):

@@ -134,6 +134,7 @@ def test_the_conditioned_model_plans_unbuffered_and_prices_with_the_levels(tmp_p
     assert check.lost_runs is not None                    # executed with the laser localiser
 
 
+@pytest.mark.timeout(900)  # every plan of the study planned afresh: over a minute of CPU, 300 s at a load of 7-10
 def test_the_shipped_study_holds_every_plans_executions(monkeypatch):
     """Notebook 10 reads the shipped study: every plan of the three models must find its executions
     there (nothing executed), and the file must not change by being read."""
