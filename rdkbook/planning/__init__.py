@@ -71,7 +71,7 @@ _PUBLIC = {
         "SIDE_REACH", "SIDE_STEP", "HAZARD_STEP", "TURNED", "sideways_room", "replay_turn", "arrival_offsets",
         "window_survival", "CHAIN_TRIALS_GAP", "chain_weight", "CHAINED", "LONG_ARC_AFTER",
         "ARC_TRIALS_EARLIER", "long_arc_weight", "chain_depth_weight", "transient_mixture", "EXIT_RUNS",
-        "turn_collisions", "Piece", "LineStart", "line_starts", "promise_pieces", "promised_turns",
+        "turn_collisions", "APPROACH", "APPROACH_STEP", "approach_collisions", "Piece", "LineStart", "line_starts", "promise_pieces", "promised_turns",
         "promised_segments"
     ),
 }
