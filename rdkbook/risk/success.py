@@ -960,17 +960,25 @@ def estimate_success(trials, length: float = 1.0, delta=DELTA_GRID, confidence: 
             if sided and start in SIDED_STARTS:
                 frames.append(_sided_rows(sections, controller, terrain, start, float(length), speed, confidence,
                                           (2 * a, 2 * b)))
-    turns = None
-    paths = []
-    for i in np.flatnonzero(np.isin(sections.start, PATH_STARTS)):
-        path = sections.turn_path[i]
-        paths.append(pd.DataFrame({"start": sections.start[i], "terrain": sections.terrain[i],
-                                    "controller": sections.controller[i], "run": int(sections.run[i]),
-                                    "turn_rad": float(sections.turn_angle[i]), "x_m": path[:, 0], "y_m": path[:, 1],
-                                    "theta_rad": path[:, 2]}))
-    if paths:
-        turns = pd.concat(paths, ignore_index=True)
-    return SuccessEstimate(float(length), delta, pd.concat(frames, ignore_index=True), turns)
+    return SuccessEstimate(float(length), delta, pd.concat(frames, ignore_index=True), _turn_rows(sections))
+
+
+def _turn_rows(sections) -> "pd.DataFrame | None":
+    """Every logged sample of the sections' paths (:data:`PATH_STARTS`) as one table: each path's
+    kind, terrain, controller, run and turn repeated over its samples (None without any path)."""
+    import pandas as pd
+
+    idx = np.flatnonzero(np.isin(sections.start, PATH_STARTS))
+    if not idx.size:
+        return None
+    paths = [np.asarray(sections.turn_path[i], dtype=float).reshape(-1, 3) for i in idx]
+    counts = [len(path) for path in paths]
+    xyz = np.concatenate(paths)
+    each = lambda values: np.repeat(np.asarray(values)[idx], counts)  # noqa: E731
+    return pd.DataFrame({"start": each(sections.start), "terrain": each(sections.terrain),
+                         "controller": each(sections.controller), "run": each(sections.run).astype(np.int64),
+                         "turn_rad": each(sections.turn_angle).astype(float), "x_m": xyz[:, 0], "y_m": xyz[:, 1],
+                         "theta_rad": xyz[:, 2]})
 
 
 def _sided_rows(sections, controller, terrain, start, length, speed, confidence, footprint):
