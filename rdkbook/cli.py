@@ -640,17 +640,13 @@ def _write_plot(path: Path, planner, result, map_path: Path) -> None:
 
 
 # ---------------------------------------------------------------------- the parser
-def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="rdkbook", description=__doc__.splitlines()[0])
-    parser.add_argument("--version", action="version", version=f"rdkbook {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True)
-
-    p = sub.add_parser("gaits", help="measure speed, η, turning radius and turn-in-place afresh (Table I, Fig. 3)")
+def _gaits_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=_seed, default=0, help="base seed of the simulations (default 0)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_cmd_gaits)
 
-    p = sub.add_parser("characterize", help="run the §III-D line-following trials into a trial table (Table II, Fig. 4)")
+
+def _characterize_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--runs", type=_count, default=38, help="runs per controller and terrain (default 38)")
     p.add_argument("--terrains", type=_names, default=None,
                    help="comma-separated simulator terrains (default: all six)")
@@ -662,7 +658,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_cmd_characterize)
 
-    p = sub.add_parser("success", help="estimate P(S~(L); δ) per controller and terrain from trials (Fig. 6)")
+
+def _success_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--trials", default=str(DEFAULT_TRIALS), help="trial table (default: the shipped data/trials.csv)")
     p.add_argument("--length", type=_positive, default=1.0, help="characteristic length L in metres (default 1)")
     p.add_argument("--out", default=None,
@@ -671,7 +668,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_cmd_success)
 
-    p = sub.add_parser("reproduce", help="regenerate every figure into figures/ and compare with the paper")
+
+def _reproduce_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", default="figures", help="output folder (default figures/)")
     p.add_argument("--seed", type=_seed, default=0, help="base seed (default 0)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
@@ -680,12 +678,13 @@ def build_parser() -> argparse.ArgumentParser:
                    help="recompute the cached Monte Carlo executions (data/executions_*.csv, a few minutes)")
     p.set_defaults(func=_cmd_reproduce)
 
-    p = sub.add_parser("regenerate", help="rewrite every shipped data file in data/ from the code (about half an hour)")
+
+def _regenerate_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--jobs", type=_count, default=1, help="worker processes (the data do not depend on it)")
     p.set_defaults(func=_cmd_regenerate)
 
-    p = sub.add_parser("validate", help="predicted against executed success and time: Examples 1 and 3, "
-                                        "generated maps (--generated N) or your own (--map FILE)")
+
+def _validate_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--runs", type=_count, default=None,
                    help="executions per plan (default 200 for the examples, 100 on other maps)")
     p.add_argument("--fresh", action="store_true",
@@ -716,7 +715,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="also check each plan piece by piece: every corner's turn and exit, and every straight stretch")
     p.set_defaults(func=_cmd_validate)
 
-    p = sub.add_parser("plan", help="plan with ARA* on a map for a risk weight μ (§IV, Fig. 7)")
+
+def _plan_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--map", required=True, help="map file (data/maps/*.map format) or a shipped map's name")
     p.add_argument("--start", required=True, help="start pose x,y,θ (metres, metres, degrees)")
     p.add_argument("--goal", required=True, help="goal pose x,y,θ (metres, metres, degrees)")
@@ -749,9 +749,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_cmd_plan)
 
-    p = sub.add_parser("warmup", help="compile the planner's kernels and the batched Monte Carlo step now, once per "
-                                      "install: into numba's cache and ahead of time, so that `rdkbook plan` neither "
-                                      "compiles nor imports numba (a no-op once built)")
+
+def _warmup_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--jit-only", action="store_true",
                    help="only fill numba's cache: no ahead-of-time build (which needs a C compiler)")
     p.add_argument("--force", action="store_true",
@@ -760,11 +759,47 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_cmd_warmup)
 
-    p = sub.add_parser("course", help="copy the notebooks and the maps they read into DIR, a student's own copy")
+
+def _course_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("dir", metavar="DIR", help="folder for the copy (new or empty)")
     p.add_argument("--force", action="store_true", help="overwrite the course's files in a non-empty DIR")
     p.add_argument("--solutions", action="store_true", help="also copy the worked solutions (for teachers)")
     p.set_defaults(func=_cmd_course)
+
+
+#: Every subcommand: its help and the function adding its options (in the order ``rdkbook --help`` lists them).
+_SUBCOMMANDS = {
+    "gaits": ("measure speed, η, turning radius and turn-in-place afresh (Table I, Fig. 3)", _gaits_options),
+    "characterize": ("run the §III-D line-following trials into a trial table (Table II, Fig. 4)",
+                     _characterize_options),
+    "success": ("estimate P(S~(L); δ) per controller and terrain from trials (Fig. 6)", _success_options),
+    "reproduce": ("regenerate every figure into figures/ and compare with the paper", _reproduce_options),
+    "regenerate": ("rewrite every shipped data file in data/ from the code (about half an hour)", _regenerate_options),
+    "validate": ("predicted against executed success and time: Examples 1 and 3, generated maps (--generated N) "
+                 "or your own (--map FILE)", _validate_options),
+    "plan": ("plan with ARA* on a map for a risk weight μ (§IV, Fig. 7)", _plan_options),
+    "warmup": ("compile the planner's kernels and the batched Monte Carlo step now, once per install: into "
+               "numba's cache and ahead of time, so that `rdkbook plan` neither compiles nor imports numba (a "
+               "no-op once built)", _warmup_options),
+    "course": ("copy the notebooks and the maps they read into DIR, a student's own copy", _course_options),
+}
+
+
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The command line's parser: every subcommand with its options, or with ``command`` (a
+    subcommand's name) that subcommand's options alone, the others listed with their help.
+
+    ``main`` builds only the subcommand it is given: argparse makes a help formatter for every option
+    it adds (the terminal's size and gettext's catalogue looked up each time), and adding all nine
+    subcommands' options took about 7 ms of `rdkbook plan`'s process, more than its search on
+    Example 1."""
+    parser = _Parser(prog="rdkbook", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=f"rdkbook {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True)
+    for name, (summary, add_options) in _SUBCOMMANDS.items():
+        p = sub.add_parser(name, help=summary)
+        if command is None or command == name:
+            add_options(p)
     parser.commands = sub.choices  # type: ignore[attr-defined]
     return parser
 
@@ -792,7 +827,8 @@ def main(argv: list[str] | None = None) -> int:
         # map's whole process on a busy machine (bench_planner_scale measures it); a user's setting wins
         os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     try:
-        parser = build_parser()
+        named = next((a for a in argv if not a.startswith("-")), None)  # the subcommand, as argparse reads it
+        parser = build_parser(named if named in _SUBCOMMANDS else None)
         args, extra = parser.parse_known_args(_join_negative_values(argv))
         command = f"rdkbook {args.command}"
         if extra:  # named by the subcommand's parser, so the one line says which command refused them
@@ -817,5 +853,28 @@ def main(argv: list[str] | None = None) -> int:
         return 2
 
 
+#: The subcommands whose process ends as soon as their output is flushed (:func:`run`).
+QUICK_EXIT = ("plan",)
+
+
+def run() -> None:
+    """The ``rdkbook`` console script and ``python -m rdkbook``: :func:`main` on the process's
+    arguments, then the process ends with its exit status.
+
+    After a subcommand of :data:`QUICK_EXIT` the process ends without the interpreter's teardown
+    (``os._exit`` once stdout and stderr are flushed): freeing every module's objects one by one took
+    20–40 ms of Example 1's `rdkbook plan` process, for nothing left to do — ``plan`` has written its
+    output and its picture (atomically) and starts no thread or process an exit handler would wait for."""
+    status = main()
+    if sys.argv[1:2] and sys.argv[1] in QUICK_EXIT:
+        for stream in (sys.stdout, sys.stderr):
+            try:
+                stream.flush()
+            except (OSError, ValueError):  # a closed pipe: main has said so on stderr
+                pass
+        os._exit(status)
+    sys.exit(status)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    run()

@@ -198,3 +198,22 @@ def test_plan_turn_margin_reaches_the_lattice(tmp_path, capsys):
         ex.start, ex.goal, 0.0)
     assert kept["cost"] == pytest.approx(expected.cost) and len(kept["segments"]) == len(expected.segments)
     assert kept["cost"] > bare["cost"]      # the tight turn was the fastest way
+
+
+@pytest.mark.parametrize("command", ["gaits", "characterize", "success", "reproduce", "regenerate", "validate", "plan",
+                                     "warmup", "course"])
+def test_the_parser_of_one_subcommand_is_that_of_the_whole_command_line(command):
+    """``main`` builds only the subcommand it is given (``build_parser(command)``): that subcommand's
+    options, defaults and help are the whole parser's, and the command line's own help lists every
+    subcommand as before."""
+    from rdkbook.cli import _SUBCOMMANDS, build_parser
+
+    whole, one = build_parser(), build_parser(command)
+    assert list(one.commands) == list(whole.commands) == list(_SUBCOMMANDS)
+    assert one.format_help() == whole.format_help()
+    assert one.commands[command].format_help() == whole.commands[command].format_help()
+    argv = {"plan": ["plan", "--map", "m", "--start", "0,0,0", "--goal", "1,0,0", "--mu", "1"],
+            "course": ["course", "folder"]}.get(command, [command])
+    assert vars(one.parse_args(argv)) == vars(whole.parse_args(argv))
+    others = [name for name in _SUBCOMMANDS if name != command]
+    assert all(not one.commands[name]._actions[1:] for name in others)  # their -h alone: not built

@@ -140,6 +140,28 @@ def test_plan_starts_numpy_without_blas_threads_unless_told(before, numpy_first,
     assert out.stdout.strip() == after
 
 
+@pytest.mark.parametrize("argv, status", [(["plan", *EXAMPLE, "--json"], 0),
+                                          (["plan", *EXAMPLE[:2], "--start", "0.4,0.875,0", "--goal", "0.4,0.875,0",
+                                            "--mu", "5", "--time-budget", "1e-9"], None),
+                                          (["course", "copy"], 0)])
+def test_plan_s_process_ends_without_the_interpreter_s_teardown_its_output_whole(argv, status, tmp_path):
+    """``run`` (the console script, ``python -m rdkbook``) ends ``plan``'s process once its output is
+    flushed: an exit handler no longer runs, stdout (a pipe) is whole; other subcommands end as before."""
+    code = ("import atexit, sys\natexit.register(lambda: print('teardown', file=sys.stderr))\n"
+            f"sys.argv = ['rdkbook', *{argv!r}]\nfrom rdkbook.cli import run\nrun()")
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONUNBUFFERED"}  # stdout a buffered pipe, as a user's
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path, env=env,
+                          timeout=280)
+    quick = argv[0] == "plan"
+    assert ("teardown" in proc.stderr) != quick, proc.stderr
+    if argv[-1] == "--json":
+        assert proc.returncode == status and json.loads(proc.stdout)["found"]
+    elif quick:  # no plan within the budget, in words: exit 1, every line out
+        assert proc.returncode == 1 and proc.stdout.splitlines()[-1].startswith("no plan: ")
+    else:
+        assert proc.returncode == 0 and (tmp_path / "copy").is_dir()
+
+
 def test_a_progress_bar_appears_only_after_its_delay():
     slow = _plan_progress(delay=60.0)
     update = slow.__enter__()
