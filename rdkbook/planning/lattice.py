@@ -78,6 +78,7 @@ __all__ = [
     "POINT",
     "RDK_FOOTPRINT",
     "footprint_kernel",
+    "footprint_kernels",
     "swept_kernel",
     "supercover",
     "ConfigurationSpace",
@@ -211,22 +212,31 @@ def footprint_kernel(footprint: Footprint, angle: float, resolution: float) -> n
     (separating-axis test on the two squares' axes and the rectangle's; touching is not overlap).
     The centre cell is always in (so a point robot's kernel is that cell alone).
     """
+    return footprint_kernels(footprint, [angle], resolution)[0]
+
+
+def footprint_kernels(footprint: Footprint, angles, resolution: float) -> np.ndarray:
+    """:func:`footprint_kernel` at each of ``angles``, stacked: ``(len(angles), 2R + 1, 2R + 1)``
+    (the side depends on the footprint alone).  One array expression for all the angles: a lattice's
+    16 headings and its 16 turns' 9 sampled angles each were 160 calls of a few dozen µs."""
     a, b = footprint.length / 2, footprint.width / 2
     half = resolution / 2
     radius = int(math.ceil(math.hypot(a, b) / resolution)) + 1
     d = np.arange(-radius, radius + 1) * resolution
     dy, dx = np.meshgrid(d, d, indexing="ij")
-    c, s = abs(math.cos(angle)), abs(math.sin(angle))
+    cos = np.array([math.cos(angle) for angle in angles], dtype=float)[:, None, None]
+    sin = np.array([math.sin(angle) for angle in angles], dtype=float)[:, None, None]
+    c, s = np.abs(cos), np.abs(sin)
     tol = 1e-9 * resolution
-    u = np.abs(dx * math.cos(angle) + dy * math.sin(angle))   # centre distance along the heading
-    w = np.abs(-dx * math.sin(angle) + dy * math.cos(angle))  # … across it
+    u = np.abs(dx * cos + dy * sin)   # centre distance along the heading
+    w = np.abs(-dx * sin + dy * cos)  # … across it
     overlap = (
         (np.abs(dx) < half + a * c + b * s - tol)
         & (np.abs(dy) < half + a * s + b * c - tol)
         & (u < a + half * (c + s) - tol)
         & (w < b + half * (c + s) - tol)
     )
-    overlap[radius, radius] = True
+    overlap[:, radius, radius] = True
     return overlap
 
 
@@ -238,13 +248,7 @@ def swept_kernel(footprint: Footprint, angle0: float, angle1: float, resolution:
     22.5° turn a corner of the RDK's footprint bulges less than 0.5 mm beyond the sampled outlines.
     """
     delta = (angle1 - angle0 + math.pi) % (2 * math.pi) - math.pi
-    kernels = [footprint_kernel(footprint, angle0 + delta * i / samples, resolution) for i in range(samples + 1)]
-    size = max(k.shape[0] for k in kernels)
-    out = np.zeros((size, size), dtype=bool)
-    for k in kernels:
-        pad = (size - k.shape[0]) // 2
-        out[pad:pad + k.shape[0], pad:pad + k.shape[0]] |= k
-    return out
+    return footprint_kernels(footprint, [angle0 + delta * i / samples for i in range(samples + 1)], resolution).any(axis=0)
 
 
 def supercover(dx: int, dy: int) -> list[tuple[int, int]]:
@@ -290,26 +294,39 @@ def _dilate_max(grid: np.ndarray, kernel: np.ndarray, outside: int) -> np.ndarra
     difference of row-wise cumulative sums — a few lookups per kernel row instead of one per
     kernel cell (compiled: :func:`rdkbook.planning._kernels.any_in_runs`).
     """
+    return _dilate_max_each(grid, [kernel], outside)[0]
+
+
+def _dilate_max_each(grid: np.ndarray, kernels, outside: int) -> list[np.ndarray]:
+    """:func:`_dilate_max` of ``grid`` under each of ``kernels`` (squares of one odd side, as
+    :func:`footprint_kernels` makes them): the grid is padded and summed once for all of them."""
     from . import _kernels
 
     grid = np.asarray(grid)
     ny, nx = grid.shape
-    size = kernel.shape[0]
-    radius = size // 2
+    sizes = {kernel.shape for kernel in kernels}
+    if len(sizes) != 1 or len({*next(iter(sizes))}) != 1:
+        raise ValueError(f"the kernels must be squares of one side, got shapes {sorted(sizes)}")
+    radius = next(iter(sizes))[0] // 2
     top = max(int(grid.max(initial=0)), int(outside))
-    runs = []  # (kernel row, first column, last column + 1)
-    for u in range(size):
-        row = np.concatenate([[False], kernel[u].astype(bool), [False]])
-        edges = np.flatnonzero(row[1:] != row[:-1])
-        runs += [(u, a, b) for a, b in zip(edges[::2], edges[1::2])]
-    run_table = np.array(runs, dtype=np.int64).reshape(-1, 3)
-    out = np.zeros((ny, nx), dtype=grid.dtype)
+    sums = []  # per level: the row-wise cumulative sums of the cells ≥ level, the grid padded by the radius
     for level in range(1, top + 1):
-        marked = np.pad(grid >= level, radius, constant_values=outside >= level)
+        marked = np.full((ny + 2 * radius, nx + 2 * radius), outside >= level)
+        marked[radius:radius + ny, radius:radius + nx] = grid >= level
         csum = np.zeros((ny + 2 * radius, nx + 2 * radius + 1), dtype=np.int32)
         np.cumsum(marked, axis=1, out=csum[:, 1:])
-        out[_kernels.any_in_runs(csum, run_table, ny, nx)] = level
-    return out
+        sums.append(csum)
+    dilated = []
+    for kernel in kernels:
+        # the runs (kernel row, first column, last column + 1): where each row, padded with False, changes
+        # (row by row, left to right: a run's first column, then its end)
+        rows, edges = np.nonzero(np.diff(np.pad(kernel.astype(bool), ((0, 0), (1, 1))).astype(np.int8), axis=1))
+        run_table = np.stack([rows[::2], edges[::2], edges[1::2]], axis=1).astype(np.int64)
+        out = np.zeros((ny, nx), dtype=grid.dtype)
+        for level, csum in enumerate(sums, start=1):
+            out[_kernels.any_in_runs(csum, run_table, ny, nx)] = level
+        dilated.append(out)
+    return dilated
 
 
 @dataclass(frozen=True, eq=False)
@@ -363,9 +380,9 @@ def configuration_space(m: Map, footprint: Footprint = RDK_FOOTPRINT) -> Configu
     terrain = np.empty((N_HEADINGS, ny, nx), dtype=np.int8)
     from . import _kernels
 
-    for k, angle in enumerate(HEADING_ANGLES):
-        kernel = footprint_kernel(footprint, angle, m.resolution)
-        collision[k] = _dilate_max(obstacle, kernel, 1).astype(bool)
+    kernels = footprint_kernels(footprint, HEADING_ANGLES, m.resolution)
+    for k, dilated in enumerate(_dilate_max_each(obstacle, kernels, 1)):
+        collision[k] = dilated.astype(bool)
         # the nearest collision cell of every cell; the ring just outside the map collides too
         colliding = np.pad(collision[k], 1, constant_values=True)
         distance2[k] = _kernels.squared_edt(colliding)[1:-1, 1:-1]

@@ -46,7 +46,7 @@ from .lattice import (
     ConfigurationSpace,
     Footprint,
     LatticeParams,
-    _dilate_max,
+    _dilate_max_each,
     _nearest,
     _turn_angle,
     clearance_of,
@@ -340,9 +340,11 @@ def build_lazy_lattice(m: Map, footprint: Footprint = RDK_FOOTPRINT, params: Lat
     report(3)
     obstacle = m.obstacle.astype(np.uint8)
     sweep = np.zeros((ny, nx), dtype=np.uint16)
-    for k in range(N_HEADINGS):
-        kernel = swept_kernel(params.turning_footprint(footprint), HEADING_ANGLES[k], HEADING_ANGLES[(k + 1) % N_HEADINGS], m.resolution)
-        sweep |= _dilate_max(obstacle, kernel, 1).astype(np.uint16) << k
+    turning = params.turning_footprint(footprint)
+    kernels = [swept_kernel(turning, HEADING_ANGLES[k], HEADING_ANGLES[(k + 1) % N_HEADINGS], m.resolution)
+               for k in range(N_HEADINGS)]
+    for k, swept in enumerate(_dilate_max_each(obstacle, kernels, 1)):
+        sweep |= swept.astype(np.uint16) << k
     report(4)
 
     # the shapes: (kind, length code, turn code), numbered in order of first appearance

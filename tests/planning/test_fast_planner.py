@@ -20,6 +20,7 @@ from rdkbook.planning.lattice import (
     Footprint,
     LatticeParams,
     _dilate_max,
+    _dilate_max_each,
     _under,
     build_lattice,
     configuration_space,
@@ -102,6 +103,25 @@ def test_fast_dilation_is_the_maximum_filter():
         kernel[rng.integers(size), rng.integers(size)] = True
         for outside in (0, 1, 2):
             assert np.array_equal(_dilate_max(grid, kernel, outside), _under(grid, kernel, outside))
+
+
+def test_one_padding_for_many_kernels_is_the_maximum_filter_of_each():
+    """``_dilate_max_each`` (the configuration space's 16 headings, the 16 turns' sweeps: the grid
+    padded and summed once) gives each kernel's maximum filter; kernels of several sides are refused."""
+    rng = np.random.default_rng(1)
+    for _ in range(40):
+        ny, nx = rng.integers(1, 25, 2)
+        grid = rng.integers(0, rng.integers(1, 4), (ny, nx)).astype(np.int8)
+        size = 2 * int(rng.integers(0, 4)) + 1
+        kernels = rng.random((int(rng.integers(1, 6)), size, size)) < 0.4
+        kernels[:, size // 2, size // 2] = True
+        for outside in (0, 1, 2):
+            dilated = _dilate_max_each(grid, list(kernels), outside)
+            assert len(dilated) == len(kernels)
+            for got, kernel in zip(dilated, kernels):
+                assert np.array_equal(got, _under(grid, kernel, outside))
+    with pytest.raises(ValueError, match="squares of one side"):
+        _dilate_max_each(np.zeros((4, 4), dtype=np.int8), [np.ones((3, 3), bool), np.ones((5, 5), bool)], 1)
 
 
 # ---------------------------------------------------------------------- the heuristic

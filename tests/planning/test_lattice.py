@@ -23,6 +23,7 @@ from rdkbook.planning.lattice import (
     build_lattice,
     configuration_space,
     footprint_kernel,
+    footprint_kernels,
     nearest_heading,
     supercover,
     swept_kernel,
@@ -150,6 +151,22 @@ def test_rdk_footprint_at_every_heading_matches_polygon_rasterisation(k):
 @given(st.integers(1, 40), st.integers(1, 40), st.integers(-180, 180), st.sampled_from([0.03, 0.05, 0.1]))
 def test_any_footprint_matches_polygon_rasterisation(length_cm, width_cm, angle_deg, res):
     check_kernel(Footprint(length_cm / 100, width_cm / 100), math.radians(angle_deg), res)
+
+
+@settings(max_examples=12, deadline=None)
+@given(st.floats(0.05, 0.8), st.floats(0.05, 0.8), st.sampled_from([0.025, 0.05, 0.1]),
+       st.lists(st.floats(-7.0, 7.0), min_size=1, max_size=9))
+def test_footprint_kernels_at_many_angles_match_polygon_rasterisation(length, width, res, angles):
+    """All angles in one array expression (:func:`footprint_kernels`): each slice is its angle's cells."""
+    footprint = Footprint(length, width)
+    kernels = footprint_kernels(footprint, angles, res)
+    radius = kernels.shape[1] // 2
+    assert kernels.shape == (len(angles), 2 * radius + 1, 2 * radius + 1)
+    for angle, kernel in zip(angles, kernels):
+        for dr in range(-radius, radius + 1):
+            for dc in range(-radius, radius + 1):
+                expected = (dr == 0 and dc == 0) or overlaps(footprint, 0.5 * res, 0.5 * res, angle, dr, dc, res)
+                assert bool(kernel[radius + dr, radius + dc]) == expected, (footprint, angle, dr, dc)
 
 
 def test_point_robot_kernel_is_its_cell():
