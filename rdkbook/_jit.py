@@ -284,17 +284,27 @@ def _accepts(spec: list, value) -> bool:
 
     kind = spec[0]
     if kind == "array":
-        if not (isinstance(value, np.ndarray) and value.dtype.str == spec[1] and value.ndim == spec[2]
-                and value.flags.aligned):
+        # dtypes compared as objects: an array's dtype.str is a new string each time (most of a
+        # check's time, and a warm re-plan makes about 900 checks)
+        if not (isinstance(value, np.ndarray) and value.ndim == spec[2] and value.dtype == _dtype(spec[1])):
             return False
-        return (spec[3] != "C" or value.flags.c_contiguous) and (spec[3] != "F" or value.flags.f_contiguous)
+        flags = value.flags
+        return flags.aligned and (spec[3] != "C" or flags.c_contiguous) and (spec[3] != "F" or flags.f_contiguous)
     if kind == "tuple":
         return isinstance(value, tuple) and len(value) == len(spec[1]) and all(map(_accepts, spec[1], value))
     if kind == "bool":
         return isinstance(value, (bool, np.bool_))
     if kind == "int":
-        return (type(value) is int or (isinstance(value, np.integer) and value.dtype.str == spec[1]))
-    return type(value) is float or (isinstance(value, np.floating) and value.dtype.str == spec[1])
+        return (type(value) is int or (isinstance(value, np.integer) and value.dtype == _dtype(spec[1])))
+    return type(value) is float or (isinstance(value, np.floating) and value.dtype == _dtype(spec[1]))
+
+
+@functools.lru_cache(maxsize=None)
+def _dtype(text: str):
+    """The numpy dtype of a spec's ``dtype.str`` (``"<i8"``)."""
+    import numpy as np
+
+    return np.dtype(text)
 
 
 def build_ahead(module: str) -> Path:

@@ -358,6 +358,7 @@ def test_the_ahead_of_time_build_takes_only_the_types_it_was_made_for():
     good = np.zeros((3, 4), dtype=np.int32)
     assert _accepts(array, good)
     assert not _accepts(array, good.astype(np.int64)) and not _accepts(array, good[:, ::2])
+    assert not _accepts(array, good.astype(">i4")) and not _accepts(array, good.astype(np.uint32))  # bytes as read
     assert not _accepts(array, good[0]) and not _accepts(array, good.tolist())
     assert _accepts(["array", np.dtype(np.int32).str, 2, "A"], good[:, ::2])
     i64, f64 = ["int", np.dtype(np.int64).str], ["float", np.dtype(np.float64).str]
