@@ -209,8 +209,10 @@ def child_cold(case: str, carpet: bool, mu: float) -> dict:
 def child_phases(case: str, carpet: bool, mu: float) -> dict:
     """``rdkbook plan``'s work in this fresh process, phase by phase (perf counters, as ``rdkbook.cli``'s
     ``plan`` does it): numpy's import (one BLAS thread, as ``rdkbook plan`` starts it), the rest of the
-    imports, the success table, its turn paths' index (the plan's promise reads them), the planner
-    (configuration space, lattice), the search, the chosen plan's promise, the output."""
+    imports, the command line's parser, the success table, its turn paths' index (the plan's promise
+    reads them), the engine's choice (binding the kernels to their build), the planner (configuration
+    space, lattice), the search, the chosen plan's promise, the output.  Not in it: the interpreter's
+    start (measured beside) and its end (``rdkbook plan`` ends without the teardown, ``rdkbook.cli.run``)."""
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     marks = [("start", time.perf_counter())]
     import numpy  # noqa: F401
@@ -222,10 +224,13 @@ def child_phases(case: str, carpet: bool, mu: float) -> dict:
     import rdkbook.cli as cli
     import rdkbook.planning.promise as promise
     from rdkbook.planning.lattice import RDK_FOOTPRINT, LatticeParams
-    from rdkbook.planning.planner import Planner
+    from rdkbook.planning.planner import Planner, engine_for, kernels_cold
     from rdkbook.risk.success import load_success_model
 
     marks.append(("rdkbook imports", time.perf_counter()))
+    argv = ["plan", "--map", "m", "--start", "0,0,0", "--goal", "1,0,0", "--mu", "0"]
+    cli.build_parser(argv[0]).parse_known_args(argv)  # as cli.main: the plan subcommand's options alone
+    marks.append(("command line parser", time.perf_counter()))
     m, start, goal = CASES[case]()
     m = all_carpet(m) if carpet else m
     marks.append(("map", time.perf_counter()))
@@ -234,6 +239,9 @@ def child_phases(case: str, carpet: bool, mu: float) -> dict:
     if model.turn_paths is not None:
         len(model.turn_paths)  # the index the promise would make on its first look
     marks.append(("turn paths index", time.perf_counter()))
+    if engine_for(m, "auto") == "fast":  # as cli's plan: the first-compile notice's check binds the kernels
+        kernels_cold()
+    marks.append(("engine, kernels bound", time.perf_counter()))
     planner = Planner(m, RDK_FOOTPRINT, model, LatticeParams(), engine="auto")
     marks.append(("Planner (C-space, lattice)", time.perf_counter()))
     real = promise.promised_segments
@@ -336,12 +344,14 @@ class Yardstick:
     def __init__(self, path: Path) -> None:
         self.measure = load_yardstick(path)
         self.values: list[float] = []
+        self.loads: list[float] = []  # the 1-minute load average at each measurement (other work on the machine)
 
     def around(self, f):
         y0 = self.measure()
         result = f()
         y1 = self.measure()
         self.values += [y0, y1]
+        self.loads.append(os.getloadavg()[0])
         return result, (y0 + y1) / 2
 
 
@@ -562,6 +572,7 @@ def measure(args, work: Path) -> dict:
 
     report["yardstick_s"] = median(ys.values)
     report["yardstick_range"] = (min(ys.values), max(ys.values))
+    report["load_average"] = {"median": median(ys.loads), "min": min(ys.loads), "max": max(ys.loads)}
     print_report(report)
     return report
 
@@ -570,7 +581,9 @@ def print_report(r: dict) -> None:
     y = r["yardstick_s"]
     w = r["whole"]
     print(f"\nyardstick around every process: median {y * 1e3:.1f} ms, {r['yardstick_range'][0] * 1e3:.1f}–"
-          f"{r['yardstick_range'][1] * 1e3:.1f} ms over the run")
+          f"{r['yardstick_range'][1] * 1e3:.1f} ms over the run; the 1-minute load average at its measurements "
+          f"median {r['load_average']['median']:.2f}, {r['load_average']['min']:.2f}–{r['load_average']['max']:.2f} "
+          f"({os.cpu_count()} cores)")
     measured = r["sbpl_measured"]
     if not measured:
         print("SBPL NOT MEASURED in this run (no --sbpl): the SBPL figures below are OLD, issue 24's (SBPL 1.3.1 "
