@@ -27,6 +27,7 @@ lattice's edges, in the same order, at the same costs.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -262,6 +263,14 @@ class LazyLattice:
         move_len = np.array([np.hypot(dr, dc) * self.map.resolution for dr, dc in NEIGHBOURS_16])
         return _kernels.grid_dijkstra(rates, row * self.map.shape[1] + col, moves, move_len)
 
+    @functools.cached_property
+    def _widest_levels(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The cells the footprint fits in, the distinct widest ``d²`` over them and each one's index
+        among those: the same at every μ, so a planner re-planning at a new μ does not sort them again."""
+        fits = self.smoothest < len(self.map.terrains)
+        values, inverse = np.unique(self.widest_d2[fits], return_inverse=True)
+        return fits, values, inverse
+
     def cell_rates(self, model: SuccessModel, mu: float = 0.0) -> np.ndarray:
         """:func:`rdkbook.planning.heuristic.cell_rates` (the same numbers), pricing each distinct widest
         clearance once."""
@@ -269,8 +278,7 @@ class LazyLattice:
         missing = [t for t in m.terrains if t not in model.terrains]
         if missing:
             raise ValueError(f"the success model has no data for terrain(s) {', '.join(missing)}")
-        fits = self.smoothest < len(m.terrains)
-        values, inverse = np.unique(self.widest_d2[fits], return_inverse=True)
+        fits, values, inverse = self._widest_levels
         widest = clearance_of(values, m.resolution)
         per_terrain = np.array([segment_costs(model, mu, 1.0, model.terrains.index(t), widest).cost
                                 for t in m.terrains])

@@ -136,6 +136,18 @@ def test_compact_heuristic_equals_the_sparse_dijkstra(footprint, mu):
     assert np.array_equal(lazy.heuristic_grid(MODEL, goal, mu), heuristic_grid(cs, MODEL, goal, mu))
 
 
+def test_one_lattice_s_heuristic_at_one_mu_after_another_is_each_mu_s():
+    """A planner re-plans at a new μ with the lattice it keeps (what it keeps is the same at every μ)."""
+    m = example_map()
+    cs = configuration_space(m, RDK_FOOTPRINT)
+    lazy = build_lazy_lattice(m, RDK_FOOTPRINT, cspace=cs)
+    goal = m.cell(3.6, 0.875)
+    for mu in (0.0, 7.0, 30.0, 0.0):
+        assert np.array_equal(lazy.cell_rates(MODEL, mu), cell_rates(cs, MODEL, mu))
+        assert np.array_equal(lazy.heuristic_grid(MODEL, goal, mu), heuristic_grid(cs, MODEL, goal, mu))
+    assert not np.array_equal(lazy.cell_rates(MODEL, 0.0), lazy.cell_rates(MODEL, 30.0))
+
+
 # ---------------------------------------------------------------------- the search
 def _runs(m, footprint, params, start, goal, mu, eps=3.0, eps_step=0.5):
     cs = configuration_space(m, footprint)
