@@ -5,7 +5,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-__all__ = ["write_atomic", "write_csv_atomic", "as_written", "read_text_file", "check_csv_delimiter", "data_line_numbers", "plain"]
+__all__ = ["write_atomic", "write_csv_atomic", "as_written", "read_text_file", "check_csv_delimiter", "header_line", "data_line_numbers", "plain"]
 
 
 def write_atomic(path: str | Path, write) -> Path:
@@ -90,6 +90,15 @@ def read_text_file(path: str | Path, what: str = "file") -> str:
     except UnicodeDecodeError as exc:
         raise ValueError(f"{path} is not UTF-8 text (byte {exc.start} is 0x{data[exc.start]:02x}); "
                          f"expected a {what} as text") from None
+
+
+def header_line(text: str) -> str:
+    """The first line of ``text`` after its leading whitespace: ``text.lstrip().splitlines()[0]``,
+    without splitting every other line of the file (13 ms of a 3 MB success table on the loaded
+    machine, for its header).  ``IndexError`` when ``text`` is only whitespace, as that expression."""
+    head = text.lstrip()
+    end = head.find("\n")  # a line ends at its first "\n" or earlier (splitlines' other breaks)
+    return (head if end < 0 else head[:end + 1]).splitlines()[0]
 
 
 def check_csv_delimiter(header: str, source: str, expected: tuple[str, ...]) -> None:

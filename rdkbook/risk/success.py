@@ -1254,14 +1254,14 @@ def write_success(estimate: SuccessEstimate, path: str | Path) -> Path:
 def _success_text(path: Path) -> str:
     """The text of a success table file, after the checks both readers share: it exists, is text,
     is not empty and is comma-separated."""
-    from ..io import check_csv_delimiter, read_text_file
+    from ..io import check_csv_delimiter, header_line, read_text_file
 
     if not path.exists() and not path.is_dir():
         raise FileNotFoundError(f"no success table at {path}; run `rdkbook success` to make one")
     text = read_text_file(path, "success table (CSV)")
     if not text.strip():
         raise ValueError(f"{path}: the file is empty; expected a success table (see data/SUCCESS.md)")
-    check_csv_delimiter(text.lstrip().splitlines()[0], str(path), SUCCESS_COLUMNS)
+    check_csv_delimiter(header_line(text), str(path), SUCCESS_COLUMNS)
     return text
 
 
