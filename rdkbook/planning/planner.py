@@ -410,6 +410,7 @@ class Planner:
         self.progress = progress
         self.model = default_model() if model is None else model
         self._promises: dict = {}  # promised segments by the search's segments (:meth:`plan`)
+        self._lazy_edges: dict = {}  # the lazy lattice's edges a path took, by their states (:meth:`_edges`)
         if min(footprint.length, footprint.width) > max(m.width, m.height):
             raise ValueError(f"the footprint {footprint.length:g} × {footprint.width:g} m fits on map {m.name!r} "
                              f"({m.width:g} × {m.height:g} m) in no heading: expected metres")
@@ -643,8 +644,14 @@ class Planner:
             return
         lazy = self.lazy_lattice
         d2_rank = lazy.d2_rank
+        if len(self._lazy_edges) > _KEPT_EDGES:
+            self._lazy_edges.clear()
         for a, b in zip(path, path[1:]):
-            e = lazy.edge(a, b)
+            # what an edge is does not depend on μ: a re-plan at a new μ mostly takes the edges of
+            # the plans before it, and asks the lattice (two compiled calls each) only for new ones
+            e = self._lazy_edges.get((a, b))
+            if e is None:
+                e = self._lazy_edges[(a, b)] = lazy.edge(a, b)
             i = (e["shape"], e["terrain"], int(d2_rank[e["d2"]]))
             cost, log_p, turn_log_p = float(costs.cost[i]), float(costs.log_p[i]), 0.0
             if e["kind"] == CORNER:
@@ -698,6 +705,10 @@ class Planner:
             out.append(Segment(start, self.pose(b), self.model.controllers[ctrl], terrains[terrain], clearance,
                                length, time_s, float(math.exp(log_p)), cost))
         return tuple(out)
+
+
+#: How many of the lazy lattice's edges a planner keeps (:meth:`Planner._edges`; about 400 bytes each).
+_KEPT_EDGES = 100_000
 
 
 def _product(ps) -> float:

@@ -21,7 +21,8 @@ OTHER_GOAL = (3.6, 3.4, 0.0)
 
 
 def fingerprint(p) -> tuple:
-    return (p.found, p.cost, p.expansions, p.p_success, p.time, tuple((s.start, s.end, s.controller) for s in p.segments))
+    return (p.found, p.cost, p.expansions, p.p_success, p.time, p.segments)  # every segment whole: the edges a
+    # planner keeps between plans (Planner._edges) are priced anew at each μ
 
 
 KEYS = ((0.0, EXAMPLE_GOAL), (5.0, EXAMPLE_GOAL), (100.0, EXAMPLE_GOAL), (5.0, OTHER_GOAL), (100.0, OTHER_GOAL))
