@@ -320,7 +320,9 @@ def _dilate_max_each(grid: np.ndarray, kernels, outside: int) -> list[np.ndarray
     for kernel in kernels:
         # the runs (kernel row, first column, last column + 1): where each row, padded with False, changes
         # (row by row, left to right: a run's first column, then its end)
-        rows, edges = np.nonzero(np.diff(np.pad(kernel.astype(bool), ((0, 0), (1, 1))).astype(np.int8), axis=1))
+        padded = np.zeros((kernel.shape[0], kernel.shape[1] + 2), dtype=np.int8)  # (np.pad: 70 µs, this 4)
+        padded[:, 1:-1] = kernel.astype(bool)
+        rows, edges = np.nonzero(np.diff(padded, axis=1))
         run_table = np.stack([rows[::2], edges[::2], edges[1::2]], axis=1).astype(np.int64)
         out = np.zeros((ny, nx), dtype=grid.dtype)
         for level, csum in enumerate(sums, start=1):
@@ -384,7 +386,8 @@ def configuration_space(m: Map, footprint: Footprint = RDK_FOOTPRINT) -> Configu
     for k, dilated in enumerate(_dilate_max_each(obstacle, kernels, 1)):
         collision[k] = dilated.astype(bool)
         # the nearest collision cell of every cell; the ring just outside the map collides too
-        colliding = np.pad(collision[k], 1, constant_values=True)
+        colliding = np.ones((ny + 2, nx + 2), dtype=bool)
+        colliding[1:-1, 1:-1] = collision[k]
         distance2[k] = _kernels.squared_edt(colliding)[1:-1, 1:-1]
         terrain[k] = m.terrain  # the terrain under the centre line (see the module docstring)
     for a in (collision, distance2, terrain):
