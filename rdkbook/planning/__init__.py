@@ -31,7 +31,7 @@ _PUBLIC = {
     "lattice": (
         "N_HEADINGS", "HEADING_VECTORS", "HEADING_ANGLES", "TURN_IN_PLACE_RATE", "TURN_CONTROLLER",
         "STRAIGHT", "TURN", "CORNER", "Footprint", "POINT", "RDK_FOOTPRINT", "footprint_kernel",
-        "swept_kernel", "supercover", "ConfigurationSpace", "configuration_space", "clearance_of",
+        "footprint_kernels", "swept_kernel", "supercover", "ConfigurationSpace", "configuration_space", "clearance_of",
         "corner_turn_log_p", "turn_risk", "TURN_CLEARANCE_REACH", "turn_d2_cap", "turn_d2_cap_of", "LatticeParams", "Lattice",
         "EdgeCosts", "build_lattice", "nearest_heading", "state_id", "state_of", "state_pose"
     ),
