@@ -27,6 +27,7 @@ lattice's edges, in the same order, at the same costs.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -46,7 +47,7 @@ from .lattice import (
     ConfigurationSpace,
     Footprint,
     LatticeParams,
-    _dilate_max,
+    _dilate_max_each,
     _nearest,
     _turn_angle,
     clearance_of,
@@ -262,6 +263,14 @@ class LazyLattice:
         move_len = np.array([np.hypot(dr, dc) * self.map.resolution for dr, dc in NEIGHBOURS_16])
         return _kernels.grid_dijkstra(rates, row * self.map.shape[1] + col, moves, move_len)
 
+    @functools.cached_property
+    def _widest_levels(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The cells the footprint fits in, the distinct widest ``d²`` over them and each one's index
+        among those: the same at every μ, so a planner re-planning at a new μ does not sort them again."""
+        fits = self.smoothest < len(self.map.terrains)
+        values, inverse = np.unique(self.widest_d2[fits], return_inverse=True)
+        return fits, values, inverse
+
     def cell_rates(self, model: SuccessModel, mu: float = 0.0) -> np.ndarray:
         """:func:`rdkbook.planning.heuristic.cell_rates` (the same numbers), pricing each distinct widest
         clearance once."""
@@ -269,8 +278,7 @@ class LazyLattice:
         missing = [t for t in m.terrains if t not in model.terrains]
         if missing:
             raise ValueError(f"the success model has no data for terrain(s) {', '.join(missing)}")
-        fits = self.smoothest < len(m.terrains)
-        values, inverse = np.unique(self.widest_d2[fits], return_inverse=True)
+        fits, values, inverse = self._widest_levels
         widest = clearance_of(values, m.resolution)
         per_terrain = np.array([segment_costs(model, mu, 1.0, model.terrains.index(t), widest).cost
                                 for t in m.terrains])
@@ -340,9 +348,11 @@ def build_lazy_lattice(m: Map, footprint: Footprint = RDK_FOOTPRINT, params: Lat
     report(3)
     obstacle = m.obstacle.astype(np.uint8)
     sweep = np.zeros((ny, nx), dtype=np.uint16)
-    for k in range(N_HEADINGS):
-        kernel = swept_kernel(params.turning_footprint(footprint), HEADING_ANGLES[k], HEADING_ANGLES[(k + 1) % N_HEADINGS], m.resolution)
-        sweep |= _dilate_max(obstacle, kernel, 1).astype(np.uint16) << k
+    turning = params.turning_footprint(footprint)
+    kernels = [swept_kernel(turning, HEADING_ANGLES[k], HEADING_ANGLES[(k + 1) % N_HEADINGS], m.resolution)
+               for k in range(N_HEADINGS)]
+    for k, swept in enumerate(_dilate_max_each(obstacle, kernels, 1)):
+        sweep |= swept.astype(np.uint16) << k
     report(4)
 
     # the shapes: (kind, length code, turn code), numbered in order of first appearance

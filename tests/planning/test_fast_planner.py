@@ -20,6 +20,7 @@ from rdkbook.planning.lattice import (
     Footprint,
     LatticeParams,
     _dilate_max,
+    _dilate_max_each,
     _under,
     build_lattice,
     configuration_space,
@@ -104,6 +105,25 @@ def test_fast_dilation_is_the_maximum_filter():
             assert np.array_equal(_dilate_max(grid, kernel, outside), _under(grid, kernel, outside))
 
 
+def test_one_padding_for_many_kernels_is_the_maximum_filter_of_each():
+    """``_dilate_max_each`` (the configuration space's 16 headings, the 16 turns' sweeps: the grid
+    padded and summed once) gives each kernel's maximum filter; kernels of several sides are refused."""
+    rng = np.random.default_rng(1)
+    for _ in range(40):
+        ny, nx = rng.integers(1, 25, 2)
+        grid = rng.integers(0, rng.integers(1, 4), (ny, nx)).astype(np.int8)
+        size = 2 * int(rng.integers(0, 4)) + 1
+        kernels = rng.random((int(rng.integers(1, 6)), size, size)) < 0.4
+        kernels[:, size // 2, size // 2] = True
+        for outside in (0, 1, 2):
+            dilated = _dilate_max_each(grid, list(kernels), outside)
+            assert len(dilated) == len(kernels)
+            for got, kernel in zip(dilated, kernels):
+                assert np.array_equal(got, _under(grid, kernel, outside))
+    with pytest.raises(ValueError, match="squares of one side"):
+        _dilate_max_each(np.zeros((4, 4), dtype=np.int8), [np.ones((3, 3), bool), np.ones((5, 5), bool)], 1)
+
+
 # ---------------------------------------------------------------------- the heuristic
 @pytest.mark.parametrize("footprint", [RDK_FOOTPRINT, POINT], ids=["rdk", "point"])
 @pytest.mark.parametrize("mu", [0.0, 7.0])
@@ -114,6 +134,18 @@ def test_compact_heuristic_equals_the_sparse_dijkstra(footprint, mu):
     goal = m.cell(3.6, 0.875)
     assert np.array_equal(lazy.cell_rates(MODEL, mu), cell_rates(cs, MODEL, mu))
     assert np.array_equal(lazy.heuristic_grid(MODEL, goal, mu), heuristic_grid(cs, MODEL, goal, mu))
+
+
+def test_one_lattice_s_heuristic_at_one_mu_after_another_is_each_mu_s():
+    """A planner re-plans at a new μ with the lattice it keeps (what it keeps is the same at every μ)."""
+    m = example_map()
+    cs = configuration_space(m, RDK_FOOTPRINT)
+    lazy = build_lazy_lattice(m, RDK_FOOTPRINT, cspace=cs)
+    goal = m.cell(3.6, 0.875)
+    for mu in (0.0, 7.0, 30.0, 0.0):
+        assert np.array_equal(lazy.cell_rates(MODEL, mu), cell_rates(cs, MODEL, mu))
+        assert np.array_equal(lazy.heuristic_grid(MODEL, goal, mu), heuristic_grid(cs, MODEL, goal, mu))
+    assert not np.array_equal(lazy.cell_rates(MODEL, 0.0), lazy.cell_rates(MODEL, 30.0))
 
 
 # ---------------------------------------------------------------------- the search
