@@ -140,15 +140,20 @@ def test_plan_starts_numpy_without_blas_threads_unless_told(before, numpy_first,
     assert out.stdout.strip() == after
 
 
+#: A goal walled off from the start (the answer "no plan" whatever the machine's speed; a time budget
+#: of 1e-9 s was not: on an idle machine a start on the goal was planned within it).
+WALLED = ["--map", "walled.map", "--start", "0.025,0.025,0", "--goal", "0.225,0.025,0", "--mu", "1", "--robot", "point"]
+
+
 @pytest.mark.parametrize("argv, status", [(["plan", *EXAMPLE, "--json"], 0),
-                                          (["plan", *EXAMPLE[:2], "--start", "0.4,0.875,0", "--goal", "0.4,0.875,0",
-                                            "--mu", "5", "--time-budget", "1e-9"], None),
+                                          (["plan", *WALLED], None),
                                           (["course", "copy"], 0)])
 def test_plan_s_process_ends_without_the_interpreter_s_teardown_its_output_whole(argv, status, tmp_path):
     """``run`` (the console script, ``python -m rdkbook``) ends ``plan``'s process once its output is
     flushed: an exit handler no longer runs, stdout (a pipe) is whole; other subcommands end as before."""
     code = ("import atexit, sys\natexit.register(lambda: print('teardown', file=sys.stderr))\n"
             f"sys.argv = ['rdkbook', *{argv!r}]\nfrom rdkbook.cli import run\nrun()")
+    (tmp_path / "walled.map").write_text("resolution 0.05\nlegend # obstacle\nlegend . carpet\ngrid\n..#..\n..#..\n")
     env = {k: v for k, v in os.environ.items() if k != "PYTHONUNBUFFERED"}  # stdout a buffered pipe, as a user's
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path, env=env,
                           timeout=280)
@@ -156,7 +161,7 @@ def test_plan_s_process_ends_without_the_interpreter_s_teardown_its_output_whole
     assert ("teardown" in proc.stderr) != quick, proc.stderr
     if argv[-1] == "--json":
         assert proc.returncode == status and json.loads(proc.stdout)["found"]
-    elif quick:  # no plan within the budget, in words: exit 1, every line out
+    elif quick:  # no plan, in words: exit 1, every line out
         assert proc.returncode == 1 and proc.stdout.splitlines()[-1].startswith("no plan: ")
     else:
         assert proc.returncode == 0 and (tmp_path / "copy").is_dir()
