@@ -248,6 +248,17 @@ def approach_collisions(cspace, corner, heading_in: float, heading_out: float, p
     return out
 
 
+def _ways_in(lines, arrivals) -> dict:
+    """Each line's way in that :func:`approach_collisions` looks back along: line index → the heading
+    of the line before and how far back to look (:data:`APPROACH`, at most that line's length); not
+    for the first line, nor for a line reached off its line from an earlier transient (``arrivals``,
+    :func:`_arrivals`: those runs are replayed from other arrivals)."""
+    if APPROACH <= 0:
+        return {}
+    return {j: (lines[j - 1][0].heading, min(APPROACH, lines[j - 1][0].length))
+            for j in range(1, len(lines)) if j not in arrivals}
+
+
 def _arrival_shifts(run, runs: int, dx, dy, offsets, heading_in: float):
     """The pairs of a replay from other arrivals (:func:`replay_turn`, :func:`window_survival`):
     their count, each pair's shift ``(pairs, 2)`` [m] and its run.  ``run``: each sample's run (of
@@ -600,9 +611,8 @@ def promise_pieces(plan, cspace, model, *, window: float | None = None) -> tuple
     starts = line_starts(plan, model.length)
     carried = None  # the last corner's transient, when the next line (a switch) starts within it
     lines = plan_lines(plan)
-    approach = {j: (lines[j - 1][0].heading, min(APPROACH, lines[j - 1][0].length)) for j in range(1, len(lines))
-                if APPROACH > 0 and j not in arrivals}
-    for j, ((line, members), start) in enumerate(zip(plan_lines(plan), starts)):
+    approach = _ways_in(lines, arrivals)
+    for j, ((line, members), start) in enumerate(zip(lines, starts)):
         kind = start.kind
         turned = kind in TURNED
         carrying, carried = carried, None
@@ -813,6 +823,7 @@ def promised_turns(plan, cspace, model) -> dict[int, float]:
         return out
     arrivals = _arrivals(plan, model)
     lines = plan_lines(plan)
+    ways_in = _ways_in(lines, arrivals)
     for j, ((line, members), start) in enumerate(zip(lines, line_starts(plan, model.length))):
         arrival = arrivals[j][0] if j in arrivals else None
         for i in members:
@@ -829,13 +840,13 @@ def promised_turns(plan, cspace, model) -> dict[int, float]:
             else:
                 mixture = [(start.kind if start.kind in TURNED else None, 1.0)]
             replays = []
-            back = min(APPROACH, lines[j - 1][0].length) if j > 0 else 0.0
+            way_in = ways_in.get(j)
             for kind, w in mixture:
                 runs = model.turn_runs(s.terrain, turn, CORNER_KINDS[kind][1] if kind is not None else "turn")
                 if runs is None:
                     continue
-                if arrival is None and back > 0 and runs.runs:
-                    came = ~approach_collisions(cspace, s.start, lines[j - 1][0].heading, s.end[2], runs, back)
+                if way_in is not None and way_in[1] > 0 and runs.runs:
+                    came = ~approach_collisions(cspace, s.start, way_in[0], s.end[2], runs, way_in[1])
                     if came.any():
                         hit = turn_collisions(cspace, s.start, s.start[2], s.end[2], runs)[came]
                         replays.append((float(1.0 - hit.mean()), w))
