@@ -827,8 +827,7 @@ def main(argv: list[str] | None = None) -> int:
         # map's whole process on a busy machine (bench_planner_scale measures it); a user's setting wins
         os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     try:
-        named = next((a for a in argv if not a.startswith("-")), None)  # the subcommand, as argparse reads it
-        parser = build_parser(named if named in _SUBCOMMANDS else None)
+        parser = build_parser(_subcommand(argv))
         args, extra = parser.parse_known_args(_join_negative_values(argv))
         command = f"rdkbook {args.command}"
         if extra:  # named by the subcommand's parser, so the one line says which command refused them
@@ -853,6 +852,13 @@ def main(argv: list[str] | None = None) -> int:
         return 2
 
 
+def _subcommand(argv: list[str]) -> str | None:
+    """The subcommand ``argv`` names, as argparse reads it (its first word that is not an option), or
+    None when it names none of :data:`_SUBCOMMANDS`."""
+    named = next((a for a in argv if not a.startswith("-")), None)
+    return named if named in _SUBCOMMANDS else None
+
+
 #: The subcommands whose process ends as soon as their output is flushed (:func:`run`).
 QUICK_EXIT = ("plan",)
 
@@ -866,7 +872,7 @@ def run() -> None:
     20–40 ms of Example 1's `rdkbook plan` process, for nothing left to do — ``plan`` has written its
     output and its picture (atomically) and starts no thread or process an exit handler would wait for."""
     status = main()
-    if sys.argv[1:2] and sys.argv[1] in QUICK_EXIT:
+    if _subcommand(sys.argv[1:]) in QUICK_EXIT:
         for stream in (sys.stdout, sys.stderr):
             try:
                 stream.flush()
